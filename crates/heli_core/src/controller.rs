@@ -1,0 +1,226 @@
+//! One evaluation of the observer-based controller: from (t, y_f, truth) and
+//! its state to the command u and the state's derivative. The steps follow
+//! `docs/model.md` ("One evaluation of the controller").
+
+use nalgebra::{SVector, Vector4};
+
+use crate::actuator::Actuator;
+use crate::config::*;
+use crate::error::ConfigError;
+use crate::rbf::Rbf;
+use crate::signals::RefSample;
+use crate::state::ControllerState;
+use crate::{Vec2, Vec4};
+
+/// The observer, the controller of `controller.kind` and their networks.
+#[derive(Debug, Clone)]
+pub struct Controller<const N: usize> {
+    model: PlantParams,
+    actuator: Actuator,
+    obs: ObserverConfig,
+    ctrl: ControllerConfig,
+    reference: Reference,
+    net_obs: Rbf<N, 4>,
+    net_ctrl: Rbf<N, 8>,
+    /// S(x_hat) of (26) and S(X) of (51): scratch, overwritten each evaluation.
+    s_obs: SVector<f64, N>,
+    s_ctrl: SVector<f64, N>,
+}
+
+/// What an evaluation produces besides the derivative.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ControlOutput {
+    /// The command u of (55) / (65), before saturation and dead zone.
+    pub u: Vec2,
+    pub z1: Vec2,
+    pub z2: Vec2,
+    pub alpha1: Vec2,
+}
+
+#[inline]
+fn top(v: &Vec4) -> Vec2 {
+    Vec2::new(v[0], v[1])
+}
+
+#[inline]
+fn bottom(v: &Vec4) -> Vec2 {
+    Vec2::new(v[2], v[3])
+}
+
+impl<const N: usize> Controller<N> {
+    pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
+        sc.validate()?;
+        if sc.rbf.nodes != N {
+            return Err(ConfigError::new("rbf.nodes", sc.rbf.nodes, &format!("must be {N} for this build")));
+        }
+        Ok(Self {
+            model: sc.model,
+            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
+            obs: sc.observer,
+            ctrl: sc.controller,
+            reference: sc.reference,
+            net_obs: Rbf::from_config(&sc.rbf.observer, "rbf.observer")?,
+            net_ctrl: Rbf::from_config(&sc.rbf.controller, "rbf.controller")?,
+            s_obs: SVector::zeros(),
+            s_ctrl: SVector::zeros(),
+        })
+    }
+
+    /// True when some signal comes from the true state (an "oracle" signal).
+    pub fn needs_truth(&self) -> bool {
+        self.obs.e_pos == PositionError::Truth
+            || self.obs.e_vel == VelocityError::Truth
+            || self.ctrl.z1 == Z1Source::Truth
+            || self.ctrl.e5 == VelocityError::Truth
+            || (self.ctrl.network_input == NetworkInput::Truth && self.ctrl.kind != ControllerKind::Comparison)
+    }
+
+    /// The initial state; `alpha1_f` starts at alpha1(t0) so the command
+    /// filter begins at rest.
+    pub fn initial_state(&self, t0: f64, y_f: &Vec2, truth: &Vec4) -> ControllerState<N> {
+        let mut c = ControllerState::zeros();
+        c.x_hat = Vector4::from(self.obs.x_hat0);
+        c.h_hat = self.obs.h0;
+        c.zeta_hat = self.ctrl.zeta0;
+        c.omega_f = self.ctrl.omega0;
+        c.alpha1_f = self.virtual_control(&self.reference.eval(t0), &c, y_f, truth).2;
+        c
+    }
+
+    /// z1 (43), z2 (44) and alpha1 (48), and e5 as the controller uses it.
+    #[inline]
+    fn virtual_control(&self, xd: &RefSample, c: &ControllerState<N>, y_f: &Vec2, truth: &Vec4) -> (Vec2, Vec2, Vec2, Vec2) {
+        let x1_c = match self.ctrl.z1 {
+            Z1Source::HhatYf => y_f * c.h_hat,
+            Z1Source::Truth => top(truth),
+        };
+        let z1 = x1_c - xd.xd;
+        let e5 = match self.ctrl.e5 {
+            VelocityError::Truth => bottom(truth) - bottom(&c.x_hat),
+            VelocityError::Zero => Vec2::zeros(),
+        };
+        let alpha1 = -self.ctrl.c1().component_mul(&z1) - e5 + xd.xd_dot;
+        let z2 = bottom(&c.x_hat) - alpha1;
+        (z1, z2, alpha1, e5)
+    }
+
+    /// The dead-zone output the observer uses, (22)-(23).
+    #[inline]
+    fn observed_input(&self, u: &Vec2) -> Vec2 {
+        match self.obs.dead_zone_signal {
+            DeadZoneSignal::Truth => self.actuator.apply(u),
+            DeadZoneSignal::Command => *u,
+        }
+    }
+
+    /// Evaluate at time t with measurement `y_f` and, for oracle signals, the
+    /// true state `truth`; writes the state derivative into `dc`.
+    pub fn evaluate(
+        &mut self,
+        t: f64,
+        c: &ControllerState<N>,
+        y_f: &Vec2,
+        truth: &Vec4,
+        dc: &mut ControllerState<N>,
+    ) -> ControlOutput {
+        let (obs, ctrl, model) = (&self.obs, &self.ctrl, &self.model);
+        let xd = self.reference.eval(t);
+        let (x_hat1, x_hat2) = (top(&c.x_hat), bottom(&c.x_hat));
+        let nu = y_f * c.h_hat - x_hat1;
+        let e_pos = match obs.e_pos {
+            PositionError::Truth => top(truth) - x_hat1,
+            PositionError::Innovation => nu,
+        };
+        let e_vel = match obs.e_vel {
+            VelocityError::Truth => bottom(truth) - x_hat2,
+            VelocityError::Zero => Vec2::zeros(),
+        };
+
+        // Observer network (26): Delta A_hat = W^T S(x_hat).
+        self.net_obs.eval(&c.x_hat, &mut self.s_obs);
+        let delta_a_hat = Vec2::new(c.w_obs.column(0).dot(&self.s_obs), c.w_obs.column(1).dot(&self.s_obs));
+
+        let (z1, z2, alpha1, e5) = self.virtual_control(&xd, c, y_f, truth);
+        let a_hat = model.drift(&c.x_hat);
+        let b_hat = model.input_matrix(c.x_hat[0]);
+        let b_hat_inv = model.input_matrix_inverse(c.x_hat[0]);
+        let injection = obs.p2().component_mul(&nu);
+        // The part of x_hat2' (23) that does not depend on u.
+        let acc_free = a_hat + injection + delta_a_hat;
+
+        // gamma without its alpha1' term: (53) or (66).
+        let mut gamma_base = a_hat + injection + ctrl.signed_c2().component_mul(&z2) + z1;
+        match ctrl.kind {
+            ControllerKind::Comparison => {
+                gamma_base += delta_a_hat + ctrl.smooth_sign(&z2) * c.omega_f;
+            }
+            ControllerKind::Proposed | ControllerKind::NoFaultCompensation => {
+                let x_net = match ctrl.network_input {
+                    NetworkInput::Truth => SVector::<f64, 8>::from_column_slice(&[
+                        truth[0], truth[1], truth[2], truth[3], c.x_hat[0], c.x_hat[1], c.x_hat[2], c.x_hat[3],
+                    ]),
+                    NetworkInput::Estimate => {
+                        let x1 = y_f * c.h_hat;
+                        SVector::<f64, 8>::from_column_slice(&[
+                            x1[0], x1[1], x_hat2[0], x_hat2[1], c.x_hat[0], c.x_hat[1], c.x_hat[2], c.x_hat[3],
+                        ])
+                    }
+                };
+                self.net_ctrl.eval(&x_net, &mut self.s_ctrl);
+                gamma_base += Vec2::new(c.w3.column(0).dot(&self.s_ctrl), c.w3.column(1).dot(&self.s_ctrl));
+            }
+        }
+
+        // alpha1' and the control, (53)-(55).
+        let (u, gamma) = match ctrl.alpha1_dot {
+            Alpha1Dot::Filter => {
+                let alpha1_dot = (alpha1 - c.alpha1_f) / ctrl.filter_tau;
+                let gamma = gamma_base - alpha1_dot;
+                (ctrl.control(&b_hat_inv, &z2, &gamma, c.zeta_hat), gamma)
+            }
+            Alpha1Dot::Analytic => {
+                // alpha1' = -c1 (x2 - xd') - e5' + xd'' with x2 = x_hat2 + e5 (45).
+                let alpha1_dot_free = -ctrl.c1().component_mul(&(x_hat2 + e5 - xd.xd_dot)) + xd.xd_ddot;
+                let mut u = Vec2::zeros();
+                let mut gamma = gamma_base;
+                for _ in 0..ctrl.alpha1_iterations {
+                    let e5_dot = match ctrl.e5 {
+                        VelocityError::Truth => {
+                            let o = self.observed_input(&u);
+                            model.acceleration(truth, &o) - (acc_free + b_hat * o)
+                        }
+                        VelocityError::Zero => Vec2::zeros(),
+                    };
+                    gamma = gamma_base - (alpha1_dot_free - e5_dot);
+                    u = ctrl.control(&b_hat_inv, &z2, &gamma, c.zeta_hat);
+                }
+                (u, gamma)
+            }
+        };
+
+        // Derivatives of the states, with the final u.
+        let b_o = b_hat * self.observed_input(&u);
+        dc.x_hat = obs.x_hat_dot(&c.x_hat, &nu, &acc_free, &b_o);
+        dc.h_hat = match ctrl.kind {
+            ControllerKind::NoFaultCompensation => 0.0,
+            _ => obs.h_hat_dot(&e_pos, &e_vel, y_f, c.h_hat),
+        };
+        obs.weights_dot(&self.s_obs, &e_vel, &c.w_obs, &mut dc.w_obs);
+        dc.zeta_hat = ctrl.zeta_hat_dot(&z2, &gamma, c.zeta_hat);
+        match ctrl.kind {
+            ControllerKind::Comparison => {
+                dc.w3.fill(0.0);
+                dc.omega_f = ctrl.omega_f_dot(&z2, c.omega_f);
+            }
+            _ => {
+                ctrl.w3_dot(&self.s_ctrl, &z2, &c.w3, &mut dc.w3);
+                dc.omega_f = 0.0;
+            }
+        }
+        dc.alpha1_f = match ctrl.alpha1_dot {
+            Alpha1Dot::Filter => (alpha1 - c.alpha1_f) / ctrl.filter_tau,
+            Alpha1Dot::Analytic => Vec2::zeros(),
+        };
+        ControlOutput { u, z1, z2, alpha1 }
+    }
+}

@@ -1,0 +1,37 @@
+//! `heli_core`: the neuro-adaptive fault-tolerant control of a 2-DOF
+//! helicopter with a sensor gain fault and an unknown dead zone, in
+//! fixed-size, allocation-free Rust. No Python here: the bindings live in
+//! `heli_py`.
+//!
+//! Modules, each named for what it holds:
+//! - [`config`]: the scenario, as plain data; [`validate`]: what is legal.
+//! - [`plant`] (1)-(7), [`actuator`] saturation and dead zone (8),
+//!   [`signals`] the fault (18) and the reference.
+//! - [`rbf`] (16); [`observer`] (22)-(24), (33)-(35);
+//!   [`control_law`] (48), (53)-(57), (65)-(67); [`controller`] one evaluation.
+//! - [`state`], [`ode`] (RK4), [`sampled`] (the real-time controller),
+//!   [`simulator`] (continuous and sampled closed loop), [`metrics`].
+
+pub mod actuator;
+pub mod config;
+pub mod control_law;
+pub mod controller;
+pub mod error;
+pub mod metrics;
+pub mod observer;
+pub mod ode;
+pub mod plant;
+pub mod rbf;
+pub mod sampled;
+pub mod signals;
+pub mod simulator;
+pub mod state;
+pub mod validate;
+
+pub use config::Scenario;
+pub use error::ConfigError;
+pub use simulator::{Record, Sample, Simulator};
+
+pub type Vec2 = nalgebra::Vector2<f64>;
+pub type Vec4 = nalgebra::Vector4<f64>;
+pub type Mat2 = nalgebra::Matrix2<f64>;

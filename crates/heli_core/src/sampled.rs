@@ -1,0 +1,70 @@
+//! The controller as a real-time loop runs it: evaluated once per sample on
+//! the measurement, its state advanced by forward Euler over the interval that
+//! actually elapsed. The simulator's sampled mode uses this same type.
+
+use crate::config::Scenario;
+use crate::controller::{ControlOutput, Controller};
+use crate::error::ConfigError;
+use crate::ode::OdeState;
+use crate::state::ControllerState;
+use crate::{Vec2, Vec4};
+
+#[derive(Debug, Clone)]
+pub struct SampledController<const N: usize> {
+    controller: Controller<N>,
+    state: ControllerState<N>,
+    /// Derivative at the previous sample, applied over the next interval.
+    rate: ControllerState<N>,
+    t_prev: Option<f64>,
+}
+
+/// Why a sample was refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepError {
+    /// Time did not increase: (previous, given).
+    TimeNotIncreasing(f64, f64),
+    /// A measurement or the truth was NaN or infinite.
+    NonFiniteInput,
+    /// The command came out NaN or infinite (the controller state diverged).
+    NonFiniteOutput,
+}
+
+impl<const N: usize> SampledController<N> {
+    pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
+        let controller = Controller::new(sc)?;
+        Ok(Self { controller, state: ControllerState::zeros(), rate: ControllerState::zeros(), t_prev: None })
+    }
+
+    pub fn needs_truth(&self) -> bool {
+        self.controller.needs_truth()
+    }
+
+    pub fn state(&self) -> &ControllerState<N> {
+        &self.state
+    }
+
+    /// Forget the history: the next step starts from the initial state.
+    pub fn reset(&mut self) {
+        self.t_prev = None;
+    }
+
+    /// One sample: advance the state over `t - t_prev` with the previous rate
+    /// (forward Euler), then evaluate the control at `t`.
+    pub fn step(&mut self, t: f64, y_f: &Vec2, truth: &Vec4) -> Result<ControlOutput, StepError> {
+        if !(t.is_finite() && y_f.iter().all(|v| v.is_finite()) && truth.iter().all(|v| v.is_finite())) {
+            return Err(StepError::NonFiniteInput);
+        }
+        match self.t_prev {
+            None => self.state = self.controller.initial_state(t, y_f, truth),
+            Some(t_prev) if t > t_prev => self.state.add_scaled(t - t_prev, &self.rate),
+            Some(t_prev) => return Err(StepError::TimeNotIncreasing(t_prev, t)),
+        }
+        self.t_prev = Some(t);
+        let out = self.controller.evaluate(t, &self.state, y_f, truth, &mut self.rate);
+        if out.u.iter().all(|v| v.is_finite()) {
+            Ok(out)
+        } else {
+            Err(StepError::NonFiniteOutput)
+        }
+    }
+}

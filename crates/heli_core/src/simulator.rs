@@ -1,0 +1,293 @@
+//! The simulated closed loop: plant, actuator, fault and controller, stepped
+//! in continuous mode (one RK4 over everything) or sampled mode (the
+//! real-time controller with zero-order hold, plant by RK4 sub-steps).
+
+use crate::actuator::Actuator;
+use crate::config::{Fault, Mode, PlantParams, Reference, Scenario, SimulationConfig};
+use crate::controller::{ControlOutput, Controller};
+use crate::error::ConfigError;
+use crate::metrics::{Metrics, MetricsAccumulator};
+use crate::ode::Rk4;
+use crate::sampled::SampledController;
+use crate::state::{ClosedLoopState, ControllerState};
+use crate::{Vec2, Vec4};
+
+/// Everything recorded at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    pub t: f64,
+    pub x: Vec4,
+    pub x_hat: Vec4,
+    pub x_d: Vec2,
+    /// The command, before saturation and dead zone.
+    pub u: Vec2,
+    /// O(sat(u)), what reaches the plant.
+    pub u_applied: Vec2,
+    pub y_f: Vec2,
+    pub lambda_hat: f64,
+    pub zeta_hat: f64,
+}
+
+/// Caller-owned buffers for a rollout: row-major, `len()` rows.
+pub struct Record<'a> {
+    pub t: &'a mut [f64],
+    pub x: &'a mut [f64],
+    pub x_hat: &'a mut [f64],
+    pub x_d: &'a mut [f64],
+    pub u: &'a mut [f64],
+    pub u_applied: &'a mut [f64],
+    pub y_f: &'a mut [f64],
+    pub lambda_hat: &'a mut [f64],
+    pub zeta_hat: &'a mut [f64],
+}
+
+impl Record<'_> {
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    #[inline]
+    fn write(&mut self, i: usize, s: &Sample) {
+        self.t[i] = s.t;
+        self.x[4 * i..4 * i + 4].copy_from_slice(s.x.as_slice());
+        self.x_hat[4 * i..4 * i + 4].copy_from_slice(s.x_hat.as_slice());
+        self.x_d[2 * i..2 * i + 2].copy_from_slice(s.x_d.as_slice());
+        self.u[2 * i..2 * i + 2].copy_from_slice(s.u.as_slice());
+        self.u_applied[2 * i..2 * i + 2].copy_from_slice(s.u_applied.as_slice());
+        self.y_f[2 * i..2 * i + 2].copy_from_slice(s.y_f.as_slice());
+        self.lambda_hat[i] = s.lambda_hat;
+        self.zeta_hat[i] = s.zeta_hat;
+    }
+}
+
+/// The environment the controller acts on.
+#[derive(Debug, Clone, Copy)]
+struct World {
+    plant: PlantParams,
+    actuator: Actuator,
+    fault: Fault,
+    reference: Reference,
+}
+
+enum Engine<const N: usize> {
+    Continuous { controller: Controller<N>, state: ClosedLoopState<N>, rk: Rk4<ClosedLoopState<N>> },
+    Sampled { controller: SampledController<N>, x: Vec4, rk: Rk4<Vec4>, substeps: u64 },
+}
+
+/// A closed-loop run with N nodes per network.
+pub struct Simulator<const N: usize> {
+    world: World,
+    sim: SimulationConfig,
+    engine: Engine<N>,
+    step_index: u64,
+    /// The evaluation at the current instant, if already made.
+    current: Option<Sample>,
+    metrics: MetricsAccumulator,
+}
+
+/// The closed-loop derivative of the continuous mode; returns the control,
+/// the applied input and the measurement it used.
+#[inline]
+fn closed_loop_rhs<const N: usize>(
+    world: &World,
+    controller: &mut Controller<N>,
+    t: f64,
+    s: &ClosedLoopState<N>,
+    ds: &mut ClosedLoopState<N>,
+) -> (ControlOutput, Vec2, Vec2) {
+    let y_f = world.fault.measure(t, &s.x);
+    let out = controller.evaluate(t, &s.c, &y_f, &s.x, &mut ds.c);
+    let u_applied = world.actuator.apply(&out.u);
+    ds.x = world.plant.derivative(&s.x, &u_applied);
+    (out, u_applied, y_f)
+}
+
+impl<const N: usize> Simulator<N> {
+    pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
+        let world = World {
+            plant: sc.plant,
+            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
+            fault: sc.fault,
+            reference: sc.reference,
+        };
+        let x0 = Vec4::from(sc.simulation.x0);
+        let engine = match sc.simulation.mode {
+            Mode::Continuous => {
+                let controller = Controller::<N>::new(sc)?;
+                let c = controller.initial_state(0.0, &world.fault.measure(0.0, &x0), &x0);
+                let state = ClosedLoopState { x: x0, c };
+                let rk = Rk4::new(&state);
+                Engine::Continuous { controller, state, rk }
+            }
+            Mode::Sampled => Engine::Sampled {
+                controller: SampledController::new(sc)?,
+                x: x0,
+                rk: Rk4::new(&x0),
+                substeps: sc.simulation.substeps(),
+            },
+        };
+        let step = sc.simulation.step();
+        Ok(Self {
+            world,
+            sim: sc.simulation,
+            engine,
+            step_index: 0,
+            current: None,
+            metrics: MetricsAccumulator::new(sc.fault.tf, sc.fault.lambda_target(), step),
+        })
+    }
+
+    /// The current time: `step_index * step`, not accumulated.
+    pub fn time(&self) -> f64 {
+        self.step_index as f64 * self.sim.step()
+    }
+
+    pub fn diverged(&self) -> bool {
+        self.metrics.diverged()
+    }
+
+    pub fn metrics(&self) -> Metrics {
+        self.metrics.finish()
+    }
+
+    /// Records a rollout from now to t_end produces (the current instant included).
+    pub fn records_remaining(&self) -> usize {
+        let left = self.sim.t_end - self.time();
+        if left < -1e-9 * self.sim.t_end {
+            0
+        } else {
+            (left.max(0.0) / self.sim.record_dt + 1e-9).floor() as usize + 1
+        }
+    }
+
+    /// The plant state now.
+    pub fn plant_state(&self) -> Vec4 {
+        match &self.engine {
+            Engine::Continuous { state, .. } => state.x,
+            Engine::Sampled { x, .. } => *x,
+        }
+    }
+
+    /// The controller state now.
+    pub fn controller_state(&self) -> &ControllerState<N> {
+        match &self.engine {
+            Engine::Continuous { state, .. } => &state.c,
+            Engine::Sampled { controller, .. } => controller.state(),
+        }
+    }
+
+    /// The sample at the current instant (evaluated once, then cached; each
+    /// instant enters the metrics once). `None` once the run has diverged.
+    pub fn sample(&mut self) -> Option<Sample> {
+        if self.diverged() {
+            return None;
+        }
+        if let Some(s) = self.current {
+            return Some(s);
+        }
+        let t = self.time();
+        let world = self.world;
+        let (x, out, u_applied, y_f) = match &mut self.engine {
+            Engine::Continuous { controller, state, rk } => {
+                let (out, u_applied, y_f) = closed_loop_rhs(&world, controller, t, state, rk.k1_mut());
+                (state.x, out, u_applied, y_f)
+            }
+            Engine::Sampled { controller, x, .. } => {
+                let y_f = world.fault.measure(t, x);
+                let Ok(out) = controller.step(t, &y_f, x) else {
+                    self.metrics.mark_diverged(t);
+                    return None;
+                };
+                (*x, out, world.actuator.apply(&out.u), y_f)
+            }
+        };
+        let c = self.controller_state();
+        let s = Sample {
+            t,
+            x,
+            x_hat: c.x_hat,
+            x_d: world.reference.eval(t).xd,
+            u: out.u,
+            u_applied,
+            y_f,
+            lambda_hat: c.lambda_hat(),
+            zeta_hat: c.zeta_hat,
+        };
+        let limit = self.sim.divergence_limit;
+        let sane = s.x.iter().all(|v| v.is_finite() && v.abs() <= limit)
+            && self.controller_state().is_sane(limit)
+            && s.u.iter().all(|v| v.is_finite());
+        if !sane {
+            self.metrics.mark_diverged(t);
+            return None;
+        }
+        let track = Vec2::new(s.x[0], s.x[1]) - s.x_d;
+        self.metrics.add(t, &track, &(s.x - s.x_hat), s.lambda_hat, &s.u, &s.u_applied);
+        self.current = Some(s);
+        Some(s)
+    }
+
+    /// Advance one step (dt, or one sample period). Returns false once diverged.
+    pub fn advance(&mut self) -> bool {
+        let Some(s) = self.sample() else { return false };
+        let (t, h) = (self.time(), self.sim.dt);
+        let world = self.world;
+        match &mut self.engine {
+            Engine::Continuous { controller, state, rk } => {
+                let f = |t: f64, y: &ClosedLoopState<N>, dy: &mut ClosedLoopState<N>| {
+                    closed_loop_rhs(&world, controller, t, y, dy);
+                };
+                rk.step(f, t, state, h, true);
+            }
+            Engine::Sampled { x, rk, substeps, .. } => {
+                // Zero-order hold on u over the period; the plant is autonomous given u.
+                for _ in 0..*substeps {
+                    rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = world.plant.derivative(y, &s.u_applied), 0.0, x, h, false);
+                }
+            }
+        }
+        self.step_index += 1;
+        self.current = None;
+        true
+    }
+
+    /// Fill `rec` with samples every `record_dt`, starting now, stopping early
+    /// on divergence; returns the number of rows written. Never allocates.
+    pub fn rollout(&mut self, rec: &mut Record<'_>) -> usize {
+        let per_record = self.sim.steps_per_record();
+        for i in 0..rec.len() {
+            if i > 0 {
+                for _ in 0..per_record {
+                    if !self.advance() {
+                        return i;
+                    }
+                }
+            }
+            match self.sample() {
+                Some(s) => rec.write(i, &s),
+                None => return i,
+            }
+        }
+        rec.len()
+    }
+}
+
+/// The plant alone under a voltage sequence applied directly (no actuator):
+/// `u` holds n rows of 2, each held over one RK4 step of `dt`; `out` receives
+/// n + 1 rows of 4, starting with `x0`.
+pub fn open_loop(plant: &PlantParams, x0: &Vec4, u: &[f64], dt: f64, out: &mut [f64]) {
+    let n = u.len() / 2;
+    assert_eq!(out.len(), 4 * (n + 1), "open_loop: out must hold n + 1 rows of 4");
+    let mut x = *x0;
+    let mut rk = Rk4::new(&x);
+    out[..4].copy_from_slice(x.as_slice());
+    for i in 0..n {
+        let o = Vec2::new(u[2 * i], u[2 * i + 1]);
+        rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), i as f64 * dt, &mut x, dt, false);
+        out[4 * (i + 1)..4 * (i + 2)].copy_from_slice(x.as_slice());
+    }
+}

@@ -1,0 +1,117 @@
+//! The states that are integrated: the controller's (observer and adaptive
+//! parameters) and the closed loop's (plant and controller).
+
+use nalgebra::SMatrix;
+
+use crate::ode::OdeState;
+use crate::{Vec2, Vec4};
+
+/// `y = a + h k`, element-wise over a weight matrix.
+#[inline]
+fn set_axpy<const N: usize>(y: &mut SMatrix<f64, N, 2>, a: &SMatrix<f64, N, 2>, h: f64, k: &SMatrix<f64, N, 2>) {
+    for ((y, a), k) in y.as_mut_slice().iter_mut().zip(a.as_slice()).zip(k.as_slice()) {
+        *y = a + h * k;
+    }
+}
+
+/// `y += h k`, element-wise over a weight matrix.
+#[inline]
+fn add_scaled<const N: usize>(y: &mut SMatrix<f64, N, 2>, h: f64, k: &SMatrix<f64, N, 2>) {
+    for (y, k) in y.as_mut_slice().iter_mut().zip(k.as_slice()) {
+        *y += h * k;
+    }
+}
+
+/// Observer and adaptive states of one controller, N nodes per network.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerState<const N: usize> {
+    /// x_hat of (22)-(23).
+    pub x_hat: Vec4,
+    /// h_hat, the estimate of h = 1/lambda, (33).
+    pub h_hat: f64,
+    /// [W_1, W_2] of (26), (34)-(35).
+    pub w_obs: SMatrix<f64, N, 2>,
+    /// zeta_hat of (56).
+    pub zeta_hat: f64,
+    /// W_3 of (51), (57).
+    pub w3: SMatrix<f64, N, 2>,
+    /// Command-filter state of alpha1 (used when alpha1_dot = "filter").
+    pub alpha1_f: Vec2,
+    /// Omega_f of (67) (comparison controller).
+    pub omega_f: f64,
+}
+
+impl<const N: usize> ControllerState<N> {
+    pub fn zeros() -> Self {
+        Self {
+            x_hat: Vec4::zeros(),
+            h_hat: 0.0,
+            w_obs: SMatrix::zeros(),
+            zeta_hat: 0.0,
+            w3: SMatrix::zeros(),
+            alpha1_f: Vec2::zeros(),
+            omega_f: 0.0,
+        }
+    }
+
+    /// lambda_hat = 1 / h_hat.
+    pub fn lambda_hat(&self) -> f64 {
+        1.0 / self.h_hat
+    }
+
+    /// All scalar and vector states finite and within `limit` (weights are
+    /// left out: a non-finite weight reaches x_hat within one step).
+    pub fn is_sane(&self, limit: f64) -> bool {
+        let ok = |v: f64| v.is_finite() && v.abs() <= limit;
+        self.x_hat.iter().all(|&v| ok(v))
+            && self.h_hat.is_finite()
+            && self.zeta_hat.is_finite()
+            && self.omega_f.is_finite()
+            && self.alpha1_f.iter().all(|v| v.is_finite())
+    }
+}
+
+impl<const N: usize> OdeState for ControllerState<N> {
+    #[inline]
+    fn set_axpy(&mut self, base: &Self, h: f64, k: &Self) {
+        self.x_hat = base.x_hat + k.x_hat * h;
+        self.h_hat = base.h_hat + h * k.h_hat;
+        set_axpy(&mut self.w_obs, &base.w_obs, h, &k.w_obs);
+        self.zeta_hat = base.zeta_hat + h * k.zeta_hat;
+        set_axpy(&mut self.w3, &base.w3, h, &k.w3);
+        self.alpha1_f = base.alpha1_f + k.alpha1_f * h;
+        self.omega_f = base.omega_f + h * k.omega_f;
+    }
+
+    #[inline]
+    fn add_scaled(&mut self, h: f64, k: &Self) {
+        self.x_hat += k.x_hat * h;
+        self.h_hat += h * k.h_hat;
+        add_scaled(&mut self.w_obs, h, &k.w_obs);
+        self.zeta_hat += h * k.zeta_hat;
+        add_scaled(&mut self.w3, h, &k.w3);
+        self.alpha1_f += k.alpha1_f * h;
+        self.omega_f += h * k.omega_f;
+    }
+}
+
+/// Plant and controller together: the state of the continuous-mode RK4.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosedLoopState<const N: usize> {
+    pub x: Vec4,
+    pub c: ControllerState<N>,
+}
+
+impl<const N: usize> OdeState for ClosedLoopState<N> {
+    #[inline]
+    fn set_axpy(&mut self, base: &Self, h: f64, k: &Self) {
+        self.x = base.x + k.x * h;
+        self.c.set_axpy(&base.c, h, &k.c);
+    }
+
+    #[inline]
+    fn add_scaled(&mut self, h: f64, k: &Self) {
+        self.x += k.x * h;
+        self.c.add_scaled(h, &k.c);
+    }
+}

@@ -1,0 +1,105 @@
+//! `Controller`: the observer and controller for a real-time loop, one
+//! `step(t, y_measured, truth=None) -> (u1, u2)` per sample.
+
+use heli_core::sampled::{SampledController, StepError};
+use heli_core::{Scenario, Vec2, Vec4};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{config_error, diverged_error, heli_error};
+
+enum AnyCtl {
+    N55(Box<SampledController<55>>),
+    N256(Box<SampledController<256>>),
+}
+
+macro_rules! with_ctl {
+    ($any:expr, $c:ident => $body:expr) => {
+        match $any {
+            AnyCtl::N55($c) => $body,
+            AnyCtl::N256($c) => $body,
+        }
+    };
+}
+
+/// The controller of a scenario, advanced by forward Euler over the time
+/// that elapsed between calls.
+#[pyclass(module = "heli._core")]
+pub struct Controller {
+    inner: AnyCtl,
+    needs_truth: bool,
+}
+
+#[pymethods]
+impl Controller {
+    #[new]
+    fn new(json: &str) -> PyResult<Self> {
+        let sc = Scenario::from_json(json).map_err(config_error)?;
+        let inner = match sc.rbf.nodes {
+            55 => AnyCtl::N55(Box::new(SampledController::new(&sc).map_err(config_error)?)),
+            256 => AnyCtl::N256(Box::new(SampledController::new(&sc).map_err(config_error)?)),
+            n => return Err(heli_error(format!("rbf.nodes = {n} is not built into this module"))),
+        };
+        let needs_truth = with_ctl!(&inner, c => c.needs_truth());
+        Ok(Self { inner, needs_truth })
+    }
+
+    /// True when the configuration asks for oracle signals, so that `step`
+    /// needs `truth = (theta, psi, theta_dot, psi_dot)`.
+    #[getter]
+    fn needs_truth(&self) -> bool {
+        self.needs_truth
+    }
+
+    /// One sample: `t` in s (increasing), `y_measured` the (possibly faulty)
+    /// pitch and yaw in rad; returns the command (u1, u2) in V.
+    #[pyo3(signature = (t, y_measured, truth=None))]
+    fn step(&mut self, t: f64, y_measured: (f64, f64), truth: Option<[f64; 4]>) -> PyResult<(f64, f64)> {
+        let truth = match (self.needs_truth, truth) {
+            (true, Some(x)) => Vec4::from(x),
+            (false, None) => Vec4::zeros(),
+            (true, None) => {
+                return Err(heli_error(
+                    "this configuration uses oracle signals (some observer/controller source is \"truth\"): \
+                     step() needs truth=(theta, psi, theta_dot, psi_dot)"
+                        .into(),
+                ))
+            }
+            (false, Some(_)) => {
+                return Err(heli_error(
+                    "this configuration uses no oracle signal: pass no truth to step()".into(),
+                ))
+            }
+        };
+        let y = Vec2::new(y_measured.0, y_measured.1);
+        match with_ctl!(&mut self.inner, c => c.step(t, &y, &truth)) {
+            Ok(out) => Ok((out.u[0], out.u[1])),
+            Err(StepError::TimeNotIncreasing(prev, now)) => {
+                Err(heli_error(format!("t must increase: got t = {now} after t = {prev}")))
+            }
+            Err(StepError::NonFiniteInput) => Err(heli_error(format!(
+                "non-finite input to step(): t = {t}, y_measured = {y_measured:?}"
+            ))),
+            Err(StepError::NonFiniteOutput) => Err(diverged_error(format!("the controller diverged at t = {t}"))),
+        }
+    }
+
+    /// Start again from the initial state at the next step.
+    fn reset(&mut self) {
+        with_ctl!(&mut self.inner, c => c.reset())
+    }
+
+    /// The observer and adaptive estimates now.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        with_ctl!(&self.inner, c => {
+            let s = c.state();
+            d.set_item("x_hat", s.x_hat.as_slice().to_vec())?;
+            d.set_item("h_hat", s.h_hat)?;
+            d.set_item("lambda_hat", s.lambda_hat())?;
+            d.set_item("zeta_hat", s.zeta_hat)?;
+            d.set_item("omega_f", s.omega_f)?;
+        });
+        Ok(d)
+    }
+}

@@ -1,0 +1,35 @@
+//! `heli._core`: thin PyO3 bindings of `heli_core`. Scenarios arrive as JSON
+//! (made by `heli.config`), are validated by the core, and run with the
+//! interpreter lock released; results leave as numpy arrays that own the
+//! Rust buffers.
+
+mod controller;
+mod errors;
+mod simulator;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+mod _core {
+    use super::*;
+
+    #[pymodule_export]
+    use crate::controller::Controller;
+    #[pymodule_export]
+    use crate::simulator::{open_loop, Simulator};
+
+    /// Raise `heli.errors.ConfigError` unless the JSON scenario is legal.
+    #[pyfunction]
+    fn validate_scenario(json: &str) -> PyResult<()> {
+        heli_core::Scenario::from_json(json).map(|_| ()).map_err(errors::config_error)
+    }
+
+    /// Node counts this build supports.
+    #[pymodule_export]
+    const SUPPORTED_NODES: [usize; 2] = heli_core::config::SUPPORTED_NODES;
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))
+    }
+}

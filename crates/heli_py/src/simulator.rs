@@ -1,0 +1,230 @@
+//! `Simulator` and `open_loop` for Python.
+
+use heli_core::metrics::Metrics;
+use heli_core::simulator::{self, Record, Sample};
+use heli_core::{Scenario, Vec4};
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::errors::{config_error, heli_error};
+
+/// The fixed-size simulators, one per supported node count.
+enum AnySim {
+    N55(Box<simulator::Simulator<55>>),
+    N256(Box<simulator::Simulator<256>>),
+}
+
+macro_rules! with_sim {
+    ($any:expr, $s:ident => $body:expr) => {
+        match $any {
+            AnySim::N55($s) => $body,
+            AnySim::N256($s) => $body,
+        }
+    };
+}
+
+/// Owned buffers for one rollout, handed to numpy without copying.
+struct Buffers {
+    t: Vec<f64>,
+    x: Vec<f64>,
+    x_hat: Vec<f64>,
+    x_d: Vec<f64>,
+    u: Vec<f64>,
+    u_applied: Vec<f64>,
+    y_f: Vec<f64>,
+    lambda_hat: Vec<f64>,
+    zeta_hat: Vec<f64>,
+}
+
+impl Buffers {
+    fn new(n: usize) -> Self {
+        let z = |k: usize| vec![0.0; k * n];
+        Self {
+            t: z(1),
+            x: z(4),
+            x_hat: z(4),
+            x_d: z(2),
+            u: z(2),
+            u_applied: z(2),
+            y_f: z(2),
+            lambda_hat: z(1),
+            zeta_hat: z(1),
+        }
+    }
+
+    fn record(&mut self) -> Record<'_> {
+        Record {
+            t: &mut self.t,
+            x: &mut self.x,
+            x_hat: &mut self.x_hat,
+            x_d: &mut self.x_d,
+            u: &mut self.u,
+            u_applied: &mut self.u_applied,
+            y_f: &mut self.y_f,
+            lambda_hat: &mut self.lambda_hat,
+            zeta_hat: &mut self.zeta_hat,
+        }
+    }
+
+    /// Keep the first `n` rows and hand every buffer to numpy.
+    fn into_dict<'py>(self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let columns = [
+            ("t", self.t, 1),
+            ("x", self.x, 4),
+            ("x_hat", self.x_hat, 4),
+            ("x_d", self.x_d, 2),
+            ("u", self.u, 2),
+            ("u_applied", self.u_applied, 2),
+            ("y_f", self.y_f, 2),
+            ("lambda_hat", self.lambda_hat, 1),
+            ("zeta_hat", self.zeta_hat, 1),
+        ];
+        for (name, mut v, width) in columns {
+            v.truncate(n * width);
+            let a = v.into_pyarray(py);
+            if width == 1 {
+                d.set_item(name, a)?;
+            } else {
+                d.set_item(name, a.reshape([n, width])?)?;
+            }
+        }
+        Ok(d)
+    }
+}
+
+fn sample_dict<'py>(py: Python<'py>, s: &Sample) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t", s.t)?;
+    for (name, v) in [("x", s.x.as_slice()), ("x_hat", s.x_hat.as_slice())] {
+        d.set_item(name, v.to_vec().into_pyarray(py))?;
+    }
+    for (name, v) in [("x_d", &s.x_d), ("u", &s.u), ("u_applied", &s.u_applied), ("y_f", &s.y_f)] {
+        d.set_item(name, v.as_slice().to_vec().into_pyarray(py))?;
+    }
+    d.set_item("lambda_hat", s.lambda_hat)?;
+    d.set_item("zeta_hat", s.zeta_hat)?;
+    Ok(d)
+}
+
+/// NaN (no samples) becomes None.
+fn opt(v: f64) -> Option<f64> {
+    (!v.is_nan()).then_some(v)
+}
+
+fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let list = |v: &[f64]| v.iter().map(|&x| opt(x)).collect::<Vec<_>>();
+    d.set_item("tracking_rms_pre", list(&m.tracking_rms_pre))?;
+    d.set_item("tracking_rms_post", list(&m.tracking_rms_post))?;
+    d.set_item("tracking_max_pre", list(&m.tracking_max_pre))?;
+    d.set_item("tracking_max_post", list(&m.tracking_max_post))?;
+    d.set_item("observer_rms_pre", list(&m.observer_rms_pre))?;
+    d.set_item("observer_rms_post", list(&m.observer_rms_post))?;
+    d.set_item("lambda_settle_time", opt(m.lambda_settle_time))?;
+    d.set_item("lambda_hat_final", opt(m.lambda_hat_final))?;
+    d.set_item("peak_u", list(&m.peak_u))?;
+    d.set_item("peak_u_applied", list(&m.peak_u_applied))?;
+    d.set_item("diverged", m.diverged)?;
+    d.set_item("t_diverged", opt(m.t_diverged))?;
+    d.set_item("t_last", m.t_last)?;
+    Ok(d)
+}
+
+/// A closed-loop simulation built from a validated JSON scenario.
+#[pyclass(module = "heli._core")]
+pub struct Simulator {
+    inner: AnySim,
+}
+
+#[pymethods]
+impl Simulator {
+    #[new]
+    fn new(json: &str) -> PyResult<Self> {
+        let sc = Scenario::from_json(json).map_err(config_error)?;
+        let inner = match sc.rbf.nodes {
+            55 => AnySim::N55(Box::new(simulator::Simulator::new(&sc).map_err(config_error)?)),
+            256 => AnySim::N256(Box::new(simulator::Simulator::new(&sc).map_err(config_error)?)),
+            n => return Err(heli_error(format!("rbf.nodes = {n} is not built into this module"))),
+        };
+        Ok(Self { inner })
+    }
+
+    /// The current time (s).
+    #[getter]
+    fn time(&self) -> f64 {
+        with_sim!(&self.inner, s => s.time())
+    }
+
+    #[getter]
+    fn diverged(&self) -> bool {
+        with_sim!(&self.inner, s => s.diverged())
+    }
+
+    /// Records from now to t_end, the current instant included.
+    #[getter]
+    fn records_remaining(&self) -> usize {
+        with_sim!(&self.inner, s => s.records_remaining())
+    }
+
+    /// The sample at the current instant, then advance one step (dt, or one
+    /// sample period in sampled mode). None once the run has diverged.
+    fn step<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let sample = with_sim!(&mut self.inner, s => {
+            let sample = s.sample();
+            if sample.is_some() {
+                s.advance();
+            }
+            sample
+        });
+        sample.map(|s| sample_dict(py, &s)).transpose()
+    }
+
+    /// Record `n` samples (default: to t_end) every record_dt, with the
+    /// interpreter lock released. Fewer rows come back if the run diverges.
+    #[pyo3(signature = (n=None))]
+    fn rollout<'py>(&mut self, py: Python<'py>, n: Option<usize>) -> PyResult<Bound<'py, PyDict>> {
+        let n = n.unwrap_or_else(|| with_sim!(&self.inner, s => s.records_remaining()));
+        let mut buffers = Buffers::new(n);
+        let inner = &mut self.inner;
+        let written = py.detach(|| with_sim!(inner, s => s.rollout(&mut buffers.record())));
+        buffers.into_dict(py, written)
+    }
+
+    /// The run's metrics so far (see heli.Result.metrics).
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        metrics_dict(py, &with_sim!(&self.inner, s => s.metrics()))
+    }
+}
+
+/// The plant alone under voltages `u` (n, 2) applied directly, RK4 with step
+/// `dt`; returns x of shape (n + 1, 4). `plant_json` is a `[plant]` section.
+#[pyfunction]
+pub fn open_loop<'py>(
+    py: Python<'py>,
+    plant_json: &str,
+    x0: [f64; 4],
+    u: PyReadonlyArray2<'py, f64>,
+    dt: f64,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let plant: heli_core::config::PlantParams = serde_json::from_str(plant_json)
+        .map_err(|e| config_error(heli_core::ConfigError::with_message("plant", "", format!("plant: {e}"))))?;
+    plant.validate("plant").map_err(config_error)?;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(config_error(heli_core::ConfigError::new("dt", dt, "must be > 0")));
+    }
+    let shape = u.shape();
+    if shape[1] != 2 {
+        return Err(config_error(heli_core::ConfigError::new("u", format!("shape {shape:?}"), "must have shape (n, 2)")));
+    }
+    let u = u.as_slice().map(<[f64]>::to_vec).unwrap_or_else(|_| u.as_array().iter().copied().collect());
+    if let Some(bad) = u.iter().find(|v| !v.is_finite()) {
+        return Err(config_error(heli_core::ConfigError::new("u", bad, "must be finite")));
+    }
+    let n = shape[0];
+    let mut out = vec![0.0; 4 * (n + 1)];
+    let x0 = Vec4::from(x0);
+    py.detach(|| simulator::open_loop(&plant, &x0, &u, dt, &mut out));
+    out.into_pyarray(py).reshape([n + 1, 4])
+}

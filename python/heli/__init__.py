@@ -1,0 +1,50 @@
+"""heli: neuro-adaptive fault-tolerant control of the 2-DOF helicopter
+(Quanser Aero 2) with a sensor gain fault and an unknown dead zone.
+
+The numerics run in the Rust core (``heli._core``); this package holds the
+configuration, presets, results and command line. matplotlib and hardware
+libraries are imported only when used."""
+
+from __future__ import annotations
+
+from ._core import SUPPORTED_NODES, Controller, __version__
+from .config import (
+    Controller as ControllerConfig,
+    DeadZone,
+    Fault,
+    Network,
+    Observer,
+    PlantParams,
+    Rbf,
+    Reference,
+    Saturation,
+    Scenario,
+    Simulation,
+    load_scenario,
+)
+from .errors import ConfigError, DivergedError, HardwareError, HeliError
+from .presets import preset, presets
+from .result import Result, load_result
+from .simulate import open_loop, simulate, simulator
+
+__all__ = [
+    "__version__",
+    "SUPPORTED_NODES",
+    # configuration
+    "Scenario", "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
+    "Observer", "ControllerConfig", "Reference", "Simulation", "load_scenario",
+    "preset", "presets",
+    # running
+    "simulate", "simulator", "open_loop", "Result", "load_result",
+    "Controller", "controller",
+    # errors
+    "HeliError", "ConfigError", "DivergedError", "HardwareError",
+]
+
+
+def controller(scenario: Scenario) -> Controller:
+    """The scenario's observer and controller for a real-time loop:
+    ``step(t, y_measured, truth=None) -> (u1, u2)``."""
+    import json
+
+    return Controller(json.dumps(scenario.to_dict()))

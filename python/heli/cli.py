@@ -1,0 +1,95 @@
+"""The ``heli`` command: ``heli scenarios``, ``heli simulate``, ``heli --version``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from .errors import HeliError
+
+__all__ = ["main"]
+
+
+def _scenario(spec: str):
+    """A preset name or a path to a scenario TOML file."""
+    from .config import load_scenario
+    from .presets import preset, presets
+
+    if spec in presets():
+        return preset(spec)
+    if os.path.exists(spec):
+        return load_scenario(spec)
+    raise HeliError(f"{spec!r} is neither a preset (see `heli scenarios`) nor a file")
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .presets import preset, presets
+
+    for name in presets():
+        print(f"{name:28s} {preset(name).description}")
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .simulate import simulate
+
+    scenario = _scenario(args.scenario)
+    result = simulate(scenario)
+    name = scenario.name or Path(args.scenario).stem
+    m = result.metrics
+    if result.diverged:
+        print(f"{name}: DIVERGED at t = {m['t_diverged']:.4g} s")
+    else:
+        fmt = lambda v: "n/a" if v is None else f"{v:.4g}"  # noqa: E731
+        print(f"{name}: tracking RMS before/after Tf  theta {fmt(m['tracking_rms_pre'][0])}/"
+              f"{fmt(m['tracking_rms_post'][0])} rad, psi {fmt(m['tracking_rms_pre'][1])}/"
+              f"{fmt(m['tracking_rms_post'][1])} rad")
+        print(f"{name}: lambda_hat final {fmt(m['lambda_hat_final'])}, settles within 2 % "
+              f"{fmt(m['lambda_settle_time'])} s after Tf; peak |u| {fmt(m['peak_u'][0])}, "
+              f"{fmt(m['peak_u'][1])} V")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        result.save(out / f"{name}.npz")
+        scenario.save(out / f"{name}.toml")
+        (out / f"{name}.metrics.json").write_text(json.dumps(m, indent=2))
+        if args.plot:
+            from .plotting import plot_result
+
+            plot_result(result, out / f"{name}.png")
+        print(f"wrote {out}/{name}.*")
+    elif args.plot:
+        raise HeliError("--plot needs --out DIR to write the figure into")
+    return 1 if result.diverged else 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    from . import __version__
+
+    p = argparse.ArgumentParser(prog="heli", description=__doc__)
+    p.add_argument("--version", action="version", version=f"heli {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("scenarios", help="list the presets")
+    s.set_defaults(func=_cmd_scenarios)
+    s = sub.add_parser("simulate", help="simulate a preset or a scenario file")
+    s.add_argument("scenario", help="preset name or scenario .toml")
+    s.add_argument("--out", help="directory for the result (.npz), scenario (.toml) and metrics")
+    s.add_argument("--plot", action="store_true", help="also write a figure (needs --out)")
+    s.set_defaults(func=_cmd_simulate)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except HeliError as e:
+        print(f"heli: error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

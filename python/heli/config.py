@@ -1,0 +1,353 @@
+"""Scenarios: a tree of frozen dataclasses mirroring ``docs/scenario.md``.
+
+Field names are the TOML keys. Conversion from plain data is generic, driven by
+each field's annotation: ``float`` (ints accepted, bools refused), ``int``,
+``bool``, ``str``, ``Literal[...]`` (the allowed string options, kept only
+here), fixed- or variable-length tuples, nested sections, and
+``Annotated[..., _BROADCAST]`` for per-channel 2-vectors that accept a scalar.
+Structural errors name the dotted path; range and cross-field rules live in the
+Rust core (``heli._core.validate_scenario``), run on every :class:`Scenario`.
+"""
+
+from __future__ import annotations
+
+import json
+import numbers
+import os
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, is_dataclass
+from functools import cache
+from typing import Annotated, Any, Literal, get_args, get_origin, get_type_hints
+
+import tomli_w
+
+from .errors import ConfigError
+
+__all__ = [
+    "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
+    "Observer", "Controller", "Reference", "Simulation", "Scenario",
+    "load_scenario",
+]
+
+_BROADCAST = object()  # Annotated marker: a scalar is repeated to every entry
+_PerChannel = Annotated[tuple[float, float], _BROADCAST]  # (pitch, yaw)
+_State = tuple[float, float, float, float]  # [theta, psi, theta_dot, psi_dot]
+_Truth = Literal["truth", "innovation"]
+_TruthOrZero = Literal["truth", "zero"]
+
+
+def _is_real(v: object) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+
+def _describe(tp: Any, plural: bool = False) -> str:
+    """Plain-English name of an annotation, for error messages."""
+    if get_origin(tp) is Annotated:
+        inner = _describe(get_args(tp)[0], plural)
+        return f"a number or {inner}" if _BROADCAST in tp.__metadata__ else inner
+    if get_origin(tp) is Literal:
+        return "one of " + ", ".join(repr(a) for a in get_args(tp))
+    if get_origin(tp) is tuple:
+        args = get_args(tp)
+        count = "" if args[-1] is Ellipsis else f"{len(args)} "
+        return ("lists of " if plural else "a list of ") + count + _describe(args[0], True)
+    names = {float: "number", int: "integer", bool: "boolean", str: "string"}
+    name = names.get(tp, "table")
+    return name + "s" if plural else ("an " if name[0] in "ai" else "a ") + name
+
+
+def _convert(tp: Any, value: Any, path: str) -> Any:
+    """``value`` as the annotation ``tp`` demands, or ConfigError naming ``path``."""
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        value = value.tolist()  # numpy arrays and scalars
+    origin = get_origin(tp)
+    if origin is Annotated:
+        base = get_args(tp)[0]
+        broadcast = _BROADCAST in tp.__metadata__ and _is_real(value)
+        try:
+            return _convert(base, [value] * len(get_args(base)) if broadcast else value, path)
+        except ConfigError:
+            pass  # re-raised below, the message naming the scalar form too
+    elif origin is Literal:
+        if isinstance(value, str) and value in get_args(tp):
+            return value
+    elif origin is tuple:
+        args = get_args(tp)
+        if isinstance(value, (list, tuple)):
+            n = len(value) if args[-1] is Ellipsis else len(args)
+            if len(value) == n:
+                try:
+                    return tuple(_convert(args[0], v, path) for v in value)
+                except ConfigError:
+                    pass
+    elif is_dataclass(tp):
+        if isinstance(value, tp):
+            return value
+        if isinstance(value, Mapping):
+            return _build(tp, value, path)
+    elif tp is float:
+        if _is_real(value):
+            return float(value)
+    elif tp is int:
+        if isinstance(value, numbers.Integral) and not isinstance(value, bool):
+            return int(value)
+    elif isinstance(value, tp):  # bool, str
+        return value
+    raise ConfigError(path, value, f"{path} must be {_describe(tp)}, got {value!r}")
+
+
+@cache
+def _hints(cls: type) -> dict[str, Any]:
+    """Field name -> resolved annotation, in declaration order."""
+    hints = get_type_hints(cls, include_extras=True)
+    return {f.name: hints[f.name] for f in fields(cls)}
+
+
+def _build(cls: type, data: Mapping, path: str) -> Any:
+    """Instance of section ``cls`` from a mapping at ``path``; missing keys default."""
+    hints, kwargs = _hints(cls), {}
+    for key, value in data.items():
+        at = f"{path}.{key}" if path else str(key)
+        if key not in hints:
+            raise ConfigError(at, value, f"unknown key '{at}'")
+        kwargs[key] = _convert(hints[key], value, at)
+    return cls(**kwargs)
+
+
+def _plain(value: Any) -> Any:
+    """Nested dicts and lists (JSON/TOML-ready) from sections and tuples."""
+    if is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _plain(getattr(value, f.name)) for f in fields(value)}
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    return value
+
+
+class _Section:
+    """Generic behaviour of every section: coercion on construction, dict I/O."""
+
+    def __post_init__(self) -> None:
+        for name, tp in _hints(type(self)).items():
+            object.__setattr__(self, name, _convert(tp, getattr(self, name), name))
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Any:
+        """Strict construction from plain data (see the module docstring)."""
+        if not isinstance(data, Mapping):
+            raise ConfigError("", data, f"{cls.__name__} must be a table, got {data!r}")
+        return _build(cls, data, "")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every key, arrays as lists; the inverse of :meth:`from_dict`."""
+        return _plain(self)
+
+
+@dataclass(frozen=True)
+class PlantParams(_Section):
+    """Helicopter parameters of (1)-(7); used for the true plant and the model."""
+
+    m: float = 1.075
+    G: float = 9.81
+    l: float = 0.0025
+    Jp: float = 0.0232
+    Jy: float = 0.0238
+    Kpp: float = 0.0011
+    Kpy: float = 0.0021
+    Kyp: float = -0.0027
+    Kyy: float = 0.0022
+    Dpp: float = 0.0071
+    Dyy: float = 0.0220
+    Ksp: float = 0.0
+    gravity: bool = True
+    uncertainty: float = 0.0
+
+    @classmethod
+    def paper(cls) -> PlantParams:
+        """The paper's simulation set, Section IV (first paragraph): m, Jp, Jy, l
+        of the Aero 2, Kpp..Kyy, Dpp, Dyy of the first-generation Aero (NOTES.md);
+        no stiffness, gravity term -m G l cos(theta) as printed in (1)."""
+        return cls()
+
+    @classmethod
+    def aero2(cls) -> PlantParams:
+        """Quanser's identified Aero 2 (``aero2_parameters.m``,
+        ``aero2_parameters_id.m``, Quanser_Academic_Resources; see
+        /work/shared/aero2/IO.md): Mb, Dm as l, CAD inertias, identified thrust
+        and damping gains and pitch stiffness Ksp, which replaces gravity."""
+        return cls(m=1.07, G=9.81, l=0.0024, Jp=0.0232, Jy=0.0238, Kpp=0.00321,
+                   Kpy=0.00137, Kyp=-0.00319, Kyy=0.00610, Dpp=0.00199,
+                   Dyy=0.00192, Ksp=0.00744, gravity=False)
+
+
+@dataclass(frozen=True)
+class DeadZone(_Section):
+    """Asymmetric per-channel dead zone O(u) of (8)."""
+
+    enabled: bool = True
+    br: _PerChannel = (1.5, 1.5)
+    bl: _PerChannel = (1.45, 1.45)
+    hr: _PerChannel = (0.5, 0.5)
+    hl: _PerChannel = (-0.4, -0.4)
+
+
+@dataclass(frozen=True)
+class Saturation(_Section):
+    """Voltage clamp applied before the dead zone (Section V: +-24 V)."""
+
+    enabled: bool = False
+    limit: _PerChannel = (24.0, 24.0)
+
+
+@dataclass(frozen=True)
+class Fault(_Section):
+    """Sensor gain fault (18): y_f = lam x1 for t > Tf, healthy (1) before."""
+
+    lam: _PerChannel = (0.6, 0.6)
+    Tf: float = 10.0
+
+
+@dataclass(frozen=True)
+class Network(_Section):
+    """One Gaussian RBF network (16): centres by ``layout``, common ``width``."""
+
+    layout: Literal["grid", "diagonal", "explicit"] = "grid"
+    half_range: tuple[float, ...] = (0.5, 0.5, 1.0, 1.0)
+    width: float = 1.0
+    centres: tuple[tuple[float, ...], ...] = ()
+
+
+@dataclass(frozen=True)
+class Rbf(_Section):
+    """The observer's network (26) on x_hat (4 inputs) and the controller's (51)
+    on X (8 inputs), both with ``nodes`` nodes."""
+
+    nodes: int = 256
+    observer: Network = field(default_factory=Network)
+    controller: Network = field(
+        default_factory=lambda: Network(half_range=(0.5, 0.5, 1.0, 1.0) * 2))
+
+
+@dataclass(frozen=True)
+class Observer(_Section):
+    """State observer (22)-(24), fault law (33), weight laws (34)-(35)."""
+
+    P11: float = 500.0
+    P12: float = 500.0
+    P21: float = 1.0
+    P22: float = 1.0
+    Lambda1: float = 15.0
+    Lambda2: float = 15.0
+    lambda1: float = 0.1
+    lambda2: float = 0.1
+    r1: float = 0.8
+    r2: float = 0.01
+    h0: float = 1.0
+    x_hat0: _State = (0.0, 0.0, 0.0, 0.0)
+    h_law: Literal["corrected", "printed"] = "corrected"
+    e_pos: _Truth = "truth"
+    e_vel: _TruthOrZero = "truth"
+    dead_zone_signal: Literal["truth", "command"] = "truth"
+
+
+@dataclass(frozen=True)
+class Controller(_Section):
+    """Backstepping controller (43)-(57); comparison controller (65)-(67)."""
+
+    kind: Literal["proposed", "comparison", "no_fault_compensation"] = "proposed"
+    c1: _PerChannel = (40.0, 40.0)
+    c2: _PerChannel = (50.0, 50.0)
+    lambda3: float = 0.0018
+    sigma3: float = 0.001
+    lambda4: float = 1.5
+    sigma4: float = 0.01
+    epsilon: float = 0.25
+    zeta0: float = 1.0
+    d1: float = 0.25
+    lambda5: float = 1.5
+    sigma5: float = 0.01
+    omega0: float = 0.0
+    c2_sign: Literal["lyapunov", "printed"] = "lyapunov"
+    alpha1_dot: Literal["analytic", "filter"] = "analytic"
+    alpha1_iterations: int = 3
+    filter_tau: float = 0.005
+    z1: Literal["hhat_yf", "truth"] = "hhat_yf"
+    e5: _TruthOrZero = "truth"
+    network_input: Literal["truth", "estimate"] = "truth"
+
+
+@dataclass(frozen=True)
+class Reference(_Section):
+    """Desired trajectory x_d = offset + amplitude sin(omega t + phase)."""
+
+    amplitude: _PerChannel = (0.28, 0.33)
+    omega: _PerChannel = (1.0, 1.0)
+    phase: _PerChannel = (0.0, 0.0)
+    offset: _PerChannel = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Simulation(_Section):
+    """Integration settings (see docs/model.md, "Integration")."""
+
+    t_end: float = 30.0
+    dt: float = 1e-4
+    mode: Literal["continuous", "sampled"] = "continuous"
+    sample_rate: float = 1000.0
+    record_dt: float = 1e-3
+    x0: _State = (0.0, 0.0, 0.0, 0.0)
+    divergence_limit: float = 1000.0
+
+
+@dataclass(frozen=True)
+class Scenario(_Section):
+    """A complete, validated run description (one TOML file)."""
+
+    name: str = ""
+    description: str = ""
+    plant: PlantParams = field(default_factory=PlantParams.paper)
+    model: PlantParams = field(default_factory=PlantParams.paper)
+    dead_zone: DeadZone = field(default_factory=DeadZone)
+    saturation: Saturation = field(default_factory=Saturation)
+    fault: Fault = field(default_factory=Fault)
+    rbf: Rbf = field(default_factory=Rbf)
+    observer: Observer = field(default_factory=Observer)
+    controller: Controller = field(default_factory=Controller)
+    reference: Reference = field(default_factory=Reference)
+    simulation: Simulation = field(default_factory=Simulation)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _validate(self)
+
+    def with_(self, overrides: Mapping[str, Any]) -> Scenario:
+        """A new validated scenario with ``{"dotted.path": value}`` set; a section
+        path ("plant") takes a section or a table, which replaces it whole."""
+        data = self.to_dict()
+        for path, value in overrides.items():
+            *parents, leaf = path.split(".")
+            node: Any = data
+            for key in parents:
+                node = node.get(key) if isinstance(node, dict) else None
+            if not isinstance(node, dict) or leaf not in node:
+                raise ConfigError(path, value, f"unknown key '{path}'")
+            node[leaf] = _plain(value)
+        return type(self).from_dict(data)
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write as TOML, every key present; ``load_scenario`` gives it back equal."""
+        with open(path, "wb") as f:
+            tomli_w.dump(self.to_dict(), f)
+
+
+def _validate(scenario: Scenario) -> None:
+    """Range and cross-field rules, in the Rust core (raises ConfigError)."""
+    from heli import _core
+
+    _core.validate_scenario(json.dumps(scenario.to_dict()))
+
+
+def load_scenario(path: str | os.PathLike) -> Scenario:
+    """Read a scenario TOML file (missing keys default, unknown keys are errors)."""
+    with open(path, "rb") as f:
+        return Scenario.from_dict(tomllib.load(f))

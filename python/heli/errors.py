@@ -1,0 +1,32 @@
+"""The exceptions raised by heli; all derive from :class:`HeliError`."""
+
+from __future__ import annotations
+
+__all__ = ["HeliError", "ConfigError", "DivergedError", "HardwareError"]
+
+
+class HeliError(Exception):
+    """Base class of every error heli raises."""
+
+
+class ConfigError(HeliError, ValueError):
+    """An illegal scenario: ``field`` is the dotted path (``"observer.P11"``),
+    ``value`` the offending value, ``str()`` the full message
+    (``"observer.P11 must be > 0, got -5"``)."""
+
+    def __init__(self, field: str, value: object, message: str) -> None:
+        super().__init__(field, value, message)  # args kept so the error pickles
+        self.field = field
+        self.value = value
+        self.message = message
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class DivergedError(HeliError):
+    """A run left the divergence limit (``simulation.divergence_limit``)."""
+
+
+class HardwareError(HeliError):
+    """The hardware backend failed (card, watchdog, missed samples)."""

@@ -1,0 +1,132 @@
+"""The paper's cases as scenarios: a Section IV base, a Section V base derived
+from it, and small per-case overrides. Built on demand by :func:`preset`."""
+
+from __future__ import annotations
+
+from functools import cache
+from typing import Any
+
+from .config import PlantParams, Scenario
+from .errors import ConfigError
+
+__all__ = ["presets", "preset"]
+
+
+def _at(section: str, **values: Any) -> dict[str, Any]:
+    """Dotted overrides ``{"section.key": value}`` for one section."""
+    return {f"{section}.{k}": v for k, v in values.items()}
+
+
+def _r(r1: float, r2: float) -> dict[str, Any]:
+    """The fault-law gains of (33) that Cases 1, 2, 4 and 5 vary."""
+    return _at("observer", r1=r1, r2=r2)
+
+
+# Section IV, simulation. Cases A.1-A.3 state no controller: they use Case B's.
+_SECTION_IV: dict[str, Any] = {
+    "plant": PlantParams.paper(), "model": PlantParams.paper(),
+    **_at("dead_zone", enabled=True, br=1.5, bl=1.45, hr=0.5, hl=-0.4),
+    "saturation.enabled": False,
+    **_at("fault", lam=0.6, Tf=10.0),
+    "rbf.nodes": 256, "rbf.observer.layout": "grid", "rbf.controller.layout": "grid",
+    **_at("observer", P11=500.0, P12=500.0, P21=1.0, P22=1.0, Lambda1=15.0,
+          Lambda2=15.0, lambda1=0.1, lambda2=0.1, r1=0.8, r2=0.01),
+    **_at("controller", kind="proposed", c1=40.0, c2=50.0, lambda3=0.0018,
+          sigma3=0.001, lambda4=1.5, sigma4=0.01, epsilon=0.25, d1=0.25,
+          lambda5=1.5, sigma5=0.01),
+    **_at("reference", amplitude=(0.28, 0.33), omega=1.0, phase=0.0, offset=0.0),
+    **_at("simulation", t_end=30.0, dt=1e-4, record_dt=1e-3, x0=(0.0,) * 4),
+}
+
+# Section V, the experiment, reproduced in simulation; applied on Section IV.
+_SECTION_V: dict[str, Any] = {
+    "plant": PlantParams.aero2(), "model": PlantParams.paper(),
+    **_at("saturation", enabled=True, limit=24.0),
+    "fault.lam": 0.7,
+    "rbf.nodes": 55, "rbf.observer.layout": "diagonal",
+    "rbf.controller.layout": "diagonal",
+    **_at("observer", P11=450.0, P12=450.0, P21=1.0, P22=1.0, Lambda1=15.0,
+          Lambda2=15.0, lambda1=0.8, lambda2=0.8, r1=0.15, r2=1e-4),
+    **_at("controller", c1=18.0, c2=19.0, lambda3=0.015, sigma3=0.01,
+          lambda4=10.0, sigma4=0.6, epsilon=0.25, lambda5=10.0, sigma5=0.6),
+}
+
+_NOTE = {
+    "IV": "Section IV simulation parameters.",
+    "V": ("Section V experiment, simulated: plant = Quanser's identified Aero 2 "
+          "(PlantParams.aero2), model = the Section IV set the paper says it "
+          "used, 55 diagonal RBF nodes, 24 V saturation, lambda = 0.7; the "
+          "fan's wind disturbance is not modelled."),
+}
+_CASE_A = "Case A, observer accuracy; Case B controller gains (the paper gives none for Case A)."
+_ERRATUM_45 = " The paper's 'Cases 1 and 2' in Section V read 'Cases 4 and 5'."
+
+# name -> (section, description, overrides)
+_PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
+    "case_1_1": ("IV", f"Case 1.1 (Fig. 3), r1 = 0.8, r2 = 0.001: {_CASE_A}", _r(0.8, 0.001)),
+    "case_1_2": ("IV", f"Case 1.2 (Fig. 3), r1 = 0.8, r2 = 0.01: {_CASE_A}", _r(0.8, 0.01)),
+    "case_1_3": ("IV", f"Case 1.3 (Fig. 3), r1 = 0.8, r2 = 0.1: {_CASE_A}", _r(0.8, 0.1)),
+    "case_2_1": ("IV", f"Case 2.1 (Fig. 4), r1 = 0.08, r2 = 0.01: {_CASE_A}", _r(0.08, 0.01)),
+    "case_2_2": ("IV", f"Case 2.2 (Fig. 4), r1 = 0.8, r2 = 0.01: {_CASE_A}", _r(0.8, 0.01)),
+    "case_2_3": ("IV", f"Case 2.3 (Fig. 4), r1 = 1.8, r2 = 0.01: {_CASE_A}", _r(1.8, 0.01)),
+    "case_3_1": ("IV", f"Case 3.1 (Fig. 5), fault at Tf = 10 s: {_CASE_A}", {"fault.Tf": 10.0}),
+    "case_3_2": ("IV", f"Case 3.2 (Fig. 5), fault at Tf = 15 s: {_CASE_A}", {"fault.Tf": 15.0}),
+    "case_b_proposed": ("IV", "Case B (Fig. 6): the proposed controller (43)-(57).", {}),
+    "case_b_comparison": ("IV", "Case B (Fig. 6): the adaptive dead-zone compensation "
+                          "controller of [40], (65)-(67).", {"controller.kind": "comparison"}),
+    "case_c_proposed": ("IV", "Case C (Fig. 7): the proposed controller, with fault "
+                        "compensation.", {}),
+    "case_c_no_compensation": ("IV", "Case C (Fig. 7): the proposed controller without "
+                               "fault compensation (h_hat held at 1).",
+                               {"controller.kind": "no_fault_compensation"}),
+    "case_4_1": ("V", "Case 4.1 (Fig. 9), r1 = 0.15, r2 = 1e-5: observer accuracy."
+                 + _ERRATUM_45, _r(0.15, 1e-5)),
+    "case_4_2": ("V", "Case 4.2 (Fig. 9), r1 = 0.15, r2 = 1e-4: observer accuracy. "
+                 "Erratum: the paper prints r2 = 0.001 for both Cases 4.2 and 4.3; "
+                 "the middle value is 1e-4, which it later calls optimal."
+                 + _ERRATUM_45, _r(0.15, 1e-4)),
+    "case_4_3": ("V", "Case 4.3 (Fig. 9), r1 = 0.15, r2 = 1e-3: observer accuracy."
+                 + _ERRATUM_45, _r(0.15, 1e-3)),
+    "case_5_1": ("V", "Case 5.1 (Fig. 10), r1 = 0.05, r2 = 1e-5: observer accuracy."
+                 + _ERRATUM_45, _r(0.05, 1e-5)),
+    "case_5_2": ("V", "Case 5.2 (Fig. 10), r1 = 0.15, r2 = 1e-5: observer accuracy."
+                 + _ERRATUM_45, _r(0.15, 1e-5)),
+    "case_5_3": ("V", "Case 5.3 (Fig. 10), r1 = 0.25, r2 = 1e-4 as printed (r2 is "
+                 "not held constant across Case 5): observer accuracy."
+                 + _ERRATUM_45, _r(0.25, 1e-4)),
+    "case_6_1": ("V", "Case 6.1 (Fig. 11), fault at Tf = 10 s: observer accuracy.",
+                 {"fault.Tf": 10.0}),
+    "case_6_2": ("V", "Case 6.2 (Fig. 11), fault at Tf = 15 s: observer accuracy.",
+                 {"fault.Tf": 15.0}),
+    "exp_b_proposed": ("V", "Experiment (Fig. 12): the proposed controller.", {}),
+    "exp_b_comparison": ("V", "Experiment (Fig. 12): the adaptive dead-zone compensation "
+                         "controller of [40], (65)-(67).", {"controller.kind": "comparison"}),
+    "exp_c_proposed": ("V", "Experiment (Fig. 13): the proposed controller, with fault "
+                       "compensation.", {}),
+    "exp_c_no_compensation": ("V", "Experiment (Fig. 13): the proposed controller without "
+                              "fault compensation (h_hat held at 1).",
+                              {"controller.kind": "no_fault_compensation"}),
+}
+
+
+@cache
+def _base(section: str) -> Scenario:
+    """The validated Section IV or Section V base scenario."""
+    if section == "IV":
+        return Scenario().with_(_SECTION_IV)
+    return _base("IV").with_(_SECTION_V)
+
+
+def presets() -> list[str]:
+    """Names of every preset, in the paper's order."""
+    return list(_PRESETS)
+
+
+def preset(name: str) -> Scenario:
+    """The scenario of one paper case (see :func:`presets` for the names)."""
+    if name not in _PRESETS:
+        raise ConfigError("preset", name,
+                          f"unknown preset {name!r}; expected one of: {', '.join(_PRESETS)}")
+    section, description, overrides = _PRESETS[name]
+    return _base(section).with_(
+        {**overrides, "name": name, "description": f"{description} {_NOTE[section]}"})

@@ -1,0 +1,110 @@
+"""The outcome of a run: trajectories as numpy arrays, its metrics and the
+scenario that produced it, saved to and loaded from one ``.npz`` file."""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .config import Scenario
+
+__all__ = ["Result", "load_result", "SIGNALS", "METRIC_NAMES"]
+
+#: The trajectories of a result, with their column names.
+SIGNALS: dict[str, tuple[str, ...]] = {
+    "t": (),
+    "x": ("theta", "psi", "theta_dot", "psi_dot"),
+    "x_hat": ("theta", "psi", "theta_dot", "psi_dot"),
+    "x_d": ("theta", "psi"),
+    "u": ("pitch", "yaw"),
+    "u_applied": ("pitch", "yaw"),
+    "y_f": ("theta", "psi"),
+    "lambda_hat": (),
+    "zeta_hat": (),
+}
+
+#: Metrics that are numbers (or lists of numbers) for a run that did not diverge.
+METRIC_NAMES = (
+    "tracking_rms_pre", "tracking_rms_post", "tracking_max_pre", "tracking_max_post",
+    "observer_rms_pre", "observer_rms_post", "lambda_settle_time", "lambda_hat_final",
+    "peak_u", "peak_u_applied",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class Result:
+    """Arrays ``t`` (n,), ``x`` (n,4), ``x_hat`` (n,4), ``x_d`` (n,2), ``u`` (n,2,
+    the command), ``u_applied`` (n,2, after saturation and dead zone), ``y_f``
+    (n,2), ``lambda_hat`` (n,), ``zeta_hat`` (n,); ``metrics`` (see
+    ``docs/metrics`` in the README); ``status`` is ``"ok"`` or ``"diverged"``.
+
+    A diverged run keeps its trajectory up to the last sane sample, and its
+    numeric metrics are ``None``: they are not numbers to compare."""
+
+    scenario: Scenario
+    t: np.ndarray
+    x: np.ndarray
+    x_hat: np.ndarray
+    x_d: np.ndarray
+    u: np.ndarray
+    u_applied: np.ndarray
+    y_f: np.ndarray
+    lambda_hat: np.ndarray
+    zeta_hat: np.ndarray
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def diverged(self) -> bool:
+        return bool(self.metrics.get("diverged", False))
+
+    @property
+    def status(self) -> str:
+        return "diverged" if self.diverged else "ok"
+
+    @property
+    def tracking_error(self) -> np.ndarray:
+        """x1 - x_d, (n, 2)."""
+        return self.x[:, :2] - self.x_d
+
+    @property
+    def observer_error(self) -> np.ndarray:
+        """x - x_hat, (n, 4): e1..e4 of (27)."""
+        return self.x - self.x_hat
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {name: getattr(self, name) for name in SIGNALS}
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write arrays, metrics and scenario to one ``.npz`` file."""
+        from . import __version__
+
+        meta = {"scenario": self.scenario.to_dict(), "metrics": self.metrics, "version": __version__}
+        with open(path, "wb") as f:
+            np.savez_compressed(f, **self.arrays(), meta=np.array(json.dumps(meta)))
+
+    def to_xarray(self):
+        """An ``xarray.Dataset`` with dimensions time, state and channel."""
+        try:
+            import xarray as xr
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Result.to_xarray needs xarray: pip install 'heli[data]'") from e
+        coords = {"time": self.t, "state": list(SIGNALS["x"]), "channel": ["pitch", "yaw"]}
+        dims = {4: ("time", "state"), 2: ("time", "channel")}
+        data = {
+            name: (dims[a.shape[1]] if a.ndim == 2 else ("time",), a)
+            for name, a in self.arrays().items() if name != "t"
+        }
+        attrs = {"scenario": json.dumps(self.scenario.to_dict()), "metrics": json.dumps(self.metrics)}
+        return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def load_result(path: str | os.PathLike) -> Result:
+    """Read a result written by :meth:`Result.save`."""
+    with np.load(path, allow_pickle=False) as z:
+        meta = json.loads(str(z["meta"]))
+        arrays = {name: z[name] for name in SIGNALS}
+    return Result(scenario=Scenario.from_dict(meta["scenario"]), metrics=meta["metrics"], **arrays)

@@ -1,0 +1,579 @@
+"""Independent numpy reference of the `heli` closed loop (continuous mode).
+
+Written from ``docs/model.md`` and ``docs/scenario.md`` only -- deliberately not
+from the Rust core -- so that ``tests/test_reference_impl.py`` compares two
+transcriptions of the same specification. Equation numbers are the paper's
+("Neuro-Learning Based Fault-Tolerant Control of a 2-DOF Helicopter System With
+Sensor Fault and Unknown Dead Zone").
+
+Entry point: :func:`simulate_reference`, which takes a scenario as the nested
+dict of ``docs/scenario.md`` (``Scenario.to_dict()``) and returns the recorded
+signals as numpy arrays. :func:`default_scenario` builds the documented
+defaults (the ``case_b_proposed`` values) by hand, for runs without ``heli``.
+
+Closed-loop state (one flat vector, integrated by classical RK4 with step dt)::
+
+    y = [x (4), x_hat (4), h_hat, W_obs (N x 2, row-major), zeta_hat,
+         W3 (N x 2, row-major), alpha1_f (2), Omega_f]
+
+The control u is recomputed inside every RK4 stage from that stage's state.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["simulate_reference", "default_scenario", "ClosedLoop"]
+
+
+# --------------------------------------------------------------------------
+# small helpers
+# --------------------------------------------------------------------------
+def _vec(value, n: int = 2) -> np.ndarray:
+    """A per-channel vector; a scalar is broadcast (docs/scenario.md)."""
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 0:
+        return np.full(n, float(a))
+    if a.shape != (n,):
+        raise ValueError(f"expected a scalar or a length-{n} vector, got shape {a.shape}")
+    return a.copy()
+
+
+def _choice(value, allowed, key):
+    if value not in allowed:
+        raise ValueError(f"{key} = {value!r}: expected one of {allowed}")
+    return value
+
+
+# --------------------------------------------------------------------------
+# Plant (1)-(7)
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class PlantModel:
+    """One parameter set of (1)-(2) (the true ``plant`` or the believed ``model``)."""
+
+    m: float
+    G: float
+    l: float
+    Jp: float
+    Jy: float
+    Kpp: float
+    Kpy: float
+    Kyp: float
+    Kyy: float
+    Dpp: float
+    Dyy: float
+    Ksp: float
+    gravity: bool
+    uncertainty: float
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "PlantModel":
+        return cls(
+            m=float(d["m"]), G=float(d["G"]), l=float(d["l"]),
+            Jp=float(d["Jp"]), Jy=float(d["Jy"]),
+            Kpp=float(d["Kpp"]), Kpy=float(d["Kpy"]),
+            Kyp=float(d["Kyp"]), Kyy=float(d["Kyy"]),
+            Dpp=float(d["Dpp"]), Dyy=float(d["Dyy"]),
+            Ksp=float(d["Ksp"]), gravity=bool(d["gravity"]),
+            uncertainty=float(d["uncertainty"]),
+        )
+
+    def drift_input(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A(x) (2,) and B(x) (2, 2) of (6)-(7), with erratum 1 of NOTES.md.
+
+        a11 = -g m G l cos(th) - Ksp th - Dpp th' - m l^2 psi'^2 sin(th) cos(th)
+        a12 = Jp + m l^2
+        a21 = -Dyy psi' + 2 m l^2 th' psi' sin(th) cos(th)
+        a22 = Jy + m l^2 cos(th)^2
+        A = [a11/a12, a21/a22],  B = [[Kpp, Kpy]/a12, [Kyp, Kyy]/a22]
+        """
+        th, _psi, thd, psid = x
+        s, c = math.sin(th), math.cos(th)
+        ml2 = self.m * self.l * self.l
+        g_on = 1.0 if self.gravity else 0.0
+        a11 = (-g_on * self.m * self.G * self.l * c - self.Ksp * th
+               - self.Dpp * thd - ml2 * psid * psid * s * c)
+        a12 = self.Jp + ml2
+        a21 = -self.Dyy * psid + 2.0 * ml2 * thd * psid * s * c
+        a22 = self.Jy + ml2 * c * c
+        A = np.array([a11 / a12, a21 / a22])
+        B = np.array([[self.Kpp / a12, self.Kpy / a12],
+                      [self.Kyp / a22, self.Kyy / a22]])
+        return A, B
+
+    def delta_a(self, x: np.ndarray) -> np.ndarray:
+        """DeltaA(x) of (4)/(10) as chosen in docs/model.md (the paper never states it):
+        a * [tanh(th') cos(psi), sin(th) tanh(psi')]."""
+        a = self.uncertainty
+        th, psi, thd, psid = x
+        return np.array([a * math.tanh(thd) * math.cos(psi),
+                         a * math.sin(th) * math.tanh(psid)])
+
+
+# --------------------------------------------------------------------------
+# Actuator (8), fault (18)/(21), reference
+# --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Actuator:
+    """Saturation then the asymmetric dead zone O of (8), per channel."""
+
+    sat_enabled: bool
+    limit: np.ndarray
+    dz_enabled: bool
+    br: np.ndarray
+    bl: np.ndarray
+    hr: np.ndarray
+    hl: np.ndarray
+
+    def saturate(self, u: np.ndarray) -> np.ndarray:
+        """u_sat = clamp(u, -limit, limit) when saturation is enabled."""
+        if not self.sat_enabled:
+            return u
+        return np.minimum(np.maximum(u, -self.limit), self.limit)
+
+    def dead_zone(self, u: np.ndarray) -> np.ndarray:
+        """O(u) of (8): br (u - hr) for u >= hr, 0 inside, bl (u - hl) for u <= hl."""
+        if not self.dz_enabled:
+            return u
+        out = np.zeros(2)
+        for j in range(2):
+            if u[j] >= self.hr[j]:
+                out[j] = self.br[j] * (u[j] - self.hr[j])
+            elif u[j] <= self.hl[j]:
+                out[j] = self.bl[j] * (u[j] - self.hl[j])
+        return out
+
+    def applied(self, u: np.ndarray) -> np.ndarray:
+        """u_applied = O(u_sat): what reaches the plant."""
+        return self.dead_zone(self.saturate(u))
+
+
+def fault_gain(lam: np.ndarray, Tf: float, t: float) -> np.ndarray:
+    """lam(t) of (18): 1 for t <= Tf, ``fault.lam`` (per channel) for t > Tf."""
+    return lam if t > Tf else np.ones(2)
+
+
+@dataclass(frozen=True)
+class Reference:
+    """x_d = offset + amplitude sin(omega t + phase) and its first two derivatives."""
+
+    amplitude: np.ndarray
+    omega: np.ndarray
+    phase: np.ndarray
+    offset: np.ndarray
+
+    def __call__(self, t: float):
+        arg = self.omega * t + self.phase
+        s, c = np.sin(arg), np.cos(arg)
+        xd = self.offset + self.amplitude * s
+        xd1 = self.amplitude * self.omega * c
+        xd2 = -self.amplitude * self.omega * self.omega * s
+        return xd, xd1, xd2
+
+
+# --------------------------------------------------------------------------
+# RBF networks (16)
+# --------------------------------------------------------------------------
+def rbf_centres(spec: dict, nodes: int, n_inputs: int) -> np.ndarray:
+    """Centres c_i (N x I) of the Gaussian network (16), per docs/model.md "RBF networks".
+
+    - grid: full tensor grid, L = N^(1/I) levels linspace(-half_range_k, half_range_k, L)
+    - diagonal: c_i = t_i * half_range, t = linspace(-1, 1, N)
+    - explicit: the given N x I array
+    """
+    layout = _choice(spec["layout"], ("grid", "diagonal", "explicit"), "rbf.*.layout")
+    half = _vec(spec["half_range"], n_inputs)
+    if layout == "grid":
+        levels = int(round(nodes ** (1.0 / n_inputs)))
+        if levels ** n_inputs != nodes:
+            raise ValueError(f"grid layout needs nodes = L^{n_inputs}; got {nodes}")
+        axes = [np.linspace(-h, h, levels) for h in half]
+        return np.array(list(itertools.product(*axes)), dtype=float)
+    if layout == "diagonal":
+        t = np.linspace(-1.0, 1.0, nodes)
+        return t[:, None] * half[None, :]
+    centres = np.asarray(spec["centres"], dtype=float)
+    if centres.shape != (nodes, n_inputs):
+        raise ValueError(f"explicit centres must be {nodes} x {n_inputs}, got {centres.shape}")
+    return centres
+
+
+def rbf(X: np.ndarray, centres: np.ndarray, width: float) -> np.ndarray:
+    """S(X) of (16): s_i = exp(-|X - c_i|^2 / b_w^2), vectorised over the N nodes."""
+    d = X[None, :] - centres
+    return np.exp(-np.einsum("ij,ij->i", d, d) / (width * width))
+
+
+# --------------------------------------------------------------------------
+# The closed loop
+# --------------------------------------------------------------------------
+class ClosedLoop:
+    """The closed loop of docs/model.md as an ODE y' = f(t, y).
+
+    The state layout is in the module docstring; :meth:`evaluate` is
+    "One evaluation of the controller" (steps 1-13) plus the plant (3)-(4).
+    """
+
+    def __init__(self, cfg: dict):
+        self.cfg = cfg
+        self.plant = PlantModel.from_dict(cfg["plant"])
+        self.model = PlantModel.from_dict(cfg["model"])
+
+        dz, sat = cfg["dead_zone"], cfg["saturation"]
+        self.act = Actuator(
+            sat_enabled=bool(sat["enabled"]), limit=_vec(sat["limit"]),
+            dz_enabled=bool(dz["enabled"]), br=_vec(dz["br"]), bl=_vec(dz["bl"]),
+            hr=_vec(dz["hr"]), hl=_vec(dz["hl"]),
+        )
+
+        self.lam = _vec(cfg["fault"]["lam"])
+        self.Tf = float(cfg["fault"]["Tf"])
+
+        r = cfg["reference"]
+        self.ref = Reference(_vec(r["amplitude"]), _vec(r["omega"]),
+                             _vec(r["phase"]), _vec(r["offset"]))
+
+        n = int(cfg["rbf"]["nodes"])
+        self.N = n
+        ro, rc = cfg["rbf"]["observer"], cfg["rbf"]["controller"]
+        self.C_obs = rbf_centres(ro, n, 4)
+        self.w_obs = float(ro["width"])
+        self.C_ctrl = rbf_centres(rc, n, 8)
+        self.w_ctrl = float(rc["width"])
+
+        o = cfg["observer"]
+        self.P1 = np.array([float(o["P11"]), float(o["P12"])])
+        self.P2 = np.array([float(o["P21"]), float(o["P22"])])
+        self.Lam_obs = np.array([float(o["Lambda1"]), float(o["Lambda2"])])
+        self.lam_obs = np.array([float(o["lambda1"]), float(o["lambda2"])])
+        self.r1, self.r2 = float(o["r1"]), float(o["r2"])
+        self.h0 = float(o["h0"])
+        self.x_hat0 = _vec(o["x_hat0"], 4)
+        self.h_law = _choice(o["h_law"], ("corrected", "printed"), "observer.h_law")
+        self.e_pos = _choice(o["e_pos"], ("truth", "innovation"), "observer.e_pos")
+        self.e_vel = _choice(o["e_vel"], ("truth", "zero"), "observer.e_vel")
+        self.dz_signal = _choice(o["dead_zone_signal"], ("truth", "command"),
+                                 "observer.dead_zone_signal")
+
+        c = cfg["controller"]
+        self.kind = _choice(c["kind"], ("proposed", "comparison", "no_fault_compensation"),
+                            "controller.kind")
+        self.c1, self.c2 = _vec(c["c1"]), _vec(c["c2"])
+        self.lambda3, self.sigma3 = float(c["lambda3"]), float(c["sigma3"])
+        self.lambda4, self.sigma4 = float(c["lambda4"]), float(c["sigma4"])
+        self.epsilon = float(c["epsilon"])
+        self.zeta0 = float(c["zeta0"])
+        self.d1, self.lambda5, self.sigma5 = float(c["d1"]), float(c["lambda5"]), float(c["sigma5"])
+        self.omega0 = float(c["omega0"])
+        self.s = {"lyapunov": 1.0, "printed": -1.0}[
+            _choice(c["c2_sign"], ("lyapunov", "printed"), "controller.c2_sign")]
+        self.alpha1_dot_mode = _choice(c["alpha1_dot"], ("analytic", "filter"),
+                                       "controller.alpha1_dot")
+        self.iterations = int(c["alpha1_iterations"])
+        if not 1 <= self.iterations <= 50:
+            raise ValueError("controller.alpha1_iterations must be in 1..=50")
+        self.tau = float(c["filter_tau"])
+        self.z1_mode = _choice(c["z1"], ("hhat_yf", "truth"), "controller.z1")
+        self.e5_mode = _choice(c["e5"], ("truth", "zero"), "controller.e5")
+        self.net_input = _choice(c["network_input"], ("truth", "estimate"),
+                                 "controller.network_input")
+
+        # state layout
+        self.i_x = slice(0, 4)
+        self.i_xh = slice(4, 8)
+        self.i_h = 8
+        self.i_wo = slice(9, 9 + 2 * n)
+        self.i_zeta = 9 + 2 * n
+        self.i_w3 = slice(10 + 2 * n, 10 + 4 * n)
+        self.i_a1f = slice(10 + 4 * n, 12 + 4 * n)
+        self.i_om = 12 + 4 * n
+        self.size = 13 + 4 * n
+
+    # ---- initial state ------------------------------------------------
+    def initial_state(self) -> np.ndarray:
+        """x0, x_hat0, h0, W_obs = 0, zeta0, W3 = 0, alpha1_f = alpha1(0), omega0."""
+        sim = self.cfg["simulation"]
+        y = np.zeros(self.size)
+        y[self.i_x] = _vec(sim["x0"], 4)
+        y[self.i_xh] = self.x_hat0
+        y[self.i_h] = self.h0
+        y[self.i_zeta] = self.zeta0
+        y[self.i_om] = self.omega0
+        y[self.i_a1f] = self._alpha1(0.0, y)
+        return y
+
+    def _alpha1(self, t: float, y: np.ndarray) -> np.ndarray:
+        """alpha1 = -c1 z1 - e5_c + x_d' of (48), with z1 of (43) (step 5-6)."""
+        x, xh, h = y[self.i_x], y[self.i_xh], y[self.i_h]
+        yf = fault_gain(self.lam, self.Tf, t) * x[:2]
+        xd, xd1, _ = self.ref(t)
+        x1c = h * yf if self.z1_mode == "hhat_yf" else x[:2]
+        z1 = x1c - xd
+        e5c = x[2:] - xh[2:] if self.e5_mode == "truth" else np.zeros(2)
+        return -self.c1 * z1 - e5c + xd1
+
+    # ---- one evaluation -----------------------------------------------
+    def evaluate(self, t: float, y: np.ndarray):
+        """f(t, y) of the closed loop; returns (y', u) with u the control (55)/(65).
+
+        Steps follow docs/model.md "One evaluation of the controller".
+        """
+        N = self.N
+        x, xh, h = y[self.i_x], y[self.i_xh], y[self.i_h]
+        W_obs = y[self.i_wo].reshape(N, 2)
+        zeta = y[self.i_zeta]
+        W3 = y[self.i_w3].reshape(N, 2)
+        a1f = y[self.i_a1f]
+        Om = y[self.i_om]
+        x1, x2, xh1, xh2 = x[:2], x[2:], xh[:2], xh[2:]
+
+        # sensor (18), (21)
+        yf = fault_gain(self.lam, self.Tf, t) * x1
+        # 1. reference
+        xd, xd1, xd2 = self.ref(t)
+        # 2. innovation, output injection of (22)-(23)
+        nu = h * yf - xh1
+        # 3. errors of (27) used by (33)-(35)
+        e_pos = x1 - xh1 if self.e_pos == "truth" else nu
+        e_vel = x2 - xh2 if self.e_vel == "truth" else np.zeros(2)
+        # 4. observer network (26)
+        S1 = rbf(xh, self.C_obs, self.w_obs)
+        dA_hat = W_obs.T @ S1
+        # 5. z1 (43)
+        x1c = h * yf if self.z1_mode == "hhat_yf" else x1
+        z1 = x1c - xd
+        # 6. virtual control (48), z2 (44)
+        e5c = x2 - xh2 if self.e5_mode == "truth" else np.zeros(2)
+        alpha1 = -self.c1 * z1 - e5c + xd1
+        z2 = xh2 - alpha1
+        # 7. controller network (51)
+        if self.net_input == "truth":
+            X = np.concatenate([x1, x2, xh1, xh2])
+        else:
+            X = np.concatenate([h * yf, xh2, xh1, xh2])
+        S3 = rbf(X, self.C_ctrl, self.w_ctrl)
+        W3S = W3.T @ S3
+
+        A_hat, B_hat = self.model.drift_input(xh)
+        B_hat_inv = np.linalg.inv(B_hat)
+        A_mx, B_mx = self.model.drift_input(x)  # the model at the true state (e5')
+
+        # 9. observer (22)-(23): x_hat2' = xh2_free + B(x_hat) O_obs(u)
+        xh1_dot = xh2 + self.P1 * nu
+        xh2_free = A_hat + self.P2 * nu + dA_hat
+        # 11. the u-independent part of gamma, (53) / (66)
+        gamma_free = A_hat + self.P2 * nu + self.s * self.c2 * z2 + z1
+        if self.kind == "comparison":
+            gamma_free = gamma_free + dA_hat + np.tanh(z2 / self.d1) * Om
+        else:
+            gamma_free = gamma_free + W3S
+        z2z2 = z2 @ z2
+        B_inv_z2 = B_hat_inv @ z2
+
+        def pass_(u):
+            """One pass u -> (O_obs(u), x_hat2'(u), alpha1'(u), gamma(u), U(u))."""
+            # 8. the dead-zone signal seen by the observer
+            o = self.act.applied(u) if self.dz_signal == "truth" else u
+            xh2_dot = xh2_free + B_hat @ o
+            # 10. alpha1'
+            if self.alpha1_dot_mode == "filter":
+                a1d = (alpha1 - a1f) / self.tau
+            else:
+                x2c = xh2 + e5c
+                if self.e5_mode == "truth":
+                    e5_dot = (A_mx + B_mx @ o) - xh2_dot
+                else:
+                    e5_dot = np.zeros(2)
+                a1d = -self.c1 * (x2c - xd1) - e5_dot + xd2
+            # 11. gamma
+            g = gamma_free - a1d
+            # 12. control (55) / (65)
+            gg = g @ g
+            u_next = -B_inv_z2 * (zeta * zeta * gg
+                                  / math.sqrt(zeta * zeta * z2z2 * gg + self.epsilon))
+            return xh2_dot, a1d, g, u_next
+
+        if self.alpha1_dot_mode == "filter":
+            # alpha1' does not depend on u: one pass
+            _, _, _, u = pass_(np.zeros(2))
+        else:
+            # the algebraic loop: alpha1_iterations passes u_{k+1} = U(u_k), u_0 = 0
+            u = np.zeros(2)
+            for _ in range(self.iterations):
+                _, _, _, u = pass_(u)
+        # 13. laws (and the observer) with the final u
+        xh2_dot, a1d, gamma, _ = pass_(u)
+
+        dy = np.zeros(self.size)
+        # plant (3)-(4), (10)
+        A_p, B_p = self.plant.drift_input(x)
+        dy[0:2] = x2
+        dy[2:4] = A_p + B_p @ self.act.applied(u) + self.plant.delta_a(x)
+        # observer (22)-(23)
+        dy[4:6] = xh1_dot
+        dy[6:8] = xh2_dot
+        # (33)
+        if self.kind != "no_fault_compensation":
+            P11, P12 = self.P1
+            P21, P22 = self.P2
+            pos = P11 * e_pos[0] * yf[0] + P12 * e_pos[1] * yf[1]
+            vel = P21 * e_vel[0] * yf[0] + P22 * e_vel[1] * yf[1]
+            if self.h_law == "corrected":
+                dy[self.i_h] = self.r1 * (pos + vel) - self.r2 * h
+            else:
+                dy[self.i_h] = self.r1 * pos + vel - self.r2 * h
+        # (34)-(35)
+        dW_obs = self.Lam_obs[None, :] * (np.outer(S1, e_vel) - self.lam_obs[None, :] * W_obs)
+        dy[self.i_wo] = dW_obs.ravel()
+        # (56)
+        dy[self.i_zeta] = self.lambda3 * (z2 @ gamma - self.sigma3 * zeta)
+        if self.kind == "comparison":
+            # (67)
+            dy[self.i_om] = self.lambda5 * (z2 @ np.tanh(z2 / self.d1) - self.sigma5 * Om)
+        else:
+            # (57)
+            dy[self.i_w3] = (self.lambda4 * (np.outer(S3, z2) - self.sigma4 * W3)).ravel()
+        if self.alpha1_dot_mode == "filter":
+            dy[self.i_a1f] = a1d
+        return dy, u
+
+    def record(self, t: float, y: np.ndarray, u: np.ndarray) -> dict:
+        """The recorded signals at (t, y) given the first-stage control u."""
+        x = y[self.i_x]
+        return {
+            "x": x.copy(),
+            "x_hat": y[self.i_xh].copy(),
+            "x_d": self.ref(t)[0],
+            "u": u,
+            "u_applied": self.act.applied(u),
+            "y_f": fault_gain(self.lam, self.Tf, t) * x[:2],
+            "lambda_hat": 1.0 / y[self.i_h],
+            "zeta_hat": y[self.i_zeta],
+        }
+
+
+def simulate_reference(cfg: dict) -> dict[str, np.ndarray]:
+    """Simulate a scenario (nested dict of docs/scenario.md) in continuous mode.
+
+    Classical RK4 with step dt over the whole closed-loop state; step k is at
+    t_k = k*dt, its stages at t_k, t_k + dt/2, t_k + dt/2, t_k + dt. Records at
+    t = 0, record_dt, ..., t_end (inclusive) hold the state at t_k and the
+    control of the first RK4 stage there.
+
+    Returns arrays t (n,), x (n,4), x_hat (n,4), x_d (n,2), u (n,2),
+    u_applied (n,2), y_f (n,2), lambda_hat (n,), zeta_hat (n,).
+    """
+    sim = cfg["simulation"]
+    mode = _choice(sim["mode"], ("continuous", "sampled"), "simulation.mode")
+    if mode == "sampled":
+        raise NotImplementedError("the reference implements simulation.mode = 'continuous' only")
+    dt = float(sim["dt"])
+    t_end = float(sim["t_end"])
+    record_dt = float(sim["record_dt"])
+    n_steps = int(round(t_end / dt))
+    stride = int(round(record_dt / dt))
+    if not (math.isclose(n_steps * dt, t_end, rel_tol=1e-9)
+            and math.isclose(stride * dt, record_dt, rel_tol=1e-9)
+            and stride >= 1 and n_steps % stride == 0):
+        raise ValueError("t_end and record_dt must be multiples of dt, t_end of record_dt")
+    n_rec = int(round(t_end / record_dt)) + 1
+
+    loop = ClosedLoop(cfg)
+    y = loop.initial_state()
+    rec = {k: [] for k in ("t", "x", "x_hat", "x_d", "u", "u_applied", "y_f",
+                           "lambda_hat", "zeta_hat")}
+
+    def store(t, y, u):
+        rec["t"].append(t)
+        for k, v in loop.record(t, y, u).items():
+            rec[k].append(v)
+
+    half = 0.5 * dt
+    for k in range(n_steps):
+        t = k * dt
+        k1, u = loop.evaluate(t, y)
+        if k % stride == 0:
+            store(t, y, u)
+        k2, _ = loop.evaluate(t + half, y + half * k1)
+        k3, _ = loop.evaluate(t + half, y + half * k2)
+        k4, _ = loop.evaluate(t + dt, y + dt * k3)
+        y = y + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+    t = n_steps * dt
+    _, u = loop.evaluate(t, y)
+    store(t, y, u)
+
+    out = {k: np.asarray(v, dtype=float) for k, v in rec.items()}
+    assert out["t"].shape == (n_rec,)
+    return out
+
+
+# --------------------------------------------------------------------------
+# the documented defaults (docs/scenario.md), built by hand
+# --------------------------------------------------------------------------
+_PAPER_PLANT = {
+    "m": 1.075, "G": 9.81, "l": 0.0025, "Jp": 0.0232, "Jy": 0.0238,
+    "Kpp": 0.0011, "Kpy": 0.0021, "Kyp": -0.0027, "Kyy": 0.0022,
+    "Dpp": 0.0071, "Dyy": 0.0220, "Ksp": 0.0, "gravity": True, "uncertainty": 0.0,
+}
+
+_DEFAULTS = {
+    "name": "case_b_proposed",
+    "description": "",
+    "plant": dict(_PAPER_PLANT),
+    "model": dict(_PAPER_PLANT),
+    "dead_zone": {"enabled": True, "br": [1.5, 1.5], "bl": [1.45, 1.45],
+                  "hr": [0.5, 0.5], "hl": [-0.4, -0.4]},
+    "saturation": {"enabled": False, "limit": [24.0, 24.0]},
+    "fault": {"lam": [0.6, 0.6], "Tf": 10.0},
+    "rbf": {
+        "nodes": 256,
+        "observer": {"layout": "grid", "half_range": [0.5, 0.5, 1.0, 1.0],
+                     "width": 1.0, "centres": []},
+        "controller": {"layout": "grid",
+                       "half_range": [0.5, 0.5, 1.0, 1.0, 0.5, 0.5, 1.0, 1.0],
+                       "width": 1.0, "centres": []},
+    },
+    "observer": {
+        "P11": 500.0, "P12": 500.0, "P21": 1.0, "P22": 1.0,
+        "Lambda1": 15.0, "Lambda2": 15.0, "lambda1": 0.1, "lambda2": 0.1,
+        "r1": 0.8, "r2": 0.01, "h0": 1.0, "x_hat0": [0.0, 0.0, 0.0, 0.0],
+        "h_law": "corrected", "e_pos": "truth", "e_vel": "truth",
+        "dead_zone_signal": "truth",
+    },
+    "controller": {
+        "kind": "proposed", "c1": [40.0, 40.0], "c2": [50.0, 50.0],
+        "lambda3": 0.0018, "sigma3": 0.001, "lambda4": 1.5, "sigma4": 0.01,
+        "epsilon": 0.25, "zeta0": 1.0, "d1": 0.25, "lambda5": 1.5, "sigma5": 0.01,
+        "omega0": 0.0, "c2_sign": "lyapunov", "alpha1_dot": "analytic",
+        "alpha1_iterations": 3, "filter_tau": 0.005, "z1": "hhat_yf", "e5": "truth",
+        "network_input": "truth",
+    },
+    "reference": {"amplitude": [0.28, 0.33], "omega": [1.0, 1.0],
+                  "phase": [0.0, 0.0], "offset": [0.0, 0.0]},
+    "simulation": {"t_end": 30.0, "dt": 1e-4, "mode": "continuous",
+                   "sample_rate": 1000.0, "record_dt": 1e-3,
+                   "x0": [0.0, 0.0, 0.0, 0.0], "divergence_limit": 1000.0},
+}
+
+
+def default_scenario(**overrides) -> dict:
+    """The defaults of docs/scenario.md (= case_b_proposed) as a nested dict.
+
+    Overrides use dotted keys, e.g. ``default_scenario(**{"simulation.t_end": 0.2})``.
+    """
+    cfg = copy.deepcopy(_DEFAULTS)
+    for key, value in overrides.items():
+        *path, leaf = key.split(".")
+        node = cfg
+        for p in path:
+            node = node[p]
+        if leaf not in node:
+            raise KeyError(key)
+        node[leaf] = value
+    return cfg
