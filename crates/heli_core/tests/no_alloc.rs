@@ -1,0 +1,112 @@
+//! A step and a rollout never touch the heap: a counting global allocator
+//! proves it for both modes, both network sizes and the real-time controller.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use heli_core::config::{Layout as Centres, Mode, Scenario};
+use heli_core::sampled::SampledController;
+use heli_core::{Record, Simulator, Vec2, Vec4};
+
+struct Counting;
+
+thread_local! {
+    // Per thread, so that tests running in parallel do not count each other.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    ALLOCATIONS.with(|c| c.set(c.get() + 1));
+}
+
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+fn scenario(mode: Mode, nodes: usize) -> Scenario {
+    let mut sc = Scenario::default();
+    sc.simulation.mode = mode;
+    sc.simulation.t_end = 0.05;
+    sc.fault.tf = 0.02; // cross the fault inside the run
+    sc.rbf.nodes = nodes;
+    if nodes == 55 {
+        sc.rbf.observer.layout = Centres::Diagonal;
+        sc.rbf.controller.layout = Centres::Diagonal;
+    }
+    sc
+}
+
+struct Buffers(Vec<Vec<f64>>);
+
+impl Buffers {
+    fn new(n: usize) -> Self {
+        Self([1, 4, 4, 2, 2, 2, 2, 1, 1].iter().map(|w| vec![0.0; w * n]).collect())
+    }
+    fn record(&mut self) -> Record<'_> {
+        let [t, x, x_hat, x_d, u, u_applied, y_f, lambda_hat, zeta_hat] = &mut self.0[..] else { unreachable!() };
+        Record { t, x, x_hat, x_d, u, u_applied, y_f, lambda_hat, zeta_hat }
+    }
+}
+
+fn check_simulator<const N: usize>(mode: Mode) {
+    let sc = scenario(mode, N);
+    let mut sim = Box::new(Simulator::<N>::new(&sc).unwrap());
+    let mut buffers = Buffers::new(sim.records_remaining());
+    let mut record = buffers.record();
+    let n = allocations_during(|| {
+        for _ in 0..10 {
+            sim.sample();
+            sim.advance();
+        }
+        let written = sim.rollout(&mut record);
+        assert!(written > 10);
+    });
+    assert!(!sim.diverged());
+    assert_eq!(n, 0, "{n} heap allocations in step/rollout ({mode:?}, N = {N})");
+}
+
+#[test]
+fn continuous_step_and_rollout_do_not_allocate() {
+    check_simulator::<256>(Mode::Continuous);
+    check_simulator::<55>(Mode::Continuous);
+}
+
+#[test]
+fn sampled_step_and_rollout_do_not_allocate() {
+    check_simulator::<256>(Mode::Sampled);
+    check_simulator::<55>(Mode::Sampled);
+}
+
+#[test]
+fn realtime_controller_step_does_not_allocate() {
+    let sc = scenario(Mode::Sampled, 256);
+    let mut ctl = Box::new(SampledController::<256>::new(&sc).unwrap());
+    let n = allocations_during(|| {
+        for k in 0..100 {
+            let t = k as f64 * 1e-3;
+            let x = Vec4::new(0.01 * t, 0.0, 0.0, 0.0);
+            ctl.step(t, &Vec2::new(x[0], x[1]), &x).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "{n} heap allocations in SampledController::step");
+}
