@@ -208,3 +208,9 @@ def test_preset_values():
     assert v.fault.lam == (0.7, 0.7) and v.controller.c2 == (19.0, 19.0)
     assert preset("case_5_3").observer.r2 == 1e-4
     assert preset("exp_c_no_compensation").controller.kind == "no_fault_compensation"
+
+
+def test_non_finite_numbers_are_named_errors():
+    for value in (float("nan"), [1.0, float("inf")]):
+        with pytest.raises(ConfigError, match=r"^fault\.lam must be finite, got (nan|inf)$"):
+            preset("case_b_proposed").with_({"fault.lam": value})

@@ -66,12 +66,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 1 if result.diverged else 0
 
 
-def _parser() -> argparse.ArgumentParser:
-    from . import __version__
-
-    p = argparse.ArgumentParser(prog="heli", description=__doc__)
-    p.add_argument("--version", action="version", version=f"heli {__version__}")
-    sub = p.add_subparsers(dest="command", required=True)
+def _register_core(sub) -> None:
     s = sub.add_parser("scenarios", help="list the presets")
     s.set_defaults(func=_cmd_scenarios)
     s = sub.add_parser("simulate", help="simulate a preset or a scenario file")
@@ -79,6 +74,26 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--out", help="directory for the result (.npz), scenario (.toml) and metrics")
     s.add_argument("--plot", action="store_true", help="also write a figure (needs --out)")
     s.set_defaults(func=_cmd_simulate)
+
+
+#: Modules that add subcommands: "module:function", the function taking the
+#: subparsers object; imported when the command line is built.
+_SUBCOMMANDS = (
+    "heli.cli:_register_core",
+)
+
+
+def _parser() -> argparse.ArgumentParser:
+    from importlib import import_module
+
+    from . import __version__
+
+    p = argparse.ArgumentParser(prog="heli", description=__doc__)
+    p.add_argument("--version", action="version", version=f"heli {__version__}")
+    sub = p.add_subparsers(dest="command", required=True)
+    for entry in _SUBCOMMANDS:
+        module, function = entry.split(":")
+        getattr(import_module(module), function)(sub)
     return p
 
 

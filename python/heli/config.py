@@ -12,6 +12,7 @@ Rust core (``heli._core.validate_scenario``), run on every :class:`Scenario`.
 from __future__ import annotations
 
 import json
+import math
 import numbers
 import os
 import tomllib
@@ -57,6 +58,10 @@ def _describe(tp: Any, plural: bool = False) -> str:
     return name + "s" if plural else ("an " if name[0] in "ai" else "a ") + name
 
 
+class _NotFinite(ConfigError):
+    """A NaN or infinite number: reported as such, whatever encloses it."""
+
+
 def _convert(tp: Any, value: Any, path: str) -> Any:
     """``value`` as the annotation ``tp`` demands, or ConfigError naming ``path``."""
     if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
@@ -67,6 +72,8 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
         broadcast = _BROADCAST in tp.__metadata__ and _is_real(value)
         try:
             return _convert(base, [value] * len(get_args(base)) if broadcast else value, path)
+        except _NotFinite:
+            raise
         except ConfigError:
             pass  # re-raised below, the message naming the scalar form too
     elif origin is Literal:
@@ -79,6 +86,8 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
             if len(value) == n:
                 try:
                     return tuple(_convert(args[0], v, path) for v in value)
+                except _NotFinite:
+                    raise
                 except ConfigError:
                     pass
     elif is_dataclass(tp):
@@ -88,6 +97,8 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
             return _build(tp, value, path)
     elif tp is float:
         if _is_real(value):
+            if not math.isfinite(value):
+                raise _NotFinite(path, value, f"{path} must be finite, got {value!r}")
             return float(value)
     elif tp is int:
         if isinstance(value, numbers.Integral) and not isinstance(value, bool):

@@ -5,6 +5,7 @@
 
 mod controller;
 mod errors;
+mod plant;
 mod simulator;
 
 use pyo3::prelude::*;
@@ -15,6 +16,8 @@ mod _core {
 
     #[pymodule_export]
     use crate::controller::Controller;
+    #[pymodule_export]
+    use crate::plant::PlantSim;
     #[pymodule_export]
     use crate::simulator::{open_loop, Simulator};
 

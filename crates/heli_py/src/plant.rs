@@ -1,0 +1,77 @@
+//! `PlantSim`: the true plant and actuator of a scenario, advanced on demand
+//! (the virtual Aero 2 advances it in wall-clock time).
+
+use heli_core::actuator::Actuator;
+use heli_core::config::PlantParams;
+use heli_core::ode::Rk4;
+use heli_core::{Scenario, Vec2, Vec4};
+use pyo3::prelude::*;
+
+use crate::errors::{config_error, heli_error};
+
+#[pyclass(module = "heli._core")]
+pub struct PlantSim {
+    plant: PlantParams,
+    actuator: Actuator,
+    dt: f64,
+    x: Vec4,
+    rk: Rk4<Vec4>,
+}
+
+#[pymethods]
+impl PlantSim {
+    /// The plant, saturation and dead zone of a JSON scenario, from
+    /// `simulation.x0`; RK4 sub-steps of at most `simulation.dt`.
+    #[new]
+    fn new(json: &str) -> PyResult<Self> {
+        let sc = Scenario::from_json(json).map_err(config_error)?;
+        let x = Vec4::from(sc.simulation.x0);
+        Ok(Self {
+            plant: sc.plant,
+            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
+            dt: sc.simulation.dt,
+            x,
+            rk: Rk4::new(&x),
+        })
+    }
+
+    /// (theta, psi, theta_dot, psi_dot).
+    #[getter]
+    fn state(&self) -> (f64, f64, f64, f64) {
+        (self.x[0], self.x[1], self.x[2], self.x[3])
+    }
+
+    #[setter]
+    fn set_state(&mut self, x: [f64; 4]) -> PyResult<()> {
+        if x.iter().any(|v| !v.is_finite()) {
+            return Err(heli_error(format!("PlantSim.state must be finite, got {x:?}")));
+        }
+        self.x = Vec4::from(x);
+        Ok(())
+    }
+
+    /// What reaches the rotors for the command `u`: the dead zone of the saturated u.
+    fn actuate(&self, u: (f64, f64)) -> (f64, f64) {
+        let o = self.actuator.apply(&Vec2::new(u.0, u.1));
+        (o[0], o[1])
+    }
+
+    /// Hold the command `u` (through saturation and dead zone) for `duration`
+    /// seconds, in equal RK4 sub-steps no longer than `simulation.dt`.
+    fn advance(&mut self, u: (f64, f64), duration: f64) -> PyResult<()> {
+        if !(duration >= 0.0 && duration.is_finite()) || !u.0.is_finite() || !u.1.is_finite() {
+            return Err(heli_error(format!("PlantSim.advance needs finite u and duration >= 0, got {u:?}, {duration}")));
+        }
+        if duration == 0.0 {
+            return Ok(());
+        }
+        let o = self.actuator.apply(&Vec2::new(u.0, u.1));
+        let n = (duration / self.dt).ceil().max(1.0) as usize;
+        let h = duration / n as f64;
+        let plant = self.plant;
+        for _ in 0..n {
+            self.rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), 0.0, &mut self.x, h, false);
+        }
+        Ok(())
+    }
+}
