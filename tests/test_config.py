@@ -30,6 +30,7 @@ ENUMS = {
     "controller.z1": ["hhat_yf", "truth"],
     "controller.e5": ["truth", "zero"],
     "controller.network_input": ["truth", "estimate"],
+    "rbf.exp": ["fast", "libm"],
     "rbf.observer.layout": ["grid", "diagonal", "explicit"],
     "rbf.controller.layout": ["grid", "diagonal", "explicit"],
     "simulation.mode": ["continuous", "sampled"],

@@ -234,6 +234,9 @@ class Rbf(_Section):
     on X (8 inputs), both with ``nodes`` nodes."""
 
     nodes: int = 256
+    #: "fast": the core's vectorised polynomial exp (a few ulp from libm's);
+    #: "libm": the standard exp.
+    exp: Literal["fast", "libm"] = "fast"
     observer: Network = field(default_factory=Network)
     controller: Network = field(
         default_factory=lambda: Network(half_range=(0.5, 0.5, 1.0, 1.0) * 2))

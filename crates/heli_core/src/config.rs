@@ -172,11 +172,22 @@ impl NetworkConfig {
     }
 }
 
+/// How the Gaussians' exponentials are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExpKind {
+    /// The vectorised polynomial of `fastexp.rs` (a few ulp from `f64::exp`).
+    Fast,
+    /// The standard library's `f64::exp`.
+    Libm,
+}
+
 /// The two networks: the observer's (26), on x_hat, and the controller's (51), on X.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RbfConfig {
     pub nodes: usize,
+    pub exp: ExpKind,
     pub observer: NetworkConfig,
     pub controller: NetworkConfig,
 }
@@ -185,7 +196,7 @@ impl Default for RbfConfig {
     fn default() -> Self {
         let r4 = vec![0.5, 0.5, 1.0, 1.0];
         let r8 = [r4.as_slice(), r4.as_slice()].concat();
-        Self { nodes: 256, observer: NetworkConfig::grid(r4), controller: NetworkConfig::grid(r8) }
+        Self { nodes: 256, exp: ExpKind::Fast, observer: NetworkConfig::grid(r4), controller: NetworkConfig::grid(r8) }
     }
 }
 

@@ -59,8 +59,8 @@ impl<const N: usize> Controller<N> {
             obs: sc.observer,
             ctrl: sc.controller,
             reference: sc.reference,
-            net_obs: Rbf::from_config(&sc.rbf.observer, "rbf.observer")?,
-            net_ctrl: Rbf::from_config(&sc.rbf.controller, "rbf.controller")?,
+            net_obs: Rbf::from_config(&sc.rbf.observer, sc.rbf.exp, "rbf.observer")?,
+            net_ctrl: Rbf::from_config(&sc.rbf.controller, sc.rbf.exp, "rbf.controller")?,
             s_obs: SVector::zeros(),
             s_ctrl: SVector::zeros(),
         })

@@ -5,7 +5,8 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::config::{Layout, NetworkConfig};
+use crate::config::{ExpKind, Layout, NetworkConfig};
+use crate::fastexp::exp_nonpositive;
 use crate::error::ConfigError;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -14,16 +15,17 @@ pub struct Rbf<const N: usize, const I: usize> {
     centres: SMatrix<f64, N, I>,
     /// 1 / b_w^2.
     inv_width2: f64,
+    exp: ExpKind,
 }
 
 impl<const N: usize, const I: usize> Rbf<N, I> {
     /// A network from explicit centres (one row per node) and width b_w.
-    pub fn new(centres: SMatrix<f64, N, I>, width: f64) -> Self {
-        Self { centres, inv_width2: 1.0 / (width * width) }
+    pub fn new(centres: SMatrix<f64, N, I>, width: f64, exp: ExpKind) -> Self {
+        Self { centres, inv_width2: 1.0 / (width * width), exp }
     }
 
     /// Build from configuration; `at` names the section in errors.
-    pub fn from_config(cfg: &NetworkConfig, at: &str) -> Result<Self, ConfigError> {
+    pub fn from_config(cfg: &NetworkConfig, exp: ExpKind, at: &str) -> Result<Self, ConfigError> {
         cfg.validate(at, N, I)?;
         let mut centres = SMatrix::<f64, N, I>::zeros();
         match cfg.layout {
@@ -37,7 +39,7 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
                 }
             }
         }
-        Ok(Self::new(centres, cfg.width))
+        Ok(Self::new(centres, cfg.width, exp))
     }
 
     pub fn centres(&self) -> &SMatrix<f64, N, I> {
@@ -51,20 +53,36 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
     /// `S(X)`: `s_i = exp(-|X - c_i|^2 / b_w^2)`, (16), written into `out`.
     #[inline]
     pub fn eval(&self, x: &SVector<f64, I>, out: &mut SVector<f64, N>) {
-        out.fill(0.0);
-        for k in 0..I {
-            let xk = x[k];
-            let col = self.centres.column(k);
-            for i in 0..N {
-                let d = xk - col[i];
-                out[i] += d * d;
+        // One fused pass over the nodes: the centres' I coordinate arrays are
+        // read side by side, so the loop vectorises across nodes.
+        let c = self.centres.as_slice();
+        let cols: [&[f64; N]; I] = std::array::from_fn(|k| c[k * N..(k + 1) * N].try_into().expect("N rows"));
+        let out: &mut [f64; N] = out.as_mut_slice().try_into().expect("N nodes");
+        let scale = -self.inv_width2;
+        match self.exp {
+            ExpKind::Fast => {
+                for i in 0..N {
+                    out[i] = exp_nonpositive(squared_distance(x, &cols, i) * scale);
+                }
+            }
+            ExpKind::Libm => {
+                for i in 0..N {
+                    out[i] = (squared_distance(x, &cols, i) * scale).exp();
+                }
             }
         }
-        let scale = -self.inv_width2;
-        for s in out.iter_mut() {
-            *s = (*s * scale).exp();
-        }
     }
+}
+
+/// `|x - c_i|^2` with the centres given as I coordinate arrays.
+#[inline(always)]
+fn squared_distance<const N: usize, const I: usize>(x: &SVector<f64, I>, cols: &[&[f64; N]; I], i: usize) -> f64 {
+    let mut d2 = 0.0;
+    for k in 0..I {
+        let d = x[k] - cols[k][i];
+        d2 += d * d;
+    }
+    d2
 }
 
 /// The full tensor grid: `L = N^(1/I)` levels `linspace(-r_k, r_k, L)` per input,

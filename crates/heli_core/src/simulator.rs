@@ -255,6 +255,17 @@ impl<const N: usize> Simulator<N> {
         true
     }
 
+    /// Run to t_end without recording (the metrics still see every step).
+    pub fn run_to_end(&mut self) {
+        let left = ((self.sim.t_end - self.time()) / self.sim.step()).round().max(0.0) as u64;
+        for _ in 0..left {
+            if !self.advance() {
+                return;
+            }
+        }
+        self.sample();
+    }
+
     /// Fill `rec` with samples every `record_dt`, starting now, stopping early
     /// on divergence; returns the number of rows written. Never allocates.
     pub fn rollout(&mut self, rec: &mut Record<'_>) -> usize {

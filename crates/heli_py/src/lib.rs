@@ -3,6 +3,7 @@
 //! interpreter lock released; results leave as numpy arrays that own the
 //! Rust buffers.
 
+mod batch;
 mod controller;
 mod errors;
 mod plant;
@@ -14,6 +15,8 @@ use pyo3::prelude::*;
 mod _core {
     use super::*;
 
+    #[pymodule_export]
+    use crate::batch::run_batch;
     #[pymodule_export]
     use crate::controller::Controller;
     #[pymodule_export]

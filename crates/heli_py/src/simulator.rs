@@ -10,7 +10,7 @@ use pyo3::types::PyDict;
 use crate::errors::{config_error, heli_error};
 
 /// The fixed-size simulators, one per supported node count.
-enum AnySim {
+pub(crate) enum AnySim {
     N55(Box<simulator::Simulator<55>>),
     N256(Box<simulator::Simulator<256>>),
 }
@@ -24,8 +24,33 @@ macro_rules! with_sim {
     };
 }
 
+impl AnySim {
+    /// The simulator for the scenario's node count; `Err(None)` if no such size is built.
+    pub(crate) fn new(sc: &Scenario) -> Result<Self, Option<heli_core::ConfigError>> {
+        Ok(match sc.rbf.nodes {
+            55 => Self::N55(Box::new(simulator::Simulator::new(sc)?)),
+            256 => Self::N256(Box::new(simulator::Simulator::new(sc)?)),
+            _ => return Err(None),
+        })
+    }
+
+    /// Run to t_end; the trajectory only if `keep`. Returns rows written.
+    pub(crate) fn run(&mut self, keep: bool) -> (Metrics, Option<(Buffers, usize)>) {
+        with_sim!(self, s => {
+            if keep {
+                let mut b = Buffers::new(s.records_remaining());
+                let n = s.rollout(&mut b.record());
+                (s.metrics(), Some((b, n)))
+            } else {
+                s.run_to_end();
+                (s.metrics(), None)
+            }
+        })
+    }
+}
+
 /// Owned buffers for one rollout, handed to numpy without copying.
-struct Buffers {
+pub(crate) struct Buffers {
     t: Vec<f64>,
     x: Vec<f64>,
     x_hat: Vec<f64>,
@@ -38,7 +63,7 @@ struct Buffers {
 }
 
 impl Buffers {
-    fn new(n: usize) -> Self {
+    pub(crate) fn new(n: usize) -> Self {
         let z = |k: usize| vec![0.0; k * n];
         Self {
             t: z(1),
@@ -53,7 +78,7 @@ impl Buffers {
         }
     }
 
-    fn record(&mut self) -> Record<'_> {
+    pub(crate) fn record(&mut self) -> Record<'_> {
         Record {
             t: &mut self.t,
             x: &mut self.x,
@@ -68,7 +93,7 @@ impl Buffers {
     }
 
     /// Keep the first `n` rows and hand every buffer to numpy.
-    fn into_dict<'py>(self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyDict>> {
+    pub(crate) fn into_dict<'py>(self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         let columns = [
             ("t", self.t, 1),
@@ -113,7 +138,7 @@ fn opt(v: f64) -> Option<f64> {
     (!v.is_nan()).then_some(v)
 }
 
-fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let list = |v: &[f64]| v.iter().map(|&x| opt(x)).collect::<Vec<_>>();
     d.set_item("tracking_rms_pre", list(&m.tracking_rms_pre))?;
@@ -143,11 +168,10 @@ impl Simulator {
     #[new]
     fn new(json: &str) -> PyResult<Self> {
         let sc = Scenario::from_json(json).map_err(config_error)?;
-        let inner = match sc.rbf.nodes {
-            55 => AnySim::N55(Box::new(simulator::Simulator::new(&sc).map_err(config_error)?)),
-            256 => AnySim::N256(Box::new(simulator::Simulator::new(&sc).map_err(config_error)?)),
-            n => return Err(heli_error(format!("rbf.nodes = {n} is not built into this module"))),
-        };
+        let inner = AnySim::new(&sc).map_err(|e| match e {
+            Some(e) => config_error(e),
+            None => heli_error(format!("rbf.nodes = {} is not built into this module", sc.rbf.nodes)),
+        })?;
         Ok(Self { inner })
     }
 

@@ -1,0 +1,122 @@
+"""The backend interface of the real-time loop: one reading per period, two
+rotor voltages written back, motor enable, the LED, a watchdog.
+
+A backend is the machine as the loop sees it, in SI units: angles in rad,
+rates in rad/s, voltages in V, currents in A. Channel maps, encoder
+resolutions and hardware libraries stay inside the implementations
+(:mod:`heli.hardware.virtual`, :mod:`heli.hardware.quanser`)."""
+
+from __future__ import annotations
+
+import abc
+import math
+from typing import NamedTuple
+
+from ..errors import ConfigError
+
+__all__ = [
+    "Reading", "Backend", "AMPLIFIER_LIMIT", "PITCH_COUNTS_PER_REV", "YAW_COUNTS_PER_REV",
+    "LED_RUNNING", "LED_STOPPED", "LED_WATCHDOG", "counts_to_rad", "check_rate",
+]
+
+#: The Aero 2 amplifier's absolute limit, V (IO.md: +-24 V maximum, +-18 V
+#: recommended). No backend writes beyond it, whatever the scenario says.
+AMPLIFIER_LIMIT = 24.0
+
+#: Encoder resolutions of the Aero 2 in 4X quadrature (IO.md, "Channels").
+PITCH_COUNTS_PER_REV = 2880
+YAW_COUNTS_PER_REV = 4096
+
+#: LED colours (r, g, b in 0..1), Quanser's convention: green while the loop
+#: runs, red once stopped, blue after a watchdog expiry.
+LED_RUNNING = (0.0, 1.0, 0.0)
+LED_STOPPED = (1.0, 0.0, 0.0)
+LED_WATCHDOG = (0.0, 0.0, 1.0)
+
+
+def counts_to_rad(counts_per_rev: int) -> float:
+    """Radians per encoder count."""
+    return 2.0 * math.pi / counts_per_rev
+
+
+class Reading(NamedTuple):
+    """One sample of the machine.
+
+    ``t`` is the sample instant in s on the backend's own clock (the hardware
+    clock's sample index over the rate, or wall-clock time since ``open``);
+    ``theta``, ``psi`` pitch and yaw in rad; ``theta_dot``, ``psi_dot`` their
+    rates in rad/s; ``currents`` the two motor currents in A; ``hardware_paced``
+    is True when the read blocked until a hardware-timed sample (the read
+    itself paces the loop)."""
+
+    t: float
+    theta: float
+    psi: float
+    theta_dot: float
+    psi_dot: float
+    currents: tuple[float, float]
+    hardware_paced: bool
+
+
+class Backend(abc.ABC):
+    """A 2-DOF helicopter the loop can drive.
+
+    Life cycle: ``open(rate_hz, watchdog_s)``, then per period ``read()`` and
+    ``write(u1, u2)``; ``enable``, ``led`` at any time after open; ``close()``
+    is idempotent and must leave the motors unpowered. Backends are context
+    managers (``close`` on exit)."""
+
+    #: Short name for logs ("virtual", "quanser").
+    name: str = "backend"
+
+    @property
+    @abc.abstractmethod
+    def has_hardware_clock(self) -> bool:
+        """True when ``read`` blocks until the next hardware-timed sample."""
+
+    @abc.abstractmethod
+    def open(self, rate_hz: float, watchdog_s: float) -> None:
+        """Connect, zero the outputs, arm a watchdog of ``watchdog_s`` seconds
+        (outputs to 0 V and motors disabled if not fed) and, for a hardware
+        clock, start sampling at ``rate_hz``."""
+
+    @abc.abstractmethod
+    def read(self) -> Reading:
+        """The next sample; feeds the watchdog. Raises HardwareError if the
+        watchdog expired."""
+
+    @abc.abstractmethod
+    def write(self, u1: float, u2: float) -> None:
+        """Rotor voltages in V: ``u1`` the pitch-side rotor (analog out 0),
+        ``u2`` the yaw-side rotor (analog out 1)."""
+
+    @abc.abstractmethod
+    def enable(self, on: bool) -> None:
+        """Enable (True) or disable (False) both motor amplifiers."""
+
+    @abc.abstractmethod
+    def led(self, r: float, g: float, b: float) -> None:
+        """Set the RGB LED, each component in 0..1."""
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Stop sampling and the watchdog, release the device. Idempotent."""
+
+    def describe(self) -> dict:
+        """What the log's metadata records about this backend."""
+        return {"name": self.name, "hardware_clock": self.has_hardware_clock}
+
+    def __enter__(self) -> Backend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def check_rate(rate_hz: float, watchdog_s: float) -> None:
+    """ConfigError unless the sample rate and watchdog timeout are usable."""
+    if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
+        raise ConfigError("rate_hz", rate_hz, f"rate_hz must be a finite number > 0, got {rate_hz!r}")
+    if not (isinstance(watchdog_s, (int, float)) and math.isfinite(watchdog_s) and watchdog_s > 0):
+        raise ConfigError("watchdog_s", watchdog_s,
+                          f"watchdog_s must be a finite number > 0, got {watchdog_s!r}")

@@ -1,0 +1,84 @@
+"""The sweep subcommands of ``heli``:
+
+- ``heli sweep spec.toml --out results.parquet [--workers N] [--scheduler ADDRESS]``
+- ``heli plot-sweep results.parquet [--x PATH --y PATH --metric NAME] [--hist NAME] [--out fig.png]``
+
+Registered through ``heli.cli._SUBCOMMANDS`` as ``heli.sweep.cli:register``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import HeliError
+
+__all__ = ["register"]
+
+
+def _summary(frame) -> str:
+    counts = frame["status"].value_counts().to_dict()
+    return ", ".join(f"{counts.get(s, 0)} {s}" for s in ("ok", "diverged", "invalid"))
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .runner import sweep
+    from .spec import load_spec
+    from .storage import format_of, save
+    from .table import frame_of
+
+    spec = load_spec(args.spec)
+    out = Path(args.out)
+    wanted = "parquet" if spec.keep == "metrics" else "netcdf or zarr"
+    if (format_of(out) == "parquet") != (spec.keep == "metrics"):
+        raise HeliError(f"keep = {spec.keep!r} writes {wanted}; --out {out} does not")
+    if args.scheduler is None:
+        result = sweep(**spec.kwargs(), workers=args.workers)
+    else:
+        try:
+            from dask.distributed import Client
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise HeliError("--scheduler needs dask.distributed: pip install 'heli[sweep]'") from e
+        with Client(args.scheduler) as client:
+            result = sweep(**spec.kwargs(), executor=client.get_executor(), workers=args.workers)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    save(result, out)
+    frame = frame_of(result)
+    print(f"{args.spec}: {len(frame)} runs ({_summary(frame)}); wrote {out}")
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .plots import plot_sweep
+    from .storage import load
+    from .table import frame_of
+
+    results = load(args.results)
+    frame = frame_of(results)
+    what = args.metric or args.hist
+    out = Path(args.out) if args.out else Path(args.results).with_suffix(f".{what}.png")
+    plot_sweep(frame, out, x=args.x, y=args.y, metric=args.metric, hist=args.hist)
+    print(f"wrote {out}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``sweep`` and ``plot-sweep`` to the ``heli`` subparsers."""
+    s = sub.add_parser("sweep", help="run a parameter sweep from a spec file (docs/sweeps.md)")
+    s.add_argument("spec", help="sweep spec .toml")
+    s.add_argument("--out", required=True, help="results file: .parquet (keep = 'metrics'), "
+                   ".nc or .zarr (keep = 'trajectories')")
+    s.add_argument("--workers", type=int, default=None,
+                   help="threads per batch (default: every core here; 1 per chunk on a scheduler)")
+    s.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
+    s.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("plot-sweep", help="heat map / histogram of sweep results")
+    p.add_argument("results", help="results file written by `heli sweep` (.parquet, .nc, .zarr)")
+    p.add_argument("--x", metavar="PATH", help="swept parameter on the horizontal axis")
+    p.add_argument("--y", metavar="PATH", help="swept parameter on the vertical axis")
+    p.add_argument("--metric", metavar="NAME", help="metric of the heat map, e.g. tracking_rms_post_0")
+    p.add_argument("--hist", metavar="NAME", help="metric to histogram")
+    p.add_argument("--out", help="figure file (default: beside the results, named after the metric)")
+    p.set_defaults(func=_cmd_plot)

@@ -1,0 +1,147 @@
+"""``sweep``: plan the runs, configure each, send them in chunks to the Rust
+batch rollout (here, or on any ``concurrent.futures.Executor``) and gather
+one row per run."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Callable, Iterator, Mapping
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from contextlib import contextmanager
+from typing import Any
+
+from ..config import Scenario
+from ..errors import ConfigError
+from .chunks import invalid, run_chunk
+from .plan import configure, normalise, plan
+from .table import describe, to_dataset, to_frame
+
+__all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
+
+#: Runs per chunk (one run_batch call) unless told: large enough to keep the
+#: rayon pool of a chunk busy and the per-call overhead small, small enough
+#: for a smooth progress bar and balanced executors.
+DEFAULT_CHUNK_SIZE = 8
+
+# Chunks in flight per executor, at most: bounds the memory held by
+# submitted JSON and returned rows while keeping every worker fed.
+_IN_FLIGHT = 64
+
+
+def _positive(name: str, value: Any) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(name, value, f"{name} must be an integer >= 1, got {value!r}")
+    return value
+
+
+@contextmanager
+def _progress(total: int, enabled: bool | None) -> Iterator[Callable[[int], None]]:
+    """``update(k)`` for a tqdm bar (runs done, runs/s, time left) on stderr,
+    shown when ``enabled`` or, when None, when stderr is a terminal."""
+    if enabled is None:
+        enabled = sys.stderr.isatty()
+    if not enabled:
+        yield lambda k: None
+        return
+    from tqdm.auto import tqdm
+
+    with tqdm(total=total, unit="run", desc="sweep", file=sys.stderr) as bar:
+        yield bar.update
+
+
+def _gather(chunks: list[list[str]], executor: Executor | None, trajectories: bool,
+            workers: int | None, update: Callable[[int], None]) -> list[list[dict]]:
+    """The outcomes of every chunk, in chunk order, whoever ran them."""
+    results: list[list[dict] | None] = [None] * len(chunks)
+    if executor is None:
+        for k, jsons in enumerate(chunks):
+            results[k] = run_chunk(jsons, trajectories, workers)
+            update(len(jsons))
+        return results  # type: ignore[return-value]
+    pending: dict[Future, int] = {}
+    queue = iter(enumerate(chunks))
+    try:
+        while True:
+            for k, jsons in queue:
+                pending[executor.submit(run_chunk, jsons, trajectories, workers)] = k
+                if len(pending) >= _IN_FLIGHT:
+                    break
+            if not pending:
+                break
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                k = pending.pop(future)
+                results[k] = future.result()
+                update(len(chunks[k]))
+    finally:
+        for future in pending:
+            future.cancel()
+    return results  # type: ignore[return-value]
+
+
+def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
+          executor: Executor | None = None, keep: str = "metrics",
+          chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
+          progress: bool | None = None):
+    """Run ``base`` with the dotted paths of ``vary`` set, once per run.
+
+    ``vary`` maps a path (``"observer.r1"``, ``"fault.lam[0]"`` for one channel)
+    to a list of values (a grid axis; several lists make the full grid) or a
+    distribution (:func:`uniform`, :func:`normal`, :func:`log_uniform`,
+    :func:`choice`, or the spec-file table ``{"uniform": [lo, hi]}``), drawn
+    ``n`` times per grid point. Run ``i`` draws from a seed derived from
+    ``(seed, i)`` (see :mod:`heli.sweep.plan`), so results are bit-identical
+    whatever ``executor``, ``workers`` or ``chunk_size``.
+
+    ``executor`` (any ``concurrent.futures.Executor``: processes, a Dask
+    client's ``get_executor()``, ...) runs the chunks of ``chunk_size`` runs,
+    each one ``run_batch`` call on ``workers`` threads; by default all cores
+    when running here and 1 per chunk on an executor. A drawn configuration
+    that is invalid, and a run that diverges, is a row with its status and
+    message; neither stops the sweep. ``progress``: a tqdm bar (None: only on
+    a terminal).
+
+    Returns a pandas DataFrame, one row per run (:mod:`heli.sweep.table`), or
+    with ``keep="trajectories"`` an xarray Dataset that also holds each run's
+    records at the scenario's ``simulation.record_dt``."""
+    if not isinstance(base, Scenario):
+        raise ConfigError("base", base, f"base must be a heli.Scenario, got {type(base).__name__}")
+    if keep not in ("metrics", "trajectories"):
+        raise ConfigError("keep", keep, f"keep must be 'metrics' or 'trajectories', got {keep!r}")
+    chunk_size = _positive("chunk_size", chunk_size)
+    if chunk_size is None:
+        raise ConfigError("chunk_size", None, "chunk_size must be an integer >= 1, got None")
+    workers = _positive("workers", workers)
+    if executor is not None and not isinstance(executor, Executor):
+        raise ConfigError("executor", executor,
+                          f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
+    if workers is None and executor is not None:
+        workers = 1  # the executor supplies the parallelism; do not oversubscribe its cores
+    specs = normalise(base, vary)
+    trajectories = keep == "trajectories"
+    if trajectories and any(p.startswith("simulation.record_dt") for p in specs):
+        raise ConfigError("simulation.record_dt", vary.get("simulation.record_dt"),
+                          "keep='trajectories' needs one time grid: simulation.record_dt cannot be swept")
+    runs = plan(specs, n, seed)
+
+    outcomes: list[dict | None] = [None] * len(runs)
+    todo: list[tuple[int, str]] = []
+    for k, run in enumerate(runs):
+        try:
+            todo.append((k, json.dumps(configure(base, run.values).to_dict())))
+        except ConfigError as e:
+            outcomes[k] = invalid(e.field, e.message)
+    chunks = [todo[i: i + chunk_size] for i in range(0, len(todo), chunk_size)]
+    with _progress(len(runs), progress) as update:
+        update(len(runs) - len(todo))
+        done = _gather([[j for _, j in c] for c in chunks], executor, trajectories, workers, update)
+    for chunk, results in zip(chunks, done):
+        for (k, _), result in zip(chunk, results):
+            outcomes[k] = result
+
+    info = describe(base, specs, n, seed)
+    build = to_dataset if trajectories else to_frame
+    return build(runs, outcomes, list(specs), info)

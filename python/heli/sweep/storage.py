@@ -1,0 +1,91 @@
+"""Saving and loading sweep results: a DataFrame as Parquet, a Dataset as
+NetCDF (``.nc``) or Zarr (``.zarr``), chosen by the path's suffix.
+
+NetCDF is written with the first engine installed of h5netcdf, netCDF4
+(NetCDF-4) and scipy (NetCDF-3, which has no 64-bit integers: the ``seed``
+variable is stored there as decimal text and restored on load). Zarr is
+written without consolidated metadata, which the Zarr 3 format does not
+define.
+"""
+
+from __future__ import annotations
+
+import os
+from importlib.util import find_spec
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["save", "load", "format_of"]
+
+_AS_TEXT = "heli_int64_as_text"  # attribute marking an int64 variable stored as text
+
+
+def format_of(path: Path) -> str:
+    suffix = path.suffix.lower()
+    kinds = {".parquet": "parquet", ".pq": "parquet", ".nc": "netcdf", ".netcdf": "netcdf", ".zarr": "zarr"}
+    if suffix not in kinds:
+        raise ConfigError("path", str(path), f"sweep results go to .parquet, .nc or .zarr, got {str(path)!r}")
+    return kinds[suffix]
+
+
+def _netcdf_engine() -> str:
+    for engine in ("h5netcdf", "netCDF4", "scipy"):
+        if find_spec(engine) is not None:
+            return engine
+    raise ImportError("writing NetCDF needs h5netcdf, netCDF4 or scipy; or save to .zarr")
+
+
+def save(result, path: str | os.PathLike) -> None:
+    """Write sweep results: a DataFrame to ``.parquet``, a Dataset to ``.nc``
+    or ``.zarr`` (replaced if it exists); :func:`load` gives them back equal."""
+    import pandas as pd
+
+    path = Path(path)
+    kind = format_of(path)
+    if isinstance(result, pd.DataFrame):
+        if kind != "parquet":
+            raise ConfigError("path", str(path), f"a DataFrame of results is saved as .parquet, got {str(path)!r}")
+        result.to_parquet(path, index=False)  # DataFrame.attrs travel in the pandas metadata
+        return
+    if kind == "parquet":
+        raise ConfigError("path", str(path), "a Dataset of trajectories is saved as .nc or .zarr, "
+                          f"got {str(path)!r}")
+    if kind == "zarr":
+        result.to_zarr(path, mode="w", consolidated=False)
+        return
+    engine = _netcdf_engine()
+    if engine == "scipy":
+        result = result.copy()
+        for name, var in result.variables.items():
+            if var.dtype == np.int64 and name != "run":
+                result[name] = var.astype(str).assign_attrs({**var.attrs, _AS_TEXT: 1})
+        result = result.assign_coords(run=result["run"].astype(np.int32))
+    result.to_netcdf(path, engine=engine)
+
+
+def load(path: str | os.PathLike):
+    """Read results written by :func:`save`: a DataFrame from Parquet, a Dataset
+    (fully loaded into memory) from NetCDF or Zarr."""
+    path = Path(path)
+    kind = format_of(path)
+    if not path.exists():
+        raise ConfigError("path", str(path), f"no such results file: {str(path)!r}")
+    if kind == "parquet":
+        import pandas as pd
+
+        return pd.read_parquet(path)
+    import xarray as xr
+
+    if kind == "zarr":
+        with xr.open_zarr(path, consolidated=False) as ds:
+            return ds.load()
+    with xr.open_dataset(path, engine=_netcdf_engine()) as ds:
+        ds = ds.load()
+    for name in list(ds.variables):
+        if ds[name].attrs.get(_AS_TEXT):
+            attrs = {k: v for k, v in ds[name].attrs.items() if k != _AS_TEXT}
+            ds[name] = ds[name].astype(np.int64).assign_attrs(attrs)
+    return ds.assign_coords(run=ds["run"].astype(np.int64))
