@@ -17,6 +17,27 @@ Closed-loop state (one flat vector, integrated by classical RK4 with step dt)::
          W3 (N x 2, row-major), alpha1_f (2), Omega_f]
 
 The control u is recomputed inside every RK4 stage from that stage's state.
+
+Readings taken where docs/model.md leaves room:
+
+- Step 13 "laws evaluated with the final u": after the alpha1_iterations
+  passes u_{k+1} = U(u_k), the observer derivative x_hat2' takes O_obs of the
+  final u, and the zeta law (56) takes the gamma the final u was built on
+  (the pass from the previous iterate), not a gamma re-evaluated at the final
+  u: (59)-(60) cancel z2^T gamma of the control (55) against the same
+  z2^T gamma of (56). The two readings differ visibly only at
+  alpha1_iterations = 1 (~4e-8 relative in x over 2 s across the fault).
+- alpha1_dot = "filter": z2 = x_hat2 - alpha1 with the unfiltered alpha1
+  (step 6); the filter state only supplies alpha1' = (alpha1 - alpha1_f)/tau.
+- observer.dead_zone_signal = "command": O_obs(u) = u, the unsaturated command.
+- ``model.uncertainty`` is not used: the observer and controller use only
+  A, B of the ``model`` set; e5' uses the model's A(x) + B(x) O_obs(u) at the
+  true state, without DeltaA.
+- no_fault_compensation: h_hat keeps its initial value ``observer.h0``.
+- RK4 stage times are t_k + dt/2 and t_k + dt with t_k = k*dt (not (k+1)*dt);
+  this matters only for the fault switch when a stage lands within an ulp of Tf.
+- States a controller does not use (W3 for the comparison, Omega_f for the
+  others, alpha1_f in the analytic mode) have zero derivative.
 """
 
 from __future__ import annotations
@@ -241,6 +262,9 @@ class ClosedLoop:
 
         n = int(cfg["rbf"]["nodes"])
         self.N = n
+        # "fast" (a vectorised polynomial within 1e-15 of libm) and "libm" differ
+        # by round-off only: the reference uses numpy's exp for both.
+        _choice(cfg["rbf"].get("exp", "libm"), ("fast", "libm"), "rbf.exp")
         ro, rc = cfg["rbf"]["observer"], cfg["rbf"]["controller"]
         self.C_obs = rbf_centres(ro, n, 4)
         self.w_obs = float(ro["width"])
@@ -377,7 +401,8 @@ class ClosedLoop:
         B_inv_z2 = B_hat_inv @ z2
 
         def pass_(u):
-            """One pass u -> (O_obs(u), x_hat2'(u), alpha1'(u), gamma(u), U(u))."""
+            """One pass u -> (x_hat2'(u) of (23), alpha1'(u), gamma(u) of (53)/(66),
+            U(u) = the control (55)/(65) built on that gamma)."""
             # 8. the dead-zone signal seen by the observer
             o = self.act.applied(u) if self.dz_signal == "truth" else u
             xh2_dot = xh2_free + B_hat @ o
@@ -401,14 +426,16 @@ class ClosedLoop:
 
         if self.alpha1_dot_mode == "filter":
             # alpha1' does not depend on u: one pass
-            _, _, _, u = pass_(np.zeros(2))
+            _, _, gamma, u = pass_(np.zeros(2))
         else:
-            # the algebraic loop: alpha1_iterations passes u_{k+1} = U(u_k), u_0 = 0
+            # the algebraic loop: alpha1_iterations passes u_{k+1} = U(u_k), u_0 = 0;
+            # gamma is the one the final u is built on
             u = np.zeros(2)
             for _ in range(self.iterations):
-                _, _, _, u = pass_(u)
-        # 13. laws (and the observer) with the final u
-        xh2_dot, a1d, gamma, _ = pass_(u)
+                _, _, gamma, u = pass_(u)
+        # 13. the laws with the final u: the observer sees O_obs(u); the zeta law
+        # (56) takes the gamma inside u (55), as (59)-(60) require
+        xh2_dot, a1d, _, _ = pass_(u)
 
         dy = np.zeros(self.size)
         # plant (3)-(4), (10)
@@ -533,6 +560,7 @@ _DEFAULTS = {
     "fault": {"lam": [0.6, 0.6], "Tf": 10.0},
     "rbf": {
         "nodes": 256,
+        "exp": "fast",
         "observer": {"layout": "grid", "half_range": [0.5, 0.5, 1.0, 1.0],
                      "width": 1.0, "centres": []},
         "controller": {"layout": "grid",

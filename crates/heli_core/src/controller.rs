@@ -10,7 +10,7 @@ use crate::error::ConfigError;
 use crate::rbf::Rbf;
 use crate::signals::RefSample;
 use crate::state::ControllerState;
-use crate::{Vec2, Vec4};
+use crate::{Mat2, Vec2, Vec4};
 
 /// The observer, the controller of `controller.kind` and their networks.
 #[derive(Debug, Clone)]
@@ -181,13 +181,19 @@ impl<const N: usize> Controller<N> {
             Alpha1Dot::Analytic => {
                 // alpha1' = -c1 (x2 - xd') - e5' + xd'' with x2 = x_hat2 + e5 (45).
                 let alpha1_dot_free = -ctrl.c1().component_mul(&(x_hat2 + e5 - xd.xd_dot)) + xd.xd_ddot;
+                // The model's acceleration at the true state, A(x) + B(x) O, split
+                // so that only the O-dependent part is redone in the loop.
+                let (a_true, b_true) = match ctrl.e5 {
+                    VelocityError::Truth => (model.drift(truth), model.input_matrix(truth[0])),
+                    VelocityError::Zero => (Vec2::zeros(), Mat2::zeros()),
+                };
                 let mut u = Vec2::zeros();
                 let mut gamma = gamma_base;
                 for _ in 0..ctrl.alpha1_iterations {
                     let e5_dot = match ctrl.e5 {
                         VelocityError::Truth => {
                             let o = self.observed_input(&u);
-                            model.acceleration(truth, &o) - (acc_free + b_hat * o)
+                            (a_true + b_true * o) - (acc_free + b_hat * o)
                         }
                         VelocityError::Zero => Vec2::zeros(),
                     };

@@ -1,0 +1,295 @@
+"""The Rust closed loop against the independent numpy reference.
+
+``tests/reference_impl.py`` is a second transcription of docs/model.md,
+written without looking at the Rust core. Both integrate the same ODE with
+the same classical RK4 step in double precision, so their trajectories may
+differ only by floating-point round-off (summation order, libm ulps),
+propagated through the closed loop. Any larger difference is a disagreement
+about the model -- check the reference against docs/model.md first.
+
+The scenarios are ``case_b_proposed`` shortened to 2 s (one to 0.9 s), plus variations
+that switch each option of docs/model.md; most put the fault inside the
+horizon (fault.Tf = 1 s), where the loop is most sensitive.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+_HERE = str(Path(__file__).resolve().parent)
+if _HERE not in sys.path:
+    sys.path.insert(0, _HERE)
+
+from reference_impl import default_scenario, simulate_reference  # noqa: E402
+
+# --------------------------------------------------------------------------
+# tolerances
+# --------------------------------------------------------------------------
+#: Relative tolerance for the states x, x_hat, y_f and the estimates
+#: lambda_hat, zeta_hat: max |rust - ref| over the run, per column, divided by
+#: max |ref| of that column. Both sides are the same RK4 in double precision;
+#: only round-off differs (summation order, the "fast" exp, libm ulps), and
+#: the closed loop propagates it. Measured against the Rust core on the cases
+#: below: <= 2e-13 in general, 1.5e-11 in the most sensitive case
+#: (alpha1_dot = "filter" across the fault, where alpha1'/tau amplifies). The
+#: reference against itself with a relative 2e-16 perturbation of every state
+#: and derivative evaluation gives the same picture (<= 3e-12). 1e-9 keeps a
+#: margin of ~70 on the worst case and is still >= 2000 times below the
+#: smallest effect of any option exercised here (h_law = "printed" and
+#: alpha1_iterations = 1 move x by ~3e-6; most options by >= 1e-3).
+RTOL_STATE = 1e-9
+
+#: Relative tolerance for u and u_applied (same measure). The control is the
+#: state times large gains (c1 c2 B^-1 ~ 4e4 V/rad, and 1/filter_tau), and at
+#: the fault step it peaks at ~2e3-9e3 V, so round-off in the state shows in
+#: u magnified. Measured against the Rust core: <= 2e-11 without the filter,
+#: 7.8e-9 with alpha1_dot = "filter" across the fault (at the fault step).
+#: 1e-7 keeps a margin of ~13 there and stays 300 times below the smallest
+#: option effect on u (~3e-5).
+RTOL_CONTROL = 1e-7
+
+#: t and x_d are functions of time only: record times may differ in the last
+#: bits (k*dt against i*record_dt).
+RTOL_TIME = 1e-12
+
+#: Column scale floor, so that an identically-zero column is compared absolutely.
+SCALE_FLOOR = 1e-12
+
+#: The Case B comparison runs over 2 s (fault at 1 s); the option variants
+#: over a shorter 0.6 s (fault at 0.3 s), which crosses the fault as well and
+#: keeps the numpy side of the suite to about a minute.
+T_END = 2.0
+T_END_VARIANT = 0.6
+FAULT = {"fault.Tf": 1.0}
+FULL_HORIZON = ("proposed", "proposed_fault")
+
+SIGNAL_RTOL = {
+    "t": RTOL_TIME,
+    "x_d": RTOL_TIME,
+    "x": RTOL_STATE,
+    "x_hat": RTOL_STATE,
+    "y_f": RTOL_STATE,
+    "lambda_hat": RTOL_STATE,
+    "zeta_hat": RTOL_STATE,
+    "u": RTOL_CONTROL,
+    "u_applied": RTOL_CONTROL,
+}
+
+
+def _explicit_observer_centres(nodes: int = 256) -> list[list[float]]:
+    """Fixed scattered centres in the observer's default box."""
+    rng = np.random.default_rng(2024)
+    c = rng.uniform(-1.0, 1.0, (nodes, 4)) * np.array([0.5, 0.5, 1.0, 1.0])
+    return c.tolist()
+
+
+def _aero2_overrides(heli) -> dict:
+    """plant = model = heli.PlantParams.aero2()."""
+    import dataclasses
+
+    p = dataclasses.asdict(heli.PlantParams.aero2())
+    out = {}
+    for section in ("plant", "model"):
+        for k, v in p.items():
+            out[f"{section}.{k}"] = v
+    return out
+
+
+#: name -> overrides of case_b_proposed (dotted keys of docs/scenario.md),
+#: or a callable heli -> overrides.
+CASES = {
+    "proposed": {},
+    "proposed_fault": FAULT,
+    "comparison": {"controller.kind": "comparison"},
+    "comparison_fault": {"controller.kind": "comparison", **FAULT},
+    "no_fault_compensation_fault": {"controller.kind": "no_fault_compensation", **FAULT},
+    "c2_sign_printed": {"controller.c2_sign": "printed"},
+    "c2_sign_printed_fault": {"controller.c2_sign": "printed", **FAULT},
+    "h_law_printed_fault": {"observer.h_law": "printed", **FAULT},
+    "alpha1_filter": {"controller.alpha1_dot": "filter"},
+    "alpha1_filter_fault": {"controller.alpha1_dot": "filter", **FAULT},
+    "alpha1_one_iteration_fault": {"controller.alpha1_iterations": 1, **FAULT},
+    "estimated_signals_fault": {
+        "observer.e_pos": "innovation",
+        "observer.e_vel": "zero",
+        "observer.dead_zone_signal": "command",
+        "controller.e5": "zero",
+        "controller.network_input": "estimate",
+        **FAULT,
+    },
+    "z1_truth_saturation_fault": {
+        "controller.z1": "truth",
+        "saturation.enabled": True,
+        "saturation.limit": [24.0, 20.0],
+        **FAULT,
+    },
+    "rbf55_diagonal_no_dead_zone_fault": {
+        "rbf.nodes": 55,
+        "rbf.observer.layout": "diagonal",
+        "rbf.controller.layout": "diagonal",
+        "dead_zone.enabled": False,
+        **FAULT,
+    },
+    "mismatch_explicit_centres_fault": {
+        "plant.uncertainty": 0.05,
+        "model.Dpp": 0.009,
+        "model.Kpp": 0.0012,
+        "rbf.observer.layout": "explicit",
+        "rbf.observer.centres": _explicit_observer_centres(),
+        "rbf.observer.width": 0.8,
+        "rbf.controller.width": 1.2,
+        "simulation.x0": [0.05, -0.05, 0.2, -0.3],
+        "observer.x_hat0": [0.02, 0.0, 0.0, 0.1],
+        "observer.h0": 1.1,
+        "controller.zeta0": 0.8,
+        "reference.offset": [0.1, -0.1],
+        "reference.phase": [0.3, 0.0],
+        "reference.omega": [1.5, 0.7],
+        "fault.lam": [0.7, 0.8],
+        "fault.Tf": 1.0,
+    },
+    "comparison_omega0_fault": {
+        "controller.kind": "comparison",
+        "controller.omega0": 0.5,
+        "controller.d1": 0.1,
+        **FAULT,
+    },
+    "libm_exp_fault": {"rbf.exp": "libm", **FAULT},
+    # the observer fed the raw command while the plant gets the clipped one
+    # (yaw saturates throughout); the loop diverges after ~1.2 s, so stop at 0.9 s
+    "dead_zone_command_saturation": {
+        "observer.dead_zone_signal": "command",
+        "saturation.enabled": True,
+        "saturation.limit": [24.0, 20.0],
+        "simulation.t_end": 0.9,
+    },
+    "aero2_fault": lambda heli: {**_aero2_overrides(heli), **FAULT},
+}
+
+
+@pytest.fixture(scope="module")
+def heli():
+    import heli
+
+    return heli
+
+
+def _scenario(heli, case):
+    overrides = CASES[case]
+    if callable(overrides):
+        overrides = overrides(heli)
+    if case in FULL_HORIZON:
+        horizon = {"simulation.t_end": T_END}
+    else:
+        horizon = {"simulation.t_end": T_END_VARIANT}
+        if overrides.get("fault.Tf") == FAULT["fault.Tf"]:
+            overrides = {**overrides, "fault.Tf": 0.3}
+    return heli.preset("case_b_proposed").with_({**horizon, **overrides})
+
+
+def _relative_errors(actual, expected) -> np.ndarray:
+    """max_k |actual - expected| / max_k |expected|, per column."""
+    actual = np.asarray(actual, dtype=float)
+    expected = np.asarray(expected, dtype=float)
+    assert actual.shape == expected.shape, (actual.shape, expected.shape)
+    a2 = actual.reshape(len(actual), -1)
+    e2 = expected.reshape(len(expected), -1)
+    scale = np.maximum(np.max(np.abs(e2), axis=0), SCALE_FLOOR)
+    return np.max(np.abs(a2 - e2), axis=0) / scale
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_rust_matches_reference(heli, case):
+    scenario = _scenario(heli, case)
+    result = heli.simulate(scenario)
+    ref = simulate_reference(scenario.to_dict())
+
+    sim = scenario.to_dict()["simulation"]
+    n = int(round(sim["t_end"] / sim["record_dt"])) + 1
+    failures = []
+    report = []
+    for name, rtol in SIGNAL_RTOL.items():
+        actual = np.asarray(getattr(result, name), dtype=float)
+        assert actual.shape[0] == n, f"{name}: {actual.shape[0]} records, expected {n}"
+        assert np.all(np.isfinite(actual)), f"{name} is not finite"
+        err = _relative_errors(actual, ref[name])
+        report.append(f"{name}: {np.array2string(err, precision=2)}")
+        if np.any(err > rtol):
+            k = int(np.argmax(np.max(np.abs(np.asarray(actual).reshape(n, -1)
+                                            - ref[name].reshape(n, -1)), axis=1)))
+            failures.append(f"{name}: relative error {np.array2string(err, precision=2)} "
+                            f"> {rtol:g} (worst at t = {ref['t'][k]:.4f})")
+    assert not failures, "\n".join(failures + ["all:"] + report)
+
+
+def test_reference_matches_documented_defaults(heli):
+    """The reference's hand-built defaults are case_b_proposed's (so the
+    heli-free tests below run the same scenario)."""
+    preset = heli.preset("case_b_proposed").to_dict()
+    mine = default_scenario()
+
+    def compare(a, b, path):
+        if isinstance(b, dict):
+            assert set(a) == set(b), f"{path}: keys {sorted(set(a) ^ set(b))}"
+            for k in b:
+                compare(a[k], b[k], f"{path}.{k}" if path else k)
+        elif isinstance(b, (bool, str)):
+            assert a == b, f"{path}: {a!r} != {b!r}"
+        else:
+            a_arr = np.asarray(a, dtype=float)
+            b_arr = np.asarray(b, dtype=float)
+            if a_arr.ndim == 0 and b_arr.ndim == 1:  # broadcast scalar
+                a_arr = np.full(b_arr.shape, float(a_arr))
+            assert a_arr.shape == b_arr.shape, f"{path}: {a!r} != {b!r}"
+            assert np.allclose(a_arr, b_arr, rtol=1e-15, atol=0.0), f"{path}: {a!r} != {b!r}"
+
+    compare({k: v for k, v in preset.items() if k not in ("name", "description")},
+            {k: v for k, v in mine.items() if k not in ("name", "description")}, "")
+
+
+# --------------------------------------------------------------------------
+# the reference on its own (no heli needed)
+# --------------------------------------------------------------------------
+def test_reference_sampled_mode_not_implemented():
+    with pytest.raises(NotImplementedError):
+        simulate_reference(default_scenario(**{"simulation.mode": "sampled",
+                                               "simulation.t_end": 0.01}))
+
+
+def test_reference_smoke():
+    """0.2 s of case_b_proposed: finite, shaped as documented, and tracking."""
+    out = simulate_reference(default_scenario(**{"simulation.t_end": 0.2}))
+    n = 201
+    shapes = {"t": (n,), "x": (n, 4), "x_hat": (n, 4), "x_d": (n, 2), "u": (n, 2),
+              "u_applied": (n, 2), "y_f": (n, 2), "lambda_hat": (n,), "zeta_hat": (n,)}
+    for name, shape in shapes.items():
+        assert out[name].shape == shape, name
+        assert np.all(np.isfinite(out[name])), name
+    np.testing.assert_allclose(out["t"], np.arange(n) * 1e-3, rtol=0, atol=1e-15)
+    assert out["t"][-1] == pytest.approx(0.2)
+    # tracking error stays within a few mrad from rest on x_d = [0.28, 0.33] sin t
+    assert np.max(np.abs(out["x"][:, :2] - out["x_d"])) < 5e-3
+    # the observer follows the plant
+    assert np.max(np.abs(out["x_hat"] - out["x"])) < 1e-3
+    # healthy sensor: y_f = x1, lambda_hat stays near 1
+    np.testing.assert_array_equal(out["y_f"], out["x"][:, :2])
+    assert np.max(np.abs(out["lambda_hat"] - 1.0)) < 1e-2
+    # u_applied is the dead zone of u (8)
+    u, ua = out["u"], out["u_applied"]
+    expected = np.where(u >= 0.5, 1.5 * (u - 0.5), np.where(u <= -0.4, 1.45 * (u + 0.4), 0.0))
+    np.testing.assert_allclose(ua, expected, rtol=1e-15, atol=0)
+
+
+def test_reference_fault_record():
+    """y_f switches to lam x1 strictly after Tf (18); lambda_hat = 1/h_hat."""
+    Tf = 0.05
+    out = simulate_reference(default_scenario(**{"simulation.t_end": 0.1, "fault.Tf": Tf}))
+    after = out["t"] > Tf + 1e-12
+    np.testing.assert_array_equal(out["y_f"][~after], out["x"][~after, :2])
+    np.testing.assert_allclose(out["y_f"][after], 0.6 * out["x"][after, :2], rtol=1e-15)
+    assert math.isfinite(out["lambda_hat"][-1]) and out["lambda_hat"][-1] < 1.0
