@@ -1,0 +1,118 @@
+//! Loop-timing budgets of the core (`cargo bench`). Each figure is printed
+//! beside its budget: the share of a 1 kHz and of a 500 Hz control period.
+//! Targets and measured values: BENCHMARKS.md.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use criterion::Criterion;
+use heli_core::config::{ExpKind, Layout, Mode, NetworkConfig, Scenario};
+use heli_core::controller::Controller;
+use heli_core::rbf::Rbf;
+use heli_core::sampled::SampledController;
+use heli_core::state::ControllerState;
+use heli_core::{Simulator, Vec2, Vec4};
+use nalgebra::SVector;
+
+fn network<const N: usize, const I: usize>(layout: Layout, exp: ExpKind) -> Rbf<N, I> {
+    let cfg = NetworkConfig { layout, half_range: vec![0.5; I], width: 1.0, centres: Vec::new() };
+    Rbf::from_config(&cfg, exp, "bench").expect("valid network")
+}
+
+fn case_b() -> Scenario {
+    Scenario::default() // the Section IV / Case B proposed controller, 256 + 256 nodes
+}
+
+fn sampled_1khz() -> Scenario {
+    let mut sc = case_b();
+    sc.simulation.mode = Mode::Sampled;
+    sc.simulation.sample_rate = 1000.0;
+    sc
+}
+
+/// One benchmark: a name and a closure timing `iters` iterations.
+type Bench = (&'static str, Box<dyn FnMut(u64) -> Duration>);
+
+fn timed(mut f: impl FnMut() + 'static) -> Box<dyn FnMut(u64) -> Duration> {
+    Box::new(move |iters| {
+        let t = Instant::now();
+        for _ in 0..iters {
+            f();
+        }
+        t.elapsed()
+    })
+}
+
+fn rbf_bench<const N: usize, const I: usize>(layout: Layout, exp: ExpKind) -> Box<dyn FnMut(u64) -> Duration> {
+    let net = network::<N, I>(layout, exp);
+    let x = SVector::<f64, I>::from_fn(|k, _| 0.05 * k as f64 - 0.1);
+    let mut s = SVector::<f64, N>::zeros();
+    timed(move || {
+        net.eval(black_box(&x), &mut s);
+        black_box(&s);
+    })
+}
+
+fn benches() -> Vec<Bench> {
+    let mut out: Vec<Bench> = vec![
+        ("rbf 256x4", rbf_bench::<256, 4>(Layout::Grid, ExpKind::Fast)),
+        ("rbf 256x8", rbf_bench::<256, 8>(Layout::Grid, ExpKind::Fast)),
+        ("rbf 55x4", rbf_bench::<55, 4>(Layout::Diagonal, ExpKind::Fast)),
+        ("rbf 256x8 (libm exp)", rbf_bench::<256, 8>(Layout::Grid, ExpKind::Libm)),
+    ];
+
+    // The observer and controller evaluation: both networks, all laws.
+    let sc = case_b();
+    let mut ctl = Controller::<256>::new(&sc).expect("valid");
+    let x = Vec4::new(0.1, -0.05, 0.2, 0.1);
+    let y = Vec2::new(0.1, -0.05);
+    let c = ctl.initial_state(0.0, &y, &x);
+    let mut dc = ControllerState::<256>::zeros();
+    out.push((
+        "controller evaluation (observer + control, 256 + 256)",
+        timed(move || {
+            black_box(ctl.evaluate(1.0, black_box(&c), &y, &x, &mut dc));
+        }),
+    ));
+
+    let mut sim = Box::new(Simulator::<256>::new(&case_b()).expect("valid"));
+    out.push(("closed-loop RK4 step, continuous (Case B)", timed(move || black_box(sim.advance()).then_some(()).unwrap_or(()))));
+
+    let mut sim = Box::new(Simulator::<256>::new(&sampled_1khz()).expect("valid"));
+    out.push(("sampled-mode period at 1 kHz (controller + 10 plant sub-steps)", timed(move || {
+        black_box(sim.advance());
+    })));
+
+    let mut rt = Box::new(SampledController::<256>::new(&sampled_1khz()).expect("valid"));
+    let mut t = 0.0;
+    out.push(("real-time controller step (SampledController::step)", timed(move || {
+        t += 1e-3;
+        black_box(rt.step(t, &y, &x).ok());
+    })));
+    out
+}
+
+fn main() {
+    let mut criterion = Criterion::default().configure_from_args();
+    let mut medians = Vec::new();
+    for (name, mut f) in benches() {
+        criterion.bench_function(name, |b| b.iter_custom(&mut f));
+        // A plain median for the budget table (criterion keeps its own statistics).
+        let mut samples: Vec<f64> = (0..31).map(|_| f(2000).as_secs_f64() / 2000.0).collect();
+        samples.sort_by(f64::total_cmp);
+        medians.push((name, samples[15]));
+    }
+
+    // A whole 30 s run of Case B at dt = 1e-4 (300 000 RK4 steps).
+    let t = Instant::now();
+    let mut sim = Box::new(Simulator::<256>::new(&case_b()).expect("valid"));
+    sim.run_to_end();
+    let rollout = t.elapsed().as_secs_f64();
+
+    criterion.final_summary();
+    println!("\n{:<62} {:>10} {:>12} {:>12}", "median per call", "us", "of 1 kHz", "of 500 Hz");
+    for (name, s) in medians {
+        println!("{name:<62} {:>10.3} {:>11.1}% {:>11.1}%", s * 1e6, s / 1e-3 * 100.0, s / 2e-3 * 100.0);
+    }
+    println!("{:<62} {:>10.3} s", "30 s Case B run (continuous, dt = 1e-4)", rollout);
+}
