@@ -46,10 +46,11 @@ impl ControllerConfig {
         w3: &SMatrix<f64, N, 2>,
         dw3: &mut SMatrix<f64, N, 2>,
     ) {
-        for j in 0..2 {
-            let (wj, mut dwj) = (w3.column(j), dw3.column_mut(j));
-            for i in 0..N {
-                dwj[i] = self.lambda4 * (s[i] * z2[j] - self.sigma4 * wj[i]);
+        let columns = w3.as_slice().chunks_exact(N).zip(dw3.as_mut_slice().chunks_exact_mut(N));
+        for (j, (wj, dwj)) in columns.enumerate() {
+            let z = z2[j];
+            for ((d, &wi), &si) in dwj.iter_mut().zip(wj).zip(s.as_slice()) {
+                *d = self.lambda4 * (si * z - self.sigma4 * wi);
             }
         }
     }

@@ -50,11 +50,11 @@ impl ObserverConfig {
         dw: &mut SMatrix<f64, N, 2>,
     ) {
         let gains = [(self.big_lambda1, self.lambda1), (self.big_lambda2, self.lambda2)];
-        for (j, (big, small)) in gains.into_iter().enumerate() {
-            let e = e_vel[j];
-            let (wj, mut dwj) = (w.column(j), dw.column_mut(j));
-            for i in 0..N {
-                dwj[i] = big * (s[i] * e - small * wj[i]);
+        let columns = w.as_slice().chunks_exact(N).zip(dw.as_mut_slice().chunks_exact_mut(N));
+        for (j, (wj, dwj)) in columns.enumerate() {
+            let (big, small, e) = (gains[j].0, gains[j].1, e_vel[j]);
+            for ((d, &wi), &si) in dwj.iter_mut().zip(wj).zip(s.as_slice()) {
+                *d = big * (si * e - small * wi);
             }
         }
     }

@@ -9,6 +9,14 @@ pub trait OdeState: Clone {
     fn set_axpy(&mut self, base: &Self, h: f64, k: &Self);
     /// `self += h k`.
     fn add_scaled(&mut self, h: f64, k: &Self);
+    /// The RK4 update `self += h/6 (k1 + 2 k2 + 2 k3 + k4)`; states with large
+    /// parts override it with a single pass.
+    fn add_rk4(&mut self, h: f64, k: [&Self; 4]) {
+        self.add_scaled(h / 6.0, k[0]);
+        self.add_scaled(h / 3.0, k[1]);
+        self.add_scaled(h / 3.0, k[2]);
+        self.add_scaled(h / 6.0, k[3]);
+    }
 }
 
 impl OdeState for Vec4 {
@@ -53,9 +61,6 @@ impl<S: OdeState> Rk4<S> {
         f(t + 0.5 * h, &self.tmp, k3);
         self.tmp.set_axpy(y, h, k3);
         f(t + h, &self.tmp, k4);
-        y.add_scaled(h / 6.0, k1);
-        y.add_scaled(h / 3.0, k2);
-        y.add_scaled(h / 3.0, k3);
-        y.add_scaled(h / 6.0, k4);
+        y.add_rk4(h, [k1, k2, k3, k4]);
     }
 }

@@ -22,6 +22,17 @@ fn add_scaled<const N: usize>(y: &mut SMatrix<f64, N, 2>, h: f64, k: &SMatrix<f6
     }
 }
 
+/// The RK4 update of a weight matrix in one pass.
+#[inline]
+fn add_rk4<const N: usize>(y: &mut SMatrix<f64, N, 2>, h: f64, k: [&SMatrix<f64, N, 2>; 4]) {
+    let (a, b) = (h / 6.0, h / 3.0);
+    let [k0, k1, k2, k3] = k.map(|m| m.as_slice());
+    let ks = k0.iter().zip(k1).zip(k2).zip(k3);
+    for (y, (((k0, k1), k2), k3)) in y.as_mut_slice().iter_mut().zip(ks) {
+        *y += a * (k0 + k3) + b * (k1 + k2);
+    }
+}
+
 /// Observer and adaptive states of one controller, N nodes per network.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerState<const N: usize> {
@@ -93,6 +104,19 @@ impl<const N: usize> OdeState for ControllerState<N> {
         self.alpha1_f += k.alpha1_f * h;
         self.omega_f += h * k.omega_f;
     }
+
+    #[inline]
+    fn add_rk4(&mut self, h: f64, k: [&Self; 4]) {
+        let (a, b) = (h / 6.0, h / 3.0);
+        let mix = |f: fn(&Self) -> f64| a * (f(k[0]) + f(k[3])) + b * (f(k[1]) + f(k[2]));
+        self.x_hat += (k[0].x_hat + k[3].x_hat) * a + (k[1].x_hat + k[2].x_hat) * b;
+        self.h_hat += mix(|s| s.h_hat);
+        self.zeta_hat += mix(|s| s.zeta_hat);
+        self.omega_f += mix(|s| s.omega_f);
+        self.alpha1_f += (k[0].alpha1_f + k[3].alpha1_f) * a + (k[1].alpha1_f + k[2].alpha1_f) * b;
+        add_rk4(&mut self.w_obs, h, [&k[0].w_obs, &k[1].w_obs, &k[2].w_obs, &k[3].w_obs]);
+        add_rk4(&mut self.w3, h, [&k[0].w3, &k[1].w3, &k[2].w3, &k[3].w3]);
+    }
 }
 
 /// Plant and controller together: the state of the continuous-mode RK4.
@@ -113,5 +137,12 @@ impl<const N: usize> OdeState for ClosedLoopState<N> {
     fn add_scaled(&mut self, h: f64, k: &Self) {
         self.x += k.x * h;
         self.c.add_scaled(h, &k.c);
+    }
+
+    #[inline]
+    fn add_rk4(&mut self, h: f64, k: [&Self; 4]) {
+        let (a, b) = (h / 6.0, h / 3.0);
+        self.x += (k[0].x + k[3].x) * a + (k[1].x + k[2].x) * b;
+        self.c.add_rk4(h, k.map(|s| &s.c));
     }
 }
