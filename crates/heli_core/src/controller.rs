@@ -7,6 +7,7 @@ use nalgebra::{SVector, Vector4};
 use crate::actuator::Actuator;
 use crate::config::*;
 use crate::error::ConfigError;
+use crate::plant::PlantTerms;
 use crate::rbf::Rbf;
 use crate::signals::RefSample;
 use crate::state::ControllerState;
@@ -141,9 +142,7 @@ impl<const N: usize> Controller<N> {
         let delta_a_hat = Vec2::new(c.w_obs.column(0).dot(&self.s_obs), c.w_obs.column(1).dot(&self.s_obs));
 
         let (z1, z2, alpha1, e5) = self.virtual_control(&xd, c, y_f, truth);
-        let a_hat = model.drift(&c.x_hat);
-        let b_hat = model.input_matrix(c.x_hat[0]);
-        let b_hat_inv = model.input_matrix_inverse(c.x_hat[0]);
+        let PlantTerms { a: a_hat, b: b_hat, b_inv: b_hat_inv } = model.terms(&c.x_hat);
         let injection = obs.p2().component_mul(&nu);
         // The part of x_hat2' (23) that does not depend on u.
         let acc_free = a_hat + injection + delta_a_hat;
@@ -184,7 +183,10 @@ impl<const N: usize> Controller<N> {
                 // The model's acceleration at the true state, A(x) + B(x) O, split
                 // so that only the O-dependent part is redone in the loop.
                 let (a_true, b_true) = match ctrl.e5 {
-                    VelocityError::Truth => (model.drift(truth), model.input_matrix(truth[0])),
+                    VelocityError::Truth => {
+                        let terms = model.terms(truth);
+                        (terms.a, terms.b)
+                    }
                     VelocityError::Zero => (Vec2::zeros(), Mat2::zeros()),
                 };
                 let mut u = Vec2::zeros();

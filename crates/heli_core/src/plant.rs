@@ -3,41 +3,75 @@
 use crate::config::PlantParams;
 use crate::{Mat2, Vec2, Vec4};
 
+/// A(x), B(x) and B(x)^-1 at one state, from one evaluation of sin/cos(theta).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantTerms {
+    pub a: Vec2,
+    pub b: Mat2,
+    pub b_inv: Mat2,
+}
+
 impl PlantParams {
     /// The inertia terms `a12 = Jp + m l^2` and `a22 = Jy + m l^2 cos^2(theta)` of (7).
     #[inline]
     pub fn inertia(&self, theta: f64) -> (f64, f64) {
+        self.inertia_cos(theta.cos())
+    }
+
+    #[inline]
+    fn inertia_cos(&self, c: f64) -> (f64, f64) {
         let ml2 = self.m * self.l * self.l;
-        let c = theta.cos();
         (self.jp + ml2, self.jy + ml2 * c * c)
     }
 
-    /// The drift `A(x) = [a11/a12, a21/a22]` of (6)-(7).
+    /// The drift `A(x) = [a11/a12, a21/a22]` of (6)-(7), with s, c = sin, cos(theta).
     #[inline]
-    pub fn drift(&self, x: &Vec4) -> Vec2 {
+    fn drift_sc(&self, x: &Vec4, s: f64, c: f64) -> Vec2 {
         let (theta, theta_dot, psi_dot) = (x[0], x[2], x[3]);
-        let (s, c) = theta.sin_cos();
         let ml2 = self.m * self.l * self.l;
         let gravity = if self.gravity { self.m * self.g * self.l * c } else { 0.0 };
         let a11 = -gravity - self.ksp * theta - self.dpp * theta_dot - ml2 * psi_dot * psi_dot * s * c;
         let a21 = -self.dyy * psi_dot + 2.0 * ml2 * theta_dot * psi_dot * s * c;
-        let (a12, a22) = self.inertia(theta);
+        let (a12, a22) = self.inertia_cos(c);
         Vec2::new(a11 / a12, a21 / a22)
+    }
+
+    /// B(x) of (6) and its inverse in closed form (`validate` guarantees
+    /// Kpp Kyy - Kpy Kyp != 0), with c = cos(theta).
+    #[inline]
+    fn input_matrices(&self, c: f64) -> (Mat2, Mat2) {
+        let (a12, a22) = self.inertia_cos(c);
+        let det = self.kpp * self.kyy - self.kpy * self.kyp;
+        let b = Mat2::new(self.kpp / a12, self.kpy / a12, self.kyp / a22, self.kyy / a22);
+        let b_inv = Mat2::new(self.kyy * a12, -self.kpy * a22, -self.kyp * a12, self.kpp * a22) / det;
+        (b, b_inv)
+    }
+
+    /// A(x), B(x), B(x)^-1 at x.
+    #[inline]
+    pub fn terms(&self, x: &Vec4) -> PlantTerms {
+        let (s, c) = x[0].sin_cos();
+        let (b, b_inv) = self.input_matrices(c);
+        PlantTerms { a: self.drift_sc(x, s, c), b, b_inv }
+    }
+
+    /// The drift A(x) of (6)-(7).
+    #[inline]
+    pub fn drift(&self, x: &Vec4) -> Vec2 {
+        let (s, c) = x[0].sin_cos();
+        self.drift_sc(x, s, c)
     }
 
     /// The input matrix B(x) of (6); it depends on theta only.
     #[inline]
     pub fn input_matrix(&self, theta: f64) -> Mat2 {
-        let (a12, a22) = self.inertia(theta);
-        Mat2::new(self.kpp / a12, self.kpy / a12, self.kyp / a22, self.kyy / a22)
+        self.input_matrices(theta.cos()).0
     }
 
-    /// B(x)^-1 in closed form (`validate` guarantees Kpp Kyy - Kpy Kyp != 0).
+    /// B(x)^-1.
     #[inline]
     pub fn input_matrix_inverse(&self, theta: f64) -> Mat2 {
-        let (a12, a22) = self.inertia(theta);
-        let det = self.kpp * self.kyy - self.kpy * self.kyp;
-        Mat2::new(self.kyy * a12, -self.kpy * a22, -self.kyp * a12, self.kpp * a22) / det
+        self.input_matrices(theta.cos()).1
     }
 
     /// The model uncertainty Delta A(x) of (4): the paper never states its own,
@@ -52,17 +86,13 @@ impl PlantParams {
         Vec2::new(a * x[2].tanh() * x[1].cos(), a * x[0].sin() * x[3].tanh())
     }
 
-    /// The model's acceleration `A(x) + B(x) o`, without Delta A.
-    #[inline]
-    pub fn acceleration(&self, x: &Vec4, o: &Vec2) -> Vec2 {
-        self.drift(x) + self.input_matrix(x[0]) * o
-    }
-
     /// The true plant `x' = [x2, A(x) + B(x) o + Delta A(x)]`, (3)-(4), for the
     /// actuator output `o = O(u)`.
     #[inline]
     pub fn derivative(&self, x: &Vec4, o: &Vec2) -> Vec4 {
-        let acc = self.acceleration(x, o) + self.uncertainty_term(x);
+        let (s, c) = x[0].sin_cos();
+        let (b, _) = self.input_matrices(c);
+        let acc = self.drift_sc(x, s, c) + b * o + self.uncertainty_term(x);
         Vec4::new(x[2], x[3], acc[0], acc[1])
     }
 }
