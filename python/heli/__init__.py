@@ -36,7 +36,7 @@ __all__ = [
     "preset", "presets",
     # running
     "simulate", "simulator", "open_loop", "Result", "load_result",
-    "Controller", "controller",
+    "Controller", "controller", "load_log", "sweep",
     # errors
     "HeliError", "ConfigError", "DivergedError", "HardwareError",
 ]
@@ -48,3 +48,17 @@ def controller(scenario: Scenario) -> Controller:
     import json
 
     return Controller(json.dumps(scenario.to_dict()))
+
+
+def __getattr__(name: str):
+    """``heli.load_log`` and ``heli.sweep`` load their subpackages on first use,
+    so that ``import heli`` stays light."""
+    if name == "load_log":
+        from .realtime.log import load_log
+
+        return load_log
+    if name == "sweep":
+        from .sweep import sweep
+
+        return sweep
+    raise AttributeError(f"module 'heli' has no attribute {name!r}")

@@ -41,3 +41,9 @@ class PlantSim:
 def run_batch(
     scenarios: list[str], trajectories: bool = False, workers: int | None = None
 ) -> list[dict[str, Any]]: ...
+
+def metrics_of(
+    t: np.ndarray, x: np.ndarray, x_hat: np.ndarray, x_d: np.ndarray, u: np.ndarray,
+    u_applied: np.ndarray, lambda_hat: np.ndarray, tf: float, lam: float, step: float,
+    t_diverged: float | None = None,
+) -> dict[str, Any]: ...

@@ -80,6 +80,7 @@ def _register_core(sub) -> None:
 #: subparsers object; imported when the command line is built.
 _SUBCOMMANDS = (
     "heli.cli:_register_core",
+    "heli.realtime.cli:register",
 )
 
 

@@ -22,7 +22,7 @@ mod _core {
     #[pymodule_export]
     use crate::plant::PlantSim;
     #[pymodule_export]
-    use crate::simulator::{open_loop, Simulator};
+    use crate::simulator::{metrics_of, open_loop, Simulator};
 
     /// Raise `heli.errors.ConfigError` unless the JSON scenario is legal.
     #[pyfunction]

@@ -252,3 +252,43 @@ pub fn open_loop<'py>(
     py.detach(|| simulator::open_loop(&plant, &x0, &u, dt, &mut out));
     out.into_pyarray(py).reshape([n + 1, 4])
 }
+
+/// The metrics of recorded samples (a hardware log), by the same accumulator
+/// the simulator uses: `t` (n,), `x`, `x_hat` (n, 4), `x_d`, `u`, `u_applied`
+/// (n, 2), `lambda_hat` (n,); `tf`, `lam` (the scalar target), `step` (the
+/// sample period) and the time of divergence, if any.
+#[pyfunction]
+#[pyo3(signature = (t, x, x_hat, x_d, u, u_applied, lambda_hat, tf, lam, step, t_diverged=None))]
+pub fn metrics_of<'py>(
+    py: Python<'py>,
+    t: numpy::PyReadonlyArray1<'py, f64>,
+    x: PyReadonlyArray2<'py, f64>,
+    x_hat: PyReadonlyArray2<'py, f64>,
+    x_d: PyReadonlyArray2<'py, f64>,
+    u: PyReadonlyArray2<'py, f64>,
+    u_applied: PyReadonlyArray2<'py, f64>,
+    lambda_hat: numpy::PyReadonlyArray1<'py, f64>,
+    tf: f64,
+    lam: f64,
+    step: f64,
+    t_diverged: Option<f64>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (t, lambda_hat) = (t.as_array(), lambda_hat.as_array());
+    let (x, x_hat, x_d, u, u_applied) = (x.as_array(), x_hat.as_array(), x_d.as_array(), u.as_array(), u_applied.as_array());
+    let n = t.len();
+    let shapes = [(x.shape(), 4), (x_hat.shape(), 4), (x_d.shape(), 2), (u.shape(), 2), (u_applied.shape(), 2)];
+    if lambda_hat.len() != n || shapes.iter().any(|(s, w)| s[0] != n || s[1] != *w) {
+        return Err(heli_error(format!("metrics_of: arrays must have {n} rows of 4 (x, x_hat) or 2 (x_d, u, u_applied)")));
+    }
+    let mut acc = heli_core::metrics::MetricsAccumulator::new(tf, lam, step);
+    let v2 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| heli_core::Vec2::new(a[[i, 0]], a[[i, 1]]);
+    let v4 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| Vec4::new(a[[i, 0]], a[[i, 1]], a[[i, 2]], a[[i, 3]]);
+    for i in 0..n {
+        let track = v2(&x, i) - v2(&x_d, i);
+        acc.add(t[i], &track, &(v4(&x, i) - v4(&x_hat, i)), lambda_hat[i], &v2(&u, i), &v2(&u_applied, i));
+    }
+    if let Some(td) = t_diverged {
+        acc.mark_diverged(td);
+    }
+    metrics_dict(py, &acc.finish())
+}

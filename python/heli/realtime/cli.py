@@ -1,0 +1,151 @@
+"""``heli run``: the real-time loop from the command line, with a live status
+line (stderr) and a summary at the end (stdout) read back from the log."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from ..errors import HeliError
+
+__all__ = ["register"]
+
+#: Exit codes of a run stopped by a signal (the shell's 128 + signal number).
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+
+
+def _us(v: float | None) -> str:
+    if v is None:
+        return "n/a"
+    us = v * 1e6
+    return f"{us:.1f} us" if abs(us) < 10 else f"{us:.0f} us"
+
+
+def _num(v: float | None) -> str:
+    return "n/a" if v is None else f"{v:.4g}"
+
+
+def _status_printer(stream):
+    tty = stream.isatty()
+    last = [-1.0]
+
+    def show(s) -> None:
+        if not tty and s.t - last[0] < 1.0:
+            return
+        last[0] = s.t
+        line = (f"t {s.t:7.2f} s  e ({s.error_theta:+.4f}, {s.error_psi:+.4f}) rad  "
+                f"lambda_hat {s.lambda_hat:.3f}  u ({s.u1:+6.2f}, {s.u2:+6.2f}) V  overruns {s.overruns}")
+        stream.write(("\r" + line) if tty else line + "\n")
+        stream.flush()
+    return show
+
+
+def _summary(name: str, result) -> str:
+    m, tm = result.metrics, result.timing
+    lines = [f"{name}: {result.reason}, {tm['periods']} periods, t = {m['t_last']:.3f} s at "
+             f"{tm['rate_hz']:g} Hz ({result.meta['backend']['name']}, {result.meta['pacing']})"]
+    if not tm["periods"]:
+        return lines[0]
+    if m.get("diverged"):
+        lines.append(f"  DIVERGED at t = {m['t_diverged']:.4g} s")
+    elif m.get("tracking_rms_pre") is not None:
+        pre, post = m["tracking_rms_pre"], m["tracking_rms_post"]
+        lines.append(f"  tracking RMS before/after Tf  theta {_num(pre[0])}/{_num(post[0])} rad, "
+                     f"psi {_num(pre[1])}/{_num(post[1])} rad")
+        lines.append(f"  lambda_hat final {_num(m['lambda_hat_final'])}, settles within 2 % "
+                     f"{_num(m['lambda_settle_time'])} s after Tf; peak |u| {_num(m['peak_u'][0])}, "
+                     f"{_num(m['peak_u'][1])} V; peak written {_num(m['peak_u_applied'][0])}, "
+                     f"{_num(m['peak_u_applied'][1])} V")
+    pe, cp, wk = tm["period_error"], tm["compute"], tm["work"]
+    lines.append(f"  period error p50 {_us(pe['p50'])}, p99 {_us(pe['p99'])}, max {_us(pe['max'])}; "
+                 f"overruns {tm['overruns']}, missed periods {tm['missed_periods']}")
+    lines.append(f"  compute per step p50 {_us(cp['p50'])}, p99 {_us(cp['p99'])}, max {_us(cp['max'])}; "
+                 f"work per period p50 {_us(wk['p50'])}, p99 {_us(wk['p99'])}, max {_us(wk['max'])}")
+    return "\n".join(lines)
+
+
+def _backend(args: argparse.Namespace, scenario):
+    if args.backend == "quanser":
+        from ..hardware.quanser import QuanserAero2
+
+        return QuanserAero2(args.board)
+    from ..hardware.virtual import VirtualAero2
+
+    # With a software dead zone the virtual machine has none of its own: O(u) acts once.
+    return VirtualAero2(scenario, position_noise=args.position_noise, rate_noise=args.rate_noise,
+                        seed=args.seed, input_delay=args.input_delay,
+                        dead_zone=not args.inject_dead_zone, history=1000)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from ..cli import _scenario
+    from .log import load_log
+    from .loop import run
+    from .safety import SafetyLimits
+
+    scenario = _scenario(args.scenario)
+    if args.tf is not None:
+        scenario = scenario.with_({"fault.Tf": args.tf})
+    name = scenario.name or Path(args.scenario).stem
+    duration = args.duration if args.duration is not None else scenario.simulation.t_end
+    log_path = args.log or f"{name}-{time.strftime('%Y%m%d-%H%M%S')}.helilog"
+    overrides = {}
+    if args.voltage_limit is not None:
+        overrides["voltage_limit"] = args.voltage_limit
+    if args.watchdog is not None:
+        overrides["watchdog_s"] = args.watchdog
+    if args.no_overrun_budget:
+        overrides["overrun_budget"] = None
+    safety = SafetyLimits.for_scenario(scenario, **overrides)
+    backend = _backend(args, scenario)
+    status = None if args.quiet else _status_printer(sys.stderr)
+    print(f"{name}: {args.backend} backend, {args.rate:g} Hz for {duration:g} s, log {log_path}",
+          flush=True)
+    failure: HeliError | None = None
+    try:
+        report = run(scenario, backend, duration, args.rate, log_path, safety=safety,
+                     inject_dead_zone=args.inject_dead_zone, status=status,
+                     realtime_priority=args.rt_priority)
+        reason = report.reason
+    except HeliError as e:
+        failure, reason = e, "error"
+    if status is not None and sys.stderr.isatty():
+        sys.stderr.write("\n")
+    if Path(log_path).exists():
+        print(_summary(name, load_log(log_path)))
+        print(f"  log: {log_path}")
+    if failure is not None:
+        raise failure
+    return {"interrupted": EXIT_INTERRUPTED, "terminated": EXIT_TERMINATED}.get(reason, 0)
+
+
+def register(sub) -> None:
+    """Add ``heli run`` to the ``heli`` command's subparsers."""
+    s = sub.add_parser("run", help="run the controller in real time on an Aero 2 or the virtual one",
+                       description="Run a preset or scenario file in real time (docs/realtime.md).")
+    s.add_argument("scenario", help="preset name or scenario .toml")
+    s.add_argument("--backend", choices=("virtual", "quanser"), default="virtual",
+                   help="the virtual Aero 2 (default) or a Quanser Aero 2 through the HIL API")
+    s.add_argument("--board", default="0",
+                   help="HIL board id (default 0; Quanser Interactive Labs: 0@tcpip://localhost:18950)")
+    s.add_argument("--rate", type=float, default=500.0, help="loop rate, Hz (default 500)")
+    s.add_argument("--duration", type=float, help="run time, s (default: the scenario's simulation.t_end)")
+    s.add_argument("--log", help="log file (default: <name>-<date>-<time>.helilog here)")
+    s.add_argument("--tf", type=float, help="override the fault time fault.Tf, s")
+    s.add_argument("--inject-dead-zone", action="store_true",
+                   help="apply the scenario's saturation and dead zone (8) in software before the write")
+    s.add_argument("--voltage-limit", type=float, help="rotor voltage limit, V (<= 24; default: the scenario's)")
+    s.add_argument("--watchdog", type=float, metavar="S",
+                   help="watchdog timeout, s (default 0.1): the motors stop if the loop stalls this long")
+    s.add_argument("--no-overrun-budget", action="store_true",
+                   help="do not stop when the loop keeps overrunning")
+    s.add_argument("--position-noise", type=float, default=0.0, help="virtual: angle noise std, rad")
+    s.add_argument("--rate-noise", type=float, default=0.0, help="virtual: rate noise std, rad/s")
+    s.add_argument("--input-delay", type=float, default=0.0, help="virtual: input delay, s")
+    s.add_argument("--seed", type=int, default=0, help="virtual: noise seed")
+    s.add_argument("--rt-priority", type=int, metavar="N",
+                   help="run the loop under SCHED_FIFO at priority N (1-99; Linux, needs root or CAP_SYS_NICE)")
+    s.add_argument("--quiet", action="store_true", help="no live status line")
+    s.set_defaults(func=_cmd_run)

@@ -1,0 +1,183 @@
+"""The run log: streamed to disk while the loop runs, readable after any
+ending, ``kill -9`` included; :func:`load_log` turns it into a
+:class:`heli.Result`-compatible :class:`RealtimeResult`.
+
+Format (``docs/realtime.md``, "The log")::
+
+    b"HELILOG\\x01"                          8 bytes: magic and format version 1
+    frame*                                  until the end of the file
+    frame = kind (1 byte) | length (uint32 LE) | crc32 of payload (uint32 LE) | payload
+      kind b"H": JSON header (columns, scenario, rate, backend, truth source, ...), first
+      kind b"D": float64 LE rows, len(columns) values each, row-major
+      kind b"E": JSON end record (reason, error, periods, ...), last; absent if killed
+
+Each frame goes to the file in one ``os.write``: once written it is in the
+kernel's page cache and survives the death of the process. Rows are buffered
+for at most ``flush_interval`` (0.1 s) of samples, so a kill loses at most
+that. A reader stops at the first incomplete or corrupt frame."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import struct
+import zlib
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..config import Scenario
+from ..errors import HeliError
+from ..result import Result
+from .metrics import null_if_diverged, run_metrics, timing_stats
+
+__all__ = ["COLUMNS", "MAGIC", "LogWriter", "read_log", "load_log", "RealtimeResult"]
+
+MAGIC = b"HELILOG\x01"
+_FRAME = struct.Struct("<cII")
+HEADER, DATA, END = b"H", b"D", b"E"
+
+#: One row per period. The measurement is the healthy one (before software
+#: fault injection); u is the controller's command, u_applied what was written.
+COLUMNS = (
+    "t", "theta", "psi", "theta_dot", "psi_dot", "y_f_theta", "y_f_psi",
+    "x_hat_theta", "x_hat_psi", "x_hat_theta_dot", "x_hat_psi_dot", "x_d_theta", "x_d_psi",
+    "u_pitch", "u_yaw", "u_applied_pitch", "u_applied_yaw", "lambda_hat", "zeta_hat",
+    "current_0", "current_1", "start_error", "compute_time", "work_time", "overrun", "missed",
+)
+#: Default time span of buffered rows before they are written out, s.
+FLUSH_INTERVAL = 0.1
+
+
+def _frame(kind: bytes, payload: bytes) -> bytes:
+    return _FRAME.pack(kind, len(payload), zlib.crc32(payload)) + payload
+
+
+class LogWriter:
+    """Streams rows (tuples in :data:`COLUMNS` order) to ``path``; the rows of
+    one frame span less than ``flush_interval`` s including the period that
+    follows them. ``close(end)`` writes the end record (idempotent)."""
+
+    def __init__(self, path: str | os.PathLike, header: dict[str, Any], rate_hz: float,
+                 flush_interval: float = FLUSH_INTERVAL) -> None:
+        self.path = os.fspath(path)
+        self._period = 1.0 / rate_hz
+        self._span = flush_interval - self._period  # buffered rows + the next period <= interval
+        capacity = max(1, math.floor(flush_interval * rate_hz + 1e-9))
+        self._rows = np.empty((capacity, len(COLUMNS)), dtype="<f8")
+        self._n = 0
+        self._t_first = 0.0
+        self._fd: int | None = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        head = json.dumps({**header, "columns": list(COLUMNS), "flush_interval": flush_interval},
+                          allow_nan=False).encode()
+        os.write(self._fd, MAGIC + _frame(HEADER, head))
+
+    def append(self, row: tuple[float, ...]) -> None:
+        if self._n == 0:
+            self._t_first = row[0]
+        self._rows[self._n] = row
+        self._n += 1
+        if self._n == len(self._rows) or row[0] - self._t_first >= self._span - 1e-12:
+            self.flush()
+
+    def flush(self) -> None:
+        if self._n and self._fd is not None:
+            os.write(self._fd, _frame(DATA, self._rows[: self._n].tobytes()))
+            self._n = 0
+
+    def close(self, end: dict[str, Any]) -> None:
+        if self._fd is None:
+            return
+        try:
+            self.flush()
+            os.write(self._fd, _frame(END, json.dumps(end, default=str).encode()))
+            os.fsync(self._fd)
+        finally:
+            os.close(self._fd)
+            self._fd = None
+
+
+def read_log(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bool]:
+    """(header, rows (n, len(columns)), end record or None, intact). ``intact``
+    is False when the file ends in an incomplete or corrupt frame (the rows
+    before it are returned)."""
+    with open(path, "rb") as f:
+        data = f.read()
+    if not data.startswith(MAGIC):
+        raise HeliError(f"{os.fspath(path)!r} is not a heli log: it does not start with {MAGIC!r}")
+    pos, header, end, chunks, intact = len(MAGIC), None, None, [], True
+    while pos < len(data):
+        if pos + _FRAME.size > len(data):
+            intact = False
+            break
+        kind, length, crc = _FRAME.unpack_from(data, pos)
+        payload = data[pos + _FRAME.size: pos + _FRAME.size + length]
+        if len(payload) < length or zlib.crc32(payload) != crc:
+            intact = False
+            break
+        pos += _FRAME.size + length
+        if header is None and kind != HEADER:
+            raise HeliError(f"{os.fspath(path)!r}: the first frame is {kind!r}, not the header")
+        if kind == HEADER:
+            header = json.loads(payload)
+        elif kind == DATA:
+            chunks.append(payload)
+        elif kind == END:
+            end = json.loads(payload)
+    if header is None:
+        raise HeliError(f"{os.fspath(path)!r}: the log has no complete header")
+    width = len(header["columns"])
+    rows = np.frombuffer(b"".join(chunks), dtype="<f8").reshape(-1, width)
+    return header, rows, end, intact
+
+
+@dataclass(frozen=True, eq=False)
+class RealtimeResult(Result):
+    """A :class:`heli.Result` from a real-time log (same arrays and metrics),
+    plus ``timing`` (see :func:`heli.realtime.metrics.timing_stats`), the log's
+    header ``meta``, its ``end`` record (None if the process was killed) and
+    ``signals``: every logged column by name (currents, start_error, ...).
+
+    ``x`` is the healthy measurement (quantised angles and measured rates),
+    not the unknown true state: observer errors are against it."""
+
+    timing: dict[str, Any] = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict)
+    end: dict[str, Any] | None = None
+    signals: dict[str, np.ndarray] = field(default_factory=dict)
+    intact: bool = True
+
+    @property
+    def reason(self) -> str:
+        """How the run ended: "completed", "interrupted", "terminated", "error",
+        "diverged", or "incomplete" (no end record: the process was killed)."""
+        return self.end["reason"] if self.end else "incomplete"
+
+
+def load_log(path: str | os.PathLike) -> RealtimeResult:
+    """Read a log written by :func:`heli.realtime.run` (complete or not)."""
+    header, rows, end, intact = read_log(path)
+    col = {name: rows[:, i].copy() for i, name in enumerate(header["columns"])}
+
+    def stack(*names: str) -> np.ndarray:
+        return np.column_stack([col[n] for n in names]) if rows.size else np.empty((0, len(names)))
+
+    scenario = Scenario.from_dict(header["scenario"])
+    arrays = {
+        "t": col["t"], "x": stack("theta", "psi", "theta_dot", "psi_dot"),
+        "x_hat": stack("x_hat_theta", "x_hat_psi", "x_hat_theta_dot", "x_hat_psi_dot"),
+        "x_d": stack("x_d_theta", "x_d_psi"), "u": stack("u_pitch", "u_yaw"),
+        "u_applied": stack("u_applied_pitch", "u_applied_yaw"), "y_f": stack("y_f_theta", "y_f_psi"),
+        "lambda_hat": col["lambda_hat"], "zeta_hat": col["zeta_hat"],
+    }
+    rate = header["rate_hz"]
+    lam = 0.5 * (scenario.fault.lam[0] + scenario.fault.lam[1])
+    metrics = run_metrics(arrays["t"], arrays["x"], arrays["x_hat"], arrays["x_d"], arrays["u"],
+                          arrays["u_applied"], arrays["lambda_hat"], tf=scenario.fault.Tf, lam=lam,
+                          step=1.0 / rate, t_diverged=(end or {}).get("t_diverged"))
+    timing = timing_stats(col["start_error"], col["compute_time"], col["work_time"], col["overrun"],
+                          col["missed"], rate)
+    return RealtimeResult(scenario=scenario, metrics=null_if_diverged(metrics), timing=timing,
+                          meta=header, end=end, signals=col, intact=intact, **arrays)

@@ -1,0 +1,272 @@
+"""The real-time loop: every period, read -> software fault injection ->
+controller step (Rust) -> optional software dead zone -> voltage clamp ->
+write, with the safety layer around it and every sample streamed to the log.
+
+Per period k (t is the sample time, relative to the first sample):
+
+1. ``r = backend.read()`` (blocks until the sample with a hardware clock;
+   else the pacer has slept to the deadline first); guards: finite, envelope.
+2. ``y_f = lam(t) y`` with ``lam(t) = 1`` for t <= Tf and ``fault.lam`` after,
+   the sensor fault (18) injected in software on the healthy encoders, as the
+   paper's experiment does.
+3. ``u = controller.step(t, y_f, truth)``; where the scenario asks for oracle
+   signals (``controller.needs_truth``) the healthy measurement
+   ``(theta, psi, theta_dot, psi_dot)`` stands in for the true state, as in the
+   paper's experiment; the log's metadata says so. Guard: u finite.
+4. optionally ``v = O(sat(u))``, the scenario's saturation and dead zone (8)
+   injected in software; else ``v = u``.
+5. ``v`` clamped to ``safety.voltage_limit`` (never above the 24 V amplifier
+   limit), written; the watchdog is fed by the read.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..config import Scenario
+from ..errors import ConfigError, DivergedError, HardwareError
+from ..hardware.base import LED_RUNNING, Backend
+from .log import LogWriter
+from .metrics import timing_stats
+from .pacing import SPIN_S, HardwarePacer, SoftwarePacer, fifo_scheduling
+from .safety import OverrunBudget, SafetyLimits, StopSignals, guard_command, guard_reading, safe_stop
+
+__all__ = ["run", "RunReport", "Status", "oracle_signals"]
+
+#: A gap between samples longer than this many periods is crossed in
+#: sub-steps (``substep_gaps``).
+GAP = 1.5
+#: The healthy measurement that stands in for the truth (metadata text).
+TRUTH_SOURCE = ("healthy measurement (theta, psi, theta_dot, psi_dot) before software fault "
+                "injection, standing in for the true state as in the paper's experiment")
+
+
+class Status(NamedTuple):
+    """A live snapshot for a status line: tracking error x1 - x_d (rad)."""
+
+    t: float
+    error_theta: float
+    error_psi: float
+    lambda_hat: float
+    u1: float
+    u2: float
+    overruns: int
+
+
+@dataclass(frozen=True)
+class RunReport:
+    """How a run ended. ``reason``: "completed" (duration reached),
+    "interrupted" (SIGINT / Ctrl-C) or "terminated" (SIGTERM); errors are
+    raised instead, after the safe stop. ``timing``: see
+    :func:`heli.realtime.metrics.timing_stats`."""
+
+    reason: str
+    periods: int
+    t_last: float
+    timing: dict[str, Any]
+    log_path: str | None
+    truth_source: str | None
+    final_state: dict[str, Any] = field(default_factory=dict)
+    shutdown_errors: tuple[str, ...] = ()
+
+
+def oracle_signals(scenario: Scenario) -> list[str]:
+    """The scenario options that ask for the true state (``"truth"``)."""
+    o, c = scenario.observer, scenario.controller
+    opts = {"observer.e_pos": o.e_pos, "observer.e_vel": o.e_vel,
+            "observer.dead_zone_signal": o.dead_zone_signal, "controller.z1": c.z1,
+            "controller.e5": c.e5, "controller.network_input": c.network_input}
+    return [name for name, v in opts.items() if v == "truth"]
+
+
+def _dead_zone(scenario: Scenario) -> Callable[[float, float], tuple[float, float]]:
+    """``O(sat(u))`` of (8) with the scenario's saturation and dead zone."""
+    dz, sat = scenario.dead_zone, scenario.saturation
+
+    def apply(u1: float, u2: float) -> tuple[float, float]:
+        out = []
+        for j, v in enumerate((u1, u2)):
+            if sat.enabled:
+                v = min(max(v, -sat.limit[j]), sat.limit[j])
+            if dz.enabled:
+                v = dz.br[j] * (v - dz.hr[j]) if v >= dz.hr[j] else (
+                    dz.bl[j] * (v - dz.hl[j]) if v <= dz.hl[j] else 0.0)
+            out.append(v)
+        return out[0], out[1]
+    return apply
+
+
+def _check(name: str, v: float) -> float:
+    if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
+        raise ConfigError(name, v, f"{name} must be a finite number > 0, got {v!r}")
+    return float(v)
+
+
+def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
+        log_path: str | os.PathLike | None = None, *, safety: SafetyLimits | None = None,
+        inject_dead_zone: bool = False, spin_s: float = SPIN_S,
+        status: Callable[[Status], None] | None = None, status_interval: float = 0.25,
+        handle_signals: bool = True, realtime_priority: int | None = None,
+        substep_gaps: bool = True) -> RunReport:
+    """Run the scenario's controller on ``backend`` for ``duration`` s at
+    ``rate_hz`` (module docstring). Every exit (the end, an exception anywhere,
+    Ctrl-C, SIGTERM) writes 0 V, disables the motors, sets the LED red, closes
+    the backend and closes the log. Ctrl-C and SIGTERM end the run like the
+    end of ``duration`` (``RunReport.reason`` says which); any error is
+    re-raised after the safe stop. ``status`` is called every
+    ``status_interval`` s of run time. Signals are handled only from the main
+    thread (``handle_signals``). ``realtime_priority`` (1-99, Linux) runs the
+    loop under SCHED_FIFO (:func:`heli.realtime.pacing.fifo_scheduling`).
+    ``substep_gaps``: after a stall (more than 1.5 periods since the previous
+    sample) the controller is stepped across the gap at about one period per
+    step on the new measurement, only the last command being written; one
+    forward-Euler step over a long gap is unstable for the observer gains of
+    the paper (P11 = 450 needs steps under 2 / 450 s = 4.4 ms)."""
+    import heli
+
+    duration, rate_hz = _check("duration", duration), _check("rate_hz", rate_hz)
+    _check("status_interval", status_interval)
+    limits = safety or SafetyLimits.for_scenario(scenario)
+    ctl = heli.controller(scenario)
+    inject = _dead_zone(scenario) if inject_dead_zone else None
+    scope = contextlib.ExitStack()
+    if realtime_priority is not None:
+        scope.enter_context(fifo_scheduling(realtime_priority))
+    with scope:
+        return _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, spin_s,
+                    status, status_interval, handle_signals, realtime_priority, substep_gaps)
+
+
+def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, spin_s, status,
+         status_interval, handle_signals, realtime_priority, substep_gaps) -> RunReport:
+    """The body of :func:`run`, its arguments checked."""
+    import heli
+
+    needs_truth = ctl.needs_truth
+    truth_source = TRUTH_SOURCE if needs_truth else None
+    n_total = max(1, round(duration * rate_hz))
+    fault, ref = scenario.fault, scenario.reference
+    lam1, lam2, tf = fault.lam[0], fault.lam[1], fault.Tf
+    vmax1, vmax2 = limits.voltage_limit
+    log = None if log_path is None else LogWriter(log_path, {
+        "format": "heli-log", "version": 1, "heli_version": heli.__version__,
+        "started_unix": time.time(), "scenario": scenario.to_dict(), "rate_hz": rate_hz,
+        "duration": duration, "backend": backend.describe(),
+        "pacing": "hardware clock" if backend.has_hardware_clock else "software deadlines",
+        "truth": {"needed": needs_truth, "source": truth_source, "options": oracle_signals(scenario)},
+        "fault_injection": "software: y_f = lam * y for t > Tf (18)",
+        "dead_zone_injection": inject is not None, "safety": limits.to_dict(),
+        "realtime_priority": realtime_priority, "substep_gaps": substep_gaps,
+    }, rate_hz)
+    pacer = HardwarePacer(rate_hz) if backend.has_hardware_clock else SoftwarePacer(rate_hz, spin_s)
+    # start_error, compute, work, overrun, missed per period: float32 keeps a
+    # long run's in-memory timing small (20 B/period) at 0.1 us resolution
+    timing = np.zeros((n_total, 5), dtype=np.float32)
+    i, t, overruns = 0, 0.0, 0
+    budget = OverrunBudget(limits, rate_hz)
+    reason, error, t_diverged = "completed", None, None
+    clock = time.perf_counter
+    gc_was_enabled = gc.isenabled()
+    with StopSignals(handle_signals) as stop:
+        try:
+            backend.open(rate_hz, limits.watchdog_s)
+            backend.write(0.0, 0.0)
+            backend.enable(True)
+            backend.led(*LED_RUNNING)
+            gc.disable()  # no collector pauses inside the loop; it allocates no cycles
+            pacer.begin()
+            t_first, t_prev, next_status = None, None, 0.0
+            period = 1.0 / rate_hz
+            while True:
+                pacer.wait()
+                r = backend.read()
+                k, start_error, missed = pacer.started(r.t, clock())
+                if stop.requested or k >= n_total:
+                    break
+                if t_first is None:
+                    t_first = r.t
+                t = r.t - t_first
+                guard_reading(r, limits, t)
+                after = t > tf
+                y_f = (lam1 * r.theta, lam2 * r.psi) if after else (r.theta, r.psi)
+                truth = (r.theta, r.psi, r.theta_dot, r.psi_dot) if needs_truth else None
+                c0 = clock()
+                try:
+                    if substep_gaps and t_prev is not None and t - t_prev > GAP * period:
+                        # a stall: cross the gap in steps of about one period on the new
+                        # measurement, not in one forward-Euler step the observer cannot take
+                        n = math.ceil((t - t_prev) / period)
+                        for j in range(1, n):
+                            tj = t_prev + j * (t - t_prev) / n
+                            gj = (lam1, lam2) if tj > tf else (1.0, 1.0)
+                            ctl.step(tj, (gj[0] * r.theta, gj[1] * r.psi), truth)
+                    u1, u2 = ctl.step(t, y_f, truth)
+                except DivergedError:
+                    t_diverged = t
+                    raise
+                compute = clock() - c0
+                t_prev = t
+                guard_command(u1, u2, t)
+                v1, v2 = inject(u1, u2) if inject else (u1, u2)
+                v1 = vmax1 if v1 > vmax1 else (-vmax1 if v1 < -vmax1 else v1)
+                v2 = vmax2 if v2 > vmax2 else (-vmax2 if v2 < -vmax2 else v2)
+                backend.write(v1, v2)
+                work = clock() - pacer.start
+                overran = pacer.finished(clock())
+                overruns += overran
+                timing[i] = (start_error, compute, work, overran, missed)
+                i += 1
+                s = ctl.state()
+                xh, lh = s["x_hat"], s["lambda_hat"]
+                xd1 = ref.offset[0] + ref.amplitude[0] * math.sin(ref.omega[0] * t + ref.phase[0])
+                xd2 = ref.offset[1] + ref.amplitude[1] * math.sin(ref.omega[1] * t + ref.phase[1])
+                if log is not None:
+                    log.append((t, r.theta, r.psi, r.theta_dot, r.psi_dot, y_f[0], y_f[1],
+                                xh[0], xh[1], xh[2], xh[3], xd1, xd2, u1, u2, v1, v2, lh,
+                                s["zeta_hat"], r.currents[0], r.currents[1], start_error, compute,
+                                work, float(overran), float(missed)))
+                if status is not None and t >= next_status:
+                    next_status = t + status_interval
+                    status(Status(t, r.theta - xd1, r.psi - xd2, lh, v1, v2, overruns))
+                budget.add(overran, t)
+            if stop.requested:
+                reason = stop.reason
+        except BaseException as e:  # noqa: BLE001 - re-raised after the safe stop
+            error = e
+            if stop.requested and isinstance(e, KeyboardInterrupt):
+                reason, error = stop.reason, None  # a second signal broke a blocked call
+            elif isinstance(e, KeyboardInterrupt):
+                reason = "interrupted"  # no handler installed: re-raised below
+            else:
+                reason = "diverged" if isinstance(e, DivergedError) else "error"
+        finally:
+            stop.shutting_down = True
+            if gc_was_enabled:
+                gc.enable()
+            shutdown_errors: list[str] = []
+            try:
+                shutdown_errors = safe_stop(backend)
+            finally:
+                stats = timing_stats(*timing[:i].T, rate_hz)
+                final = ctl.state()
+                if log is not None:
+                    log.close({"reason": reason, "t_diverged": t_diverged, "periods": i, "t_last": t,
+                               "error": None if error is None else f"{type(error).__name__}: {error}",
+                               "timing": stats, "final_state": final,
+                               "shutdown_errors": shutdown_errors, "signal": stop.signum})
+    if error is not None:
+        raise error
+    if shutdown_errors:
+        raise HardwareError("the run ended but the safe stop failed: " + "; ".join(shutdown_errors))
+    return RunReport(reason=reason, periods=i, t_last=t, timing=stats,
+                     log_path=None if log is None else log.path, truth_source=truth_source,
+                     final_state=final, shutdown_errors=tuple(shutdown_errors))

@@ -1,0 +1,1 @@
+"""Test double of Quanser's Python API (see ../README.md): only ``hardware``."""
