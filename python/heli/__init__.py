@@ -52,13 +52,14 @@ def controller(scenario: Scenario) -> Controller:
 
 def __getattr__(name: str):
     """``heli.load_log`` and ``heli.sweep`` load their subpackages on first use,
-    so that ``import heli`` stays light."""
+    so that ``import heli`` stays light. ``heli.sweep`` is the subpackage,
+    callable as its ``sweep`` function: ``heli.sweep(base, vary, n=...)``."""
     if name == "load_log":
         from .realtime.log import load_log
 
         return load_log
     if name == "sweep":
-        from .sweep import sweep
+        from importlib import import_module
 
-        return sweep
+        return import_module(".sweep", __name__)
     raise AttributeError(f"module 'heli' has no attribute {name!r}")

@@ -81,6 +81,7 @@ def _register_core(sub) -> None:
 _SUBCOMMANDS = (
     "heli.cli:_register_core",
     "heli.realtime.cli:register",
+    "heli.sweep.cli:register",
 )
 
 

@@ -22,7 +22,7 @@ from ..errors import ConfigError
 
 __all__ = [
     "Distribution", "Uniform", "Normal", "LogUniform", "Choice", "Grid",
-    "uniform", "normal", "log_uniform", "choice", "parse",
+    "uniform", "normal", "log_uniform", "choice", "parse", "is_law_table", "LAWS",
 ]
 
 
@@ -174,12 +174,12 @@ def choice(values: Sequence) -> Choice:
     return Choice(tuple(values))
 
 
-_LAWS = {"uniform": (Uniform, 2), "normal": (Normal, 2), "log_uniform": (LogUniform, 2), "choice": (Choice, None)}
+LAWS = {"uniform": (Uniform, 2), "normal": (Normal, 2), "log_uniform": (LogUniform, 2), "choice": (Choice, None)}
 
 
 def is_law_table(spec: Any) -> bool:
     """Whether a mapping is a distribution's one-key table (else a nested table)."""
-    return isinstance(spec, Mapping) and len(spec) == 1 and next(iter(spec)) in _LAWS
+    return isinstance(spec, Mapping) and len(spec) == 1 and next(iter(spec)) in LAWS
 
 
 def parse(path: str, spec: Any) -> Distribution | Grid:
@@ -193,7 +193,7 @@ def parse(path: str, spec: Any) -> Distribution | Grid:
             return Grid(tuple(spec))
         if is_law_table(spec):
             law, args = next(iter(spec.items()))
-            cls, arity = _LAWS[law]
+            cls, arity = LAWS[law]
             if arity is None:
                 return cls(args)
             if not isinstance(args, (list, tuple)) or len(args) != arity:
@@ -202,4 +202,4 @@ def parse(path: str, spec: Any) -> Distribution | Grid:
     except ConfigError as e:
         raise ConfigError(path, spec, f"{where}: {e.message}") from None
     raise ConfigError(path, spec, f"{where} must be a list of values or a distribution "
-                      f"({', '.join(_LAWS)}), got {spec!r}")
+                      f"({', '.join(LAWS)}), got {spec!r}")

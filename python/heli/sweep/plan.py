@@ -24,7 +24,7 @@ import numpy as np
 
 from ..config import Scenario
 from ..errors import ConfigError
-from .distributions import Distribution, Grid, is_law_table, parse
+from .distributions import LAWS, Distribution, Grid, is_law_table, parse
 
 __all__ = ["Run", "flatten_paths", "normalise", "plan", "run_seed", "configure", "column_value"]
 
@@ -68,7 +68,11 @@ def _locate(data: dict, path: str, value: Any) -> tuple[dict, str, int | None]:
                           "or 'fault.lam[0]'")
     *parents, leaf = match["path"].split(".")
     node: Any = data
-    for key in parents:
+    for depth, key in enumerate(parents):
+        if isinstance(node, dict) and key in node and not isinstance(node[key], dict):
+            at, law = ".".join(parents[: depth + 1]), ([*parents, leaf])[depth + 1]
+            raise ConfigError(at, value, f"vary[{at!r}]: {law!r} is not a distribution; expected "
+                              f"a list of values or one of {', '.join(LAWS)}")
         node = node.get(key) if isinstance(node, dict) else None
     if not isinstance(node, dict) or leaf not in node:
         raise ConfigError(path, value, f"vary: unknown key '{match['path']}'")

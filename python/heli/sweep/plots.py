@@ -76,7 +76,9 @@ def heatmap(frame, x: str, y: str, metric: str, ax=None):
     if grid.size <= ANNOTATE * ANNOTATE:
         for (r, c), value in np.ndenumerate(grid):
             if np.isfinite(value):
-                ax.text(c, r, f"{value:.3g}", ha="center", va="center", fontsize=7, color="w")
+                dark = image.norm(value) < 0.6  # viridis is dark at the low end
+                ax.text(c, r, f"{value:.3g}", ha="center", va="center", fontsize=7,
+                        color="w" if dark else "k")
     blank = int((~finite).sum())
     ax.set_title(f"{metric}: mean per cell ({len(z)} runs"
                  + (f", {blank} without a value" if blank else "") + ")", fontsize=10)

@@ -14,7 +14,7 @@ from typing import Any
 from ..config import Scenario
 from ..errors import ConfigError
 from .chunks import invalid, run_chunk
-from .plan import configure, normalise, plan
+from .plan import Run, configure, normalise, plan
 from .table import describe, to_dataset, to_frame
 
 __all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
@@ -46,40 +46,59 @@ def _progress(total: int, enabled: bool | None) -> Iterator[Callable[[int], None
     if not enabled:
         yield lambda k: None
         return
-    from tqdm.auto import tqdm
+    from tqdm import tqdm
 
     with tqdm(total=total, unit="run", desc="sweep", file=sys.stderr) as bar:
         yield bar.update
 
 
-def _gather(chunks: list[list[str]], executor: Executor | None, trajectories: bool,
-            workers: int | None, update: Callable[[int], None]) -> list[list[dict]]:
-    """The outcomes of every chunk, in chunk order, whoever ran them."""
-    results: list[list[dict] | None] = [None] * len(chunks)
+def _chunks(base: Scenario, runs: list[Run], size: int, outcomes: list,
+            update: Callable[[int], None]) -> Iterator[tuple[list[int], list[str]]]:
+    """(run positions, JSON scenarios) of each chunk, configured lazily so that
+    only the chunks in flight are held; a configuration the scenario rules
+    refuse is recorded in ``outcomes`` as an invalid run and not sent."""
+    for start in range(0, len(runs), size):
+        positions, jsons = [], []
+        for k in range(start, min(start + size, len(runs))):
+            try:
+                jsons.append(json.dumps(configure(base, runs[k].values).to_dict()))
+                positions.append(k)
+            except ConfigError as e:
+                outcomes[k] = invalid(e.field, e.message)
+                update(1)
+        if jsons:
+            yield positions, jsons
+
+
+def _gather(chunks: Iterator[tuple[list[int], list[str]]], executor: Executor | None,
+            trajectories: bool, workers: int | None, outcomes: list,
+            update: Callable[[int], None]) -> None:
+    """Run every chunk, here or on ``executor`` (at most ``_IN_FLIGHT`` chunks
+    submitted at a time), writing each run's outcome at its position."""
+    def record(positions: list[int], results: list[dict]) -> None:
+        for k, result in zip(positions, results):
+            outcomes[k] = result
+        update(len(positions))
+
     if executor is None:
-        for k, jsons in enumerate(chunks):
-            results[k] = run_chunk(jsons, trajectories, workers)
-            update(len(jsons))
-        return results  # type: ignore[return-value]
-    pending: dict[Future, int] = {}
-    queue = iter(enumerate(chunks))
+        for positions, jsons in chunks:
+            record(positions, run_chunk(jsons, trajectories, workers))
+        return
+    pending: dict[Future, list[int]] = {}
     try:
         while True:
-            for k, jsons in queue:
-                pending[executor.submit(run_chunk, jsons, trajectories, workers)] = k
+            for positions, jsons in chunks:
+                pending[executor.submit(run_chunk, jsons, trajectories, workers)] = positions
                 if len(pending) >= _IN_FLIGHT:
                     break
             if not pending:
-                break
+                return
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
-                k = pending.pop(future)
-                results[k] = future.result()
-                update(len(chunks[k]))
+                record(pending.pop(future), future.result())
     finally:
         for future in pending:
             future.cancel()
-    return results  # type: ignore[return-value]
 
 
 def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
@@ -128,20 +147,9 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     runs = plan(specs, n, seed)
 
     outcomes: list[dict | None] = [None] * len(runs)
-    todo: list[tuple[int, str]] = []
-    for k, run in enumerate(runs):
-        try:
-            todo.append((k, json.dumps(configure(base, run.values).to_dict())))
-        except ConfigError as e:
-            outcomes[k] = invalid(e.field, e.message)
-    chunks = [todo[i: i + chunk_size] for i in range(0, len(todo), chunk_size)]
     with _progress(len(runs), progress) as update:
-        update(len(runs) - len(todo))
-        done = _gather([[j for _, j in c] for c in chunks], executor, trajectories, workers, update)
-    for chunk, results in zip(chunks, done):
-        for (k, _), result in zip(chunk, results):
-            outcomes[k] = result
-
+        chunks = _chunks(base, runs, chunk_size, outcomes, update)
+        _gather(chunks, executor, trajectories, workers, outcomes, update)
     info = describe(base, specs, n, seed)
     build = to_dataset if trajectories else to_frame
     return build(runs, outcomes, list(specs), info)

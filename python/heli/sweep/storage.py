@@ -59,8 +59,8 @@ def save(result, path: str | os.PathLike) -> None:
     engine = _netcdf_engine()
     if engine == "scipy":
         result = result.copy()
-        for name, var in result.variables.items():
-            if var.dtype == np.int64 and name != "run":
+        for name, var in result.data_vars.items():
+            if var.dtype == np.int64:
                 result[name] = var.astype(str).assign_attrs({**var.attrs, _AS_TEXT: 1})
         result = result.assign_coords(run=result["run"].astype(np.int32))
     result.to_netcdf(path, engine=engine)
@@ -84,8 +84,9 @@ def load(path: str | os.PathLike):
             return ds.load()
     with xr.open_dataset(path, engine=_netcdf_engine()) as ds:
         ds = ds.load()
-    for name in list(ds.variables):
+    for name in list(ds.data_vars):
         if ds[name].attrs.get(_AS_TEXT):
-            attrs = {k: v for k, v in ds[name].attrs.items() if k != _AS_TEXT}
-            ds[name] = ds[name].astype(np.int64).assign_attrs(attrs)
+            restored = ds[name].astype(np.int64)
+            restored.attrs = {k: v for k, v in ds[name].attrs.items() if k != _AS_TEXT}
+            ds[name] = restored
     return ds.assign_coords(run=ds["run"].astype(np.int64))

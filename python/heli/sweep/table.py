@@ -50,7 +50,10 @@ def _columns(runs: list[Run], outcomes: list[dict], paths: list[str]) -> dict[st
         "seed": np.array([r.seed for r in runs], dtype=np.int64),
     }
     for path in paths:
-        cols[path] = [column_value(r.values[path]) for r in runs]
+        cells = [column_value(r.values[path]) for r in runs]
+        if len({isinstance(c, str) for c in cells}) > 1:  # mixed (0.5 and [0.5, 0.6]): all as JSON
+            cells = [json.dumps(r.values[path]) for r in runs]
+        cols[path] = cells
     names = list(dict.fromkeys(k for o in outcomes for k in o["metrics"]))
     for name in names:
         cols[name] = np.array([o["metrics"].get(name, math.nan) for o in outcomes], dtype=float)
@@ -105,7 +108,10 @@ def to_dataset(runs: list[Run], outcomes: list[dict], paths: list[str], info: st
 
     t = _time(outcomes)
     coords = {"run": np.array([r.index for r in runs], dtype=np.int64), "time": t,
-              "state": list(SIGNALS["x"]), "channel": ["pitch", "yaw"]}
+              # object (variable-length) strings: Zarr 3 has a specification for
+              # those, not for fixed-width unicode
+              "state": np.array(SIGNALS["x"], dtype=object),
+              "channel": np.array(["pitch", "yaw"], dtype=object)}
     dims = {0: ("run", "time"), 4: ("run", "time", "state"), 2: ("run", "time", "channel")}
     data: dict[str, Any] = {}
     for name, value in _columns(runs, outcomes, paths).items():
