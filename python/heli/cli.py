@@ -82,6 +82,7 @@ _SUBCOMMANDS = (
     "heli.cli:_register_core",
     "heli.realtime.cli:register",
     "heli.sweep.cli:register",
+    "heli.reproduce.cli:register",
 )
 
 

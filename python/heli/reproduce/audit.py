@@ -1,0 +1,147 @@
+"""The vocabulary of the claims audit: what one case of a run set offers
+(:class:`Entry`), which presets play which part in each section's claims
+(:class:`CaseMap`), a claim and its finding, and the number formats of the
+report. The claims themselves are in :mod:`.claims`."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from ..config import Scenario
+from .measures import Measures
+
+__all__ = ["Entry", "CaseMap", "SECTION_IV_MAP", "SECTION_V_MAP", "Claim", "Finding", "Lookup",
+           "fmt", "pair", "case_label", "setting_label", "distinct", "normalised"]
+
+
+@dataclass(frozen=True)
+class Entry:
+    """One case of one run set, as the audit sees it."""
+
+    case: str
+    run_id: str
+    aliases: tuple[str, ...]  # the cases of this set that are this same run
+    scenario: Scenario
+    metrics: dict
+    measures: Measures
+
+    @property
+    def diverged(self) -> bool:
+        return bool(self.metrics.get("diverged"))
+
+    @property
+    def amplitude(self) -> tuple[float, float]:
+        return self.scenario.reference.amplitude
+
+    @property
+    def lam(self) -> float:
+        return sum(self.scenario.fault.lam) / 2
+
+
+@dataclass(frozen=True)
+class CaseMap:
+    """Which presets play which role in the claims of one section."""
+
+    section: str
+    observer: tuple[str, ...]
+    r2_sweep: tuple[str, str, str]
+    r1_sweep: tuple[str, str, str]
+    best: str
+    b_pair: tuple[str, str]  # proposed, comparison
+    c_pair: tuple[str, str]  # proposed, without fault compensation
+    r1_note: str = ""
+
+
+SECTION_IV_MAP = CaseMap(
+    "IV", ("case_1_1", "case_1_2", "case_1_3", "case_2_1", "case_2_2", "case_2_3",
+           "case_3_1", "case_3_2"),
+    ("case_1_1", "case_1_2", "case_1_3"), ("case_2_1", "case_2_2", "case_2_3"), "case_1_2",
+    ("case_b_proposed", "case_b_comparison"), ("case_c_proposed", "case_c_no_compensation"))
+SECTION_V_MAP = CaseMap(
+    "V", ("case_4_1", "case_4_2", "case_4_3", "case_5_1", "case_5_2", "case_5_3",
+          "case_6_1", "case_6_2"),
+    ("case_4_1", "case_4_2", "case_4_3"), ("case_5_1", "case_5_2", "case_5_3"), "case_4_2",
+    ("exp_b_proposed", "exp_b_comparison"), ("exp_c_proposed", "exp_c_no_compensation"),
+    r1_note="Case 5 as printed also changes r2 (1e-5, 1e-5, 1e-4): not a pure r1 sweep.")
+
+Lookup = Callable[[str], Entry]
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A statement of the paper's text, the rule that judges it, and the
+    same statement as Section V makes it (``text_v``)."""
+
+    id: str
+    text: str
+    rule: str
+    evaluate: Callable[[Lookup, CaseMap], Finding]
+    sections: tuple[str, ...] = ("IV", "V")
+    text_v: str = ""
+
+    def text_for(self, section: str) -> str:
+        return self.text_v if section == "V" and self.text_v else self.text
+
+
+@dataclass
+class Finding:
+    """A claim's verdict on one run set, its one-line summary, and the table
+    of numbers it was decided on."""
+
+    verdict: str
+    summary: str
+    headers: tuple[str, ...] = ()
+    rows: list[tuple[str, ...]] = field(default_factory=list)
+    claim: Claim | None = None
+    section: str = "IV"
+
+    @property
+    def text(self) -> str:
+        return self.claim.text_for(self.section) if self.claim else ""
+
+
+# -- formatting ---------------------------------------------------------------
+
+def fmt(v: float | None, digits: int = 3) -> str:
+    if v is None or (isinstance(v, float) and math.isinf(v)):
+        return "n/a"
+    return f"{v:.{digits}g}"
+
+
+def pair(v: list | None, digits: int = 3) -> str:
+    return "n/a" if v is None else "/".join(fmt(x, digits) for x in v)
+
+
+def case_label(case: str) -> str:
+    """``case_1_2`` -> ``1.2``; ``case_b_comparison`` -> ``B comparison``."""
+    head, _, rest = case.partition("_")
+    parts = rest.split("_", 1)
+    if parts[0].isdigit():
+        return ".".join(parts)
+    prefix = "exp. " if head == "exp" else ""
+    return f"{prefix}{parts[0].upper()} {parts[1].replace('_', ' ')}"
+
+
+def setting_label(e: Entry) -> str:
+    o = e.scenario.observer
+    names = " = ".join(case_label(c) for c in e.aliases)
+    return f"{names} (r1 {o.r1:g}, r2 {o.r2:g}, Tf {e.scenario.fault.Tf:g} s)"
+
+
+def distinct(get: Lookup, cases: tuple[str, ...]) -> list[Entry]:
+    seen, out = set(), []
+    for c in cases:
+        e = get(c)
+        if e.run_id not in seen:
+            seen.add(e.run_id)
+            out.append(e)
+    return out
+
+
+def normalised(values: list | None, amp) -> float:
+    """Mean over the two channels of value / amplitude; inf when undefined."""
+    if values is None:
+        return math.inf
+    return (values[0] / amp[0] + values[1] / amp[1]) / 2

@@ -1,0 +1,183 @@
+"""Which runs ``heli reproduce`` makes: the paper's cases (presets), the variant
+sets they are re-run under, the horizons, and the dedupe of identical runs.
+
+A *run set* is a variant (overrides on every preset of a section) at a
+horizon. Every (set, case) pair maps to one :class:`Run`; pairs whose
+scenarios are equal apart from ``name`` and ``description`` share it, so each
+distinct configuration is simulated once (Cases 1.2, 2.2, 3.1, B and C
+"proposed" are one run in Section IV)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..config import Scenario
+from ..presets import preset
+
+__all__ = [
+    "SECTION_IV", "SECTION_V", "CONVERGENCE_CASES", "Variant", "VARIANTS", "QUICK_VARIANTS",
+    "HALF_STEP", "Run", "Plan", "plan", "SHORT_AFTER_TF", "QUICK_T_END", "QUICK_TF_SCALE",
+    "config_key",
+]
+
+#: Section IV simulation cases (Figs. 3-7), in the paper's order.
+SECTION_IV = (
+    "case_1_1", "case_1_2", "case_1_3", "case_2_1", "case_2_2", "case_2_3",
+    "case_3_1", "case_3_2", "case_b_proposed", "case_b_comparison",
+    "case_c_proposed", "case_c_no_compensation",
+)
+#: Section V experiment settings (Figs. 9-13), run as simulations only.
+SECTION_V = (
+    "case_4_1", "case_4_2", "case_4_3", "case_5_1", "case_5_2", "case_5_3",
+    "case_6_1", "case_6_2", "exp_b_proposed", "exp_b_comparison",
+    "exp_c_proposed", "exp_c_no_compensation",
+)
+#: The cases checked at half the step (the issue asks for Case B and Case C).
+CONVERGENCE_CASES = ("case_b_proposed", "case_b_comparison", "case_c_no_compensation")
+
+#: The short horizon of the variant sets: t_end = Tf + this. The first Tf + 6 s
+#: of a run do not depend on t_end, so a short run is the start of the full one.
+SHORT_AFTER_TF = 6.0
+#: ``--quick``: t_end and the factor on every Tf (10 s -> 1.5 s, 15 s -> 2.25 s).
+QUICK_T_END = 3.0
+QUICK_TF_SCALE = 0.15
+
+
+@dataclass(frozen=True)
+class Variant:
+    """Overrides applied to every case of a run set."""
+
+    name: str
+    title: str
+    overrides: dict[str, Any]
+    #: "baseline", "hardware" (a more faithful model of the rig) or "reading"
+    #: (another reading of an open choice of the paper).
+    kind: str
+    #: "full" (the presets' 30 s) or "short" (Tf + SHORT_AFTER_TF).
+    horizon: str
+    #: The README "open choices" row this variant changes.
+    choice: str = ""
+
+
+VARIANTS = (
+    Variant("main", "as configured (the corrected readings, continuous RK4, no saturation)",
+            {}, "baseline", "full"),
+    Variant("sat24", "+-24 V saturation (Section V's channel range)",
+            {"saturation.enabled": True, "saturation.limit": 24.0}, "hardware", "full",
+            "saturation"),
+    Variant("sampled_1000", "sampled controller at 1000 Hz (Euler, zero-order hold)",
+            {"simulation.mode": "sampled", "simulation.sample_rate": 1000.0}, "hardware", "full",
+            "integrator"),
+    Variant("sampled_500", "sampled controller at 500 Hz (Euler, zero-order hold)",
+            {"simulation.mode": "sampled", "simulation.sample_rate": 500.0,
+             "simulation.record_dt": 2e-3}, "hardware", "full", "integrator"),
+    Variant("short", "as configured, short horizon (reference for the readings below)",
+            {}, "baseline", "short"),
+    Variant("c2_printed", "controller.c2_sign = \"printed\" (-c2 z2 in (53), (66))",
+            {"controller.c2_sign": "printed"}, "reading", "short", "sign of c2 z2 in (53), (66)"),
+    Variant("h_printed", "observer.h_law = \"printed\" (the bracket of (33) as printed)",
+            {"observer.h_law": "printed"}, "reading", "short", "bracket of the fault law (33)"),
+    Variant("rbf_diagonal", "RBF centres on the diagonal (rbf.*.layout = \"diagonal\")",
+            {"rbf.observer.layout": "diagonal", "rbf.controller.layout": "diagonal"},
+            "reading", "short", "RBF centres, width"),
+    Variant("alpha1_filter", "controller.alpha1_dot = \"filter\" (command filter, tau = 5 ms)",
+            {"controller.alpha1_dot": "filter"}, "reading", "short", "alpha1' in (53)"),
+)
+#: The variants of ``--quick`` (fewer, for CI).
+QUICK_VARIANTS = ("main", "sampled_1000", "c2_printed")
+
+#: The convergence check's set: ``simulation.dt`` halved (set in :func:`plan`).
+HALF_STEP = Variant("half_dt", "simulation.dt halved", {}, "check", "full")
+
+
+def config_key(scenario: Scenario) -> str:
+    """Identity of a configuration: its dict less name and description."""
+    data = scenario.to_dict()
+    data.pop("name"), data.pop("description")
+    return json.dumps(data, sort_keys=True)
+
+
+@dataclass
+class Run:
+    """One distinct simulation and every (set, case) it stands for."""
+
+    id: str
+    scenario: Scenario
+    members: list[tuple[str, str]] = field(default_factory=list)
+
+    @property
+    def cost(self) -> float:
+        """Relative cost for scheduling: steps times network size."""
+        s = self.scenario.simulation
+        evals = s.t_end * (s.sample_rate if s.mode == "sampled" else 4.0 / s.dt)
+        return evals * self.scenario.rbf.nodes
+
+
+@dataclass
+class Plan:
+    """Every run, and where each (set, case) pair finds its run."""
+
+    quick: bool
+    runs: dict[str, Run] = field(default_factory=dict)
+    index: dict[tuple[str, str], str] = field(default_factory=dict)
+    sets: dict[str, Variant] = field(default_factory=dict)
+
+    def run_of(self, set_name: str, case: str) -> Run:
+        return self.runs[self.index[(set_name, case)]]
+
+    def cases(self, set_name: str) -> list[str]:
+        return [c for (s, c) in self.index if s == set_name]
+
+    def add(self, set_name: str, case: str, scenario: Scenario,
+            keys: dict[str, str]) -> None:
+        key = config_key(scenario)
+        if key not in keys:
+            run_id = f"{set_name}.{case}"
+            named = scenario.with_({"name": run_id})
+            self.runs[run_id] = Run(run_id, named)
+            keys[key] = run_id
+        run = self.runs[keys[key]]
+        run.members.append((set_name, case))
+        self.index[(set_name, case)] = run.id
+
+
+def _horizon(scenario: Scenario, horizon: str, quick: bool) -> Scenario:
+    """The scenario at the set's horizon (``--quick`` shortens everything)."""
+    if quick:
+        return scenario.with_({"simulation.t_end": QUICK_T_END,
+                               "fault.Tf": scenario.fault.Tf * QUICK_TF_SCALE})
+    if horizon == "short":
+        t_end = min(scenario.simulation.t_end, scenario.fault.Tf + SHORT_AFTER_TF)
+        return scenario.with_({"simulation.t_end": t_end})
+    return scenario
+
+
+def scenario_for(case: str, variant: Variant, quick: bool) -> Scenario:
+    """The scenario of one case under one variant."""
+    base = preset(case)
+    return _horizon(base, variant.horizon, quick).with_(variant.overrides)
+
+
+def plan(quick: bool = False) -> Plan:
+    """Every run of ``heli reproduce`` (``--quick``: fewer variants, 3 s)."""
+    out = Plan(quick=quick)
+    keys: dict[str, str] = {}
+    wanted = QUICK_VARIANTS if quick else tuple(v.name for v in VARIANTS)
+    for variant in VARIANTS:
+        if variant.name not in wanted:
+            continue
+        out.sets[variant.name] = variant
+        for case in SECTION_IV:
+            out.add(variant.name, case, scenario_for(case, variant, quick), keys)
+    # Section V settings: as configured only (already saturated at 24 V).
+    sec5 = Variant("section_v", "Section V experiment settings, simulated", {}, "baseline", "full")
+    out.sets[sec5.name] = sec5
+    for case in SECTION_V:
+        out.add(sec5.name, case, scenario_for(case, sec5, quick), keys)
+    out.sets[HALF_STEP.name] = HALF_STEP
+    for case in CONVERGENCE_CASES:
+        base = out.run_of("main", case).scenario
+        out.add(HALF_STEP.name, case, base.with_({"simulation.dt": base.simulation.dt / 2}), keys)
+    return out

@@ -1,0 +1,65 @@
+"""``heli reproduce [--out DIR] [--quick]``, and ``heli reproduce --figure NAME
+--from run.toml`` to redraw one figure. Registered through
+``heli.cli._SUBCOMMANDS`` as ``heli.reproduce.cli:register``."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+__all__ = ["register"]
+
+
+def _verdict_lines(outcome) -> list[str]:
+    main = outcome.findings["main"]
+    width = max(len(k) for k in main)
+    return [f"  {k:<{width}}  {f.verdict:<14} {f.summary}" for k, f in main.items()]
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    start = time.perf_counter()
+    if args.figure:
+        from .pipeline import regenerate_figure
+
+        runfile = args.source or f"{args.out}/run.toml"
+        paths = regenerate_figure(args.figure, runfile, args.out, workers=args.workers)
+        print(f"wrote {', '.join(str(p) for p in paths)} from {runfile} "
+              f"({time.perf_counter() - start:.1f} s)")
+        return 0
+    from .pipeline import reproduce
+    from .report import TARGET_S, time_by_set
+
+    command = f"heli reproduce --out {args.out}" + (" --quick" if args.quick else "")
+    outcome = reproduce(args.out, quick=args.quick, workers=args.workers, command=command)
+    print(f"heli reproduce{' --quick' if args.quick else ''}: {len(outcome.store.plan.runs)} runs, "
+          f"{len(outcome.figures)} figure files, report {outcome.out / 'REPORT.md'}")
+    print("verdicts (Section IV, main run set):")
+    print("\n".join(_verdict_lines(outcome)))
+    conv = "pass" if all(r.passed for r in outcome.convergence) else "FAIL (see REPORT.md)"
+    print(f"half-step check: {conv}")
+    wall = time.perf_counter() - start
+    target = "within" if wall <= TARGET_S else "OVER"
+    print(f"wall time {wall:.1f} s (CPU {outcome.cpu_s:.1f} s), {target} the {TARGET_S:g} s target")
+    if wall > TARGET_S:
+        top = ", ".join(f"{name} {share}" for name, _, _, share in time_by_set(outcome)[:3])
+        print(f"  dominated by the simulations; of the summed run seconds: {top}")
+    return 0
+
+
+def register(sub) -> None:
+    """Add ``reproduce`` to the ``heli`` subparsers."""
+    s = sub.add_parser(
+        "reproduce", help="run every case of the paper: figures, metrics, claims audit",
+        description="Run every simulation case of the paper (Section IV; Section V's settings as "
+                    "simulations; hardware-faithful variants; other readings of the open "
+                    "choices; a half-step check) and write figures, metrics.csv/.md, run.toml "
+                    "and the claims audit REPORT.md into --out (docs/reproduce.md).")
+    s.add_argument("--out", default="heli-results", help="output directory (default ./heli-results)")
+    s.add_argument("--quick", action="store_true",
+                   help="3 s horizons and fewer variants (for CI); writes the same files")
+    s.add_argument("--workers", type=int, default=None, help="simulation threads (default: every core)")
+    s.add_argument("--figure", metavar="NAME", default=None,
+                   help="only redraw this figure from run.toml (see REPORT.md)")
+    s.add_argument("--from", dest="source", metavar="RUN_TOML", default=None,
+                   help="the run.toml for --figure (default: OUT/run.toml)")
+    s.set_defaults(func=_cmd_reproduce)

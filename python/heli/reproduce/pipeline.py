@@ -1,0 +1,167 @@
+"""``reproduce()``: plan the runs, simulate them, reduce each to its metrics
+and trajectory measures, then write the figures, tables, run.toml and the
+report into one directory."""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import Future, ThreadPoolExecutor
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import __version__
+from ..result import Result
+from .audit import SECTION_IV_MAP, SECTION_V_MAP, Entry, Finding
+from .claims import audit
+from .cases import CONVERGENCE_CASES, HALF_STEP, Plan, plan
+from .convergence import Comparison, compare
+from .figures import FIGURES, FigureSpec, draw
+from .measures import Measures, measure
+from .runfile import RunFile, load_runfile, write_runfile
+from .runner import progress, run_all
+
+__all__ = ["Store", "Outcome", "reproduce", "regenerate_figure", "figure_inputs", "FILES"]
+
+#: Files every run writes besides the figures.
+FILES = ("REPORT.md", "metrics.csv", "metrics.md", "run.toml")
+
+
+@dataclass
+class Store:
+    """What is kept of each run: metrics and measures always, the whole
+    result only for runs a figure draws."""
+
+    plan: Plan
+    metrics: dict[str, dict] = field(default_factory=dict)
+    measures: dict[str, Measures] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)
+    results: dict[str, Result] = field(default_factory=dict)
+
+    def entry(self, set_name: str, case: str) -> Entry:
+        run = self.plan.run_of(set_name, case)
+        aliases = tuple(c for s, c in run.members if s == set_name)
+        return Entry(case, run.id, aliases, run.scenario, self.metrics[run.id],
+                     self.measures[run.id])
+
+    def lookup(self, set_name: str) -> Callable[[str], Entry]:
+        return lambda case: self.entry(set_name, case)
+
+
+@dataclass
+class Outcome:
+    out: Path
+    store: Store
+    findings: dict[str, dict[str, Finding]]       # Section IV: set -> claim -> finding
+    findings_v: dict[str, Finding]                 # Section V settings, simulated
+    convergence: list[Comparison]
+    figures: list[Path]
+    wall_s: float = 0.0
+    cpu_s: float = 0.0
+    phases: dict[str, float] = field(default_factory=dict)
+
+
+def figure_inputs(spec: FigureSpec, p: Plan) -> dict[str, str]:
+    """Figure key (a case, or a run set for kind "variants") -> run id."""
+    if spec.kind == "variants":
+        return {s: p.index[(s, spec.cases[0])] for s in spec.sets if (s, spec.cases[0]) in p.index}
+    return {c: p.index[(spec.run_set, c)] for c in spec.cases}
+
+
+def _runfile(p: Plan, command: str) -> RunFile:
+    return RunFile(
+        version=__version__, command=command, quick=p.quick,
+        runs={rid: run.scenario for rid, run in p.runs.items()},
+        members={rid: list(run.members) for rid, run in p.runs.items()},
+        figures={name: figure_inputs(spec, p) for name, spec in FIGURES.items()})
+
+
+def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
+              workers: int | None = None, show_progress: bool | None = None,
+              command: str = "heli reproduce") -> Outcome:
+    """Run every case and variant and write every output into ``out``."""
+    from .report import write_report
+    from .tables import row_of, write_csv, write_markdown
+
+    start, cpu0 = time.perf_counter(), time.process_time()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    p = plan(quick)
+    needed = {rid for spec in FIGURES.values() for rid in figure_inputs(spec, p).values()}
+    store = Store(p)
+
+    # Figures are drawn on one thread as soon as their runs are in, while the
+    # other runs simulate (the core releases the interpreter lock).
+    waiting = {name: figure_inputs(spec, p) for name, spec in FIGURES.items()}
+    drawing: list[Future] = []
+    draw_seconds: list[float] = []
+
+    def timed_draw(spec: FigureSpec, results: dict[str, Result]) -> list[Path]:
+        t = time.perf_counter()
+        paths = draw(spec, results, out)
+        draw_seconds.append(time.perf_counter() - t)
+        return paths
+
+    def keep(run, result: Result, seconds: float) -> None:
+        store.metrics[run.id] = result.metrics
+        store.measures[run.id] = measure(result)
+        store.seconds[run.id] = seconds
+        if run.id in needed:
+            store.results[run.id] = result
+        for name, inputs in list(waiting.items()):
+            if all(rid in store.results for rid in inputs.values()):
+                del waiting[name]
+                drawing.append(painter.submit(
+                    timed_draw, FIGURES[name], {k: store.results[r] for k, r in inputs.items()}))
+
+    with ThreadPoolExecutor(max_workers=1) as painter:
+        run_all(p.runs.values(), keep, workers, show_progress, first=needed)
+        phases = {"simulation": time.perf_counter() - start}
+        paths: list[Path] = []
+        with progress(len(drawing), "figures", "fig", show_progress) as update:
+            for future in drawing:
+                paths += future.result()
+                update(1)
+    phases["figures (after the simulations)"] = time.perf_counter() - start - phases["simulation"]
+    phases["figures (drawing, total)"] = sum(draw_seconds)
+    store.results.clear()
+
+    findings = {name: audit(store.lookup(name), SECTION_IV_MAP)
+                for name, v in p.sets.items() if v.kind in ("baseline", "hardware", "reading")
+                and name != "section_v"}
+    findings_v = audit(store.lookup("section_v"), SECTION_V_MAP)
+    convergence = [row for case in CONVERGENCE_CASES
+                   for row in compare(case, store.entry("main", case).metrics,
+                                      store.entry(HALF_STEP.name, case).metrics)]
+
+    rows = [row_of(rid, run.members, store.metrics[rid], run.scenario.simulation.t_end,
+                   store.seconds[rid]) for rid, run in p.runs.items()]
+    write_csv(out / "metrics.csv", rows)
+    write_markdown(out / "metrics.md", rows, "Metrics of every run of `heli reproduce`")
+    write_runfile(out / "run.toml", _runfile(p, command))
+
+    outcome = Outcome(out, store, findings, findings_v, convergence, paths, phases=phases)
+    outcome.wall_s = time.perf_counter() - start
+    outcome.cpu_s = time.process_time() - cpu0
+    write_report(out / "REPORT.md", outcome)
+    return outcome
+
+
+def regenerate_figure(name: str, runfile: str | os.PathLike, out: str | os.PathLike,
+                      workers: int | None = None, show_progress: bool | None = None) -> list[Path]:
+    """Redraw one figure from the scenarios of a run.toml (simulated afresh)."""
+    from .cases import Run
+
+    if name not in FIGURES:
+        from ..errors import HeliError
+
+        raise HeliError(f"unknown figure {name!r}; expected one of: {', '.join(FIGURES)}")
+    rf = load_runfile(runfile)
+    inputs = rf.figures[name]
+    runs = {rid: Run(rid, rf.runs[rid]) for rid in set(inputs.values())}
+    results: dict[str, Result] = {}
+    run_all(runs.values(), lambda run, result, s: results.__setitem__(run.id, result),
+            workers, show_progress)
+    Path(out).mkdir(parents=True, exist_ok=True)
+    return draw(FIGURES[name], {k: results[rid] for k, rid in inputs.items()}, out)

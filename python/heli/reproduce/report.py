@@ -1,0 +1,233 @@
+"""REPORT.md: the claims audit, written only from the findings, the half-step
+check and the timings of one ``heli reproduce`` run."""
+
+from __future__ import annotations
+
+import os
+from typing import TYPE_CHECKING
+
+from .. import __version__
+from .audit import Finding, fmt
+from .claims import CLAIMS
+from .cases import SHORT_AFTER_TF
+from .figures import FIGURES
+from .rules import ACCURATE_FRACTION, CONVERGENCE_FLOOR, CONVERGENCE_TOL, THRESHOLDS
+
+if TYPE_CHECKING:
+    from .pipeline import Outcome
+
+__all__ = ["write_report", "time_by_set", "TARGET_S"]
+
+#: The issue's target for the whole command on this 2-core machine.
+TARGET_S = 120.0
+
+
+def _table(headers, rows) -> list[str]:
+    esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
+    return ["| " + " | ".join(esc(h) for h in headers) + " |", "|" + "---|" * len(headers),
+            *("| " + " | ".join(esc(c) for c in r) + " |" for r in rows)]
+
+
+def _amplitude(o: Outcome, fraction: float = 1.0) -> str:
+    amp = o.store.plan.run_of("main", "case_b_proposed").scenario.reference.amplitude
+    return ", ".join(f"{fraction * a:.3g}" for a in amp)
+
+
+def _sets(o: Outcome, kind: str) -> list[str]:
+    return [n for n, v in o.store.plan.sets.items() if v.kind == kind and n in o.findings]
+
+
+def _flips(o: Outcome, claim: str, names: list[str], reference: str) -> str:
+    ref = o.findings.get(reference, {}).get(claim)
+    if ref is None or not names:
+        return "not run"
+    changed = [f"{n}: {ref.verdict} -> {o.findings[n][claim].verdict}" for n in names
+               if o.findings[n][claim].verdict != ref.verdict]
+    return "; ".join(changed) if changed else f"none of {len(names)}"
+
+
+def _horizons(o: Outcome, set_name: str) -> str:
+    p = o.store.plan
+    ends = sorted({p.run_of(set_name, c).scenario.simulation.t_end for c in p.cases(set_name)})
+    return " / ".join(f"{t:g}" for t in ends) + " s"
+
+
+def _verdicts(o: Outcome) -> list[str]:
+    main = o.findings["main"]
+    hardware, readings = _sets(o, "hardware"), _sets(o, "reading")
+    short = "short" in o.findings
+    rows = []
+    for k, claim in enumerate(c for c in CLAIMS if c.id in main):
+        f = main[claim.id]
+        note = ""
+        if short and o.findings["short"][claim.id].verdict != f.verdict:
+            note = f" (short horizon: {o.findings['short'][claim.id].verdict})"
+        rows.append((k + 1, claim.text, f"**{f.verdict}**{note}", f.summary,
+                     _flips(o, claim.id, hardware, "main"),
+                     _flips(o, claim.id, readings, "short" if short else "main")))
+    return _table(("#", "claim (Section IV)", "verdict", "measured", "changed by a hardware variant",
+                   "changed by another reading"), rows)
+
+
+def _matrix(o: Outcome) -> list[str]:
+    names = [n for n in o.findings]
+    p = o.store.plan
+    heads = ["claim"] + [f"{n} ({_horizons(o, n)})" for n in names]
+    rows = [[c.id] + [o.findings[n][c.id].verdict for n in names] for c in CLAIMS
+            if c.id in o.findings["main"]]
+    lines = _table(heads, rows)
+    lines += ["", *(f"- `{n}`: {p.sets[n].title}" + (f"; changes: {p.sets[n].choice}"
+                                                     if p.sets[n].choice else "")
+                    + (f"; overrides `{p.sets[n].overrides}`" if p.sets[n].overrides else "")
+                    for n in names)]
+    return lines
+
+
+def _claim_sections(o: Outcome, findings: dict[str, Finding], others: bool) -> list[str]:
+    lines: list[str] = []
+    for k, claim in enumerate(c for c in CLAIMS if c.id in findings):
+        f = findings[claim.id]
+        lines += [f"### {k + 1}. {f.text}", "", f"Rule: {claim.rule}", "",
+                  f"Verdict: **{f.verdict}** ({f.summary}).", "", *_table(f.headers, f.rows), ""]
+        if claim.id == "comparison_overshoot":
+            lines += _peak_caveat(o)
+        if others:
+            rows = [(n, _horizons(o, n), o.findings[n][claim.id].verdict, o.findings[n][claim.id].summary)
+                    for n in o.findings if n != "main"]
+            if rows:
+                lines += ["Under the other run sets:", "",
+                          *_table(("run set", "horizon", "verdict", "measured"), rows), ""]
+    return lines
+
+
+def _peak_caveat(o: Outcome) -> list[str]:
+    """The half-step change of peak |u|, beside the rule that compares peaks."""
+    peaks = [r for r in o.convergence if r.metric.startswith("peak_u[") and r.relative is not None]
+    if not peaks:
+        return []
+    worst = max(peaks, key=lambda r: r.relative)
+    state = "within" if all(r.passed for r in peaks) else "outside"
+    return [f"Half-step check of peak |u|: up to {worst.relative:.1%} change when dt is halved "
+            f"({worst.case} {worst.metric}), {state} the {CONVERGENCE_TOL:.0%} rule; a peak "
+            "ratio closer to 1 than that is not resolved by this step.", ""]
+
+
+def _convergence(o: Outcome) -> list[str]:
+    rows = o.convergence
+    failed = [r for r in rows if not r.passed]
+    cases = sorted({r.case for r in rows})
+    verdict = "PASS" if not failed else "FAIL"
+    floors = ", ".join(f"{v:g} {u or '(no unit)'}" for u, v in CONVERGENCE_FLOOR.items())
+    lines = [f"Rule: each metric of {', '.join(cases)} at `simulation.dt` and at dt / 2 (same "
+             f"horizon) differs by at most {CONVERGENCE_TOL:.0%} relative to the dt / 2 value; a "
+             f"difference below the floor of its unit ({floors}) counts as none.", "",
+             f"Result: **{verdict}** ({len(rows) - len(failed)} of {len(rows)} compared numbers "
+             "within the rule).", ""]
+    if failed:
+        lines.append("Outside the rule:")
+        for r in failed:
+            e = o.store.entry("main", r.case)
+            extra = ""
+            if r.metric.startswith("peak_u"):
+                j = 0 if r.metric.endswith("u1]") else 1
+                extra = (f"; the recorded |u{j + 1}| peaks at t = {e.measures.t_peak_u[j]:.3f} s "
+                         f"(Tf = {e.scenario.fault.Tf:g} s)")
+            rel = "n/a" if r.relative is None else f"{r.relative:.2%}"
+            lines.append(f"- {r.case} {r.metric}: {fmt(r.at_dt, 6)} -> {fmt(r.at_half, 6)} {r.unit} "
+                         f"({rel}){extra}")
+        lines.append("")
+    lines += _table(("case", "metric", "at dt", "at dt / 2", "relative difference", "pass"),
+                    [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), fmt(r.at_dt, 6),
+                      fmt(r.at_half, 6), "n/a" if r.relative is None else f"{r.relative:.2e}",
+                      "yes" if r.passed else "NO") for r in rows])
+    return lines
+
+
+def time_by_set(o: Outcome) -> list[tuple[str, int, str, str]]:
+    """(run set, distinct runs, summed run seconds, share), largest first; a
+    run shared by several sets counts under the first."""
+    by_set: dict[str, list[float]] = {}
+    for rid, run in o.store.plan.runs.items():
+        by_set.setdefault(run.members[0][0], []).append(o.store.seconds[rid])
+    total = sum(sum(v) for v in by_set.values()) or 1.0
+    return sorted(((n, len(v), f"{sum(v):.1f}", f"{sum(v) / total:.0%}") for n, v in by_set.items()),
+                  key=lambda r: -float(r[2]))
+
+
+def _timing(o: Outcome) -> list[str]:
+    rows = time_by_set(o)
+    met = o.wall_s <= TARGET_S
+    ph = o.phases
+    lines = [f"Wall time of this run: **{o.wall_s:.1f} s** (CPU {o.cpu_s:.1f} s) on "
+             f"{os.cpu_count()} cores: simulations {ph.get('simulation', 0):.1f} s, then "
+             f"{ph.get('figures (after the simulations)', 0):.1f} s more for the figures still "
+             f"being drawn (drawing takes {ph.get('figures (drawing, total)', 0):.1f} s in all, on "
+             f"one thread beside the simulations). On average {o.cpu_s / o.wall_s:.2f} of the "
+             f"{os.cpu_count()} cores worked for this command (CPU / wall); the rest went to "
+             f"other work on the machine. Target {TARGET_S:g} s: "
+             f"**{'met' if met else 'not met'}**.", ""]
+    if not met:
+        top = ", ".join(f"{r[0]} {r[3]}" for r in rows[:3])
+        lines += [f"What dominates: the simulations, {o.phases.get('simulation', 0) / o.wall_s:.0%} "
+                  f"of the wall time; of the summed run seconds: {top}.", ""]
+    lines += ["Seconds per run are the wall time of each run on one thread; the runs share the "
+              "cores with each other (and with anything else on the machine).", "",
+              *_table(("run set", "distinct runs", "summed run seconds", "share"), rows)]
+    return lines
+
+
+def write_report(path: str | os.PathLike, o: Outcome) -> None:
+    p = o.store.plan
+    quick = ["> **--quick run**: horizons of 3 s (fault at 0.15 Tf), fewer variants. The "
+             "verdicts below are for CI, not for reading against the paper.", ""] if p.quick else []
+    ref = "short" if "short" in o.findings else "main"
+    short = (f"to {SHORT_AFTER_TF:g} s after Tf" if ref == "short" else "at the same horizon")
+    lines = [
+        "# heli reproduce: claims audit of Section IV", "",
+        f"Written by `heli reproduce` (heli {__version__}) from the numbers of this run; nothing "
+        "here about a result is written by hand. The paper gives figures, not numbers: each "
+        "claim of its text is tested against a threshold stated below, not against a published "
+        "value. All results are simulations.", "", *quick,
+        "## Verdicts", "",
+        f"`main` is Section IV as configured ({_horizons(o, 'main')}). The hardware variants run "
+        "the same horizon and are compared with `main`; the other readings of the paper's open "
+        f"choices run {short} and are compared with `{ref}`, the configured run at that horizon"
+        + (" (the first part of a run does not depend on its length: a short run is the start "
+           "of the full one)." if ref == "short" else "."), "",
+        *_verdicts(o), "",
+        "## Rules and thresholds", "",
+        "A claim that is judged per setting or per measure holds when every setting (measure) "
+        "meets it, holds in part when some do, and does not hold when none do.", "",
+        *_table(("term", "threshold", "why"), THRESHOLDS), "",
+        f"Here the reference amplitude is {_amplitude(o)} rad (pitch, yaw), so 'accurate' is "
+        f"an error below {_amplitude(o, ACCURATE_FRACTION)} rad.", "",
+        "## Verdict of every claim in every run set", "", *_matrix(o), "",
+        "## Claim by claim (`main`)", "", *_claim_sections(o, o.findings["main"], True),
+        "## Section V settings, SIMULATED (not hardware data)", "",
+        "The experiment's settings (55 nodes, lambda = 0.7, the V.B gains, +-24 V, plant = "
+        "Quanser's identified Aero 2, model = the paper's set, no wind) run as simulations. The "
+        "same rules, with Section V's cases (Case 4: r2 sweep; Case 5: r1 sweep; named best "
+        "r1 = 0.15, r2 = 1e-4). These are not the paper's hardware data.", "",
+        *_table(("claim", "verdict", "measured"),
+                [(f.text, f.verdict, f.summary) for f in o.findings_v.values()]), "",
+        *_claim_sections(o, o.findings_v, False),
+        "## Convergence: half the step", "", *_convergence(o), "",
+        "## Runs and time", "", *_timing(o), "",
+        "## Regenerating a figure", "",
+        "run.toml holds every run's complete scenario and, per figure, the runs it draws. To "
+        "redraw one figure exactly (the runs are simulated again, deterministically):", "",
+        "```sh", f"heli reproduce --figure fig6_case_b --from {o.out}/run.toml --out regenerated", "```",
+        "", "or, for one run, copy its `[runs.\"ID\".scenario]` table to a file and run "
+        "`heli simulate FILE --out DIR --plot`. From Python: "
+        "`heli.reproduce.load_runfile(path).runs[ID]` is the `heli.Scenario`.", "",
+        "## Files", "",
+        *(f"- `{name}.png`, `{name}.svg`: "
+          f"{'beyond' if spec.kind == 'variants' else 'counterpart of'} {spec.paper}, {spec.title}"
+          + (" (simulation of the experiment's settings)" if spec.run_set == "section_v" else "")
+          for name, spec in FIGURES.items()),
+        "- `metrics.csv`, `metrics.md`: every metric of every run",
+        "- `run.toml`: every run's scenario, the package version, the runs of each figure",
+        "- `REPORT.md`: this file", "",
+    ]
+    with open(path, "w") as f:
+        f.write("\n".join(lines))

@@ -1,0 +1,82 @@
+"""The metrics table: one row per run, every metric of ``heli.Result``
+(per-channel and per-state metrics one column each), as CSV (full precision)
+and Markdown (3 significant digits)."""
+
+from __future__ import annotations
+
+import csv
+import os
+from collections.abc import Iterable
+
+__all__ = ["COLUMNS", "row_of", "write_csv", "write_markdown"]
+
+#: metric -> names of its components ("" for a scalar), in the core's order.
+COLUMNS: dict[str, tuple[str, ...]] = {
+    "tracking_rms_pre": ("theta", "psi"), "tracking_rms_post": ("theta", "psi"),
+    "tracking_max_pre": ("theta", "psi"), "tracking_max_post": ("theta", "psi"),
+    "observer_rms_pre": ("e1", "e2", "e3", "e4"), "observer_rms_post": ("e1", "e2", "e3", "e4"),
+    "lambda_settle_time": ("",), "lambda_hat_final": ("",),
+    "peak_u": ("u1", "u2"), "peak_u_applied": ("u1", "u2"),
+    "diverged": ("",), "t_diverged": ("",),
+}
+_LEAD = ("run", "set", "cases", "status", "t_end", "wall_s")
+
+
+def row_of(run_id: str, members: list[tuple[str, str]], metrics: dict, t_end: float,
+           seconds: float) -> dict:
+    sets = sorted({s for s, _ in members})
+    row = {"run": run_id, "set": " ".join(sets),
+           "cases": " ".join(sorted({c for _, c in members})),
+           "status": "diverged" if metrics.get("diverged") else "ok",
+           "t_end": t_end, "wall_s": round(seconds, 2)}
+    for name in list(COLUMNS) + [k for k in metrics if k not in COLUMNS]:
+        value = metrics.get(name)
+        parts = COLUMNS.get(name) or (tuple(str(k) for k in range(len(value)))
+                                      if isinstance(value, (list, tuple)) else ("",))
+        values = list(value) if isinstance(value, (list, tuple)) else [value] * len(parts)
+        if len(values) != len(parts):
+            values = [None] * len(parts)
+        for p, v in zip(parts, values):
+            row[f"{name}_{p}" if p else name] = v
+    return row
+
+
+def _columns(rows: list[dict]) -> list[str]:
+    cols = list(_LEAD)
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    return cols
+
+
+def write_csv(path: str | os.PathLike, rows: Iterable[dict]) -> None:
+    rows = list(rows)
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=_columns(rows), restval="")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+
+
+def _cell(v) -> str:
+    if v is None:
+        return "n/a"
+    if isinstance(v, bool):
+        return str(v).lower()
+    if isinstance(v, float):
+        return f"{v:.3g}"
+    return str(v)
+
+
+def write_markdown(path: str | os.PathLike, rows: Iterable[dict], title: str) -> None:
+    rows = list(rows)
+    cols = _columns(rows)
+    lines = [f"# {title}", "",
+             "One row per distinct run (`cases`: every case it stands for in its set). Units: "
+             "rad (tracking, e1, e2), rad/s (e3, e4), s (times), V (peaks); lambda is "
+             "dimensionless. `n/a`: not defined (not settled, or a diverged run). "
+             "Full precision in metrics.csv.", "",
+             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in rows:
+        lines.append("| " + " | ".join(_cell(r.get(c)) for c in cols) + " |")
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + "\n")

@@ -1,0 +1,122 @@
+"""``heli reproduce --quick``: every file written, a verdict for every claim,
+figures that are PNG images of the stated size, a run.toml that loads back
+into the same scenarios and redraws a figure identically; and the verdict
+rules on hand-made numbers."""
+
+from __future__ import annotations
+
+import re
+import struct
+
+import numpy as np
+import pytest
+
+import heli
+from heli.cli import main
+from heli.reproduce import FIGURES, FILES, load_runfile, plan
+from heli.reproduce.claims import CLAIMS
+from heli.reproduce.figures import pixel_size
+from heli.reproduce.measures import _excursions, recovery_time
+from heli.reproduce.rules import FAILS, HOLDS, PARTLY, VERDICTS, tally
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: A figure with lines, labels and a caption is tens of kB; an empty or
+#: blank canvas of the same size compresses to a few kB.
+MIN_FIGURE_BYTES = 30_000
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("reproduce")
+    assert main(["reproduce", "--quick", "--out", str(out)]) == 0
+    return out
+
+
+def png_size(path) -> tuple[int, int]:
+    """(width, height) from the IHDR chunk, which follows the signature."""
+    head = path.read_bytes()[:24]
+    assert head[:8] == PNG_SIGNATURE and head[12:16] == b"IHDR", f"{path} is not a PNG"
+    return struct.unpack(">II", head[16:24])
+
+
+def test_every_file_is_written(quick) -> None:
+    expected = set(FILES) | {f"{name}.{ext}" for name in FIGURES for ext in ("png", "svg")}
+    written = {p.name for p in quick.iterdir()}
+    assert expected <= written, f"missing: {sorted(expected - written)}"
+    for name in FILES:
+        assert (quick / name).stat().st_size > 0, name
+
+
+def test_figures_are_images_of_the_expected_size(quick) -> None:
+    for name, spec in FIGURES.items():
+        png = quick / f"{name}.png"
+        assert png.stat().st_size > MIN_FIGURE_BYTES, name
+        assert png_size(png) == pixel_size(spec), name
+        svg = (quick / f"{name}.svg").read_text()
+        assert svg.lstrip().startswith("<?xml") and "</svg>" in svg[-100:], name
+
+
+def test_each_claim_has_a_verdict_line(quick) -> None:
+    report = (quick / "REPORT.md").read_text()
+    verdicts = "|".join(re.escape(v) for v in VERDICTS)
+    for claim in CLAIMS:
+        line = re.search(rf"^\| \d+ \| {re.escape(claim.text)} \| \*\*({verdicts})\*\*", report, re.M)
+        assert line, f"no verdict line for {claim.id}"
+    assert "## Convergence: half the step" in report and "Result: **" in report
+    assert "SIMULATED (not hardware data)" in report
+    assert "heli reproduce --figure" in report  # how to regenerate a figure
+
+
+def test_metrics_table_has_one_row_per_run(quick) -> None:
+    lines = (quick / "metrics.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    assert len(lines) - 1 == len(plan(quick=True).runs)
+    for name in heli.result.METRIC_NAMES:
+        assert any(col == name or col.startswith(name + "_") for col in header), name
+    rows = [line for line in (quick / "metrics.md").read_text().splitlines() if line.startswith("| ")]
+    assert len(rows) - 1 == len(lines) - 1  # a header line, then one row per run
+
+
+def test_runfile_loads_back_into_the_same_scenarios(quick) -> None:
+    rf = load_runfile(quick / "run.toml")
+    assert rf.version == heli.__version__ and rf.quick
+    runs = plan(quick=True).runs
+    assert set(rf.runs) == set(runs)
+    for run_id, run in runs.items():
+        assert rf.runs[run_id] == run.scenario, run_id
+        assert rf.members[run_id] == run.members, run_id
+    assert set(rf.figures) == set(FIGURES)
+
+
+def test_a_figure_regenerates_identically_from_run_toml(quick, tmp_path) -> None:
+    name = "fig5_case3"
+    assert main(["reproduce", "--figure", name, "--from", str(quick / "run.toml"),
+                 "--out", str(tmp_path)]) == 0
+    assert (tmp_path / f"{name}.png").read_bytes() == (quick / f"{name}.png").read_bytes()
+
+
+def test_tally() -> None:
+    assert tally([True, True]) == HOLDS
+    assert tally([True, False]) == PARTLY
+    assert tally([False, False]) == FAILS
+    assert tally([]) == FAILS  # nothing to judge is not a pass
+
+
+def test_rail_excursions_merge_short_gaps() -> None:
+    t = np.arange(0, 1, 1e-3)
+    u = np.zeros_like(t)
+    u[100:110] = 30.0   # one excursion
+    u[120:130] = -30.0  # 10 ms later: the same one (gaps under 50 ms merge)
+    u[500:510] = 40.0   # a second one
+    assert _excursions(u, t) == 2
+    assert _excursions(np.zeros_like(t), t) == 0
+
+
+def test_recovery_time_is_when_the_error_stays_in_the_band() -> None:
+    s = heli.preset("case_1_2").with_({"fault.Tf": 0.5, "simulation.t_end": 1.5})
+    r = heli.simulate(s)
+    rec = recovery_time(r)
+    assert rec is not None and 0 < rec < 1.0
+    band = 0.02 * np.asarray(s.reference.amplitude)
+    after = r.t >= s.fault.Tf + rec
+    assert (np.abs(r.observer_error[after, :2]) <= band).all()
