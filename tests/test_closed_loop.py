@@ -147,7 +147,8 @@ def test_result_save_load_and_xarray(proposed: heli.Result, tmp_path) -> None:
 def test_fast_exp_and_libm_exp_give_the_same_closed_loop() -> None:
     # The polynomial exp is within 1e-15 of libm's (crates/heli_core/tests/fastexp.rs);
     # across the fault over 2 s the closed loop amplifies that to well below 1e-9.
-    base = heli.preset("case_b_proposed").with_({"fault.Tf": 1.0, "simulation.t_end": 2.0})
+    # The 55-node diagonal networks take the direct path, where rbf.exp applies.
+    base = heli.preset("exp_b_proposed").with_({"fault.Tf": 1.0, "simulation.t_end": 2.0})
     fast, libm = (heli.simulate(base.with_({"rbf.exp": e})) for e in ("fast", "libm"))
     np.testing.assert_allclose(fast.x, libm.x, rtol=0, atol=1e-9)
     np.testing.assert_allclose(fast.u, libm.u, rtol=1e-9, atol=1e-9)

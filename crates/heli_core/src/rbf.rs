@@ -1,13 +1,32 @@
 //! Gaussian RBF networks (16), fixed-size: `N` nodes on `I` inputs.
 //!
 //! Centres are stored node-major per input (an `N x I` column-major matrix), so
-//! the distance pass runs over contiguous node arrays, one input at a time.
+//! the distance pass runs over contiguous node arrays.
+//!
+//! On a tensor grid the Gaussian factorises over the inputs,
+//! `exp(-|X - c_i|^2 / b^2) = prod_k exp(-(x_k - c_ik)^2 / b^2)`, and each
+//! factor takes one of L values per input: the grid path computes those I L
+//! exponentials (16 for the paper's 4^4 and 2^8 grids, against 256, with
+//! libm's exp: `rbf.exp` chooses the exponential of the direct path) and
+//! forms S(X) by outer products. It agrees with the direct formula to a few
+//! ulp (tests/rbf.rs checks both against (16)).
 
 use nalgebra::{SMatrix, SVector};
 
 use crate::config::{ExpKind, Layout, NetworkConfig};
 use crate::fastexp::exp_nonpositive;
 use crate::error::ConfigError;
+
+/// Most grid levels per input the factorised path handles (more: direct path).
+pub const MAX_GRID_LEVELS: usize = 16;
+
+/// A tensor grid's per-input levels: input k's centre coordinates are
+/// `values[k][0..levels]`, the first input varying slowest over the nodes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Grid<const I: usize> {
+    levels: usize,
+    values: [[f64; MAX_GRID_LEVELS]; I],
+}
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rbf<const N: usize, const I: usize> {
@@ -16,12 +35,14 @@ pub struct Rbf<const N: usize, const I: usize> {
     /// 1 / b_w^2.
     inv_width2: f64,
     exp: ExpKind,
+    /// Set for the grid layout: evaluate by factors.
+    grid: Option<Grid<I>>,
 }
 
 impl<const N: usize, const I: usize> Rbf<N, I> {
     /// A network from explicit centres (one row per node) and width b_w.
     pub fn new(centres: SMatrix<f64, N, I>, width: f64, exp: ExpKind) -> Self {
-        Self { centres, inv_width2: 1.0 / (width * width), exp }
+        Self { centres, inv_width2: 1.0 / (width * width), exp, grid: None }
     }
 
     /// Build from configuration; `at` names the section in errors.
@@ -39,7 +60,26 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
                 }
             }
         }
-        Ok(Self::new(centres, cfg.width, exp))
+        let mut net = Self::new(centres, cfg.width, exp);
+        if cfg.layout == Layout::Grid {
+            let levels = grid_levels(N, I);
+            if levels <= MAX_GRID_LEVELS {
+                let mut values = [[0.0; MAX_GRID_LEVELS]; I];
+                for (k, row) in values.iter_mut().enumerate() {
+                    for (j, v) in row[..levels].iter_mut().enumerate() {
+                        *v = linspace(-cfg.half_range[k], cfg.half_range[k], levels, j);
+                    }
+                }
+                net.grid = Some(Grid { levels, values });
+            }
+        }
+        Ok(net)
+    }
+
+    /// The same network evaluated by the direct formula only (for checks).
+    pub fn without_grid_factoring(mut self) -> Self {
+        self.grid = None;
+        self
     }
 
     pub fn centres(&self) -> &SMatrix<f64, N, I> {
@@ -53,6 +93,9 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
     /// `S(X)`: `s_i = exp(-|X - c_i|^2 / b_w^2)`, (16), written into `out`.
     #[inline]
     pub fn eval(&self, x: &SVector<f64, I>, out: &mut SVector<f64, N>) {
+        if let Some(grid) = &self.grid {
+            return self.eval_grid(grid, x, out);
+        }
         // One fused pass over the nodes: the centres' I coordinate arrays are
         // read side by side, so the loop vectorises across nodes.
         let c = self.centres.as_slice();
@@ -74,6 +117,59 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
     }
 }
 
+impl<const N: usize, const I: usize> Rbf<N, I> {
+
+    /// S(X) on a tensor grid: the I L one-dimensional factors, the outer
+    /// products of the first and of the second half of the inputs, then
+    /// their outer product (contiguous rows, so it vectorises). Nodes are
+    /// ordered with the first input slowest, as `grid_centres` lays them.
+    #[inline]
+    fn eval_grid(&self, grid: &Grid<I>, x: &SVector<f64, I>, out: &mut SVector<f64, N>) {
+        let levels = grid.levels;
+        let mut factors = [[0.0; MAX_GRID_LEVELS]; I];
+        // I L scalar exponentials (16 on the paper's grids): too few to
+        // vectorise, where libm's table-driven exp is the faster.
+        for k in 0..I {
+            for j in 0..levels {
+                let d = x[k] - grid.values[k][j];
+                factors[k][j] = (-d * d * self.inv_width2).exp();
+            }
+        }
+        let half = (I / 2).max(1);
+        let (mut first, mut second) = ([0.0; N], [0.0; N]);
+        let n1 = outer_product(&factors[..half], levels, &mut first);
+        let n2 = outer_product(&factors[half..], levels, &mut second);
+        for (a, row) in first[..n1].iter().zip(out.as_mut_slice().chunks_exact_mut(n2)) {
+            for (o, b) in row.iter_mut().zip(&second[..n2]) {
+                *o = a * b;
+            }
+        }
+    }
+}
+
+/// The outer product of `factors` (each `levels` long, the first slowest)
+/// into `out`; returns its length (1, a lone 1.0, for no factors).
+fn outer_product(factors: &[[f64; MAX_GRID_LEVELS]], levels: usize, out: &mut [f64]) -> usize {
+    out[0] = 1.0;
+    let mut filled = 1;
+    for factor in factors {
+        // Backwards, so that out[j] is read before any block overwrites it.
+        for j in (0..filled).rev() {
+            let base = out[j];
+            for (o, f) in out[j * levels..(j + 1) * levels].iter_mut().zip(&factor[..levels]).rev() {
+                *o = base * f;
+            }
+        }
+        filled *= levels;
+    }
+    filled
+}
+
+/// Levels per input of an N-node grid on I inputs.
+fn grid_levels(nodes: usize, inputs: usize) -> usize {
+    (nodes as f64).powf(1.0 / inputs as f64).round() as usize
+}
+
 /// `|x - c_i|^2` with the centres given as I coordinate arrays.
 #[inline(always)]
 fn squared_distance<const N: usize, const I: usize>(x: &SVector<f64, I>, cols: &[&[f64; N]; I], i: usize) -> f64 {
@@ -88,7 +184,7 @@ fn squared_distance<const N: usize, const I: usize>(x: &SVector<f64, I>, cols: &
 /// The full tensor grid: `L = N^(1/I)` levels `linspace(-r_k, r_k, L)` per input,
 /// the first input varying slowest.
 pub fn grid_centres<const N: usize, const I: usize>(half_range: &[f64], out: &mut SMatrix<f64, N, I>) {
-    let levels = (N as f64).powf(1.0 / I as f64).round() as usize;
+    let levels = grid_levels(N, I);
     for i in 0..N {
         let mut rest = i;
         for k in (0..I).rev() {

@@ -29,20 +29,21 @@ fn fast_exp_matches_libm_over_the_whole_range() {
 
 #[test]
 fn network_with_fast_exp_agrees_with_libm() {
+    // The diagonal layout takes the direct path, where rbf.exp applies.
     let cfg = NetworkConfig {
-        layout: Layout::Grid,
+        layout: Layout::Diagonal,
         half_range: vec![0.5, 0.5, 1.0, 1.0, 0.5, 0.5, 1.0, 1.0],
         width: 0.7,
         centres: Vec::new(),
     };
-    let fast = Rbf::<256, 8>::from_config(&cfg, ExpKind::Fast, "c").unwrap();
-    let libm = Rbf::<256, 8>::from_config(&cfg, ExpKind::Libm, "c").unwrap();
-    let (mut a, mut b) = (SVector::<f64, 256>::zeros(), SVector::<f64, 256>::zeros());
+    let fast = Rbf::<55, 8>::from_config(&cfg, ExpKind::Fast, "c").unwrap();
+    let libm = Rbf::<55, 8>::from_config(&cfg, ExpKind::Libm, "c").unwrap();
+    let (mut a, mut b) = (SVector::<f64, 55>::zeros(), SVector::<f64, 55>::zeros());
     for k in 0..50 {
         let x = SVector::<f64, 8>::from_fn(|i, _| ((k * 7 + i * 3) % 11) as f64 * 0.2 - 1.0);
         fast.eval(&x, &mut a);
         libm.eval(&x, &mut b);
-        for i in 0..256 {
+        for i in 0..55 {
             assert!((a[i] - b[i]).abs() <= REL_TOL * b[i], "node {i}: {} vs {}", a[i], b[i]);
         }
     }

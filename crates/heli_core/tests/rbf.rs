@@ -86,3 +86,23 @@ fn layout_errors_name_the_field() {
     let e = Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![1.0; 4], -1.0), ExpKind::Libm, "rbf.observer").unwrap_err();
     assert_eq!(e.message, "rbf.observer.width must be > 0, got -1");
 }
+
+#[test]
+fn grid_factoring_agrees_with_the_direct_formula() {
+    // The factorised grid path multiplies I one-dimensional Gaussians; the
+    // direct path takes one exp of the summed distance: a few ulp apart.
+    for exp in [ExpKind::Fast, ExpKind::Libm] {
+        let r8 = vec![0.5, 0.5, 1.0, 1.0, 0.5, 0.5, 1.0, 1.0];
+        let factored = Rbf::<256, 8>::from_config(&network(Layout::Grid, r8, 0.9), exp, "g").unwrap();
+        let direct = factored.clone().without_grid_factoring();
+        let (mut a, mut b) = (SVector::<f64, 256>::zeros(), SVector::<f64, 256>::zeros());
+        for k in 0..20 {
+            let x = SVector::<f64, 8>::from_fn(|i, _| ((k * 5 + i * 3) % 13) as f64 * 0.15 - 0.9);
+            factored.eval(&x, &mut a);
+            direct.eval(&x, &mut b);
+            for i in 0..256 {
+                assert!((a[i] - b[i]).abs() <= 1e-14 * b[i].max(1e-300), "{exp:?} node {i}: {} vs {}", a[i], b[i]);
+            }
+        }
+    }
+}
