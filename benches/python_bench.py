@@ -84,22 +84,22 @@ def main() -> None:
     t_scipy = median_time(scipy_run, 1)
     rows.append(("scipy solve_ivp (RK45, rtol 1e-9), plant alone, 10 s, restarted per 1 ms hold", t_scipy, t_scipy / n))
 
-    # Controller.step() from Python: the sampled controller at 1 kHz.
-    exp = heli.preset("exp_b_proposed")
-    for name, sc in (("Case B (256 nodes)", case_b), ("exp B (55 nodes)", exp)):
+    # Controller.step() from Python at 1 kHz, replaying the measurements of a
+    # sampled-mode simulation of the same scenario (20 000 samples).
+    for name, preset in (("Case B (256 nodes)", "case_b_proposed"), ("exp B (55 nodes)", "exp_b_proposed")):
+        sc = heli.preset(preset).with_({"simulation.mode": "sampled", "simulation.sample_rate": 1000.0,
+                                        "simulation.t_end": 20.0})
+        r = heli.simulate(sc)
+        samples = list(zip(r.t.tolist(), map(tuple, r.y_f.tolist()), map(tuple, r.x.tolist())))
         ctl = heli.controller(sc)
-        calls = 20_000
-        ts = np.arange(calls) * 1e-3
-        ys = [(0.1 * np.sin(t), 0.1 * np.cos(t)) for t in ts]
-        truth = [(y[0], y[1], 0.0, 0.0) for y in ys]
 
         def loop():
             ctl.reset()
-            for t, y, x in zip(ts.tolist(), ys, truth):
+            for t, y, x in samples:
                 ctl.step(t, y, x)
 
         t_ctl = median_time(loop, args.repeats)
-        rows.append((f"Controller.step() from Python, {name}", t_ctl, t_ctl / calls))
+        rows.append((f"Controller.step() from Python, {name}, 1 kHz", t_ctl, t_ctl / len(samples)))
 
     print(f"| what | total (s) | per step (us) |\n|---|---|---|")
     for what, total, per in rows:
