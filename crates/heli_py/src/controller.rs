@@ -7,18 +7,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{config_error, diverged_error, heli_error};
+use crate::nodes::{build_error, by_nodes, with_nodes};
 
-enum AnyCtl {
-    N55(Box<SampledController<55>>),
-    N256(Box<SampledController<256>>),
-}
+by_nodes!(AnyCtl, SampledController);
 
 macro_rules! with_ctl {
     ($any:expr, $c:ident => $body:expr) => {
-        match $any {
-            AnyCtl::N55($c) => $body,
-            AnyCtl::N256($c) => $body,
-        }
+        with_nodes!($any, AnyCtl, $c => $body)
     };
 }
 
@@ -35,11 +30,7 @@ impl Controller {
     #[new]
     fn new(json: &str) -> PyResult<Self> {
         let sc = Scenario::from_json(json).map_err(config_error)?;
-        let inner = match sc.rbf.nodes {
-            55 => AnyCtl::N55(Box::new(SampledController::new(&sc).map_err(config_error)?)),
-            256 => AnyCtl::N256(Box::new(SampledController::new(&sc).map_err(config_error)?)),
-            n => return Err(heli_error(format!("rbf.nodes = {n} is not built into this module"))),
-        };
+        let inner = AnyCtl::new(&sc).map_err(|e| build_error(e, sc.rbf.nodes))?;
         let needs_truth = with_ctl!(&inner, c => c.needs_truth());
         Ok(Self { inner, needs_truth })
     }

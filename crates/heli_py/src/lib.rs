@@ -6,6 +6,7 @@
 mod batch;
 mod controller;
 mod errors;
+mod nodes;
 mod plant;
 mod simulator;
 

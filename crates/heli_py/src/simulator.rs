@@ -1,39 +1,24 @@
 //! `Simulator` and `open_loop` for Python.
 
 use heli_core::metrics::Metrics;
-use heli_core::simulator::{self, Record, Sample};
+use heli_core::simulator::{self, Record, Sample, Simulator as CoreSimulator};
 use heli_core::{Scenario, Vec4};
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::{config_error, heli_error};
+use crate::nodes::{build_error, by_nodes, with_nodes};
 
-/// The fixed-size simulators, one per supported node count.
-pub(crate) enum AnySim {
-    N55(Box<simulator::Simulator<55>>),
-    N256(Box<simulator::Simulator<256>>),
-}
+by_nodes!(AnySim, CoreSimulator);
 
 macro_rules! with_sim {
     ($any:expr, $s:ident => $body:expr) => {
-        match $any {
-            AnySim::N55($s) => $body,
-            AnySim::N256($s) => $body,
-        }
+        with_nodes!($any, AnySim, $s => $body)
     };
 }
 
 impl AnySim {
-    /// The simulator for the scenario's node count; `Err(None)` if no such size is built.
-    pub(crate) fn new(sc: &Scenario) -> Result<Self, Option<heli_core::ConfigError>> {
-        Ok(match sc.rbf.nodes {
-            55 => Self::N55(Box::new(simulator::Simulator::new(sc)?)),
-            256 => Self::N256(Box::new(simulator::Simulator::new(sc)?)),
-            _ => return Err(None),
-        })
-    }
-
     /// Run to t_end; the trajectory only if `keep`. Returns rows written.
     pub(crate) fn run(&mut self, keep: bool) -> (Metrics, Option<(Buffers, usize)>) {
         with_sim!(self, s => {
@@ -168,10 +153,7 @@ impl Simulator {
     #[new]
     fn new(json: &str) -> PyResult<Self> {
         let sc = Scenario::from_json(json).map_err(config_error)?;
-        let inner = AnySim::new(&sc).map_err(|e| match e {
-            Some(e) => config_error(e),
-            None => heli_error(format!("rbf.nodes = {} is not built into this module", sc.rbf.nodes)),
-        })?;
+        let inner = AnySim::new(&sc).map_err(|e| build_error(e, sc.rbf.nodes))?;
         Ok(Self { inner })
     }
 
