@@ -1,4 +1,5 @@
-"""The ``heli`` command: ``heli scenarios``, ``heli simulate``, ``heli --version``."""
+"""The ``heli`` command line: the paper (``reproduce``), presets (``scenarios``,
+``simulate``), the real-time loop (``run``) and sweeps (``sweep``, ``plot-sweep``)."""
 
 from __future__ import annotations
 
