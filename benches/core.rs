@@ -61,6 +61,33 @@ fn benches() -> Vec<Bench> {
         ("rbf 256x8 (libm exp)", rbf_bench::<256, 8>(Layout::Grid, ExpKind::Libm)),
     ];
 
+    // The observer derivative alone, (22)-(23), (26), (33)-(35): its network,
+    // the model at x_hat, the state and adaptation rates.
+    let sc = case_b();
+    let obs = sc.observer;
+    let model = sc.model;
+    let net = network::<256, 4>(Layout::Grid, ExpKind::Fast);
+    let x_hat = Vec4::new(0.1, -0.05, 0.2, 0.1);
+    let w = nalgebra::SMatrix::<f64, 256, 2>::from_fn(|i, j| 1e-3 * (i + j) as f64);
+    let mut dw = nalgebra::SMatrix::<f64, 256, 2>::zeros();
+    let mut s_obs = SVector::<f64, 256>::zeros();
+    let (y, e) = (Vec2::new(0.1, -0.05), Vec2::new(1e-3, -2e-3));
+    out.push((
+        "observer derivative (network 256x4, (22)-(23), (33)-(35))",
+        timed(move || {
+            net.eval(black_box(&x_hat), &mut s_obs);
+            let delta_a = Vec2::new(w.column(0).dot(&s_obs), w.column(1).dot(&s_obs));
+            let terms = model.terms(&x_hat);
+            let nu = y * 1.01 - Vec2::new(x_hat[0], x_hat[1]);
+            let acc_free = terms.a + obs.p2().component_mul(&nu) + delta_a;
+            let b_o = terms.b * Vec2::new(3.0, 4.0);
+            black_box(obs.x_hat_dot(&x_hat, &nu, &acc_free, &b_o));
+            black_box(obs.h_hat_dot(&e, &e, &y, 1.01));
+            obs.weights_dot(&s_obs, &e, &w, &mut dw);
+            black_box(&dw);
+        }),
+    ));
+
     // The observer and controller evaluation: both networks, all laws.
     let sc = case_b();
     let mut ctl = Controller::<256>::new(&sc).expect("valid");
