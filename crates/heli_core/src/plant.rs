@@ -12,14 +12,10 @@ pub struct PlantTerms {
 }
 
 impl PlantParams {
-    /// The inertia terms `a12 = Jp + m l^2` and `a22 = Jy + m l^2 cos^2(theta)` of (7).
+    /// The inertia terms `a12 = Jp + m l^2` and `a22 = Jy + m l^2 cos^2(theta)`
+    /// of (7), with c = cos(theta).
     #[inline]
-    pub fn inertia(&self, theta: f64) -> (f64, f64) {
-        self.inertia_cos(theta.cos())
-    }
-
-    #[inline]
-    fn inertia_cos(&self, c: f64) -> (f64, f64) {
+    fn inertia(&self, c: f64) -> (f64, f64) {
         let ml2 = self.m * self.l * self.l;
         (self.jp + ml2, self.jy + ml2 * c * c)
     }
@@ -32,7 +28,7 @@ impl PlantParams {
         let gravity = if self.gravity { self.m * self.g * self.l * c } else { 0.0 };
         let a11 = -gravity - self.ksp * theta - self.dpp * theta_dot - ml2 * psi_dot * psi_dot * s * c;
         let a21 = -self.dyy * psi_dot + 2.0 * ml2 * theta_dot * psi_dot * s * c;
-        let (a12, a22) = self.inertia_cos(c);
+        let (a12, a22) = self.inertia(c);
         Vec2::new(a11 / a12, a21 / a22)
     }
 
@@ -40,38 +36,19 @@ impl PlantParams {
     /// Kpp Kyy - Kpy Kyp != 0), with c = cos(theta).
     #[inline]
     fn input_matrices(&self, c: f64) -> (Mat2, Mat2) {
-        let (a12, a22) = self.inertia_cos(c);
+        let (a12, a22) = self.inertia(c);
         let det = self.kpp * self.kyy - self.kpy * self.kyp;
         let b = Mat2::new(self.kpp / a12, self.kpy / a12, self.kyp / a22, self.kyy / a22);
         let b_inv = Mat2::new(self.kyy * a12, -self.kpy * a22, -self.kyp * a12, self.kpp * a22) / det;
         (b, b_inv)
     }
 
-    /// A(x), B(x), B(x)^-1 at x.
+    /// A(x), B(x), B(x)^-1 at x, (6)-(7).
     #[inline]
     pub fn terms(&self, x: &Vec4) -> PlantTerms {
         let (s, c) = x[0].sin_cos();
         let (b, b_inv) = self.input_matrices(c);
         PlantTerms { a: self.drift_sc(x, s, c), b, b_inv }
-    }
-
-    /// The drift A(x) of (6)-(7).
-    #[inline]
-    pub fn drift(&self, x: &Vec4) -> Vec2 {
-        let (s, c) = x[0].sin_cos();
-        self.drift_sc(x, s, c)
-    }
-
-    /// The input matrix B(x) of (6); it depends on theta only.
-    #[inline]
-    pub fn input_matrix(&self, theta: f64) -> Mat2 {
-        self.input_matrices(theta.cos()).0
-    }
-
-    /// B(x)^-1.
-    #[inline]
-    pub fn input_matrix_inverse(&self, theta: f64) -> Mat2 {
-        self.input_matrices(theta.cos()).1
     }
 
     /// The model uncertainty Delta A(x) of (4): the paper never states its own,
