@@ -160,7 +160,7 @@ impl<const N: usize> Simulator<N> {
         if left < -1e-9 * self.sim.t_end {
             0
         } else {
-            (left.max(0.0) / self.sim.record_dt + 1e-9).floor() as usize + 1
+            self.sim.records_over(left)
         }
     }
 

@@ -207,8 +207,8 @@ impl SimulationConfig {
         if self.record_dt > self.t_end {
             return Err(ConfigError::new("simulation.record_dt", self.record_dt, "must be <= simulation.t_end"));
         }
-        let records = (self.t_end / self.record_dt).floor() as u64 + 1;
-        if records > MAX_RECORDS {
+        let records = self.records_over(self.t_end);
+        if records as u64 > MAX_RECORDS {
             return Err(ConfigError::new(
                 "simulation.record_dt",
                 self.record_dt,
@@ -228,9 +228,9 @@ impl SimulationConfig {
         whole_ratio(1.0 / self.sample_rate, self.dt).unwrap_or(1)
     }
 
-    /// Records of a full run, t = 0 included.
-    pub fn records(&self) -> usize {
-        (self.t_end / self.record_dt + 1e-9).floor() as usize + 1
+    /// Records every record_dt over `span` seconds, both ends included.
+    pub fn records_over(&self, span: f64) -> usize {
+        (span.max(0.0) / self.record_dt + 1e-9).floor() as usize + 1
     }
 }
 
