@@ -12,7 +12,7 @@ import numpy as np
 
 from .config import Scenario
 
-__all__ = ["Result", "load_result", "SIGNALS", "METRIC_NAMES"]
+__all__ = ["Result", "load_result", "SIGNALS", "METRIC_NAMES", "METRIC_WIDTHS"]
 
 #: The trajectories of a result, with their column names.
 SIGNALS: dict[str, tuple[str, ...]] = {
@@ -27,12 +27,20 @@ SIGNALS: dict[str, tuple[str, ...]] = {
     "zeta_hat": (),
 }
 
-#: Metrics that are numbers (or lists of numbers) for a run that did not diverge.
-METRIC_NAMES = (
-    "tracking_rms_pre", "tracking_rms_post", "tracking_max_pre", "tracking_max_post",
-    "observer_rms_pre", "observer_rms_post", "lambda_settle_time", "lambda_hat_final",
-    "peak_u", "peak_u_applied",
-)
+#: The core's metrics (besides the flag "diverged") and their widths: 0 for a
+#: number, 2 per channel (pitch, yaw), 4 per state.
+METRIC_WIDTHS: dict[str, int] = {
+    "tracking_rms_pre": 2, "tracking_rms_post": 2,
+    "tracking_max_pre": 2, "tracking_max_post": 2,
+    "observer_rms_pre": 4, "observer_rms_post": 4,
+    "lambda_settle_time": 0, "lambda_hat_final": 0,
+    "peak_u": 2, "peak_u_applied": 2,
+    "t_diverged": 0, "t_last": 0,
+}
+
+#: Metrics that are numbers (or lists of numbers) for a run that did not
+#: diverge, and None for one that did.
+METRIC_NAMES = tuple(name for name in METRIC_WIDTHS if name not in ("t_diverged", "t_last"))
 
 
 @dataclass(frozen=True, eq=False)

@@ -11,20 +11,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["METRIC_WIDTHS", "flatten_metrics", "run_chunk", "invalid", "outcome"]
+from ..result import METRIC_WIDTHS  # the metric columns, fixed so every sweep has the same ones
 
-#: Width of each metric of the core (``heli.Result.metrics``): 0 for a number,
-#: 2 for per-channel (pitch, yaw) pairs, 4 for per-state quadruples. Flattened
-#: as ``name`` or ``name_0``, ``name_1``, ...; fixed here so every sweep has the
-#: same columns, even one whose runs all fail.
-METRIC_WIDTHS: dict[str, int] = {
-    "tracking_rms_pre": 2, "tracking_rms_post": 2,
-    "tracking_max_pre": 2, "tracking_max_post": 2,
-    "observer_rms_pre": 4, "observer_rms_post": 4,
-    "lambda_settle_time": 0, "lambda_hat_final": 0,
-    "peak_u": 2, "peak_u_applied": 2,
-    "t_diverged": 0, "t_last": 0,
-}
+__all__ = ["METRIC_WIDTHS", "flatten_metrics", "run_chunk", "invalid", "outcome"]
 
 # Metrics the table does not repeat: "diverged" is the status column.
 _SKIPPED = ("diverged",)
