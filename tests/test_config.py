@@ -65,7 +65,7 @@ def raises_config(path, value, fn, *args):
 
 
 def test_presets_lists_all_names():
-    assert presets() == NAMES
+    assert presets() == NAMES + [f"{n}_measured" for n in NAMES]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -95,8 +95,9 @@ def test_defaults_and_to_dict_keys():
     assert s == Scenario()
     assert s.model == PlantParams.paper() == PlantParams()
     d = s.to_dict()
-    assert list(d) == ["name", "description", "plant", "model", "dead_zone", "saturation",
-                       "fault", "rbf", "observer", "controller", "reference", "simulation"]
+    assert list(d) == ["name", "description", "plant", "model", "dead_zone", "model_dead_zone",
+                       "saturation", "fault", "rbf", "observer", "controller", "estimator",
+                       "sensor", "reference", "simulation"]
     assert d["rbf"]["observer"]["centres"] == [] and d["fault"]["lam"] == [0.6, 0.6]
     assert d["simulation"]["dt"] == 1e-4 and d["controller"]["alpha1_iterations"] == 3
     json.dumps(d)

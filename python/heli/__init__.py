@@ -11,6 +11,7 @@ from ._core import SUPPORTED_NODES, Controller, __version__
 from .config import (
     Controller as ControllerConfig,
     DeadZone,
+    Estimator,
     Fault,
     Network,
     Observer,
@@ -19,10 +20,12 @@ from .config import (
     Reference,
     Saturation,
     Scenario,
+    Sensor,
     Simulation,
     load_scenario,
 )
 from .errors import ConfigError, DivergedError, HardwareError, HeliError
+from .measured_form import measured
 from .presets import preset, presets
 from .result import Result, load_result
 from .simulate import open_loop, simulate, simulator
@@ -32,8 +35,8 @@ __all__ = [
     "SUPPORTED_NODES",
     # configuration
     "Scenario", "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "ControllerConfig", "Reference", "Simulation", "load_scenario",
-    "preset", "presets",
+    "Observer", "ControllerConfig", "Estimator", "Sensor", "Reference", "Simulation",
+    "load_scenario", "preset", "presets", "measured",
     # running
     "simulate", "simulator", "open_loop", "Result", "load_result",
     "Controller", "controller", "load_log", "sweep",

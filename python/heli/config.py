@@ -27,7 +27,8 @@ from .errors import ConfigError
 
 __all__ = [
     "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "Controller", "Reference", "Simulation", "Scenario",
+    "Observer", "Controller", "Estimator", "Sensor", "Reference", "Simulation",
+    "Scenario",
     "load_scenario",
 ]
 
@@ -260,8 +261,10 @@ class Observer(_Section):
     x_hat0: _State = (0.0, 0.0, 0.0, 0.0)
     h_law: Literal["corrected", "printed"] = "corrected"
     e_pos: _Truth = "truth"
-    e_vel: _TruthOrZero = "truth"
-    dead_zone_signal: Literal["truth", "command"] = "truth"
+    e_vel: Literal["truth", "zero", "innovation"] = "truth"
+    #: "truth": O(u) of the plant's dead zone; "command": u; "nominal": the
+    #: dead zone of ``[model_dead_zone]`` after the saturation.
+    dead_zone_signal: Literal["truth", "command", "nominal"] = "truth"
 
 
 @dataclass(frozen=True)
@@ -288,6 +291,32 @@ class Controller(_Section):
     z1: Literal["hhat_yf", "truth"] = "hhat_yf"
     e5: _TruthOrZero = "truth"
     network_input: Literal["truth", "estimate"] = "truth"
+
+
+@dataclass(frozen=True)
+class Estimator(_Section):
+    """Where h_hat comes from: the paper's law (33), or the measured-signal
+    filtered-regressor law of docs/measured-signals.md §3 (its parameters)."""
+
+    law: Literal["paper", "regressor"] = "paper"
+    omega_f: float = 10.0
+    gamma: float = 100.0
+    kappa: float = 1.0
+    lam_min: float = 0.2
+    lam_max: float = 1.0
+    #: largest |lambda_hat'| in 1/s; 0 = no limit
+    rate_limit: float = 5.0
+    antiwindup_tau: float = 0.01
+
+
+@dataclass(frozen=True)
+class Sensor(_Section):
+    """Encoder rounding and white noise: ``y_f = gain (Q(x1) + n)``, n drawn
+    once per step (continuous) or per sample (sampled). Ideal by default."""
+
+    noise: _PerChannel = (0.0, 0.0)
+    resolution: _PerChannel = (0.0, 0.0)
+    seed: int = 0
 
 
 @dataclass(frozen=True)
@@ -322,17 +351,34 @@ class Scenario(_Section):
     plant: PlantParams = field(default_factory=PlantParams.paper)
     model: PlantParams = field(default_factory=PlantParams.paper)
     dead_zone: DeadZone = field(default_factory=DeadZone)
+    #: The dead zone the observer assumes with dead_zone_signal = "nominal".
+    model_dead_zone: DeadZone = field(default_factory=DeadZone)
     saturation: Saturation = field(default_factory=Saturation)
     fault: Fault = field(default_factory=Fault)
     rbf: Rbf = field(default_factory=Rbf)
     observer: Observer = field(default_factory=Observer)
     controller: Controller = field(default_factory=Controller)
+    estimator: Estimator = field(default_factory=Estimator)
+    sensor: Sensor = field(default_factory=Sensor)
     reference: Reference = field(default_factory=Reference)
     simulation: Simulation = field(default_factory=Simulation)
 
     def __post_init__(self) -> None:
         super().__post_init__()
         _validate(self)
+
+    @property
+    def oracle_signals(self) -> list[str]:
+        """The options that select a signal no sensor gives, as the core
+        decides (options the run does not use are left out)."""
+        from heli import _core
+
+        return [name for name, _ in _core.oracle_signals(json.dumps(self.to_dict()))]
+
+    @property
+    def signals(self) -> str:
+        """"measured" when no option selects an oracle signal, else "oracle"."""
+        return "oracle" if self.oracle_signals else "measured"
 
     def with_(self, overrides: Mapping[str, Any]) -> Scenario:
         """A new validated scenario with ``{"dotted.path": value}`` set; a section

@@ -1,5 +1,7 @@
 """The paper's cases as scenarios: a Section IV base, a Section V base derived
-from it, and small per-case overrides. Built on demand by :func:`preset`."""
+from it, and small per-case overrides. Built on demand by :func:`preset`.
+Every case also exists in measured-signal form, ``<name>_measured``
+(:func:`heli.measured`)."""
 
 from __future__ import annotations
 
@@ -8,6 +10,7 @@ from typing import Any
 
 from .config import PlantParams, Scenario
 from .errors import ConfigError
+from .measured_form import measured
 
 __all__ = ["presets", "preset"]
 
@@ -117,16 +120,22 @@ def _base(section: str) -> Scenario:
     return _base("IV").with_(_SECTION_V)
 
 
+_MEASURED = "_measured"
+
+
 def presets() -> list[str]:
-    """Names of every preset, in the paper's order."""
-    return list(_PRESETS)
+    """Names of every preset: the paper's cases in its order, then each in
+    measured-signal form."""
+    return list(_PRESETS) + [name + _MEASURED for name in _PRESETS]
 
 
 def preset(name: str) -> Scenario:
     """The scenario of one paper case (see :func:`presets` for the names)."""
+    if name.endswith(_MEASURED) and name.removesuffix(_MEASURED) in _PRESETS:
+        return measured(preset(name.removesuffix(_MEASURED)))
     if name not in _PRESETS:
-        raise ConfigError("preset", name,
-                          f"unknown preset {name!r}; expected one of: {', '.join(_PRESETS)}")
+        raise ConfigError("preset", name, f"unknown preset {name!r}; expected one of: "
+                          f"{', '.join(_PRESETS)} (each also with the suffix {_MEASURED!r})")
     section, description, overrides = _PRESETS[name]
     return _base(section).with_(
         {**overrides, "name": name, "description": f"{description} {_NOTE[section]}"})

@@ -111,7 +111,13 @@ pub struct DeadZone {
 impl Default for DeadZone {
     /// Section IV: br = 1.5, bl = 1.45, hr = 0.5, hl = -0.4 on both channels.
     fn default() -> Self {
-        Self { enabled: true, br: [1.5; 2], bl: [1.45; 2], hr: [0.5; 2], hl: [-0.4; 2] }
+        Self {
+            enabled: true,
+            br: [1.5; 2],
+            bl: [1.45; 2],
+            hr: [0.5; 2],
+            hl: [-0.4; 2],
+        }
     }
 }
 
@@ -126,7 +132,10 @@ pub struct Saturation {
 impl Default for Saturation {
     /// Off, as in the paper's simulations; the Aero 2's range is +-24 V.
     fn default() -> Self {
-        Self { enabled: false, limit: [24.0; 2] }
+        Self {
+            enabled: false,
+            limit: [24.0; 2],
+        }
     }
 }
 
@@ -141,7 +150,10 @@ pub struct Fault {
 
 impl Default for Fault {
     fn default() -> Self {
-        Self { lam: [0.6; 2], tf: 10.0 }
+        Self {
+            lam: [0.6; 2],
+            tf: 10.0,
+        }
     }
 }
 
@@ -168,7 +180,12 @@ pub struct NetworkConfig {
 
 impl NetworkConfig {
     fn grid(half_range: Vec<f64>) -> Self {
-        Self { layout: Layout::Grid, half_range, width: 1.0, centres: Vec::new() }
+        Self {
+            layout: Layout::Grid,
+            half_range,
+            width: 1.0,
+            centres: Vec::new(),
+        }
     }
 }
 
@@ -196,7 +213,12 @@ impl Default for RbfConfig {
     fn default() -> Self {
         let r4 = vec![0.5, 0.5, 1.0, 1.0];
         let r8 = [r4.as_slice(), r4.as_slice()].concat();
-        Self { nodes: 256, exp: ExpKind::Fast, observer: NetworkConfig::grid(r4), controller: NetworkConfig::grid(r8) }
+        Self {
+            nodes: 256,
+            exp: ExpKind::Fast,
+            observer: NetworkConfig::grid(r4),
+            controller: NetworkConfig::grid(r8),
+        }
     }
 }
 
@@ -220,13 +242,27 @@ pub enum PositionError {
     Innovation,
 }
 
+/// e5 of (45)-(48).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum VelocityError {
-    /// e3, e4 (or e5) = x2 - x_hat2 from the true state.
+    /// e5 = x2 - x_hat2 from the true state.
     Truth,
     /// Dropped (taken as 0).
     Zero,
+}
+
+/// e3, e4 of (33)-(35).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ObserverVelocityError {
+    /// e3, e4 = x2 - x_hat2 from the true state.
+    Truth,
+    /// Dropped (taken as 0).
+    Zero,
+    /// The output-injection error `h_hat y_f - x_hat1` in place of e3, e4
+    /// (`docs/measured-signals.md` §1).
+    Innovation,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -236,6 +272,9 @@ pub enum DeadZoneSignal {
     Truth,
     /// The command u itself (the dead zone ignored).
     Command,
+    /// The nominal dead zone (8) with the parameters of `[model_dead_zone]`,
+    /// applied after the known saturation: `O_nom(sat(u))`.
+    Nominal,
 }
 
 /// The adaptive observer (22)-(24) and its laws (33)-(35).
@@ -262,7 +301,7 @@ pub struct ObserverConfig {
     pub x_hat0: [f64; 4],
     pub h_law: HLaw,
     pub e_pos: PositionError,
-    pub e_vel: VelocityError,
+    pub e_vel: ObserverVelocityError,
     pub dead_zone_signal: DeadZoneSignal,
 }
 
@@ -284,7 +323,7 @@ impl Default for ObserverConfig {
             x_hat0: [0.0; 4],
             h_law: HLaw::Corrected,
             e_pos: PositionError::Truth,
-            e_vel: VelocityError::Truth,
+            e_vel: ObserverVelocityError::Truth,
             dead_zone_signal: DeadZoneSignal::Truth,
         }
     }
@@ -394,6 +433,80 @@ impl Default for ControllerConfig {
     }
 }
 
+/// Where the fault estimate h_hat comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultLaw {
+    /// The paper's law (33) (with `observer.h_law`, `r1`, `r2`).
+    Paper,
+    /// The filtered-regressor gradient estimator with projection of
+    /// `docs/measured-signals.md` §3: needs only y_f and the command.
+    Regressor,
+}
+
+/// The fault estimator: the paper's (33), or the measured-signal regressor law.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorConfig {
+    pub law: FaultLaw,
+    /// Corner of the filter `F(s) = omega_f^2 / (s + omega_f)^2` (rad/s).
+    pub omega_f: f64,
+    /// Adaptation gain of the normalised gradient.
+    pub gamma: f64,
+    /// Normalisation `1 + kappa |psi|^2`.
+    pub kappa: f64,
+    /// Projection interval [lam_min, lam_max] for lambda_hat.
+    pub lam_min: f64,
+    pub lam_max: f64,
+    /// Largest |lambda_hat'| (1/s); 0 = no limit. The fault is a step in y_f,
+    /// which the filter turns into a transient of size `omega_f^2 |dy|`; the
+    /// unlimited law follows it at hundreds of 1/s (`docs/measured-signals.md` §3).
+    pub rate_limit: f64,
+    /// Time constant (s) that returns an integrated h_hat which stepped past
+    /// the projection bounds to them (anti-windup of a discrete step).
+    pub antiwindup_tau: f64,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self {
+            law: FaultLaw::Paper,
+            omega_f: 10.0,
+            gamma: 100.0,
+            kappa: 1.0,
+            lam_min: 0.2,
+            lam_max: 1.0,
+            rate_limit: 5.0,
+            antiwindup_tau: 0.01,
+        }
+    }
+}
+
+/// What the position sensors add to the measurement: `y_f = gain (Q(x1) + n)`
+/// with Q a rounding to `resolution` and n white Gaussian noise, drawn once
+/// per integration step (continuous mode) or per sample (sampled mode).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorConfig {
+    /// Standard deviation of n per channel (rad); 0 = none.
+    pub noise: [f64; 2],
+    /// Quantisation step per channel (rad); 0 = none.
+    pub resolution: [f64; 2],
+    /// Seed of the noise generator.
+    pub seed: u64,
+}
+
+impl Default for SensorConfig {
+    /// Ideal sensors, as in the paper's simulations.
+    fn default() -> Self {
+        Self {
+            noise: [0.0; 2],
+            resolution: [0.0; 2],
+            seed: 0,
+        }
+    }
+}
+
 /// `x_d = offset + amplitude sin(omega t + phase)`, per channel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -407,7 +520,12 @@ pub struct Reference {
 impl Default for Reference {
     /// Section IV: x_d = [0.28 sin t, 0.33 sin t].
     fn default() -> Self {
-        Self { amplitude: [0.28, 0.33], omega: [1.0; 2], phase: [0.0; 2], offset: [0.0; 2] }
+        Self {
+            amplitude: [0.28, 0.33],
+            omega: [1.0; 2],
+            phase: [0.0; 2],
+            offset: [0.0; 2],
+        }
     }
 }
 
@@ -456,11 +574,15 @@ pub struct Scenario {
     /// The parameters the observer and controller use for A(x_hat), B(x_hat).
     pub model: PlantParams,
     pub dead_zone: DeadZone,
+    /// The dead zone the observer assumes with `dead_zone_signal = "nominal"`.
+    pub model_dead_zone: DeadZone,
     pub saturation: Saturation,
     pub fault: Fault,
     pub rbf: RbfConfig,
     pub observer: ObserverConfig,
     pub controller: ControllerConfig,
+    pub estimator: EstimatorConfig,
+    pub sensor: SensorConfig,
     pub reference: Reference,
     pub simulation: SimulationConfig,
 }

@@ -18,7 +18,12 @@ use crate::{Mat2, Vec2, Vec4};
 pub struct Controller<const N: usize> {
     model: PlantParams,
     actuator: Actuator,
+    /// Saturation and `[model_dead_zone]`: O_nom(sat(u)) for `dead_zone_signal = "nominal"`.
+    nominal_actuator: Actuator,
+    /// The model's degree-1 terms (d, k), for the regressor estimator.
+    linear: (Vec2, Vec2),
     obs: ObserverConfig,
+    estimator: EstimatorConfig,
     ctrl: ControllerConfig,
     reference: Reference,
     net_obs: Rbf<N, 4>,
@@ -38,6 +43,46 @@ pub struct ControlOutput {
     pub alpha1: Vec2,
 }
 
+/// The options that select a signal no sensor gives ("oracle" signals),
+/// each with whether it reads the true state (the dead zone's true output
+/// needs only u, but its parameters are unknown to the paper's designer).
+/// Options the run does not use are left out. A scenario is in measured form
+/// when this is empty (`docs/measured-signals.md` §1).
+pub fn oracle_signals(
+    o: &ObserverConfig,
+    c: &ControllerConfig,
+    e: &EstimatorConfig,
+) -> impl Iterator<Item = (&'static str, bool)> {
+    let paper_law = e.law == FaultLaw::Paper && c.kind != ControllerKind::NoFaultCompensation;
+    [
+        (
+            "observer.e_pos",
+            paper_law && o.e_pos == PositionError::Truth,
+            true,
+        ),
+        (
+            "observer.e_vel",
+            o.e_vel == ObserverVelocityError::Truth,
+            true,
+        ),
+        (
+            "observer.dead_zone_signal",
+            o.dead_zone_signal == DeadZoneSignal::Truth,
+            false,
+        ),
+        ("controller.z1", c.z1 == Z1Source::Truth, true),
+        ("controller.e5", c.e5 == VelocityError::Truth, true),
+        (
+            "controller.network_input",
+            c.network_input == NetworkInput::Truth && c.kind != ControllerKind::Comparison,
+            true,
+        ),
+    ]
+    .into_iter()
+    .filter(|&(_, used, _)| used)
+    .map(|(name, _, truth_state)| (name, truth_state))
+}
+
 #[inline]
 fn top(v: &Vec4) -> Vec2 {
     Vec2::new(v[0], v[1])
@@ -52,12 +97,25 @@ impl<const N: usize> Controller<N> {
     pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
         sc.validate()?;
         if sc.rbf.nodes != N {
-            return Err(ConfigError::new("rbf.nodes", sc.rbf.nodes, &format!("must be {N} for this build")));
+            return Err(ConfigError::new(
+                "rbf.nodes",
+                sc.rbf.nodes,
+                &format!("must be {N} for this build"),
+            ));
         }
         Ok(Self {
             model: sc.model,
-            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
+            actuator: Actuator {
+                saturation: sc.saturation,
+                dead_zone: sc.dead_zone,
+            },
+            nominal_actuator: Actuator {
+                saturation: sc.saturation,
+                dead_zone: sc.model_dead_zone,
+            },
+            linear: sc.model.linear_part(),
             obs: sc.observer,
+            estimator: sc.estimator,
             ctrl: sc.controller,
             reference: sc.reference,
             net_obs: Rbf::from_config(&sc.rbf.observer, sc.rbf.exp, "rbf.observer")?,
@@ -67,13 +125,29 @@ impl<const N: usize> Controller<N> {
         })
     }
 
-    /// True when some signal comes from the true state (an "oracle" signal).
+    /// True when some signal comes from the true state.
     pub fn needs_truth(&self) -> bool {
-        self.obs.e_pos == PositionError::Truth
-            || self.obs.e_vel == VelocityError::Truth
-            || self.ctrl.z1 == Z1Source::Truth
-            || self.ctrl.e5 == VelocityError::Truth
-            || (self.ctrl.network_input == NetworkInput::Truth && self.ctrl.kind != ControllerKind::Comparison)
+        self.oracle_signals().any(|(_, truth_state)| truth_state)
+    }
+
+    /// See [`oracle_signals`].
+    pub fn oracle_signals(&self) -> impl Iterator<Item = (&'static str, bool)> {
+        oracle_signals(&self.obs, &self.ctrl, &self.estimator)
+    }
+
+    /// The fault estimate h_hat the evaluation uses: the state itself for (33),
+    /// projected for the regressor law.
+    #[inline]
+    fn h_used(&self, h_raw: f64) -> f64 {
+        match self.estimator.law {
+            FaultLaw::Paper => h_raw,
+            FaultLaw::Regressor => self.estimator.projected_h(h_raw),
+        }
+    }
+
+    /// lambda_hat = 1 / h_hat as the controller uses it.
+    pub fn lambda_hat(&self, c: &ControllerState<N>) -> f64 {
+        1.0 / self.h_used(c.h_hat)
     }
 
     /// The initial state; `alpha1_f` starts at alpha1(t0) so the command
@@ -84,15 +158,24 @@ impl<const N: usize> Controller<N> {
         c.h_hat = self.obs.h0;
         c.zeta_hat = self.ctrl.zeta0;
         c.omega_f = self.ctrl.omega0;
-        c.alpha1_f = self.virtual_control(&self.reference.eval(t0), &c, y_f, truth).2;
+        (c.filt_y, c.filt_phi) = self.estimator.initial_filters(y_f);
+        c.alpha1_f = self
+            .virtual_control(&self.reference.eval(t0), &c, y_f, truth)
+            .2;
         c
     }
 
     /// z1 (43), z2 (44) and alpha1 (48), and e5 as the controller uses it.
     #[inline]
-    fn virtual_control(&self, xd: &RefSample, c: &ControllerState<N>, y_f: &Vec2, truth: &Vec4) -> (Vec2, Vec2, Vec2, Vec2) {
+    fn virtual_control(
+        &self,
+        xd: &RefSample,
+        c: &ControllerState<N>,
+        y_f: &Vec2,
+        truth: &Vec4,
+    ) -> (Vec2, Vec2, Vec2, Vec2) {
         let x1_c = match self.ctrl.z1 {
-            Z1Source::HhatYf => y_f * c.h_hat,
+            Z1Source::HhatYf => y_f * self.h_used(c.h_hat),
             Z1Source::Truth => top(truth),
         };
         let z1 = x1_c - xd.xd;
@@ -111,6 +194,7 @@ impl<const N: usize> Controller<N> {
         match self.obs.dead_zone_signal {
             DeadZoneSignal::Truth => self.actuator.apply(u),
             DeadZoneSignal::Command => *u,
+            DeadZoneSignal::Nominal => self.nominal_actuator.apply(u),
         }
     }
 
@@ -127,22 +211,31 @@ impl<const N: usize> Controller<N> {
         let (obs, ctrl, model) = (&self.obs, &self.ctrl, &self.model);
         let xd = self.reference.eval(t);
         let (x_hat1, x_hat2) = (top(&c.x_hat), bottom(&c.x_hat));
-        let nu = y_f * c.h_hat - x_hat1;
+        let h_hat = self.h_used(c.h_hat);
+        let nu = y_f * h_hat - x_hat1;
         let e_pos = match obs.e_pos {
             PositionError::Truth => top(truth) - x_hat1,
             PositionError::Innovation => nu,
         };
         let e_vel = match obs.e_vel {
-            VelocityError::Truth => bottom(truth) - x_hat2,
-            VelocityError::Zero => Vec2::zeros(),
+            ObserverVelocityError::Truth => bottom(truth) - x_hat2,
+            ObserverVelocityError::Zero => Vec2::zeros(),
+            ObserverVelocityError::Innovation => nu,
         };
 
         // Observer network (26): Delta A_hat = W^T S(x_hat).
         self.net_obs.eval(&c.x_hat, &mut self.s_obs);
-        let delta_a_hat = Vec2::new(c.w_obs.column(0).dot(&self.s_obs), c.w_obs.column(1).dot(&self.s_obs));
+        let delta_a_hat = Vec2::new(
+            c.w_obs.column(0).dot(&self.s_obs),
+            c.w_obs.column(1).dot(&self.s_obs),
+        );
 
         let (z1, z2, alpha1, e5) = self.virtual_control(&xd, c, y_f, truth);
-        let PlantTerms { a: a_hat, b: b_hat, b_inv: b_hat_inv } = model.terms(&c.x_hat);
+        let PlantTerms {
+            a: a_hat,
+            b: b_hat,
+            b_inv: b_hat_inv,
+        } = model.terms(&c.x_hat);
         let injection = obs.p2().component_mul(&nu);
         // The part of x_hat2' (23) that does not depend on u.
         let acc_free = a_hat + injection + delta_a_hat;
@@ -156,17 +249,22 @@ impl<const N: usize> Controller<N> {
             ControllerKind::Proposed | ControllerKind::NoFaultCompensation => {
                 let x_net = match ctrl.network_input {
                     NetworkInput::Truth => SVector::<f64, 8>::from_column_slice(&[
-                        truth[0], truth[1], truth[2], truth[3], c.x_hat[0], c.x_hat[1], c.x_hat[2], c.x_hat[3],
+                        truth[0], truth[1], truth[2], truth[3], c.x_hat[0], c.x_hat[1], c.x_hat[2],
+                        c.x_hat[3],
                     ]),
                     NetworkInput::Estimate => {
-                        let x1 = y_f * c.h_hat;
+                        let x1 = y_f * h_hat;
                         SVector::<f64, 8>::from_column_slice(&[
-                            x1[0], x1[1], x_hat2[0], x_hat2[1], c.x_hat[0], c.x_hat[1], c.x_hat[2], c.x_hat[3],
+                            x1[0], x1[1], x_hat2[0], x_hat2[1], c.x_hat[0], c.x_hat[1], c.x_hat[2],
+                            c.x_hat[3],
                         ])
                     }
                 };
                 self.net_ctrl.eval(&x_net, &mut self.s_ctrl);
-                gamma_base += Vec2::new(c.w3.column(0).dot(&self.s_ctrl), c.w3.column(1).dot(&self.s_ctrl));
+                gamma_base += Vec2::new(
+                    c.w3.column(0).dot(&self.s_ctrl),
+                    c.w3.column(1).dot(&self.s_ctrl),
+                );
             }
         }
 
@@ -179,7 +277,8 @@ impl<const N: usize> Controller<N> {
             }
             Alpha1Dot::Analytic => {
                 // alpha1' = -c1 (x2 - xd') - e5' + xd'' with x2 = x_hat2 + e5 (45).
-                let alpha1_dot_free = -ctrl.c1().component_mul(&(x_hat2 + e5 - xd.xd_dot)) + xd.xd_ddot;
+                let alpha1_dot_free =
+                    -ctrl.c1().component_mul(&(x_hat2 + e5 - xd.xd_dot)) + xd.xd_ddot;
                 // The model's acceleration at the true state, A(x) + B(x) O, split
                 // so that only the O-dependent part is redone in the loop.
                 let (a_true, b_true) = match ctrl.e5 {
@@ -209,10 +308,27 @@ impl<const N: usize> Controller<N> {
         // Derivatives of the states, with the final u.
         let b_o = b_hat * self.observed_input(&u);
         dc.x_hat = obs.x_hat_dot(&c.x_hat, &nu, &acc_free, &b_o);
-        dc.h_hat = match ctrl.kind {
-            ControllerKind::NoFaultCompensation => 0.0,
-            _ => obs.h_hat_dot(&e_pos, &e_vel, y_f, c.h_hat),
-        };
+        match (ctrl.kind, self.estimator.law) {
+            (ControllerKind::NoFaultCompensation, _) => {
+                dc.h_hat = 0.0;
+                dc.filt_y.fill(0.0);
+                dc.filt_phi.fill(0.0);
+            }
+            (_, FaultLaw::Paper) => {
+                dc.h_hat = obs.h_hat_dot(&e_pos, &e_vel, y_f, c.h_hat);
+                dc.filt_y.fill(0.0);
+                dc.filt_phi.fill(0.0);
+            }
+            (_, FaultLaw::Regressor) => {
+                // The model's physical-unit prediction phi of (M), at x_hat.
+                let (d, k) = self.linear;
+                let phi = a_hat + d.component_mul(&x_hat2) + k.component_mul(&x_hat1) + b_o;
+                let r =
+                    self.estimator
+                        .rates(y_f, &phi, self.linear, &c.filt_y, &c.filt_phi, c.h_hat);
+                (dc.h_hat, dc.filt_y, dc.filt_phi) = (r.h_hat, r.filt_y, r.filt_phi);
+            }
+        }
         obs.weights_dot(&self.s_obs, &e_vel, &c.w_obs, &mut dc.w_obs);
         dc.zeta_hat = ctrl.zeta_hat_dot(&z2, &gamma, c.zeta_hat);
         match ctrl.kind {

@@ -6,9 +6,10 @@
 //! Modules, each named for what it holds:
 //! - [`config`]: the scenario, as plain data; [`validate`]: what is legal.
 //! - [`plant`] (1)-(7), [`actuator`] saturation and dead zone (8),
-//!   [`signals`] the fault (18) and the reference.
+//!   [`signals`] the fault (18), the sensor and the reference.
 //! - [`rbf`] (16), [`fastexp`] its vectorised exponential; [`observer`] (22)-(24), (33)-(35);
-//!   [`control_law`] (48), (53)-(57), (65)-(67); [`controller`] one evaluation.
+//!   [`control_law`] (48), (53)-(57), (65)-(67); [`estimator`] the measured-signal
+//!   fault estimator; [`controller`] one evaluation.
 //! - [`state`], [`ode`] (RK4), [`sampled`] (the real-time controller),
 //!   [`simulator`] (continuous and sampled closed loop), [`metrics`].
 
@@ -17,6 +18,7 @@ pub mod config;
 pub mod control_law;
 pub mod controller;
 pub mod error;
+pub mod estimator;
 pub mod fastexp;
 pub mod metrics;
 pub mod observer;

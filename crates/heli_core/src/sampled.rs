@@ -32,7 +32,12 @@ pub enum StepError {
 impl<const N: usize> SampledController<N> {
     pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
         let controller = Controller::new(sc)?;
-        Ok(Self { controller, state: ControllerState::zeros(), rate: ControllerState::zeros(), t_prev: None })
+        Ok(Self {
+            controller,
+            state: ControllerState::zeros(),
+            rate: ControllerState::zeros(),
+            t_prev: None,
+        })
     }
 
     pub fn needs_truth(&self) -> bool {
@@ -43,6 +48,16 @@ impl<const N: usize> SampledController<N> {
         &self.state
     }
 
+    /// lambda_hat as the controller uses it (projected for the regressor law).
+    pub fn lambda_hat(&self) -> f64 {
+        self.controller.lambda_hat(&self.state)
+    }
+
+    /// See [`Controller::oracle_signals`].
+    pub fn oracle_signals(&self) -> impl Iterator<Item = (&'static str, bool)> + '_ {
+        self.controller.oracle_signals()
+    }
+
     /// Forget the history: the next step starts from the initial state.
     pub fn reset(&mut self) {
         self.t_prev = None;
@@ -51,7 +66,10 @@ impl<const N: usize> SampledController<N> {
     /// One sample: advance the state over `t - t_prev` with the previous rate
     /// (forward Euler), then evaluate the control at `t`.
     pub fn step(&mut self, t: f64, y_f: &Vec2, truth: &Vec4) -> Result<ControlOutput, StepError> {
-        if !(t.is_finite() && y_f.iter().all(|v| v.is_finite()) && truth.iter().all(|v| v.is_finite())) {
+        if !(t.is_finite()
+            && y_f.iter().all(|v| v.is_finite())
+            && truth.iter().all(|v| v.is_finite()))
+        {
             return Err(StepError::NonFiniteInput);
         }
         match self.t_prev {
@@ -60,7 +78,9 @@ impl<const N: usize> SampledController<N> {
             Some(t_prev) => return Err(StepError::TimeNotIncreasing(t_prev, t)),
         }
         self.t_prev = Some(t);
-        let out = self.controller.evaluate(t, &self.state, y_f, truth, &mut self.rate);
+        let out = self
+            .controller
+            .evaluate(t, &self.state, y_f, truth, &mut self.rate);
         if out.u.iter().all(|v| v.is_finite()) {
             Ok(out)
         } else {

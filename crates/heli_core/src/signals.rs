@@ -1,6 +1,7 @@
-//! The exogenous signals: the sensor fault (18) and the reference x_d.
+//! The exogenous signals: the sensor fault (18), the sensors' quantisation
+//! and noise, and the reference x_d.
 
-use crate::config::{Fault, Reference};
+use crate::config::{Fault, Reference, SensorConfig};
 use crate::{Vec2, Vec4};
 
 impl Fault {
@@ -20,9 +21,77 @@ impl Fault {
         self.gain(t).component_mul(&Vec2::new(x[0], x[1]))
     }
 
+    /// The faulty measurement of an imperfect sensor: `lam (Q(x1) + n)`.
+    #[inline]
+    pub fn measure_with(&self, t: f64, x: &Vec4, sensor: &SensorConfig, noise: &Vec2) -> Vec2 {
+        self.gain(t).component_mul(&sensor.read(x, noise))
+    }
+
     /// The scalar lambda that h_hat estimates: the mean of the channels' gains.
     pub fn lambda_target(&self) -> f64 {
         0.5 * (self.lam[0] + self.lam[1])
+    }
+}
+
+/// A seeded source of the sensors' white Gaussian noise: SplitMix64 (Steele,
+/// Lea and Flood 2014) for uniforms, Box-Muller for normals. Small, exact to
+/// reproduce from the seed on every platform, and free of dependencies.
+#[derive(Debug, Clone, Copy)]
+pub struct NoiseSource {
+    state: u64,
+}
+
+impl NoiseSource {
+    pub fn new(seed: u64) -> Self {
+        Self { state: seed }
+    }
+
+    #[inline]
+    fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// A uniform number in (0, 1].
+    #[inline]
+    fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) + 1) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Two independent standard normal numbers.
+    #[inline]
+    pub fn normal_pair(&mut self) -> Vec2 {
+        let r = (-2.0 * self.uniform().ln()).sqrt();
+        let (s, c) = (std::f64::consts::TAU * self.uniform()).sin_cos();
+        Vec2::new(r * c, r * s)
+    }
+
+    /// One draw of the sensors' noise, `sigma` per channel (none drawn when 0).
+    #[inline]
+    pub fn draw(&mut self, cfg: &SensorConfig) -> Vec2 {
+        if cfg.noise == [0.0; 2] {
+            return Vec2::zeros();
+        }
+        self.normal_pair().component_mul(&Vec2::from(cfg.noise))
+    }
+}
+
+impl SensorConfig {
+    /// What the encoders read: x1 rounded to `resolution` (where > 0), plus `noise`.
+    #[inline]
+    pub fn read(&self, x: &Vec4, noise: &Vec2) -> Vec2 {
+        Vec2::from_fn(|j, _| {
+            let q = self.resolution[j];
+            let v = if q > 0.0 {
+                (x[j] / q).round() * q
+            } else {
+                x[j]
+            };
+            v + noise[j]
+        })
     }
 }
 

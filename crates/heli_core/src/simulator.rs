@@ -3,12 +3,15 @@
 //! real-time controller with zero-order hold, plant by RK4 sub-steps).
 
 use crate::actuator::Actuator;
-use crate::config::{Fault, Mode, PlantParams, Reference, Scenario, SimulationConfig};
+use crate::config::{
+    Fault, Mode, PlantParams, Reference, Scenario, SensorConfig, SimulationConfig,
+};
 use crate::controller::{ControlOutput, Controller};
 use crate::error::ConfigError;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::ode::Rk4;
 use crate::sampled::SampledController;
+use crate::signals::NoiseSource;
 use crate::state::{ClosedLoopState, ControllerState};
 use crate::{Vec2, Vec4};
 
@@ -70,12 +73,31 @@ struct World {
     plant: PlantParams,
     actuator: Actuator,
     fault: Fault,
+    sensor: SensorConfig,
+    /// The sensor noise held over the current step.
+    noise: Vec2,
     reference: Reference,
 }
 
+impl World {
+    #[inline]
+    fn measure(&self, t: f64, x: &Vec4) -> Vec2 {
+        self.fault.measure_with(t, x, &self.sensor, &self.noise)
+    }
+}
+
 enum Engine<const N: usize> {
-    Continuous { controller: Controller<N>, state: ClosedLoopState<N>, rk: Rk4<ClosedLoopState<N>> },
-    Sampled { controller: SampledController<N>, x: Vec4, rk: Rk4<Vec4>, substeps: u64 },
+    Continuous {
+        controller: Controller<N>,
+        state: ClosedLoopState<N>,
+        rk: Rk4<ClosedLoopState<N>>,
+    },
+    Sampled {
+        controller: SampledController<N>,
+        x: Vec4,
+        rk: Rk4<Vec4>,
+        substeps: u64,
+    },
 }
 
 /// A closed-loop run with N nodes per network.
@@ -84,6 +106,7 @@ pub struct Simulator<const N: usize> {
     sim: SimulationConfig,
     engine: Engine<N>,
     step_index: u64,
+    noise: NoiseSource,
     /// The evaluation at the current instant, if already made.
     current: Option<Sample>,
     metrics: MetricsAccumulator,
@@ -99,7 +122,7 @@ fn closed_loop_rhs<const N: usize>(
     s: &ClosedLoopState<N>,
     ds: &mut ClosedLoopState<N>,
 ) -> (ControlOutput, Vec2, Vec2) {
-    let y_f = world.fault.measure(t, &s.x);
+    let y_f = world.measure(t, &s.x);
     let out = controller.evaluate(t, &s.c, &y_f, &s.x, &mut ds.c);
     let u_applied = world.actuator.apply(&out.u);
     ds.x = world.plant.derivative(&s.x, &u_applied);
@@ -108,20 +131,30 @@ fn closed_loop_rhs<const N: usize>(
 
 impl<const N: usize> Simulator<N> {
     pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
+        let mut noise = NoiseSource::new(sc.sensor.seed);
         let world = World {
             plant: sc.plant,
-            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
+            actuator: Actuator {
+                saturation: sc.saturation,
+                dead_zone: sc.dead_zone,
+            },
             fault: sc.fault,
+            sensor: sc.sensor,
+            noise: noise.draw(&sc.sensor),
             reference: sc.reference,
         };
         let x0 = Vec4::from(sc.simulation.x0);
         let engine = match sc.simulation.mode {
             Mode::Continuous => {
                 let controller = Controller::<N>::new(sc)?;
-                let c = controller.initial_state(0.0, &world.fault.measure(0.0, &x0), &x0);
+                let c = controller.initial_state(0.0, &world.measure(0.0, &x0), &x0);
                 let state = ClosedLoopState { x: x0, c };
                 let rk = Rk4::new(&state);
-                Engine::Continuous { controller, state, rk }
+                Engine::Continuous {
+                    controller,
+                    state,
+                    rk,
+                }
             }
             Mode::Sampled => Engine::Sampled {
                 controller: SampledController::new(sc)?,
@@ -136,6 +169,7 @@ impl<const N: usize> Simulator<N> {
             sim: sc.simulation,
             engine,
             step_index: 0,
+            noise,
             current: None,
             metrics: MetricsAccumulator::new(sc.fault.tf, sc.fault.lambda_target(), step),
         })
@@ -192,12 +226,17 @@ impl<const N: usize> Simulator<N> {
         let t = self.time();
         let world = self.world;
         let (x, out, u_applied, y_f) = match &mut self.engine {
-            Engine::Continuous { controller, state, rk } => {
-                let (out, u_applied, y_f) = closed_loop_rhs(&world, controller, t, state, rk.k1_mut());
+            Engine::Continuous {
+                controller,
+                state,
+                rk,
+            } => {
+                let (out, u_applied, y_f) =
+                    closed_loop_rhs(&world, controller, t, state, rk.k1_mut());
                 (state.x, out, u_applied, y_f)
             }
             Engine::Sampled { controller, x, .. } => {
-                let y_f = world.fault.measure(t, x);
+                let y_f = world.measure(t, x);
                 let Ok(out) = controller.step(t, &y_f, x) else {
                     self.metrics.mark_diverged(t);
                     return None;
@@ -206,6 +245,10 @@ impl<const N: usize> Simulator<N> {
             }
         };
         let c = self.controller_state();
+        let lambda_hat = match &self.engine {
+            Engine::Continuous { controller, .. } => controller.lambda_hat(c),
+            Engine::Sampled { controller, .. } => controller.lambda_hat(),
+        };
         let s = Sample {
             t,
             x,
@@ -214,7 +257,7 @@ impl<const N: usize> Simulator<N> {
             u: out.u,
             u_applied,
             y_f,
-            lambda_hat: c.lambda_hat(),
+            lambda_hat,
             zeta_hat: c.zeta_hat,
         };
         let limit = self.sim.divergence_limit;
@@ -226,7 +269,14 @@ impl<const N: usize> Simulator<N> {
             return None;
         }
         let track = Vec2::new(s.x[0], s.x[1]) - s.x_d;
-        self.metrics.add(t, &track, &(s.x - s.x_hat), s.lambda_hat, &s.u, &s.u_applied);
+        self.metrics.add(
+            t,
+            &track,
+            &(s.x - s.x_hat),
+            s.lambda_hat,
+            &s.u,
+            &s.u_applied,
+        );
         self.current = Some(s);
         Some(s)
     }
@@ -237,27 +287,42 @@ impl<const N: usize> Simulator<N> {
         let (t, h) = (self.time(), self.sim.dt);
         let world = self.world;
         match &mut self.engine {
-            Engine::Continuous { controller, state, rk } => {
+            Engine::Continuous {
+                controller,
+                state,
+                rk,
+            } => {
                 let f = |t: f64, y: &ClosedLoopState<N>, dy: &mut ClosedLoopState<N>| {
                     closed_loop_rhs(&world, controller, t, y, dy);
                 };
                 rk.step(f, t, state, h, true);
             }
-            Engine::Sampled { x, rk, substeps, .. } => {
+            Engine::Sampled {
+                x, rk, substeps, ..
+            } => {
                 // Zero-order hold on u over the period; the plant is autonomous given u.
                 for _ in 0..*substeps {
-                    rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = world.plant.derivative(y, &s.u_applied), 0.0, x, h, false);
+                    rk.step(
+                        |_, y: &Vec4, dy: &mut Vec4| *dy = world.plant.derivative(y, &s.u_applied),
+                        0.0,
+                        x,
+                        h,
+                        false,
+                    );
                 }
             }
         }
         self.step_index += 1;
+        self.world.noise = self.noise.draw(&self.world.sensor);
         self.current = None;
         true
     }
 
     /// Run to t_end without recording (the metrics still see every step).
     pub fn run_to_end(&mut self) {
-        let left = ((self.sim.t_end - self.time()) / self.sim.step()).round().max(0.0) as u64;
+        let left = ((self.sim.t_end - self.time()) / self.sim.step())
+            .round()
+            .max(0.0) as u64;
         for _ in 0..left {
             if !self.advance() {
                 return;
@@ -292,13 +357,23 @@ impl<const N: usize> Simulator<N> {
 /// n + 1 rows of 4, starting with `x0`.
 pub fn open_loop(plant: &PlantParams, x0: &Vec4, u: &[f64], dt: f64, out: &mut [f64]) {
     let n = u.len() / 2;
-    assert_eq!(out.len(), 4 * (n + 1), "open_loop: out must hold n + 1 rows of 4");
+    assert_eq!(
+        out.len(),
+        4 * (n + 1),
+        "open_loop: out must hold n + 1 rows of 4"
+    );
     let mut x = *x0;
     let mut rk = Rk4::new(&x);
     out[..4].copy_from_slice(x.as_slice());
     for i in 0..n {
         let o = Vec2::new(u[2 * i], u[2 * i + 1]);
-        rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), i as f64 * dt, &mut x, dt, false);
+        rk.step(
+            |_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o),
+            i as f64 * dt,
+            &mut x,
+            dt,
+            false,
+        );
         out[4 * (i + 1)..4 * (i + 2)].copy_from_slice(x.as_slice());
     }
 }

@@ -8,8 +8,18 @@ use crate::{Vec2, Vec4};
 
 /// `y = a + h k`, element-wise over a weight matrix.
 #[inline]
-fn set_axpy<const N: usize>(y: &mut SMatrix<f64, N, 2>, a: &SMatrix<f64, N, 2>, h: f64, k: &SMatrix<f64, N, 2>) {
-    for ((y, a), k) in y.as_mut_slice().iter_mut().zip(a.as_slice()).zip(k.as_slice()) {
+fn set_axpy<const N: usize>(
+    y: &mut SMatrix<f64, N, 2>,
+    a: &SMatrix<f64, N, 2>,
+    h: f64,
+    k: &SMatrix<f64, N, 2>,
+) {
+    for ((y, a), k) in y
+        .as_mut_slice()
+        .iter_mut()
+        .zip(a.as_slice())
+        .zip(k.as_slice())
+    {
         *y = a + h * k;
     }
 }
@@ -50,6 +60,11 @@ pub struct ControllerState<const N: usize> {
     pub alpha1_f: Vec2,
     /// Omega_f of (67) (comparison controller).
     pub omega_f: f64,
+    /// The regressor estimator's filter of y_f: `[F y_f, s F y_f]` per channel
+    /// (`docs/measured-signals.md` §3; unused with `estimator.law = "paper"`).
+    pub filt_y: Vec4,
+    /// Its filter of the regressor phi: `[F phi, s F phi]` per channel.
+    pub filt_phi: Vec4,
 }
 
 impl<const N: usize> ControllerState<N> {
@@ -62,6 +77,8 @@ impl<const N: usize> ControllerState<N> {
             w3: SMatrix::zeros(),
             alpha1_f: Vec2::zeros(),
             omega_f: 0.0,
+            filt_y: Vec4::zeros(),
+            filt_phi: Vec4::zeros(),
         }
     }
 
@@ -79,6 +96,11 @@ impl<const N: usize> ControllerState<N> {
             && self.zeta_hat.is_finite()
             && self.omega_f.is_finite()
             && self.alpha1_f.iter().all(|v| v.is_finite())
+            && self
+                .filt_y
+                .iter()
+                .chain(self.filt_phi.iter())
+                .all(|v| v.is_finite())
     }
 }
 
@@ -92,6 +114,8 @@ impl<const N: usize> OdeState for ControllerState<N> {
         set_axpy(&mut self.w3, &base.w3, h, &k.w3);
         self.alpha1_f = base.alpha1_f + k.alpha1_f * h;
         self.omega_f = base.omega_f + h * k.omega_f;
+        self.filt_y = base.filt_y + k.filt_y * h;
+        self.filt_phi = base.filt_phi + k.filt_phi * h;
     }
 
     #[inline]
@@ -103,6 +127,8 @@ impl<const N: usize> OdeState for ControllerState<N> {
         add_scaled(&mut self.w3, h, &k.w3);
         self.alpha1_f += k.alpha1_f * h;
         self.omega_f += h * k.omega_f;
+        self.filt_y += k.filt_y * h;
+        self.filt_phi += k.filt_phi * h;
     }
 
     #[inline]
@@ -114,7 +140,13 @@ impl<const N: usize> OdeState for ControllerState<N> {
         self.zeta_hat += mix(|s| s.zeta_hat);
         self.omega_f += mix(|s| s.omega_f);
         self.alpha1_f += (k[0].alpha1_f + k[3].alpha1_f) * a + (k[1].alpha1_f + k[2].alpha1_f) * b;
-        add_rk4(&mut self.w_obs, h, [&k[0].w_obs, &k[1].w_obs, &k[2].w_obs, &k[3].w_obs]);
+        self.filt_y += (k[0].filt_y + k[3].filt_y) * a + (k[1].filt_y + k[2].filt_y) * b;
+        self.filt_phi += (k[0].filt_phi + k[3].filt_phi) * a + (k[1].filt_phi + k[2].filt_phi) * b;
+        add_rk4(
+            &mut self.w_obs,
+            h,
+            [&k[0].w_obs, &k[1].w_obs, &k[2].w_obs, &k[3].w_obs],
+        );
         add_rk4(&mut self.w3, h, [&k[0].w3, &k[1].w3, &k[2].w3, &k[3].w3]);
     }
 }

@@ -40,7 +40,10 @@ fn non_positive(field: &str, v: f64) -> Check {
 
 /// Apply `rule` to each element, naming it `field[i]`.
 fn each(field: &str, values: &[f64], rule: fn(&str, f64) -> Check) -> Check {
-    values.iter().enumerate().try_for_each(|(i, &v)| rule(&format!("{field}[{i}]"), v))
+    values
+        .iter()
+        .enumerate()
+        .try_for_each(|(i, &v)| rule(&format!("{field}[{i}]"), v))
 }
 
 /// `a / b` is an integer (to a relative 1e-9), returned rounded.
@@ -61,7 +64,12 @@ impl PlantParams {
         non_negative(&f("l"), self.l)?;
         positive(&f("Jp"), self.jp)?;
         positive(&f("Jy"), self.jy)?;
-        for (name, v) in [("Kpp", self.kpp), ("Kpy", self.kpy), ("Kyp", self.kyp), ("Kyy", self.kyy)] {
+        for (name, v) in [
+            ("Kpp", self.kpp),
+            ("Kpy", self.kpy),
+            ("Kyp", self.kyp),
+            ("Kyy", self.kyy),
+        ] {
             finite(&f(name), v)?;
         }
         non_negative(&f("Dpp"), self.dpp)?;
@@ -82,11 +90,37 @@ impl PlantParams {
 }
 
 impl DeadZone {
+    pub fn validate(&self, at: &str) -> Check {
+        each(&format!("{at}.br"), &self.br, positive)?;
+        each(&format!("{at}.bl"), &self.bl, positive)?;
+        each(&format!("{at}.hr"), &self.hr, non_negative)?;
+        each(&format!("{at}.hl"), &self.hl, non_positive)
+    }
+}
+
+impl EstimatorConfig {
     pub fn validate(&self) -> Check {
-        each("dead_zone.br", &self.br, positive)?;
-        each("dead_zone.bl", &self.bl, positive)?;
-        each("dead_zone.hr", &self.hr, non_negative)?;
-        each("dead_zone.hl", &self.hl, non_positive)
+        positive("estimator.omega_f", self.omega_f)?;
+        positive("estimator.gamma", self.gamma)?;
+        non_negative("estimator.kappa", self.kappa)?;
+        positive("estimator.lam_min", self.lam_min)?;
+        positive("estimator.lam_max", self.lam_max)?;
+        if self.lam_min >= self.lam_max {
+            return Err(ConfigError::new(
+                "estimator.lam_min",
+                self.lam_min,
+                &format!("must be < estimator.lam_max = {}", self.lam_max),
+            ));
+        }
+        non_negative("estimator.rate_limit", self.rate_limit)?;
+        positive("estimator.antiwindup_tau", self.antiwindup_tau)
+    }
+}
+
+impl SensorConfig {
+    pub fn validate(&self) -> Check {
+        each("sensor.noise", &self.noise, non_negative)?;
+        each("sensor.resolution", &self.resolution, non_negative)
     }
 }
 
@@ -116,12 +150,15 @@ impl NetworkConfig {
             }
             Layout::Diagonal => {}
             Layout::Explicit => {
-                if self.centres.len() != nodes || self.centres.iter().any(|row| row.len() != inputs) {
+                if self.centres.len() != nodes || self.centres.iter().any(|row| row.len() != inputs)
+                {
                     let shape = format!("{} rows", self.centres.len());
                     return Err(ConfigError::new(
                         format!("{at}.centres"),
                         shape,
-                        &format!("must be {nodes} rows of {inputs} numbers for layout \"explicit\""),
+                        &format!(
+                            "must be {nodes} rows of {inputs} numbers for layout \"explicit\""
+                        ),
                     ));
                 }
                 for (i, row) in self.centres.iter().enumerate() {
@@ -135,7 +172,12 @@ impl NetworkConfig {
 
 impl ObserverConfig {
     pub fn validate(&self) -> Check {
-        for (name, v) in [("P11", self.p11), ("P12", self.p12), ("P21", self.p21), ("P22", self.p22)] {
+        for (name, v) in [
+            ("P11", self.p11),
+            ("P12", self.p12),
+            ("P21", self.p21),
+            ("P22", self.p22),
+        ] {
             positive(&format!("observer.{name}"), v)?;
         }
         positive("observer.Lambda1", self.big_lambda1)?;
@@ -194,18 +236,28 @@ impl SimulationConfig {
             return Err(ConfigError::new(
                 "simulation.sample_rate",
                 self.sample_rate,
-                &format!("must give a period that is a whole multiple of simulation.dt = {}", self.dt),
+                &format!(
+                    "must give a period that is a whole multiple of simulation.dt = {}",
+                    self.dt
+                ),
             ));
         }
         if whole_ratio(self.record_dt, self.step()).is_none() {
             return Err(ConfigError::new(
                 "simulation.record_dt",
                 self.record_dt,
-                &format!("must be a whole multiple of the step {} (dt, or 1/sample_rate when sampled)", self.step()),
+                &format!(
+                    "must be a whole multiple of the step {} (dt, or 1/sample_rate when sampled)",
+                    self.step()
+                ),
             ));
         }
         if self.record_dt > self.t_end {
-            return Err(ConfigError::new("simulation.record_dt", self.record_dt, "must be <= simulation.t_end"));
+            return Err(ConfigError::new(
+                "simulation.record_dt",
+                self.record_dt,
+                "must be <= simulation.t_end",
+            ));
         }
         let records = self.records_over(self.t_end);
         if records as u64 > MAX_RECORDS {
@@ -239,7 +291,8 @@ impl Scenario {
     pub fn validate(&self) -> Check {
         self.plant.validate("plant")?;
         self.model.validate("model")?;
-        self.dead_zone.validate()?;
+        self.dead_zone.validate("dead_zone")?;
+        self.model_dead_zone.validate("model_dead_zone")?;
         each("saturation.limit", &self.saturation.limit, positive)?;
         each("fault.lam", &self.fault.lam, positive)?;
         non_negative("fault.Tf", self.fault.tf)?;
@@ -250,12 +303,35 @@ impl Scenario {
                 &format!("must be one of {SUPPORTED_NODES:?}"),
             ));
         }
-        self.rbf.observer.validate("rbf.observer", self.rbf.nodes, 4)?;
-        self.rbf.controller.validate("rbf.controller", self.rbf.nodes, 8)?;
+        self.rbf
+            .observer
+            .validate("rbf.observer", self.rbf.nodes, 4)?;
+        self.rbf
+            .controller
+            .validate("rbf.controller", self.rbf.nodes, 8)?;
         self.observer.validate()?;
         self.controller.validate()?;
+        self.estimator.validate()?;
+        self.sensor.validate()?;
+        let e = &self.estimator;
+        if e.law == FaultLaw::Regressor
+            && !(e.lam_min..=e.lam_max).contains(&(1.0 / self.observer.h0))
+        {
+            return Err(ConfigError::new(
+                "observer.h0",
+                self.observer.h0,
+                &format!(
+                    "must give 1/h0 within [estimator.lam_min, estimator.lam_max] = [{}, {}] with estimator.law = \"regressor\"",
+                    e.lam_min, e.lam_max
+                ),
+            ));
+        }
         let r = &self.reference;
-        for (name, v) in [("amplitude", r.amplitude), ("phase", r.phase), ("offset", r.offset)] {
+        for (name, v) in [
+            ("amplitude", r.amplitude),
+            ("phase", r.phase),
+            ("offset", r.offset),
+        ] {
             each(&format!("reference.{name}"), &v, finite)?;
         }
         each("reference.omega", &r.omega, non_negative)?;

@@ -23,6 +23,7 @@ macro_rules! with_ctl {
 pub struct Controller {
     inner: AnyCtl,
     needs_truth: bool,
+    oracle_signals: Vec<&'static str>,
 }
 
 #[pymethods]
@@ -32,7 +33,13 @@ impl Controller {
         let sc = Scenario::from_json(json).map_err(config_error)?;
         let inner = AnyCtl::new(&sc).map_err(|e| build_error(e, sc.rbf.nodes))?;
         let needs_truth = with_ctl!(&inner, c => c.needs_truth());
-        Ok(Self { inner, needs_truth })
+        let oracle_signals =
+            with_ctl!(&inner, c => c.oracle_signals().map(|(name, _)| name).collect());
+        Ok(Self {
+            inner,
+            needs_truth,
+            oracle_signals,
+        })
     }
 
     /// True when the configuration asks for oracle signals, so that `step`
@@ -42,10 +49,21 @@ impl Controller {
         self.needs_truth
     }
 
+    /// The options that select a signal no sensor gives (empty: measured form).
+    #[getter]
+    fn oracle_signals(&self) -> Vec<&'static str> {
+        self.oracle_signals.clone()
+    }
+
     /// One sample: `t` in s (increasing), `y_measured` the (possibly faulty)
     /// pitch and yaw in rad; returns the command (u1, u2) in V.
     #[pyo3(signature = (t, y_measured, truth=None))]
-    fn step(&mut self, t: f64, y_measured: (f64, f64), truth: Option<[f64; 4]>) -> PyResult<(f64, f64)> {
+    fn step(
+        &mut self,
+        t: f64,
+        y_measured: (f64, f64),
+        truth: Option<[f64; 4]>,
+    ) -> PyResult<(f64, f64)> {
         let truth = match (self.needs_truth, truth) {
             (true, Some(x)) => Vec4::from(x),
             (false, None) => Vec4::zeros(),
@@ -65,13 +83,15 @@ impl Controller {
         let y = Vec2::new(y_measured.0, y_measured.1);
         match with_ctl!(&mut self.inner, c => c.step(t, &y, &truth)) {
             Ok(out) => Ok((out.u[0], out.u[1])),
-            Err(StepError::TimeNotIncreasing(prev, now)) => {
-                Err(heli_error(format!("t must increase: got t = {now} after t = {prev}")))
-            }
+            Err(StepError::TimeNotIncreasing(prev, now)) => Err(heli_error(format!(
+                "t must increase: got t = {now} after t = {prev}"
+            ))),
             Err(StepError::NonFiniteInput) => Err(heli_error(format!(
                 "non-finite input to step(): t = {t}, y_measured = {y_measured:?}"
             ))),
-            Err(StepError::NonFiniteOutput) => Err(diverged_error(format!("the controller diverged at t = {t}"))),
+            Err(StepError::NonFiniteOutput) => Err(diverged_error(format!(
+                "the controller diverged at t = {t}"
+            ))),
         }
     }
 
@@ -87,7 +107,7 @@ impl Controller {
             let s = c.state();
             d.set_item("x_hat", s.x_hat.as_slice().to_vec())?;
             d.set_item("h_hat", s.h_hat)?;
-            d.set_item("lambda_hat", s.lambda_hat())?;
+            d.set_item("lambda_hat", c.lambda_hat())?;
             d.set_item("zeta_hat", s.zeta_hat)?;
             d.set_item("omega_f", s.omega_f)?;
         });

@@ -1,0 +1,87 @@
+//! The measured-signal fault estimator (`docs/measured-signals.md` §3): a
+//! filtered-regressor normalised gradient law with projection, in place of
+//! the paper's (33) when `estimator.law = "regressor"`. It uses only y_f, the
+//! command (through the observer's dead-zone signal) and the model.
+//!
+//! In measured coordinates `y = lam x1` the plant obeys
+//! `y'' + d y' + k y = lam phi + eps` (model.md's (M)), with `d`, `k` the
+//! model's degree-1 terms and `phi = A(x) + d x2 + k x1 + B(x) O(u)` what the
+//! model predicts in physical units. Filtering both sides by
+//! `F(s) = omega_f^2 / (s + omega_f)^2` gives the static regression
+//! `z = lam psi`, `z = F[s^2 + d s + k] y`, `psi = F[phi]`, which the law fits.
+
+use crate::config::EstimatorConfig;
+use crate::{Vec2, Vec4};
+
+/// `[F v, s F v]` per channel as the state of `F(s)`; returns its derivative
+/// for the input `v` (`s^2 F v` is the derivative's second half).
+#[inline]
+fn filter_rate(w: f64, f: &Vec4, v: &Vec2) -> Vec4 {
+    let acc = |j: usize| w * w * (v[j] - f[j]) - 2.0 * w * f[2 + j];
+    Vec4::new(f[2], f[3], acc(0), acc(1))
+}
+
+/// What one evaluation of the estimator produces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EstimatorRates {
+    pub filt_y: Vec4,
+    pub filt_phi: Vec4,
+    pub h_hat: f64,
+}
+
+impl EstimatorConfig {
+    /// The h_hat the controller uses: the integrated state projected onto
+    /// `[1 / lam_max, 1 / lam_min]` (a state that a discrete step carried past
+    /// a bound is returned to it by `antiwindup_tau`, see [`Self::rates`]).
+    #[inline]
+    pub fn projected_h(&self, h_raw: f64) -> f64 {
+        h_raw.clamp(1.0 / self.lam_max, 1.0 / self.lam_min)
+    }
+
+    /// The filters' initial state for a first measurement `y0`: `F y = y0`
+    /// at rest, `F phi = 0` (the history before t0 taken as rest at y0).
+    pub fn initial_filters(&self, y0: &Vec2) -> (Vec4, Vec4) {
+        (Vec4::new(y0[0], y0[1], 0.0, 0.0), Vec4::zeros())
+    }
+
+    /// Derivatives of the filters and of h_hat. One lambda for both channels
+    /// (the paper's scalar h): the two regressions are stacked,
+    /// `lam_hat' = Proj(sat(gamma sum_i psi_i eps_i / (1 + kappa |psi|^2)))`,
+    /// `eps_i = z_i - lam_hat psi_i`, and `h_hat' = -h_hat^2 lam_hat'`; `sat`
+    /// bounds the rate by `rate_limit` (where > 0).
+    #[inline]
+    pub fn rates(
+        &self,
+        y_f: &Vec2,
+        phi: &Vec2,
+        (d, k): (Vec2, Vec2),
+        filt_y: &Vec4,
+        filt_phi: &Vec4,
+        h_raw: f64,
+    ) -> EstimatorRates {
+        let w = self.omega_f;
+        let dy = filter_rate(w, filt_y, y_f);
+        let dphi = filter_rate(w, filt_phi, phi);
+        let (fy, sfy) = (
+            Vec2::new(filt_y[0], filt_y[1]),
+            Vec2::new(filt_y[2], filt_y[3]),
+        );
+        let z = Vec2::new(dy[2], dy[3]) + d.component_mul(&sfy) + k.component_mul(&fy);
+        let psi = Vec2::new(filt_phi[0], filt_phi[1]);
+        let h = self.projected_h(h_raw);
+        let lam = 1.0 / h;
+        let eps = z - psi * lam;
+        let mut g = self.gamma * psi.dot(&eps) / (1.0 + self.kappa * psi.norm_squared());
+        if self.rate_limit > 0.0 {
+            g = g.clamp(-self.rate_limit, self.rate_limit);
+        }
+        if (lam >= self.lam_max && g > 0.0) || (lam <= self.lam_min && g < 0.0) {
+            g = 0.0;
+        }
+        EstimatorRates {
+            filt_y: dy,
+            filt_phi: dphi,
+            h_hat: -h * h * g + (h - h_raw) / self.antiwindup_tau,
+        }
+    }
+}
