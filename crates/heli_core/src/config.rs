@@ -111,13 +111,7 @@ pub struct DeadZone {
 impl Default for DeadZone {
     /// Section IV: br = 1.5, bl = 1.45, hr = 0.5, hl = -0.4 on both channels.
     fn default() -> Self {
-        Self {
-            enabled: true,
-            br: [1.5; 2],
-            bl: [1.45; 2],
-            hr: [0.5; 2],
-            hl: [-0.4; 2],
-        }
+        Self { enabled: true, br: [1.5; 2], bl: [1.45; 2], hr: [0.5; 2], hl: [-0.4; 2] }
     }
 }
 
@@ -132,10 +126,7 @@ pub struct Saturation {
 impl Default for Saturation {
     /// Off, as in the paper's simulations; the Aero 2's range is +-24 V.
     fn default() -> Self {
-        Self {
-            enabled: false,
-            limit: [24.0; 2],
-        }
+        Self { enabled: false, limit: [24.0; 2] }
     }
 }
 
@@ -150,10 +141,7 @@ pub struct Fault {
 
 impl Default for Fault {
     fn default() -> Self {
-        Self {
-            lam: [0.6; 2],
-            tf: 10.0,
-        }
+        Self { lam: [0.6; 2], tf: 10.0 }
     }
 }
 
@@ -180,12 +168,7 @@ pub struct NetworkConfig {
 
 impl NetworkConfig {
     fn grid(half_range: Vec<f64>) -> Self {
-        Self {
-            layout: Layout::Grid,
-            half_range,
-            width: 1.0,
-            centres: Vec::new(),
-        }
+        Self { layout: Layout::Grid, half_range, width: 1.0, centres: Vec::new() }
     }
 }
 
@@ -213,12 +196,7 @@ impl Default for RbfConfig {
     fn default() -> Self {
         let r4 = vec![0.5, 0.5, 1.0, 1.0];
         let r8 = [r4.as_slice(), r4.as_slice()].concat();
-        Self {
-            nodes: 256,
-            exp: ExpKind::Fast,
-            observer: NetworkConfig::grid(r4),
-            controller: NetworkConfig::grid(r8),
-        }
+        Self { nodes: 256, exp: ExpKind::Fast, observer: NetworkConfig::grid(r4), controller: NetworkConfig::grid(r8) }
     }
 }
 
@@ -499,11 +477,7 @@ pub struct SensorConfig {
 impl Default for SensorConfig {
     /// Ideal sensors, as in the paper's simulations.
     fn default() -> Self {
-        Self {
-            noise: [0.0; 2],
-            resolution: [0.0; 2],
-            seed: 0,
-        }
+        Self { noise: [0.0; 2], resolution: [0.0; 2], seed: 0 }
     }
 }
 
@@ -520,12 +494,7 @@ pub struct Reference {
 impl Default for Reference {
     /// Section IV: x_d = [0.28 sin t, 0.33 sin t].
     fn default() -> Self {
-        Self {
-            amplitude: [0.28, 0.33],
-            omega: [1.0; 2],
-            phase: [0.0; 2],
-            offset: [0.0; 2],
-        }
+        Self { amplitude: [0.28, 0.33], omega: [1.0; 2], phase: [0.0; 2], offset: [0.0; 2] }
     }
 }
 

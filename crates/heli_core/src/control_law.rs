@@ -46,10 +46,7 @@ impl ControllerConfig {
         w3: &SMatrix<f64, N, 2>,
         dw3: &mut SMatrix<f64, N, 2>,
     ) {
-        let columns = w3
-            .as_slice()
-            .chunks_exact(N)
-            .zip(dw3.as_mut_slice().chunks_exact_mut(N));
+        let columns = w3.as_slice().chunks_exact(N).zip(dw3.as_mut_slice().chunks_exact_mut(N));
         for (j, (wj, dwj)) in columns.enumerate() {
             let z = z2[j];
             for ((d, &wi), &si) in dwj.iter_mut().zip(wj).zip(s.as_slice()) {

@@ -55,21 +55,9 @@ pub fn oracle_signals(
 ) -> impl Iterator<Item = (&'static str, bool)> {
     let paper_law = e.law == FaultLaw::Paper && c.kind != ControllerKind::NoFaultCompensation;
     [
-        (
-            "observer.e_pos",
-            paper_law && o.e_pos == PositionError::Truth,
-            true,
-        ),
-        (
-            "observer.e_vel",
-            o.e_vel == ObserverVelocityError::Truth,
-            true,
-        ),
-        (
-            "observer.dead_zone_signal",
-            o.dead_zone_signal == DeadZoneSignal::Truth,
-            false,
-        ),
+        ("observer.e_pos", paper_law && o.e_pos == PositionError::Truth, true),
+        ("observer.e_vel", o.e_vel == ObserverVelocityError::Truth, true),
+        ("observer.dead_zone_signal", o.dead_zone_signal == DeadZoneSignal::Truth, false),
         ("controller.z1", c.z1 == Z1Source::Truth, true),
         ("controller.e5", c.e5 == VelocityError::Truth, true),
         (
@@ -97,22 +85,12 @@ impl<const N: usize> Controller<N> {
     pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
         sc.validate()?;
         if sc.rbf.nodes != N {
-            return Err(ConfigError::new(
-                "rbf.nodes",
-                sc.rbf.nodes,
-                &format!("must be {N} for this build"),
-            ));
+            return Err(ConfigError::new("rbf.nodes", sc.rbf.nodes, &format!("must be {N} for this build")));
         }
         Ok(Self {
             model: sc.model,
-            actuator: Actuator {
-                saturation: sc.saturation,
-                dead_zone: sc.dead_zone,
-            },
-            nominal_actuator: Actuator {
-                saturation: sc.saturation,
-                dead_zone: sc.model_dead_zone,
-            },
+            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
+            nominal_actuator: Actuator { saturation: sc.saturation, dead_zone: sc.model_dead_zone },
             linear: sc.model.linear_part(),
             obs: sc.observer,
             estimator: sc.estimator,
@@ -159,9 +137,7 @@ impl<const N: usize> Controller<N> {
         c.zeta_hat = self.ctrl.zeta0;
         c.omega_f = self.ctrl.omega0;
         (c.filt_y, c.filt_phi) = self.estimator.initial_filters(y_f);
-        c.alpha1_f = self
-            .virtual_control(&self.reference.eval(t0), &c, y_f, truth)
-            .2;
+        c.alpha1_f = self.virtual_control(&self.reference.eval(t0), &c, y_f, truth).2;
         c
     }
 
@@ -225,17 +201,10 @@ impl<const N: usize> Controller<N> {
 
         // Observer network (26): Delta A_hat = W^T S(x_hat).
         self.net_obs.eval(&c.x_hat, &mut self.s_obs);
-        let delta_a_hat = Vec2::new(
-            c.w_obs.column(0).dot(&self.s_obs),
-            c.w_obs.column(1).dot(&self.s_obs),
-        );
+        let delta_a_hat = Vec2::new(c.w_obs.column(0).dot(&self.s_obs), c.w_obs.column(1).dot(&self.s_obs));
 
         let (z1, z2, alpha1, e5) = self.virtual_control(&xd, c, y_f, truth);
-        let PlantTerms {
-            a: a_hat,
-            b: b_hat,
-            b_inv: b_hat_inv,
-        } = model.terms(&c.x_hat);
+        let PlantTerms { a: a_hat, b: b_hat, b_inv: b_hat_inv } = model.terms(&c.x_hat);
         let injection = obs.p2().component_mul(&nu);
         // The part of x_hat2' (23) that does not depend on u.
         let acc_free = a_hat + injection + delta_a_hat;
@@ -249,22 +218,17 @@ impl<const N: usize> Controller<N> {
             ControllerKind::Proposed | ControllerKind::NoFaultCompensation => {
                 let x_net = match ctrl.network_input {
                     NetworkInput::Truth => SVector::<f64, 8>::from_column_slice(&[
-                        truth[0], truth[1], truth[2], truth[3], c.x_hat[0], c.x_hat[1], c.x_hat[2],
-                        c.x_hat[3],
+                        truth[0], truth[1], truth[2], truth[3], c.x_hat[0], c.x_hat[1], c.x_hat[2], c.x_hat[3],
                     ]),
                     NetworkInput::Estimate => {
                         let x1 = y_f * h_hat;
                         SVector::<f64, 8>::from_column_slice(&[
-                            x1[0], x1[1], x_hat2[0], x_hat2[1], c.x_hat[0], c.x_hat[1], c.x_hat[2],
-                            c.x_hat[3],
+                            x1[0], x1[1], x_hat2[0], x_hat2[1], c.x_hat[0], c.x_hat[1], c.x_hat[2], c.x_hat[3],
                         ])
                     }
                 };
                 self.net_ctrl.eval(&x_net, &mut self.s_ctrl);
-                gamma_base += Vec2::new(
-                    c.w3.column(0).dot(&self.s_ctrl),
-                    c.w3.column(1).dot(&self.s_ctrl),
-                );
+                gamma_base += Vec2::new(c.w3.column(0).dot(&self.s_ctrl), c.w3.column(1).dot(&self.s_ctrl));
             }
         }
 
@@ -277,8 +241,7 @@ impl<const N: usize> Controller<N> {
             }
             Alpha1Dot::Analytic => {
                 // alpha1' = -c1 (x2 - xd') - e5' + xd'' with x2 = x_hat2 + e5 (45).
-                let alpha1_dot_free =
-                    -ctrl.c1().component_mul(&(x_hat2 + e5 - xd.xd_dot)) + xd.xd_ddot;
+                let alpha1_dot_free = -ctrl.c1().component_mul(&(x_hat2 + e5 - xd.xd_dot)) + xd.xd_ddot;
                 // The model's acceleration at the true state, A(x) + B(x) O, split
                 // so that only the O-dependent part is redone in the loop.
                 let (a_true, b_true) = match ctrl.e5 {
@@ -323,9 +286,7 @@ impl<const N: usize> Controller<N> {
                 // The model's physical-unit prediction phi of (M), at x_hat.
                 let (d, k) = self.linear;
                 let phi = a_hat + d.component_mul(&x_hat2) + k.component_mul(&x_hat1) + b_o;
-                let r =
-                    self.estimator
-                        .rates(y_f, &phi, self.linear, &c.filt_y, &c.filt_phi, c.h_hat);
+                let r = self.estimator.rates(y_f, &phi, self.linear, &c.filt_y, &c.filt_phi, c.h_hat);
                 (dc.h_hat, dc.filt_y, dc.filt_phi) = (r.h_hat, r.filt_y, r.filt_phi);
             }
         }

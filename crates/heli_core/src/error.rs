@@ -18,19 +18,11 @@ impl ConfigError {
         let field = field.into();
         let value = value.to_string();
         let message = format!("{field} {rule}, got {value}");
-        Self {
-            field,
-            value,
-            message,
-        }
+        Self { field, value, message }
     }
 
     /// An error whose message is given whole (type errors from the JSON decoder).
     pub fn with_message(field: impl Into<String>, value: impl Display, message: String) -> Self {
-        Self {
-            field: field.into(),
-            value: value.to_string(),
-            message,
-        }
+        Self { field: field.into(), value: value.to_string(), message }
     }
 }

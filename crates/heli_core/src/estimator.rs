@@ -62,10 +62,7 @@ impl EstimatorConfig {
         let w = self.omega_f;
         let dy = filter_rate(w, filt_y, y_f);
         let dphi = filter_rate(w, filt_phi, phi);
-        let (fy, sfy) = (
-            Vec2::new(filt_y[0], filt_y[1]),
-            Vec2::new(filt_y[2], filt_y[3]),
-        );
+        let (fy, sfy) = (Vec2::new(filt_y[0], filt_y[1]), Vec2::new(filt_y[2], filt_y[3]));
         let z = Vec2::new(dy[2], dy[3]) + d.component_mul(&sfy) + k.component_mul(&fy);
         let psi = Vec2::new(filt_phi[0], filt_phi[1]);
         let h = self.projected_h(h_raw);
@@ -78,10 +75,6 @@ impl EstimatorConfig {
         if (lam >= self.lam_max && g > 0.0) || (lam <= self.lam_min && g < 0.0) {
             g = 0.0;
         }
-        EstimatorRates {
-            filt_y: dy,
-            filt_phi: dphi,
-            h_hat: -h * h * g + (h - h_raw) / self.antiwindup_tau,
-        }
+        EstimatorRates { filt_y: dy, filt_phi: dphi, h_hat: -h * h * g + (h - h_raw) / self.antiwindup_tau }
     }
 }

@@ -77,15 +77,7 @@ impl MetricsAccumulator {
     }
 
     #[inline]
-    pub fn add(
-        &mut self,
-        t: f64,
-        track_err: &Vec2,
-        obs_err: &Vec4,
-        lambda_hat: f64,
-        u: &Vec2,
-        u_applied: &Vec2,
-    ) {
+    pub fn add(&mut self, t: f64, track_err: &Vec2, obs_err: &Vec4, lambda_hat: f64, u: &Vec2, u_applied: &Vec2) {
         let phase = usize::from(t > self.tf);
         self.n[phase] += 1;
         for j in 0..2 {
@@ -119,20 +111,12 @@ impl MetricsAccumulator {
     }
 
     pub fn finish(&self) -> Metrics {
-        let rms = |sq: f64, n: u64| {
-            if n == 0 {
-                f64::NAN
-            } else {
-                (sq / n as f64).sqrt()
-            }
-        };
+        let rms = |sq: f64, n: u64| if n == 0 { f64::NAN } else { (sq / n as f64).sqrt() };
         let max = |m: f64, n: u64| if n == 0 { f64::NAN } else { m };
         let settle = if !self.any_post || self.outside_at_end {
             f64::NAN
         } else {
-            self.last_outside
-                .map_or(0.0, |t| t + self.step - self.tf)
-                .max(0.0)
+            self.last_outside.map_or(0.0, |t| t + self.step - self.tf).max(0.0)
         };
         Metrics {
             tracking_rms_pre: std::array::from_fn(|j| rms(self.sq_track[0][j], self.n[0])),

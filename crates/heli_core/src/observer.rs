@@ -26,12 +26,7 @@ impl ObserverConfig {
     pub fn x_hat_dot(&self, x_hat: &Vec4, nu: &Vec2, acc_free: &Vec2, b_o: &Vec2) -> Vec4 {
         let p1 = self.p1();
         let acc = acc_free + b_o;
-        Vec4::new(
-            x_hat[2] + p1[0] * nu[0],
-            x_hat[3] + p1[1] * nu[1],
-            acc[0],
-            acc[1],
-        )
+        Vec4::new(x_hat[2] + p1[0] * nu[0], x_hat[3] + p1[1] * nu[1], acc[0], acc[1])
     }
 
     /// The fault law (33); `e_pos = [e1, e2]`, `e_vel = [e3, e4]`.
@@ -54,14 +49,8 @@ impl ObserverConfig {
         w: &SMatrix<f64, N, 2>,
         dw: &mut SMatrix<f64, N, 2>,
     ) {
-        let gains = [
-            (self.big_lambda1, self.lambda1),
-            (self.big_lambda2, self.lambda2),
-        ];
-        let columns = w
-            .as_slice()
-            .chunks_exact(N)
-            .zip(dw.as_mut_slice().chunks_exact_mut(N));
+        let gains = [(self.big_lambda1, self.lambda1), (self.big_lambda2, self.lambda2)];
+        let columns = w.as_slice().chunks_exact(N).zip(dw.as_mut_slice().chunks_exact_mut(N));
         for (j, (wj, dwj)) in columns.enumerate() {
             let (big, small, e) = (gains[j].0, gains[j].1, e_vel[j]);
             for ((d, &wi), &si) in dwj.iter_mut().zip(wj).zip(s.as_slice()) {

@@ -40,10 +40,7 @@ pub struct Rk4<S: OdeState> {
 impl<S: OdeState> Rk4<S> {
     /// `like` only gives the shape of the buffers.
     pub fn new(like: &S) -> Self {
-        Self {
-            k: [like.clone(), like.clone(), like.clone(), like.clone()],
-            tmp: like.clone(),
-        }
+        Self { k: [like.clone(), like.clone(), like.clone(), like.clone()], tmp: like.clone() }
     }
 
     /// The first stage's buffer, for callers that evaluate `f(t, y)` themselves
@@ -53,14 +50,7 @@ impl<S: OdeState> Rk4<S> {
     }
 
     /// Advance `y` from `t` to `t + h`; `f(t, y, dy)` writes the derivative.
-    pub fn step<F: FnMut(f64, &S, &mut S)>(
-        &mut self,
-        mut f: F,
-        t: f64,
-        y: &mut S,
-        h: f64,
-        k1_ready: bool,
-    ) {
+    pub fn step<F: FnMut(f64, &S, &mut S)>(&mut self, mut f: F, t: f64, y: &mut S, h: f64, k1_ready: bool) {
         let [k1, k2, k3, k4] = &mut self.k;
         if !k1_ready {
             f(t, y, k1);

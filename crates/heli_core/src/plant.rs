@@ -25,13 +25,8 @@ impl PlantParams {
     fn drift_sc(&self, x: &Vec4, s: f64, c: f64) -> Vec2 {
         let (theta, theta_dot, psi_dot) = (x[0], x[2], x[3]);
         let ml2 = self.m * self.l * self.l;
-        let gravity = if self.gravity {
-            self.m * self.g * self.l * c
-        } else {
-            0.0
-        };
-        let a11 =
-            -gravity - self.ksp * theta - self.dpp * theta_dot - ml2 * psi_dot * psi_dot * s * c;
+        let gravity = if self.gravity { self.m * self.g * self.l * c } else { 0.0 };
+        let a11 = -gravity - self.ksp * theta - self.dpp * theta_dot - ml2 * psi_dot * psi_dot * s * c;
         let a21 = -self.dyy * psi_dot + 2.0 * ml2 * theta_dot * psi_dot * s * c;
         let (a12, a22) = self.inertia(c);
         Vec2::new(a11 / a12, a21 / a22)
@@ -43,18 +38,8 @@ impl PlantParams {
     fn input_matrices(&self, c: f64) -> (Mat2, Mat2) {
         let (a12, a22) = self.inertia(c);
         let det = self.kpp * self.kyy - self.kpy * self.kyp;
-        let b = Mat2::new(
-            self.kpp / a12,
-            self.kpy / a12,
-            self.kyp / a22,
-            self.kyy / a22,
-        );
-        let b_inv = Mat2::new(
-            self.kyy * a12,
-            -self.kpy * a22,
-            -self.kyp * a12,
-            self.kpp * a22,
-        ) / det;
+        let b = Mat2::new(self.kpp / a12, self.kpy / a12, self.kyp / a22, self.kyy / a22);
+        let b_inv = Mat2::new(self.kyy * a12, -self.kpy * a22, -self.kyp * a12, self.kpp * a22) / det;
         (b, b_inv)
     }
 
@@ -63,10 +48,7 @@ impl PlantParams {
     /// at every sensor scale (`docs/measured-signals.md` §2.2).
     pub fn linear_part(&self) -> (Vec2, Vec2) {
         let (a12, a22) = self.inertia(1.0);
-        (
-            Vec2::new(self.dpp / a12, self.dyy / a22),
-            Vec2::new(self.ksp / a12, 0.0),
-        )
+        (Vec2::new(self.dpp / a12, self.dyy / a22), Vec2::new(self.ksp / a12, 0.0))
     }
 
     /// A(x), B(x), B(x)^-1 at x, (6)-(7).
@@ -74,11 +56,7 @@ impl PlantParams {
     pub fn terms(&self, x: &Vec4) -> PlantTerms {
         let (s, c) = x[0].sin_cos();
         let (b, b_inv) = self.input_matrices(c);
-        PlantTerms {
-            a: self.drift_sc(x, s, c),
-            b,
-            b_inv,
-        }
+        PlantTerms { a: self.drift_sc(x, s, c), b, b_inv }
     }
 
     /// The model uncertainty Delta A(x) of (4): the paper never states its own,

@@ -14,8 +14,8 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::config::{ExpKind, Layout, NetworkConfig};
-use crate::error::ConfigError;
 use crate::fastexp::exp_nonpositive;
+use crate::error::ConfigError;
 
 /// Most grid levels per input the factorised path handles (more: direct path).
 pub const MAX_GRID_LEVELS: usize = 16;
@@ -42,12 +42,7 @@ pub struct Rbf<const N: usize, const I: usize> {
 impl<const N: usize, const I: usize> Rbf<N, I> {
     /// A network from explicit centres (one row per node) and width b_w.
     pub fn new(centres: SMatrix<f64, N, I>, width: f64, exp: ExpKind) -> Self {
-        Self {
-            centres,
-            inv_width2: 1.0 / (width * width),
-            exp,
-            grid: None,
-        }
+        Self { centres, inv_width2: 1.0 / (width * width), exp, grid: None }
     }
 
     /// Build from configuration; `at` names the section in errors.
@@ -104,8 +99,7 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
         // One fused pass over the nodes: the centres' I coordinate arrays are
         // read side by side, so the loop vectorises across nodes.
         let c = self.centres.as_slice();
-        let cols: [&[f64; N]; I] =
-            std::array::from_fn(|k| c[k * N..(k + 1) * N].try_into().expect("N rows"));
+        let cols: [&[f64; N]; I] = std::array::from_fn(|k| c[k * N..(k + 1) * N].try_into().expect("N rows"));
         let out: &mut [f64; N] = out.as_mut_slice().try_into().expect("N nodes");
         let scale = -self.inv_width2;
         match self.exp {
@@ -124,6 +118,7 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
 }
 
 impl<const N: usize, const I: usize> Rbf<N, I> {
+
     /// S(X) on a tensor grid: the I L one-dimensional factors, the outer
     /// products of the first and of the second half of the inputs, then
     /// their outer product (contiguous rows, so it vectorises). Nodes are
@@ -144,10 +139,7 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
         let (mut first, mut second) = ([0.0; N], [0.0; N]);
         let n1 = outer_product(&factors[..half], levels, &mut first);
         let n2 = outer_product(&factors[half..], levels, &mut second);
-        for (a, row) in first[..n1]
-            .iter()
-            .zip(out.as_mut_slice().chunks_exact_mut(n2))
-        {
+        for (a, row) in first[..n1].iter().zip(out.as_mut_slice().chunks_exact_mut(n2)) {
             for (o, b) in row.iter_mut().zip(&second[..n2]) {
                 *o = a * b;
             }
@@ -164,11 +156,7 @@ fn outer_product(factors: &[[f64; MAX_GRID_LEVELS]], levels: usize, out: &mut [f
         // Backwards, so that out[j] is read before any block overwrites it.
         for j in (0..filled).rev() {
             let base = out[j];
-            for (o, f) in out[j * levels..(j + 1) * levels]
-                .iter_mut()
-                .zip(&factor[..levels])
-                .rev()
-            {
+            for (o, f) in out[j * levels..(j + 1) * levels].iter_mut().zip(&factor[..levels]).rev() {
                 *o = base * f;
             }
         }
@@ -184,11 +172,7 @@ fn grid_levels(nodes: usize, inputs: usize) -> usize {
 
 /// `|x - c_i|^2` with the centres given as I coordinate arrays.
 #[inline(always)]
-fn squared_distance<const N: usize, const I: usize>(
-    x: &SVector<f64, I>,
-    cols: &[&[f64; N]; I],
-    i: usize,
-) -> f64 {
+fn squared_distance<const N: usize, const I: usize>(x: &SVector<f64, I>, cols: &[&[f64; N]; I], i: usize) -> f64 {
     let mut d2 = 0.0;
     for k in 0..I {
         let d = x[k] - cols[k][i];
@@ -199,10 +183,7 @@ fn squared_distance<const N: usize, const I: usize>(
 
 /// The full tensor grid: `L = N^(1/I)` levels `linspace(-r_k, r_k, L)` per input,
 /// the first input varying slowest.
-pub fn grid_centres<const N: usize, const I: usize>(
-    half_range: &[f64],
-    out: &mut SMatrix<f64, N, I>,
-) {
+pub fn grid_centres<const N: usize, const I: usize>(half_range: &[f64], out: &mut SMatrix<f64, N, I>) {
     let levels = grid_levels(N, I);
     for i in 0..N {
         let mut rest = i;
@@ -215,10 +196,7 @@ pub fn grid_centres<const N: usize, const I: usize>(
 }
 
 /// `c_i = t_i r` with `t = linspace(-1, 1, N)`: N centres on the diagonal of the box.
-pub fn diagonal_centres<const N: usize, const I: usize>(
-    half_range: &[f64],
-    out: &mut SMatrix<f64, N, I>,
-) {
+pub fn diagonal_centres<const N: usize, const I: usize>(half_range: &[f64], out: &mut SMatrix<f64, N, I>) {
     for i in 0..N {
         let t = linspace(-1.0, 1.0, N, i);
         for k in 0..I {

@@ -32,12 +32,7 @@ pub enum StepError {
 impl<const N: usize> SampledController<N> {
     pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
         let controller = Controller::new(sc)?;
-        Ok(Self {
-            controller,
-            state: ControllerState::zeros(),
-            rate: ControllerState::zeros(),
-            t_prev: None,
-        })
+        Ok(Self { controller, state: ControllerState::zeros(), rate: ControllerState::zeros(), t_prev: None })
     }
 
     pub fn needs_truth(&self) -> bool {
@@ -66,10 +61,7 @@ impl<const N: usize> SampledController<N> {
     /// One sample: advance the state over `t - t_prev` with the previous rate
     /// (forward Euler), then evaluate the control at `t`.
     pub fn step(&mut self, t: f64, y_f: &Vec2, truth: &Vec4) -> Result<ControlOutput, StepError> {
-        if !(t.is_finite()
-            && y_f.iter().all(|v| v.is_finite())
-            && truth.iter().all(|v| v.is_finite()))
-        {
+        if !(t.is_finite() && y_f.iter().all(|v| v.is_finite()) && truth.iter().all(|v| v.is_finite())) {
             return Err(StepError::NonFiniteInput);
         }
         match self.t_prev {
@@ -78,9 +70,7 @@ impl<const N: usize> SampledController<N> {
             Some(t_prev) => return Err(StepError::TimeNotIncreasing(t_prev, t)),
         }
         self.t_prev = Some(t);
-        let out = self
-            .controller
-            .evaluate(t, &self.state, y_f, truth, &mut self.rate);
+        let out = self.controller.evaluate(t, &self.state, y_f, truth, &mut self.rate);
         if out.u.iter().all(|v| v.is_finite()) {
             Ok(out)
         } else {

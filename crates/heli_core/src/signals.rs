@@ -85,11 +85,7 @@ impl SensorConfig {
     pub fn read(&self, x: &Vec4, noise: &Vec2) -> Vec2 {
         Vec2::from_fn(|j, _| {
             let q = self.resolution[j];
-            let v = if q > 0.0 {
-                (x[j] / q).round() * q
-            } else {
-                x[j]
-            };
+            let v = if q > 0.0 { (x[j] / q).round() * q } else { x[j] };
             v + noise[j]
         })
     }

@@ -3,9 +3,7 @@
 //! real-time controller with zero-order hold, plant by RK4 sub-steps).
 
 use crate::actuator::Actuator;
-use crate::config::{
-    Fault, Mode, PlantParams, Reference, Scenario, SensorConfig, SimulationConfig,
-};
+use crate::config::{Fault, Mode, PlantParams, Reference, Scenario, SensorConfig, SimulationConfig};
 use crate::controller::{ControlOutput, Controller};
 use crate::error::ConfigError;
 use crate::metrics::{Metrics, MetricsAccumulator};
@@ -87,17 +85,8 @@ impl World {
 }
 
 enum Engine<const N: usize> {
-    Continuous {
-        controller: Controller<N>,
-        state: ClosedLoopState<N>,
-        rk: Rk4<ClosedLoopState<N>>,
-    },
-    Sampled {
-        controller: SampledController<N>,
-        x: Vec4,
-        rk: Rk4<Vec4>,
-        substeps: u64,
-    },
+    Continuous { controller: Controller<N>, state: ClosedLoopState<N>, rk: Rk4<ClosedLoopState<N>> },
+    Sampled { controller: SampledController<N>, x: Vec4, rk: Rk4<Vec4>, substeps: u64 },
 }
 
 /// A closed-loop run with N nodes per network.
@@ -134,10 +123,7 @@ impl<const N: usize> Simulator<N> {
         let mut noise = NoiseSource::new(sc.sensor.seed);
         let world = World {
             plant: sc.plant,
-            actuator: Actuator {
-                saturation: sc.saturation,
-                dead_zone: sc.dead_zone,
-            },
+            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
             fault: sc.fault,
             sensor: sc.sensor,
             noise: noise.draw(&sc.sensor),
@@ -150,11 +136,7 @@ impl<const N: usize> Simulator<N> {
                 let c = controller.initial_state(0.0, &world.measure(0.0, &x0), &x0);
                 let state = ClosedLoopState { x: x0, c };
                 let rk = Rk4::new(&state);
-                Engine::Continuous {
-                    controller,
-                    state,
-                    rk,
-                }
+                Engine::Continuous { controller, state, rk }
             }
             Mode::Sampled => Engine::Sampled {
                 controller: SampledController::new(sc)?,
@@ -226,13 +208,8 @@ impl<const N: usize> Simulator<N> {
         let t = self.time();
         let world = self.world;
         let (x, out, u_applied, y_f) = match &mut self.engine {
-            Engine::Continuous {
-                controller,
-                state,
-                rk,
-            } => {
-                let (out, u_applied, y_f) =
-                    closed_loop_rhs(&world, controller, t, state, rk.k1_mut());
+            Engine::Continuous { controller, state, rk } => {
+                let (out, u_applied, y_f) = closed_loop_rhs(&world, controller, t, state, rk.k1_mut());
                 (state.x, out, u_applied, y_f)
             }
             Engine::Sampled { controller, x, .. } => {
@@ -269,14 +246,7 @@ impl<const N: usize> Simulator<N> {
             return None;
         }
         let track = Vec2::new(s.x[0], s.x[1]) - s.x_d;
-        self.metrics.add(
-            t,
-            &track,
-            &(s.x - s.x_hat),
-            s.lambda_hat,
-            &s.u,
-            &s.u_applied,
-        );
+        self.metrics.add(t, &track, &(s.x - s.x_hat), s.lambda_hat, &s.u, &s.u_applied);
         self.current = Some(s);
         Some(s)
     }
@@ -287,19 +257,13 @@ impl<const N: usize> Simulator<N> {
         let (t, h) = (self.time(), self.sim.dt);
         let world = self.world;
         match &mut self.engine {
-            Engine::Continuous {
-                controller,
-                state,
-                rk,
-            } => {
+            Engine::Continuous { controller, state, rk } => {
                 let f = |t: f64, y: &ClosedLoopState<N>, dy: &mut ClosedLoopState<N>| {
                     closed_loop_rhs(&world, controller, t, y, dy);
                 };
                 rk.step(f, t, state, h, true);
             }
-            Engine::Sampled {
-                x, rk, substeps, ..
-            } => {
+            Engine::Sampled { x, rk, substeps, .. } => {
                 // Zero-order hold on u over the period; the plant is autonomous given u.
                 for _ in 0..*substeps {
                     rk.step(
@@ -320,9 +284,7 @@ impl<const N: usize> Simulator<N> {
 
     /// Run to t_end without recording (the metrics still see every step).
     pub fn run_to_end(&mut self) {
-        let left = ((self.sim.t_end - self.time()) / self.sim.step())
-            .round()
-            .max(0.0) as u64;
+        let left = ((self.sim.t_end - self.time()) / self.sim.step()).round().max(0.0) as u64;
         for _ in 0..left {
             if !self.advance() {
                 return;
@@ -357,23 +319,13 @@ impl<const N: usize> Simulator<N> {
 /// n + 1 rows of 4, starting with `x0`.
 pub fn open_loop(plant: &PlantParams, x0: &Vec4, u: &[f64], dt: f64, out: &mut [f64]) {
     let n = u.len() / 2;
-    assert_eq!(
-        out.len(),
-        4 * (n + 1),
-        "open_loop: out must hold n + 1 rows of 4"
-    );
+    assert_eq!(out.len(), 4 * (n + 1), "open_loop: out must hold n + 1 rows of 4");
     let mut x = *x0;
     let mut rk = Rk4::new(&x);
     out[..4].copy_from_slice(x.as_slice());
     for i in 0..n {
         let o = Vec2::new(u[2 * i], u[2 * i + 1]);
-        rk.step(
-            |_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o),
-            i as f64 * dt,
-            &mut x,
-            dt,
-            false,
-        );
+        rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), i as f64 * dt, &mut x, dt, false);
         out[4 * (i + 1)..4 * (i + 2)].copy_from_slice(x.as_slice());
     }
 }

@@ -8,18 +8,8 @@ use crate::{Vec2, Vec4};
 
 /// `y = a + h k`, element-wise over a weight matrix.
 #[inline]
-fn set_axpy<const N: usize>(
-    y: &mut SMatrix<f64, N, 2>,
-    a: &SMatrix<f64, N, 2>,
-    h: f64,
-    k: &SMatrix<f64, N, 2>,
-) {
-    for ((y, a), k) in y
-        .as_mut_slice()
-        .iter_mut()
-        .zip(a.as_slice())
-        .zip(k.as_slice())
-    {
+fn set_axpy<const N: usize>(y: &mut SMatrix<f64, N, 2>, a: &SMatrix<f64, N, 2>, h: f64, k: &SMatrix<f64, N, 2>) {
+    for ((y, a), k) in y.as_mut_slice().iter_mut().zip(a.as_slice()).zip(k.as_slice()) {
         *y = a + h * k;
     }
 }
@@ -96,11 +86,7 @@ impl<const N: usize> ControllerState<N> {
             && self.zeta_hat.is_finite()
             && self.omega_f.is_finite()
             && self.alpha1_f.iter().all(|v| v.is_finite())
-            && self
-                .filt_y
-                .iter()
-                .chain(self.filt_phi.iter())
-                .all(|v| v.is_finite())
+            && self.filt_y.iter().chain(self.filt_phi.iter()).all(|v| v.is_finite())
     }
 }
 
@@ -142,11 +128,7 @@ impl<const N: usize> OdeState for ControllerState<N> {
         self.alpha1_f += (k[0].alpha1_f + k[3].alpha1_f) * a + (k[1].alpha1_f + k[2].alpha1_f) * b;
         self.filt_y += (k[0].filt_y + k[3].filt_y) * a + (k[1].filt_y + k[2].filt_y) * b;
         self.filt_phi += (k[0].filt_phi + k[3].filt_phi) * a + (k[1].filt_phi + k[2].filt_phi) * b;
-        add_rk4(
-            &mut self.w_obs,
-            h,
-            [&k[0].w_obs, &k[1].w_obs, &k[2].w_obs, &k[3].w_obs],
-        );
+        add_rk4(&mut self.w_obs, h, [&k[0].w_obs, &k[1].w_obs, &k[2].w_obs, &k[3].w_obs]);
         add_rk4(&mut self.w3, h, [&k[0].w3, &k[1].w3, &k[2].w3, &k[3].w3]);
     }
 }

@@ -40,10 +40,7 @@ fn non_positive(field: &str, v: f64) -> Check {
 
 /// Apply `rule` to each element, naming it `field[i]`.
 fn each(field: &str, values: &[f64], rule: fn(&str, f64) -> Check) -> Check {
-    values
-        .iter()
-        .enumerate()
-        .try_for_each(|(i, &v)| rule(&format!("{field}[{i}]"), v))
+    values.iter().enumerate().try_for_each(|(i, &v)| rule(&format!("{field}[{i}]"), v))
 }
 
 /// `a / b` is an integer (to a relative 1e-9), returned rounded.
@@ -64,12 +61,7 @@ impl PlantParams {
         non_negative(&f("l"), self.l)?;
         positive(&f("Jp"), self.jp)?;
         positive(&f("Jy"), self.jy)?;
-        for (name, v) in [
-            ("Kpp", self.kpp),
-            ("Kpy", self.kpy),
-            ("Kyp", self.kyp),
-            ("Kyy", self.kyy),
-        ] {
+        for (name, v) in [("Kpp", self.kpp), ("Kpy", self.kpy), ("Kyp", self.kyp), ("Kyy", self.kyy)] {
             finite(&f(name), v)?;
         }
         non_negative(&f("Dpp"), self.dpp)?;
@@ -150,15 +142,12 @@ impl NetworkConfig {
             }
             Layout::Diagonal => {}
             Layout::Explicit => {
-                if self.centres.len() != nodes || self.centres.iter().any(|row| row.len() != inputs)
-                {
+                if self.centres.len() != nodes || self.centres.iter().any(|row| row.len() != inputs) {
                     let shape = format!("{} rows", self.centres.len());
                     return Err(ConfigError::new(
                         format!("{at}.centres"),
                         shape,
-                        &format!(
-                            "must be {nodes} rows of {inputs} numbers for layout \"explicit\""
-                        ),
+                        &format!("must be {nodes} rows of {inputs} numbers for layout \"explicit\""),
                     ));
                 }
                 for (i, row) in self.centres.iter().enumerate() {
@@ -172,12 +161,7 @@ impl NetworkConfig {
 
 impl ObserverConfig {
     pub fn validate(&self) -> Check {
-        for (name, v) in [
-            ("P11", self.p11),
-            ("P12", self.p12),
-            ("P21", self.p21),
-            ("P22", self.p22),
-        ] {
+        for (name, v) in [("P11", self.p11), ("P12", self.p12), ("P21", self.p21), ("P22", self.p22)] {
             positive(&format!("observer.{name}"), v)?;
         }
         positive("observer.Lambda1", self.big_lambda1)?;
@@ -206,11 +190,7 @@ impl ControllerConfig {
         non_negative("controller.sigma5", self.sigma5)?;
         finite("controller.omega0", self.omega0)?;
         if !(1..=50).contains(&self.alpha1_iterations) {
-            return Err(ConfigError::new(
-                "controller.alpha1_iterations",
-                self.alpha1_iterations,
-                "must be in 1..=50",
-            ));
+            return Err(ConfigError::new("controller.alpha1_iterations", self.alpha1_iterations, "must be in 1..=50"));
         }
         positive("controller.filter_tau", self.filter_tau)
     }
@@ -236,28 +216,18 @@ impl SimulationConfig {
             return Err(ConfigError::new(
                 "simulation.sample_rate",
                 self.sample_rate,
-                &format!(
-                    "must give a period that is a whole multiple of simulation.dt = {}",
-                    self.dt
-                ),
+                &format!("must give a period that is a whole multiple of simulation.dt = {}", self.dt),
             ));
         }
         if whole_ratio(self.record_dt, self.step()).is_none() {
             return Err(ConfigError::new(
                 "simulation.record_dt",
                 self.record_dt,
-                &format!(
-                    "must be a whole multiple of the step {} (dt, or 1/sample_rate when sampled)",
-                    self.step()
-                ),
+                &format!("must be a whole multiple of the step {} (dt, or 1/sample_rate when sampled)", self.step()),
             ));
         }
         if self.record_dt > self.t_end {
-            return Err(ConfigError::new(
-                "simulation.record_dt",
-                self.record_dt,
-                "must be <= simulation.t_end",
-            ));
+            return Err(ConfigError::new("simulation.record_dt", self.record_dt, "must be <= simulation.t_end"));
         }
         let records = self.records_over(self.t_end);
         if records as u64 > MAX_RECORDS {
@@ -297,26 +267,16 @@ impl Scenario {
         each("fault.lam", &self.fault.lam, positive)?;
         non_negative("fault.Tf", self.fault.tf)?;
         if !SUPPORTED_NODES.contains(&self.rbf.nodes) {
-            return Err(ConfigError::new(
-                "rbf.nodes",
-                self.rbf.nodes,
-                &format!("must be one of {SUPPORTED_NODES:?}"),
-            ));
+            return Err(ConfigError::new("rbf.nodes", self.rbf.nodes, &format!("must be one of {SUPPORTED_NODES:?}")));
         }
-        self.rbf
-            .observer
-            .validate("rbf.observer", self.rbf.nodes, 4)?;
-        self.rbf
-            .controller
-            .validate("rbf.controller", self.rbf.nodes, 8)?;
+        self.rbf.observer.validate("rbf.observer", self.rbf.nodes, 4)?;
+        self.rbf.controller.validate("rbf.controller", self.rbf.nodes, 8)?;
         self.observer.validate()?;
         self.controller.validate()?;
         self.estimator.validate()?;
         self.sensor.validate()?;
         let e = &self.estimator;
-        if e.law == FaultLaw::Regressor
-            && !(e.lam_min..=e.lam_max).contains(&(1.0 / self.observer.h0))
-        {
+        if e.law == FaultLaw::Regressor && !(e.lam_min..=e.lam_max).contains(&(1.0 / self.observer.h0)) {
             return Err(ConfigError::new(
                 "observer.h0",
                 self.observer.h0,
@@ -327,11 +287,7 @@ impl Scenario {
             ));
         }
         let r = &self.reference;
-        for (name, v) in [
-            ("amplitude", r.amplitude),
-            ("phase", r.phase),
-            ("offset", r.offset),
-        ] {
+        for (name, v) in [("amplitude", r.amplitude), ("phase", r.phase), ("offset", r.offset)] {
             each(&format!("reference.{name}"), &v, finite)?;
         }
         each("reference.omega", &r.omega, non_negative)?;

@@ -44,12 +44,7 @@ fn network_with_fast_exp_agrees_with_libm() {
         fast.eval(&x, &mut a);
         libm.eval(&x, &mut b);
         for i in 0..55 {
-            assert!(
-                (a[i] - b[i]).abs() <= REL_TOL * b[i],
-                "node {i}: {} vs {}",
-                a[i],
-                b[i]
-            );
+            assert!((a[i] - b[i]).abs() <= REL_TOL * b[i], "node {i}: {} vs {}", a[i], b[i]);
         }
     }
 }

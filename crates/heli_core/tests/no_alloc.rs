@@ -60,28 +60,11 @@ struct Buffers(Vec<Vec<f64>>);
 
 impl Buffers {
     fn new(n: usize) -> Self {
-        Self(
-            [1, 4, 4, 2, 2, 2, 2, 1, 1]
-                .iter()
-                .map(|w| vec![0.0; w * n])
-                .collect(),
-        )
+        Self([1, 4, 4, 2, 2, 2, 2, 1, 1].iter().map(|w| vec![0.0; w * n]).collect())
     }
     fn record(&mut self) -> Record<'_> {
-        let [t, x, x_hat, x_d, u, u_applied, y_f, lambda_hat, zeta_hat] = &mut self.0[..] else {
-            unreachable!()
-        };
-        Record {
-            t,
-            x,
-            x_hat,
-            x_d,
-            u,
-            u_applied,
-            y_f,
-            lambda_hat,
-            zeta_hat,
-        }
+        let [t, x, x_hat, x_d, u, u_applied, y_f, lambda_hat, zeta_hat] = &mut self.0[..] else { unreachable!() };
+        Record { t, x, x_hat, x_d, u, u_applied, y_f, lambda_hat, zeta_hat }
     }
 }
 
@@ -99,10 +82,7 @@ fn check_simulator<const N: usize>(mode: Mode) {
         assert!(written > 10);
     });
     assert!(!sim.diverged());
-    assert_eq!(
-        n, 0,
-        "{n} heap allocations in step/rollout ({mode:?}, N = {N})"
-    );
+    assert_eq!(n, 0, "{n} heap allocations in step/rollout ({mode:?}, N = {N})");
 }
 
 #[test]

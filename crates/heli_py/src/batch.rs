@@ -27,10 +27,7 @@ fn run_one(json: &str, keep: bool) -> Outcome {
             Outcome::Done(metrics, trajectory)
         }
         Err(Some(e)) => Outcome::Invalid(e.field, e.message),
-        Err(None) => Outcome::Invalid(
-            "rbf.nodes".into(),
-            format!("rbf.nodes = {} is not built", sc.rbf.nodes),
-        ),
+        Err(None) => Outcome::Invalid("rbf.nodes".into(), format!("rbf.nodes = {} is not built", sc.rbf.nodes)),
     }
 }
 
@@ -51,14 +48,8 @@ pub fn run_batch<'py>(
         .num_threads(workers.unwrap_or(0))
         .build()
         .map_err(|e| heli_error(format!("cannot start {workers:?} worker threads: {e}")))?;
-    let outcomes: Vec<Outcome> = py.detach(|| {
-        pool.install(|| {
-            scenarios
-                .par_iter()
-                .map(|json| run_one(json, trajectories))
-                .collect()
-        })
-    });
+    let outcomes: Vec<Outcome> =
+        py.detach(|| pool.install(|| scenarios.par_iter().map(|json| run_one(json, trajectories)).collect()));
     outcomes
         .into_iter()
         .map(|outcome| {

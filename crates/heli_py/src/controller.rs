@@ -33,13 +33,8 @@ impl Controller {
         let sc = Scenario::from_json(json).map_err(config_error)?;
         let inner = AnyCtl::new(&sc).map_err(|e| build_error(e, sc.rbf.nodes))?;
         let needs_truth = with_ctl!(&inner, c => c.needs_truth());
-        let oracle_signals =
-            with_ctl!(&inner, c => c.oracle_signals().map(|(name, _)| name).collect());
-        Ok(Self {
-            inner,
-            needs_truth,
-            oracle_signals,
-        })
+        let oracle_signals = with_ctl!(&inner, c => c.oracle_signals().map(|(name, _)| name).collect());
+        Ok(Self { inner, needs_truth, oracle_signals })
     }
 
     /// True when the configuration asks for oracle signals, so that `step`
@@ -58,12 +53,7 @@ impl Controller {
     /// One sample: `t` in s (increasing), `y_measured` the (possibly faulty)
     /// pitch and yaw in rad; returns the command (u1, u2) in V.
     #[pyo3(signature = (t, y_measured, truth=None))]
-    fn step(
-        &mut self,
-        t: f64,
-        y_measured: (f64, f64),
-        truth: Option<[f64; 4]>,
-    ) -> PyResult<(f64, f64)> {
+    fn step(&mut self, t: f64, y_measured: (f64, f64), truth: Option<[f64; 4]>) -> PyResult<(f64, f64)> {
         let truth = match (self.needs_truth, truth) {
             (true, Some(x)) => Vec4::from(x),
             (false, None) => Vec4::zeros(),
@@ -75,23 +65,19 @@ impl Controller {
                 ))
             }
             (false, Some(_)) => {
-                return Err(heli_error(
-                    "this configuration uses no oracle signal: pass no truth to step()".into(),
-                ))
+                return Err(heli_error("this configuration uses no oracle signal: pass no truth to step()".into()))
             }
         };
         let y = Vec2::new(y_measured.0, y_measured.1);
         match with_ctl!(&mut self.inner, c => c.step(t, &y, &truth)) {
             Ok(out) => Ok((out.u[0], out.u[1])),
-            Err(StepError::TimeNotIncreasing(prev, now)) => Err(heli_error(format!(
-                "t must increase: got t = {now} after t = {prev}"
-            ))),
-            Err(StepError::NonFiniteInput) => Err(heli_error(format!(
-                "non-finite input to step(): t = {t}, y_measured = {y_measured:?}"
-            ))),
-            Err(StepError::NonFiniteOutput) => Err(diverged_error(format!(
-                "the controller diverged at t = {t}"
-            ))),
+            Err(StepError::TimeNotIncreasing(prev, now)) => {
+                Err(heli_error(format!("t must increase: got t = {now} after t = {prev}")))
+            }
+            Err(StepError::NonFiniteInput) => {
+                Err(heli_error(format!("non-finite input to step(): t = {t}, y_measured = {y_measured:?}")))
+            }
+            Err(StepError::NonFiniteOutput) => Err(diverged_error(format!("the controller diverged at t = {t}"))),
         }
     }
 

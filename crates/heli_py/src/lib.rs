@@ -28,9 +28,7 @@ mod _core {
     /// Raise `heli.errors.ConfigError` unless the JSON scenario is legal.
     #[pyfunction]
     fn validate_scenario(json: &str) -> PyResult<()> {
-        heli_core::Scenario::from_json(json)
-            .map(|_| ())
-            .map_err(errors::config_error)
+        heli_core::Scenario::from_json(json).map(|_| ()).map_err(errors::config_error)
     }
 
     /// The options of a JSON scenario that select a signal no sensor gives,
@@ -38,10 +36,7 @@ mod _core {
     #[pyfunction]
     fn oracle_signals(json: &str) -> PyResult<Vec<(&'static str, bool)>> {
         let sc = heli_core::Scenario::from_json(json).map_err(errors::config_error)?;
-        Ok(
-            heli_core::controller::oracle_signals(&sc.observer, &sc.controller, &sc.estimator)
-                .collect(),
-        )
+        Ok(heli_core::controller::oracle_signals(&sc.observer, &sc.controller, &sc.estimator).collect())
     }
 
     /// Node counts this build supports.

@@ -11,9 +11,7 @@ macro_rules! by_nodes {
         }
 
         impl $name {
-            pub(crate) fn new(
-                sc: &heli_core::Scenario,
-            ) -> Result<Self, Option<heli_core::ConfigError>> {
+            pub(crate) fn new(sc: &heli_core::Scenario) -> Result<Self, Option<heli_core::ConfigError>> {
                 Ok(match sc.rbf.nodes {
                     55 => Self::N55(Box::new($inner::new(sc)?)),
                     256 => Self::N256(Box::new($inner::new(sc)?)),
@@ -40,8 +38,6 @@ pub(crate) use {by_nodes, with_nodes};
 pub(crate) fn build_error(e: Option<heli_core::ConfigError>, nodes: usize) -> pyo3::PyErr {
     match e {
         Some(e) => crate::errors::config_error(e),
-        None => {
-            crate::errors::heli_error(format!("rbf.nodes = {nodes} is not built into this module"))
-        }
+        None => crate::errors::heli_error(format!("rbf.nodes = {nodes} is not built into this module")),
     }
 }

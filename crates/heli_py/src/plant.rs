@@ -28,10 +28,7 @@ impl PlantSim {
         let x = Vec4::from(sc.simulation.x0);
         Ok(Self {
             plant: sc.plant,
-            actuator: Actuator {
-                saturation: sc.saturation,
-                dead_zone: sc.dead_zone,
-            },
+            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
             dt: sc.simulation.dt,
             x,
             rk: Rk4::new(&x),
@@ -47,9 +44,7 @@ impl PlantSim {
     #[setter]
     fn set_state(&mut self, x: [f64; 4]) -> PyResult<()> {
         if x.iter().any(|v| !v.is_finite()) {
-            return Err(heli_error(format!(
-                "PlantSim.state must be finite, got {x:?}"
-            )));
+            return Err(heli_error(format!("PlantSim.state must be finite, got {x:?}")));
         }
         self.x = Vec4::from(x);
         Ok(())
@@ -65,9 +60,7 @@ impl PlantSim {
     /// seconds, in equal RK4 sub-steps no longer than `simulation.dt`.
     fn advance(&mut self, u: (f64, f64), duration: f64) -> PyResult<()> {
         if !(duration >= 0.0 && duration.is_finite()) || !u.0.is_finite() || !u.1.is_finite() {
-            return Err(heli_error(format!(
-                "PlantSim.advance needs finite u and duration >= 0, got {u:?}, {duration}"
-            )));
+            return Err(heli_error(format!("PlantSim.advance needs finite u and duration >= 0, got {u:?}, {duration}")));
         }
         if duration == 0.0 {
             return Ok(());
@@ -77,13 +70,7 @@ impl PlantSim {
         let h = duration / n as f64;
         let plant = self.plant;
         for _ in 0..n {
-            self.rk.step(
-                |_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o),
-                0.0,
-                &mut self.x,
-                h,
-                false,
-            );
+            self.rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), 0.0, &mut self.x, h, false);
         }
         Ok(())
     }

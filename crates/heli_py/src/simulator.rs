@@ -110,12 +110,7 @@ fn sample_dict<'py>(py: Python<'py>, s: &Sample) -> PyResult<Bound<'py, PyDict>>
     for (name, v) in [("x", s.x.as_slice()), ("x_hat", s.x_hat.as_slice())] {
         d.set_item(name, v.to_vec().into_pyarray(py))?;
     }
-    for (name, v) in [
-        ("x_d", &s.x_d),
-        ("u", &s.u),
-        ("u_applied", &s.u_applied),
-        ("y_f", &s.y_f),
-    ] {
+    for (name, v) in [("x_d", &s.x_d), ("u", &s.u), ("u_applied", &s.u_applied), ("y_f", &s.y_f)] {
         d.set_item(name, v.as_slice().to_vec().into_pyarray(py))?;
     }
     d.set_item("lambda_hat", s.lambda_hat)?;
@@ -219,39 +214,19 @@ pub fn open_loop<'py>(
     u: PyReadonlyArray2<'py, f64>,
     dt: f64,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-    let plant: heli_core::config::PlantParams = serde_json::from_str(plant_json).map_err(|e| {
-        config_error(heli_core::ConfigError::with_message(
-            "plant",
-            "",
-            format!("plant: {e}"),
-        ))
-    })?;
+    let plant: heli_core::config::PlantParams = serde_json::from_str(plant_json)
+        .map_err(|e| config_error(heli_core::ConfigError::with_message("plant", "", format!("plant: {e}"))))?;
     plant.validate("plant").map_err(config_error)?;
     if !(dt > 0.0 && dt.is_finite()) {
-        return Err(config_error(heli_core::ConfigError::new(
-            "dt",
-            dt,
-            "must be > 0",
-        )));
+        return Err(config_error(heli_core::ConfigError::new("dt", dt, "must be > 0")));
     }
     let shape = u.shape();
     if shape[1] != 2 {
-        return Err(config_error(heli_core::ConfigError::new(
-            "u",
-            format!("shape {shape:?}"),
-            "must have shape (n, 2)",
-        )));
+        return Err(config_error(heli_core::ConfigError::new("u", format!("shape {shape:?}"), "must have shape (n, 2)")));
     }
-    let u = u
-        .as_slice()
-        .map(<[f64]>::to_vec)
-        .unwrap_or_else(|_| u.as_array().iter().copied().collect());
+    let u = u.as_slice().map(<[f64]>::to_vec).unwrap_or_else(|_| u.as_array().iter().copied().collect());
     if let Some(bad) = u.iter().find(|v| !v.is_finite()) {
-        return Err(config_error(heli_core::ConfigError::new(
-            "u",
-            bad,
-            "must be finite",
-        )));
+        return Err(config_error(heli_core::ConfigError::new("u", bad, "must be finite")));
     }
     let n = shape[0];
     let mut out = vec![0.0; 4 * (n + 1)];
@@ -281,42 +256,18 @@ pub fn metrics_of<'py>(
     t_diverged: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, lambda_hat) = (t.as_array(), lambda_hat.as_array());
-    let (x, x_hat, x_d, u, u_applied) = (
-        x.as_array(),
-        x_hat.as_array(),
-        x_d.as_array(),
-        u.as_array(),
-        u_applied.as_array(),
-    );
+    let (x, x_hat, x_d, u, u_applied) = (x.as_array(), x_hat.as_array(), x_d.as_array(), u.as_array(), u_applied.as_array());
     let n = t.len();
-    let shapes = [
-        (x.shape(), 4),
-        (x_hat.shape(), 4),
-        (x_d.shape(), 2),
-        (u.shape(), 2),
-        (u_applied.shape(), 2),
-    ];
+    let shapes = [(x.shape(), 4), (x_hat.shape(), 4), (x_d.shape(), 2), (u.shape(), 2), (u_applied.shape(), 2)];
     if lambda_hat.len() != n || shapes.iter().any(|(s, w)| s[0] != n || s[1] != *w) {
-        return Err(heli_error(format!(
-            "metrics_of: arrays must have {n} rows of 4 (x, x_hat) or 2 (x_d, u, u_applied)"
-        )));
+        return Err(heli_error(format!("metrics_of: arrays must have {n} rows of 4 (x, x_hat) or 2 (x_d, u, u_applied)")));
     }
     let mut acc = heli_core::metrics::MetricsAccumulator::new(tf, lam, step);
-    let v2 =
-        |a: &numpy::ndarray::ArrayView2<f64>, i: usize| heli_core::Vec2::new(a[[i, 0]], a[[i, 1]]);
-    let v4 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| {
-        Vec4::new(a[[i, 0]], a[[i, 1]], a[[i, 2]], a[[i, 3]])
-    };
+    let v2 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| heli_core::Vec2::new(a[[i, 0]], a[[i, 1]]);
+    let v4 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| Vec4::new(a[[i, 0]], a[[i, 1]], a[[i, 2]], a[[i, 3]]);
     for i in 0..n {
         let track = v2(&x, i) - v2(&x_d, i);
-        acc.add(
-            t[i],
-            &track,
-            &(v4(&x, i) - v4(&x_hat, i)),
-            lambda_hat[i],
-            &v2(&u, i),
-            &v2(&u_applied, i),
-        );
+        acc.add(t[i], &track, &(v4(&x, i) - v4(&x_hat, i)), lambda_hat[i], &v2(&u, i), &v2(&u_applied, i));
     }
     if let Some(td) = t_diverged {
         acc.mark_diverged(td);
