@@ -80,12 +80,9 @@ class RunReport:
 
 
 def oracle_signals(scenario: Scenario) -> list[str]:
-    """The scenario options that ask for the true state (``"truth"``)."""
-    o, c = scenario.observer, scenario.controller
-    opts = {"observer.e_pos": o.e_pos, "observer.e_vel": o.e_vel,
-            "observer.dead_zone_signal": o.dead_zone_signal, "controller.z1": c.z1,
-            "controller.e5": c.e5, "controller.network_input": c.network_input}
-    return [name for name, v in opts.items() if v == "truth"]
+    """The scenario options that select a signal no sensor gives (the core's
+    list, :attr:`heli.Scenario.oracle_signals`)."""
+    return scenario.oracle_signals
 
 
 def _dead_zone(scenario: Scenario) -> Callable[[float, float], tuple[float, float]]:
@@ -128,7 +125,8 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     loop under SCHED_FIFO (:func:`heli.realtime.pacing.fifo_scheduling`).
     ``substep_gaps``: after a stall (more than 1.5 periods since the previous
     sample) the controller is stepped across the gap at about one period per
-    step on the new measurement, only the last command being written; one
+    step on the reading interpolated linearly from the previous one, only the
+    last command being written; one
     forward-Euler step over a long gap is unstable for the observer gains of
     the paper (P11 = 450 needs steps under 2 / 450 s = 4.4 ms)."""
     import heli
@@ -201,20 +199,26 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                 truth = (r.theta, r.psi, r.theta_dot, r.psi_dot) if needs_truth else None
                 c0 = clock()
                 try:
+                    reading = (r.theta, r.psi, r.theta_dot, r.psi_dot)
                     if substep_gaps and t_prev is not None and t - t_prev > GAP * period:
-                        # a stall: cross the gap in steps of about one period on the new
-                        # measurement, not in one forward-Euler step the observer cannot take
+                        # a stall: cross the gap in steps of about one period, not in one
+                        # forward-Euler step the observer cannot take, on the reading
+                        # interpolated linearly from the last one (a held reading would be a
+                        # step in y, which the measured form's estimator differentiates)
                         n = math.ceil((t - t_prev) / period)
                         for j in range(1, n):
-                            tj = t_prev + j * (t - t_prev) / n
+                            w = j / n
+                            tj = t_prev + w * (t - t_prev)
+                            rj = [a + w * (b - a) for a, b in zip(reading_prev, reading)]
                             gj = (lam1, lam2) if tj > tf else (1.0, 1.0)
-                            ctl.step(tj, (gj[0] * r.theta, gj[1] * r.psi), truth)
+                            ctl.step(tj, (gj[0] * rj[0], gj[1] * rj[1]),
+                                     tuple(rj) if needs_truth else None)
                     u1, u2 = ctl.step(t, y_f, truth)
                 except DivergedError:
                     t_diverged = t
                     raise
                 compute = clock() - c0
-                t_prev = t
+                t_prev, reading_prev = t, reading
                 guard_command(u1, u2, t)
                 v1, v2 = inject(u1, u2) if inject else (u1, u2)
                 v1 = vmax1 if v1 > vmax1 else (-vmax1 if v1 < -vmax1 else v1)

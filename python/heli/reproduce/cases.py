@@ -10,16 +10,17 @@ distinct configuration is simulated once (Cases 1.2, 2.2, 3.1, B and C
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..config import Scenario
+from ..config import PlantParams, Scenario
 from ..presets import preset
 
 __all__ = [
     "SECTION_IV", "SECTION_V", "CONVERGENCE_CASES", "Variant", "VARIANTS", "QUICK_VARIANTS",
     "HALF_STEP", "Run", "Plan", "plan", "SHORT_AFTER_TF", "QUICK_T_END", "QUICK_TF_SCALE",
-    "config_key",
+    "config_key", "EXPERIMENT_CASES", "SIGNAL_CASES", "SWEEP_CASE", "SWEEP_LAM", "SWEEP_TF", "sweep_label",
 ]
 
 #: Section IV simulation cases (Figs. 3-7), in the paper's order.
@@ -34,6 +35,14 @@ SECTION_V = (
     "case_6_1", "case_6_2", "exp_b_proposed", "exp_b_comparison",
     "exp_c_proposed", "exp_c_no_compensation",
 )
+#: The experiment's controller cases (Figs. 12-13).
+EXPERIMENT_CASES = ("exp_b_proposed", "exp_b_comparison", "exp_c_no_compensation")
+#: The cases of the sensor and failure variants of the measured-signal comparison.
+SIGNAL_CASES = ("case_b_proposed", "case_b_comparison", "case_c_no_compensation")
+#: The lambda x Tf sweep of the measured-signal comparison, on one case.
+SWEEP_CASE = "case_b_proposed"
+SWEEP_LAM = (0.3, 0.45, 0.6, 0.75, 0.9)
+SWEEP_TF = (5.0, 10.0, 15.0, 20.0)
 #: The cases checked at half the step (the issue asks for Case B and Case C).
 CONVERGENCE_CASES = ("case_b_proposed", "case_b_comparison", "case_c_no_compensation")
 
@@ -59,6 +68,58 @@ class Variant:
     horizon: str
     #: The README "open choices" row this variant changes.
     choice: str = ""
+    #: "oracle" (the presets as the paper reads them) or "measured" (their
+    #: measured-signal form, ``<case>_measured``).
+    form: str = "oracle"
+    #: The cases it runs (default: every Section IV case).
+    cases: tuple[str, ...] = SECTION_IV
+
+
+_SAT24 = {"saturation.enabled": True, "saturation.limit": 24.0}
+#: The Aero 2's encoders: 2880 (pitch) and 4096 (yaw) counts per revolution (aero2/IO.md).
+_ENCODERS = {"sensor.resolution": (2 * math.pi / 2880, 2 * math.pi / 4096)}
+_NOISE = {"sensor.noise": 1e-3, "sensor.seed": 7}
+
+
+def _signal_variants() -> tuple[Variant, ...]:
+    """The run sets that compare the measured-signal form with the oracle one."""
+    plant = PlantParams.paper()
+    weak = {f"plant.{k}": 0.9 * getattr(plant, k) for k in ("Kpp", "Kpy", "Kyp", "Kyy")}
+    paper_gains = {"observer.P11": 500.0, "observer.P12": 500.0, "observer.P21": 1.0,
+                   "observer.P22": 1.0}
+    few = SIGNAL_CASES
+    sig = "signals"
+    return (
+        Variant("measured", "measured-signal form", {}, sig, "full", form="measured"),
+        Variant("measured_sat24", "measured-signal form, +-24 V saturation", _SAT24, sig,
+                "full", form="measured"),
+        Variant("encoders", "Aero 2 encoder resolution (2880 / 4096 counts per rev)",
+                _ENCODERS, sig, "short", cases=few),
+        Variant("measured_encoders", "measured-signal form, Aero 2 encoder resolution",
+                _ENCODERS, sig, "short", form="measured", cases=few),
+        Variant("noise", "white sensor noise, 1 mrad per integration step", _NOISE, sig,
+                "short", cases=few),
+        Variant("measured_noise", "measured-signal form, white sensor noise 1 mrad", _NOISE,
+                sig, "short", form="measured", cases=few),
+        Variant("unequal", "lambda = (0.6, 0.8): unequal channel faults",
+                {"fault.lam": (0.6, 0.8)}, sig, "short", cases=few),
+        Variant("measured_unequal", "measured-signal form, lambda = (0.6, 0.8)",
+                {"fault.lam": (0.6, 0.8)}, sig, "short", form="measured", cases=few),
+        Variant("input_gain", "actuator 10 % weaker than the model (plant Kpp..Kyy x 0.9)",
+                weak, sig, "short", cases=few),
+        Variant("measured_input_gain", "measured-signal form, actuator 10 % weaker than the "
+                "model", weak, sig, "short", form="measured", cases=few),
+        Variant("measured_dead_zone", "measured-signal form, model dead-zone slopes 10 % "
+                "high (model_dead_zone.br, bl x 1.1)",
+                {"model_dead_zone.br": 1.65, "model_dead_zone.bl": 1.595}, sig, "short",
+                form="measured", cases=few),
+        Variant("measured_paper_gains", "measured-signal form with the paper's observer gains "
+                "(P11 = 500, P21 = 1)", paper_gains, sig, "short", form="measured", cases=few),
+        Variant("measured_no_rate_limit", "measured-signal form, estimator.rate_limit = 0",
+                {"estimator.rate_limit": 0.0}, sig, "short", form="measured", cases=few),
+        Variant("section_v_measured", "Section V experiment settings, simulated, "
+                "measured-signal form", {}, sig, "full", form="measured", cases=EXPERIMENT_CASES),
+    )
 
 
 VARIANTS = (
@@ -84,9 +145,12 @@ VARIANTS = (
             "reading", "short", "RBF centres, width"),
     Variant("alpha1_filter", "controller.alpha1_dot = \"filter\" (command filter, tau = 5 ms)",
             {"controller.alpha1_dot": "filter"}, "reading", "short", "alpha1' in (53)"),
+    # The measured-signal comparison (docs/measured-signals.md): kind "signals",
+    # not part of the claims audit.
+    *_signal_variants(),
 )
 #: The variants of ``--quick`` (fewer, for CI).
-QUICK_VARIANTS = ("main", "sampled_1000", "c2_printed")
+QUICK_VARIANTS = ("main", "sampled_1000", "c2_printed", "measured", "measured_noise", "noise")
 
 #: The convergence check's set: ``simulation.dt`` halved (set in :func:`plan`).
 HALF_STEP = Variant("half_dt", "simulation.dt halved", {}, "check", "full")
@@ -156,8 +220,29 @@ def _horizon(scenario: Scenario, horizon: str, quick: bool) -> Scenario:
 
 def scenario_for(case: str, variant: Variant, quick: bool) -> Scenario:
     """The scenario of one case under one variant."""
-    base = preset(case)
+    base = preset(case if variant.form == "oracle" else f"{case}_measured")
     return _horizon(base, variant.horizon, quick).with_(variant.overrides)
+
+
+def sweep_label(lam: float, tf: float) -> str:
+    """The case label of one point of the lambda x Tf sweep."""
+    return f"lam={lam:g},Tf={tf:g}"
+
+
+def _sweep_sets(out: Plan, keys: dict[str, str], quick: bool) -> None:
+    """lambda x Tf on SWEEP_CASE, oracle and measured, each run to Tf + 6 s."""
+    lams, tfs = ((0.6,), (10.0,)) if quick else (SWEEP_LAM, SWEEP_TF)
+    for form in ("oracle", "measured"):
+        v = Variant(f"sweep_{form}", f"lambda x Tf sweep on {SWEEP_CASE}, {form} signals", {},
+                    "sweep", "short", form=form, cases=())
+        out.sets[v.name] = v
+        for lam in lams:
+            for tf in tfs:
+                sc = scenario_for(SWEEP_CASE, v, False).with_(
+                    {"fault.lam": lam, "fault.Tf": tf, "simulation.t_end": tf + SHORT_AFTER_TF})
+                if quick:
+                    sc = _horizon(sc, "short", True)
+                out.add(v.name, sweep_label(lam, tf), sc, keys)
 
 
 def plan(quick: bool = False) -> Plan:
@@ -169,8 +254,9 @@ def plan(quick: bool = False) -> Plan:
         if variant.name not in wanted:
             continue
         out.sets[variant.name] = variant
-        for case in SECTION_IV:
+        for case in variant.cases:
             out.add(variant.name, case, scenario_for(case, variant, quick), keys)
+    _sweep_sets(out, keys, quick)
     # Section V settings: as configured only (already saturated at 24 V).
     sec5 = Variant("section_v", "Section V experiment settings, simulated", {}, "baseline", "full")
     out.sets[sec5.name] = sec5

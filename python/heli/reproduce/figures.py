@@ -57,7 +57,7 @@ class FigureSpec:
 
     @property
     def rows(self) -> int:
-        return {"observer": 3, "tracking_b": 6, "tracking_c": 4, "variants": 6}[self.kind]
+        return {"observer": 3, "tracking_b": 6, "tracking_c": 4, "variants": 6, "signals": 5}[self.kind]
 
     @property
     def zoom(self) -> tuple[float, float]:
@@ -91,10 +91,14 @@ FIGURES: dict[str, FigureSpec] = {f.name: f for f in (
     FigureSpec("hw_case_b_proposed", "Fig. 6", "Case B, proposed controller: hardware-faithful "
                "variants", "main", ("case_b_proposed",), "variants",
                sets=("main", "sat24", "sampled_1000", "sampled_500")),
+    FigureSpec("signals_case_b", "Fig. 6", "Case B, proposed controller: oracle against "
+               "measured signals", "main", ("case_b_proposed",), "signals",
+               sets=("main", "measured", "measured_sat24")),
 )}
 
 _SET_LABELS = {"main": "continuous, unsaturated", "sat24": "+-24 V saturation",
-               "sampled_1000": "sampled 1000 Hz", "sampled_500": "sampled 500 Hz"}
+               "sampled_1000": "sampled 1000 Hz", "sampled_500": "sampled 500 Hz",
+               "measured": "measured signals", "measured_sat24": "measured, +-24 V"}
 
 
 def pixel_size(spec: FigureSpec) -> tuple[int, int]:
@@ -237,6 +241,9 @@ def _rows(spec: FigureSpec, lines: list[Line]) -> list[tuple]:
         return tracking + u_rows
     applied = [(_u_applied(0), "u1 applied, O(sat(u1)) (V)", {"symlog": True}),
                (_u_applied(1), "u2 applied, O(sat(u2)) (V)", {"symlog": True})]
+    if spec.kind == "signals":
+        lam = lines[0][1].scenario.fault.lam[0]
+        return [(_lam, "lambda_hat (-)", {"band": lam})] + errors + u_rows
     return errors + u_rows + applied  # variants
 
 
@@ -253,6 +260,10 @@ def _caption(spec: FigureSpec) -> str:
                      f"Aero 2 range), logarithmic beyond, so the spikes at start-up and at Tf fit.")
     if spec.kind == "variants":
         parts.append("Rows 3-4: the command; rows 5-6: what reaches the plant, O(sat(u)).")
+    if spec.kind == "signals":
+        parts.append("Oracle: the paper's signals (true errors, true dead-zone output). Measured: "
+                     "y_f and the command only, fault law replaced by the regressor estimator "
+                     "(docs/measured-signals.md).")
     return " ".join(parts)
 
 
@@ -263,7 +274,7 @@ def draw(spec: FigureSpec, results: dict[str, Result], out_dir: str | os.PathLik
     # drawing thread while the simulations run in others.
     from matplotlib.figure import Figure
 
-    if spec.kind == "variants":
+    if spec.kind in ("variants", "signals"):
         lines = [(_SET_LABELS.get(s, s), results[s]) for s in spec.sets if s in results]
     else:
         lines = [(_setting_label(results[c], c), results[c]) for c in spec.cases]
@@ -285,7 +296,7 @@ def draw(spec: FigureSpec, results: dict[str, Result], out_dir: str | os.PathLik
     axes[-1, 1].set_xlabel("t - Tf (s)" if relative else "t (s)")
     axes[0, 0].set_title("whole run", fontsize=10)
     axes[0, 1].set_title("zoom on the fault instant", fontsize=10)
-    heading = f"Beyond {spec.paper}" if spec.kind == "variants" else f"{spec.paper} counterpart"
+    heading = f"Beyond {spec.paper}" if spec.kind in ("variants", "signals") else f"{spec.paper} counterpart"
     fig.text(0.5, 1 - 0.1 / height, f"{heading} - {spec.title}", ha="center",
              va="top", fontsize=12, weight="bold")
     fig.text(0.5, 1 - 0.4 / height, spec.banner, ha="center", va="top", fontsize=10,

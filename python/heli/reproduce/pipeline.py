@@ -64,7 +64,7 @@ class Outcome:
 
 def figure_inputs(spec: FigureSpec, p: Plan) -> dict[str, str]:
     """Figure key (a case, or a run set for kind "variants") -> run id."""
-    if spec.kind == "variants":
+    if spec.kind in ("variants", "signals"):
         return {s: p.index[(s, spec.cases[0])] for s in spec.sets if (s, spec.cases[0]) in p.index}
     return {c: p.index[(spec.run_set, c)] for c in spec.cases}
 

@@ -11,6 +11,7 @@ from .audit import Finding, fmt
 from .claims import CLAIMS
 from .cases import SHORT_AFTER_TF
 from .figures import FIGURES
+from .signals import signals_section
 from .rules import ACCURATE_FRACTION, CONVERGENCE_FLOOR, CONVERGENCE_TOL, THRESHOLDS
 
 if TYPE_CHECKING:
@@ -211,6 +212,7 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         *_table(("claim", "verdict", "measured"),
                 [(f.text, f.verdict, f.summary) for f in o.findings_v.values()]), "",
         *_claim_sections(o, o.findings_v, False),
+        "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",
         "## Convergence: half the step", "", *_convergence(o), "",
         "## Runs and time", "", *_timing(o), "",
         "## Regenerating a figure", "",
@@ -222,7 +224,7 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "`heli.reproduce.load_runfile(path).runs[ID]` is the `heli.Scenario`.", "",
         "## Files", "",
         *(f"- `{name}.png`, `{name}.svg`: "
-          f"{'beyond' if spec.kind == 'variants' else 'counterpart of'} {spec.paper}, {spec.title}"
+          f"{'beyond' if spec.kind in ('variants', 'signals') else 'counterpart of'} {spec.paper}, {spec.title}"
           + (" (simulation of the experiment's settings)" if spec.run_set == "section_v" else "")
           for name, spec in FIGURES.items()),
         "- `metrics.csv`, `metrics.md`: every metric of every run",
