@@ -119,6 +119,10 @@ def _signal_variants() -> tuple[Variant, ...]:
                 {"estimator.rate_limit": 0.0}, sig, "short", form="measured", cases=few),
         Variant("section_v_measured", "Section V experiment settings, simulated, "
                 "measured-signal form", {}, sig, "full", form="measured", cases=EXPERIMENT_CASES),
+        Variant("section_v_measured_matched", "Section V settings, simulated, measured-signal "
+                "form with the model set to the plant (PlantParams.aero2)",
+                {"model": PlantParams.aero2()}, sig, "full", form="measured",
+                cases=EXPERIMENT_CASES),
     )
 
 

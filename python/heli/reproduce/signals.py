@@ -29,7 +29,8 @@ PAIRS = (
     ("section_v", "section_v_measured", "Section V settings, simulated"),
 )
 #: Measured-form variants without an oracle counterpart (the oracle uses none of it).
-FAILURES = ("measured_dead_zone", "measured_paper_gains", "measured_no_rate_limit")
+FAILURES = ("measured_dead_zone", "measured_paper_gains", "measured_no_rate_limit",
+            "section_v_measured_matched")
 
 
 def _table(headers, rows) -> list[str]:
