@@ -196,9 +196,10 @@ REALTIME = heli.preset("exp_b_proposed_measured").with_({
 
 
 def test_virtual_aero2_runs_the_measured_form_without_truth(tmp_path) -> None:
-    """The loop needs no truth and stops safely. lambda_hat's accuracy is
-    printed, not asserted: on a loaded machine the wall-clock loop's irregular
-    sample times and stalls move it (docs/measured-signals.md §6)."""
+    """The loop needs no truth, estimates lambda and stops safely. The band is
+    10 %, not the simulation's 2 %: the wall-clock loop's stalls (crossed on an
+    interpolated reading under the held command) still move lambda_hat
+    (docs/measured-signals.md §6)."""
     b = VirtualAero2(REALTIME, rate_noise=0.01, seed=2)
     safety = SafetyLimits.for_scenario(REALTIME, watchdog_s=5.0, overrun_budget=None)
     report = run(REALTIME, b, 4.0, 500.0, tmp_path / "run.helilog", safety=safety)
@@ -211,6 +212,20 @@ def test_virtual_aero2_runs_the_measured_form_without_truth(tmp_path) -> None:
     print(f"\nlambda_hat over the last second: {r.lambda_hat[late].min():.3f}.."
           f"{r.lambda_hat[late].max():.3f} (lambda = {REALTIME.fault.lam[0]}); "
           f"missed periods {report.timing['missed_periods']}")
-    assert r.lambda_hat[late].mean() < 0.95  # the fault was seen
+    lam = REALTIME.fault.lam[0]
+    assert abs(r.lambda_hat[late].mean() - lam) < 0.1 * lam
     assert np.abs(r.u_applied).max() <= 24.0
     assert b.last_write == (0.0, 0.0) and b.last_enable is False
+
+
+def test_a_held_step_returns_the_held_command_and_advances_under_it() -> None:
+    s = heli.preset("case_b_proposed_measured")
+    a, b = heli.controller(s), heli.controller(s)
+    for ctl in (a, b):
+        ctl.step(0.0, (0.01, 0.02))
+    assert a.step(1e-3, (0.011, 0.021), hold=(3.0, -2.0)) == (3.0, -2.0)
+    b.step(1e-3, (0.011, 0.021))
+    ua, ub = a.step(2e-3, (0.012, 0.022)), b.step(2e-3, (0.012, 0.022))
+    assert ua != ub  # the observer advanced under a different input
+    with pytest.raises(heli.HeliError, match="hold"):
+        a.step(3e-3, (0.0, 0.0), hold=(math.nan, 0.0))

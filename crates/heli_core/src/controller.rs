@@ -176,12 +176,29 @@ impl<const N: usize> Controller<N> {
 
     /// Evaluate at time t with measurement `y_f` and, for oracle signals, the
     /// true state `truth`; writes the state derivative into `dc`.
+    #[inline]
     pub fn evaluate(
         &mut self,
         t: f64,
         c: &ControllerState<N>,
         y_f: &Vec2,
         truth: &Vec4,
+        dc: &mut ControllerState<N>,
+    ) -> ControlOutput {
+        self.evaluate_with(t, c, y_f, truth, None, dc)
+    }
+
+    /// [`Self::evaluate`], or, with `held = Some(u)`, the state derivative
+    /// under a command u that is already applied (a real-time loop crossing a
+    /// stall, when the plant kept the last command): the laws see u instead of
+    /// a new control, and u is returned.
+    pub fn evaluate_with(
+        &mut self,
+        t: f64,
+        c: &ControllerState<N>,
+        y_f: &Vec2,
+        truth: &Vec4,
+        held: Option<&Vec2>,
         dc: &mut ControllerState<N>,
     ) -> ControlOutput {
         let (obs, ctrl, model) = (&self.obs, &self.ctrl, &self.model);
@@ -237,7 +254,7 @@ impl<const N: usize> Controller<N> {
             Alpha1Dot::Filter => {
                 let alpha1_dot = (alpha1 - c.alpha1_f) / ctrl.filter_tau;
                 let gamma = gamma_base - alpha1_dot;
-                (ctrl.control(&b_hat_inv, &z2, &gamma, c.zeta_hat), gamma)
+                (held.copied().unwrap_or_else(|| ctrl.control(&b_hat_inv, &z2, &gamma, c.zeta_hat)), gamma)
             }
             Alpha1Dot::Analytic => {
                 // alpha1' = -c1 (x2 - xd') - e5' + xd'' with x2 = x_hat2 + e5 (45).
@@ -251,9 +268,10 @@ impl<const N: usize> Controller<N> {
                     }
                     VelocityError::Zero => (Vec2::zeros(), Mat2::zeros()),
                 };
-                let mut u = Vec2::zeros();
+                let mut u = held.copied().unwrap_or_else(Vec2::zeros);
                 let mut gamma = gamma_base;
-                for _ in 0..ctrl.alpha1_iterations {
+                let passes = if held.is_some() { 1 } else { ctrl.alpha1_iterations };
+                for _ in 0..passes {
                     let e5_dot = match ctrl.e5 {
                         VelocityError::Truth => {
                             let o = self.observed_input(&u);
@@ -262,7 +280,9 @@ impl<const N: usize> Controller<N> {
                         VelocityError::Zero => Vec2::zeros(),
                     };
                     gamma = gamma_base - (alpha1_dot_free - e5_dot);
-                    u = ctrl.control(&b_hat_inv, &z2, &gamma, c.zeta_hat);
+                    if held.is_none() {
+                        u = ctrl.control(&b_hat_inv, &z2, &gamma, c.zeta_hat);
+                    }
                 }
                 (u, gamma)
             }

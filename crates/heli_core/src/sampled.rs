@@ -61,6 +61,20 @@ impl<const N: usize> SampledController<N> {
     /// One sample: advance the state over `t - t_prev` with the previous rate
     /// (forward Euler), then evaluate the control at `t`.
     pub fn step(&mut self, t: f64, y_f: &Vec2, truth: &Vec4) -> Result<ControlOutput, StepError> {
+        self.step_with(t, y_f, truth, None)
+    }
+
+    /// A sample at which the plant still has the command `u` (crossing a
+    /// stall): the state advances as in [`Self::step`], and the next interval's
+    /// rate is evaluated under `u`, which is returned.
+    pub fn step_held(&mut self, t: f64, y_f: &Vec2, truth: &Vec4, u: &Vec2) -> Result<ControlOutput, StepError> {
+        if !u.iter().all(|v| v.is_finite()) {
+            return Err(StepError::NonFiniteInput);
+        }
+        self.step_with(t, y_f, truth, Some(u))
+    }
+
+    fn step_with(&mut self, t: f64, y_f: &Vec2, truth: &Vec4, held: Option<&Vec2>) -> Result<ControlOutput, StepError> {
         if !(t.is_finite() && y_f.iter().all(|v| v.is_finite()) && truth.iter().all(|v| v.is_finite())) {
             return Err(StepError::NonFiniteInput);
         }
@@ -70,7 +84,7 @@ impl<const N: usize> SampledController<N> {
             Some(t_prev) => return Err(StepError::TimeNotIncreasing(t_prev, t)),
         }
         self.t_prev = Some(t);
-        let out = self.controller.evaluate(t, &self.state, y_f, truth, &mut self.rate);
+        let out = self.controller.evaluate_with(t, &self.state, y_f, truth, held, &mut self.rate);
         if out.u.iter().all(|v| v.is_finite()) {
             Ok(out)
         } else {

@@ -52,8 +52,18 @@ impl Controller {
 
     /// One sample: `t` in s (increasing), `y_measured` the (possibly faulty)
     /// pitch and yaw in rad; returns the command (u1, u2) in V.
-    #[pyo3(signature = (t, y_measured, truth=None))]
-    fn step(&mut self, t: f64, y_measured: (f64, f64), truth: Option<[f64; 4]>) -> PyResult<(f64, f64)> {
+    ///
+    /// `hold = (u1, u2)`: the plant still has this command (a loop crossing a
+    /// stall in period-sized steps); the controller advances under it and
+    /// returns it unchanged.
+    #[pyo3(signature = (t, y_measured, truth=None, hold=None))]
+    fn step(
+        &mut self,
+        t: f64,
+        y_measured: (f64, f64),
+        truth: Option<[f64; 4]>,
+        hold: Option<(f64, f64)>,
+    ) -> PyResult<(f64, f64)> {
         let truth = match (self.needs_truth, truth) {
             (true, Some(x)) => Vec4::from(x),
             (false, None) => Vec4::zeros(),
@@ -69,14 +79,18 @@ impl Controller {
             }
         };
         let y = Vec2::new(y_measured.0, y_measured.1);
-        match with_ctl!(&mut self.inner, c => c.step(t, &y, &truth)) {
+        let result = match hold {
+            None => with_ctl!(&mut self.inner, c => c.step(t, &y, &truth)),
+            Some((u1, u2)) => with_ctl!(&mut self.inner, c => c.step_held(t, &y, &truth, &Vec2::new(u1, u2))),
+        };
+        match result {
             Ok(out) => Ok((out.u[0], out.u[1])),
             Err(StepError::TimeNotIncreasing(prev, now)) => {
                 Err(heli_error(format!("t must increase: got t = {now} after t = {prev}")))
             }
-            Err(StepError::NonFiniteInput) => {
-                Err(heli_error(format!("non-finite input to step(): t = {t}, y_measured = {y_measured:?}")))
-            }
+            Err(StepError::NonFiniteInput) => Err(heli_error(format!(
+                "non-finite input to step(): t = {t}, y_measured = {y_measured:?}, hold = {hold:?}"
+            ))),
             Err(StepError::NonFiniteOutput) => Err(diverged_error(format!("the controller diverged at t = {t}"))),
         }
     }

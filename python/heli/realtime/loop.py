@@ -125,7 +125,8 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     loop under SCHED_FIFO (:func:`heli.realtime.pacing.fifo_scheduling`).
     ``substep_gaps``: after a stall (more than 1.5 periods since the previous
     sample) the controller is stepped across the gap at about one period per
-    step on the reading interpolated linearly from the previous one, only the
+    step on the reading interpolated linearly from the previous one and under
+    the command the plant kept (``Controller.step(..., hold=)``), only the
     last command being written; one
     forward-Euler step over a long gap is unstable for the observer gains of
     the paper (P11 = 450 needs steps under 2 / 450 s = 4.4 ms)."""
@@ -183,6 +184,7 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
             gc.disable()  # no collector pauses inside the loop; it allocates no cycles
             pacer.begin()
             t_first, t_prev, next_status = None, None, 0.0
+            u_last = (0.0, 0.0)  # the controller's last command, which the plant holds
             period = 1.0 / rate_hz
             while True:
                 pacer.wait()
@@ -204,7 +206,8 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                         # a stall: cross the gap in steps of about one period, not in one
                         # forward-Euler step the observer cannot take, on the reading
                         # interpolated linearly from the last one (a held reading would be a
-                        # step in y, which the measured form's estimator differentiates)
+                        # step in y, which the measured form's estimator differentiates) and
+                        # under the command the plant actually kept (hold=)
                         n = math.ceil((t - t_prev) / period)
                         for j in range(1, n):
                             w = j / n
@@ -212,13 +215,13 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                             rj = [a + w * (b - a) for a, b in zip(reading_prev, reading)]
                             gj = (lam1, lam2) if tj > tf else (1.0, 1.0)
                             ctl.step(tj, (gj[0] * rj[0], gj[1] * rj[1]),
-                                     tuple(rj) if needs_truth else None)
+                                     tuple(rj) if needs_truth else None, hold=u_last)
                     u1, u2 = ctl.step(t, y_f, truth)
                 except DivergedError:
                     t_diverged = t
                     raise
                 compute = clock() - c0
-                t_prev, reading_prev = t, reading
+                t_prev, reading_prev, u_last = t, reading, (u1, u2)
                 guard_command(u1, u2, t)
                 v1, v2 = inject(u1, u2) if inject else (u1, u2)
                 v1 = vmax1 if v1 > vmax1 else (-vmax1 if v1 < -vmax1 else v1)
