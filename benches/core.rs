@@ -30,6 +30,20 @@ fn sampled_1khz() -> Scenario {
     sc
 }
 
+/// Case B at 1 kHz in measured-signal form (the options `heli.measured` sets).
+fn measured_1khz() -> Scenario {
+    use heli_core::config::*;
+    let mut sc = sampled_1khz();
+    sc.estimator.law = FaultLaw::Regressor;
+    sc.observer.e_pos = PositionError::Innovation;
+    sc.observer.e_vel = ObserverVelocityError::Innovation;
+    sc.observer.dead_zone_signal = DeadZoneSignal::Nominal;
+    sc.controller.e5 = VelocityError::Zero;
+    sc.controller.network_input = NetworkInput::Estimate;
+    (sc.observer.p11, sc.observer.p12, sc.observer.p21, sc.observer.p22) = (60.0, 60.0, 900.0, 900.0);
+    sc
+}
+
 /// One benchmark: a name and a closure timing `iters` iterations.
 type Bench = (&'static str, Box<dyn FnMut(u64) -> Duration>);
 
@@ -113,6 +127,13 @@ fn benches() -> Vec<Bench> {
     let mut rt = Box::new(SampledController::<256>::new(&sampled_1khz()).expect("valid"));
     let mut t = 0.0;
     out.push(("real-time controller step (SampledController::step)", timed(move || {
+        t += 1e-3;
+        black_box(rt.step(t, &y, &x).ok());
+    })));
+
+    let mut rt = Box::new(SampledController::<256>::new(&measured_1khz()).expect("valid"));
+    let mut t = 0.0;
+    out.push(("real-time controller step, measured form (regressor estimator)", timed(move || {
         t += 1e-3;
         black_box(rt.step(t, &y, &x).ok());
     })));
