@@ -68,8 +68,28 @@ impl Buffers {
     }
 }
 
+/// The measured-signal form (the options `heli.measured` sets), with sensor
+/// noise and rounding: the regressor estimator and the noise source.
+fn measured(mut sc: Scenario) -> Scenario {
+    use heli_core::config::*;
+    sc.estimator.law = FaultLaw::Regressor;
+    sc.observer.e_pos = PositionError::Innovation;
+    sc.observer.e_vel = ObserverVelocityError::Innovation;
+    sc.observer.dead_zone_signal = DeadZoneSignal::Nominal;
+    sc.controller.e5 = VelocityError::Zero;
+    sc.controller.network_input = NetworkInput::Estimate;
+    sc.sensor.noise = [1e-3; 2];
+    sc.sensor.resolution = [2e-3; 2];
+    sc
+}
+
 fn check_simulator<const N: usize>(mode: Mode) {
-    let sc = scenario(mode, N);
+    check_scenario::<N>(scenario(mode, N));
+    check_scenario::<N>(measured(scenario(mode, N)));
+}
+
+fn check_scenario<const N: usize>(sc: Scenario) {
+    let mode = sc.simulation.mode;
     let mut sim = Box::new(Simulator::<N>::new(&sc).unwrap());
     let mut buffers = Buffers::new(sim.records_remaining());
     let mut record = buffers.record();
@@ -99,14 +119,19 @@ fn sampled_step_and_rollout_do_not_allocate() {
 
 #[test]
 fn realtime_controller_step_does_not_allocate() {
-    let sc = scenario(Mode::Sampled, 256);
-    let mut ctl = Box::new(SampledController::<256>::new(&sc).unwrap());
-    let n = allocations_during(|| {
-        for k in 0..100 {
-            let t = k as f64 * 1e-3;
-            let x = Vec4::new(0.01 * t, 0.0, 0.0, 0.0);
-            ctl.step(t, &Vec2::new(x[0], x[1]), &x).unwrap();
-        }
-    });
-    assert_eq!(n, 0, "{n} heap allocations in SampledController::step");
+    for sc in [scenario(Mode::Sampled, 256), measured(scenario(Mode::Sampled, 256))] {
+        let mut ctl = Box::new(SampledController::<256>::new(&sc).unwrap());
+        let n = allocations_during(|| {
+            for k in 0..100 {
+                let t = k as f64 * 1e-3;
+                let x = Vec4::new(0.01 * t, 0.0, 0.0, 0.0);
+                if k % 10 == 5 {
+                    ctl.step_held(t, &Vec2::new(x[0], x[1]), &x, &Vec2::new(1.0, -1.0)).unwrap();
+                } else {
+                    ctl.step(t, &Vec2::new(x[0], x[1]), &x).unwrap();
+                }
+            }
+        });
+        assert_eq!(n, 0, "{n} heap allocations in SampledController::step");
+    }
 }
