@@ -14,9 +14,12 @@ defaults (the ``case_b_proposed`` values) by hand, for runs without ``heli``.
 Closed-loop state (one flat vector, integrated by classical RK4 with step dt)::
 
     y = [x (4), x_hat (4), h_hat, W_obs (N x 2, row-major), zeta_hat,
-         W3 (N x 2, row-major), alpha1_f (2), Omega_f]
+         W3 (N x 2, row-major), alpha1_f (2), Omega_f, Fy (4), Fphi (4)]
 
-The control u is recomputed inside every RK4 stage from that stage's state.
+(Fy = [q1_1, q1_2, q2_1, q2_2] and Fphi = [p1_1, p1_2, p2_1, p2_2] are the
+filters of the regressor estimator.) The control u is recomputed inside every
+RK4 stage from that stage's state; the sensor noise n is drawn at t = 0 and
+after every RK4 step and held over the step (all four stages).
 
 Readings taken where docs/model.md leaves room:
 
@@ -37,7 +40,23 @@ Readings taken where docs/model.md leaves room:
 - RK4 stage times are t_k + dt/2 and t_k + dt with t_k = k*dt (not (k+1)*dt);
   this matters only for the fault switch when a stage lands within an ulp of Tf.
 - States a controller does not use (W3 for the comparison, Omega_f for the
-  others, alpha1_f in the analytic mode) have zero derivative.
+  others, alpha1_f in the analytic mode, Fy and Fphi with estimator.law =
+  "paper") have zero derivative.
+- h_c (the projected h_hat) replaces h_hat everywhere in the evaluation,
+  including alpha1(0) for the filter's initial value; the leakage term
+  r2 h_hat of (33) only runs with law = "paper", where h_c = h_hat.
+- The measurement y_f = lam(t) (Q(x1) + n) is used wherever y_f appears (the
+  innovation, z1, the network input "estimate", (33), the regressor filters,
+  the initial Fy and alpha1_f) and is what y_f records; the truth modes use
+  the true x1.
+- Q rounds half away from zero (docs/model.md says only "round").
+- Noise: one Box-Muller pair per draw (two SplitMix64 outputs, u1 first),
+  channel 0 gets the cos, channel 1 the sin; the generator is drawn whatever
+  sigma is. The draw at t = 0 is the one used by the initial state and the
+  first step.
+- Regressor estimator: phi takes the same O_obs(u) of the final u as the
+  observer; z uses the measured y_f of the stage; the estimator is one
+  common scalar (dot products over the channels).
 """
 
 from __future__ import annotations
@@ -49,7 +68,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["simulate_reference", "default_scenario", "ClosedLoop"]
+__all__ = ["simulate_reference", "default_scenario", "ClosedLoop", "SplitMix64"]
 
 
 # --------------------------------------------------------------------------
@@ -63,6 +82,44 @@ def _vec(value, n: int = 2) -> np.ndarray:
     if a.shape != (n,):
         raise ValueError(f"expected a scalar or a length-{n} vector, got shape {a.shape}")
     return a.copy()
+
+
+_MASK64 = (1 << 64) - 1
+
+
+class SplitMix64:
+    """SplitMix64 (docs/model.md "Sensor fault ... and the sensors"), uint64
+    arithmetic on Python ints masked to 64 bits."""
+
+    def __init__(self, seed: int):
+        self.state = int(seed) & _MASK64
+
+    def next(self) -> int:
+        self.state = (self.state + 0x9E3779B97F4A7C15) & _MASK64
+        z = self.state
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+        return z ^ (z >> 31)
+
+    def uniform(self) -> float:
+        """((next >> 11) + 1) / 2^53, in (0, 1]."""
+        return ((self.next() >> 11) + 1) / 9007199254740992.0
+
+    def normal_pair(self) -> np.ndarray:
+        """Box-Muller: sqrt(-2 ln u1) [cos(2 pi u2), sin(2 pi u2)], u1 drawn first."""
+        u1 = self.uniform()
+        u2 = self.uniform()
+        r = math.sqrt(-2.0 * math.log(u1))
+        a = 2.0 * math.pi * u2
+        return np.array([r * math.cos(a), r * math.sin(a)])
+
+
+def _round_half_away(v: float) -> float:
+    """round(v) with ties away from zero, as C's round() (v - trunc(v) is exact)."""
+    t = math.trunc(v)
+    if abs(v - t) >= 0.5:
+        t += math.copysign(1.0, v)
+    return float(t)
 
 
 def _choice(value, allowed, key):
@@ -181,6 +238,31 @@ def fault_gain(lam: np.ndarray, Tf: float, t: float) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+class Sensor:
+    """The sensors of docs/model.md: y_f = lam(t) (Q(x1) + n)."""
+
+    noise: np.ndarray
+    resolution: np.ndarray
+    seed: int
+
+    def quantise(self, x1: np.ndarray) -> np.ndarray:
+        """Q(x1) = q round(x1 / q) per channel; q = 0 leaves the channel alone."""
+        out = np.array(x1, dtype=float)
+        for j in range(2):
+            q = self.resolution[j]
+            if q != 0.0:
+                out[j] = q * _round_half_away(out[j] / q)
+        return out
+
+    def generator(self) -> SplitMix64:
+        return SplitMix64(self.seed)
+
+    def draw(self, gen: SplitMix64) -> np.ndarray:
+        """n = sigma g, g a Box-Muller pair."""
+        return self.noise * gen.normal_pair()
+
+
+@dataclass(frozen=True)
 class Reference:
     """x_d = offset + amplitude sin(omega t + phase) and its first two derivatives."""
 
@@ -253,6 +335,18 @@ class ClosedLoop:
             hr=_vec(dz["hr"]), hl=_vec(dz["hl"]),
         )
 
+        mdz = cfg["model_dead_zone"]
+        # O_nom: the saturation (known limits), then (8) with [model_dead_zone]
+        self.act_nom = Actuator(
+            sat_enabled=bool(sat["enabled"]), limit=_vec(sat["limit"]),
+            dz_enabled=bool(mdz["enabled"]), br=_vec(mdz["br"]), bl=_vec(mdz["bl"]),
+            hr=_vec(mdz["hr"]), hl=_vec(mdz["hl"]),
+        )
+
+        sen = cfg["sensor"]
+        self.sensor = Sensor(noise=_vec(sen["noise"]), resolution=_vec(sen["resolution"]),
+                             seed=int(sen["seed"]))
+
         self.lam = _vec(cfg["fault"]["lam"])
         self.Tf = float(cfg["fault"]["Tf"])
 
@@ -281,8 +375,8 @@ class ClosedLoop:
         self.x_hat0 = _vec(o["x_hat0"], 4)
         self.h_law = _choice(o["h_law"], ("corrected", "printed"), "observer.h_law")
         self.e_pos = _choice(o["e_pos"], ("truth", "innovation"), "observer.e_pos")
-        self.e_vel = _choice(o["e_vel"], ("truth", "zero"), "observer.e_vel")
-        self.dz_signal = _choice(o["dead_zone_signal"], ("truth", "command"),
+        self.e_vel = _choice(o["e_vel"], ("truth", "zero", "innovation"), "observer.e_vel")
+        self.dz_signal = _choice(o["dead_zone_signal"], ("truth", "command", "nominal"),
                                  "observer.dead_zone_signal")
 
         c = cfg["controller"]
@@ -308,6 +402,21 @@ class ClosedLoop:
         self.net_input = _choice(c["network_input"], ("truth", "estimate"),
                                  "controller.network_input")
 
+        est = cfg["estimator"]
+        self.est_law = _choice(est["law"], ("paper", "regressor"), "estimator.law")
+        self.omega_f = float(est["omega_f"])
+        self.est_gamma = float(est["gamma"])
+        self.kappa = float(est["kappa"])
+        self.lam_min, self.lam_max = float(est["lam_min"]), float(est["lam_max"])
+        self.rate_limit = float(est["rate_limit"])
+        self.aw_tau = float(est["antiwindup_tau"])
+        # the model's degree-1 terms d = [Dpp/a12, Dyy/a22(0)], k = [Ksp/a12, 0]
+        md = self.model
+        ml2 = md.m * md.l * md.l
+        a12, a22_0 = md.Jp + ml2, md.Jy + ml2
+        self.d_est = np.array([md.Dpp / a12, md.Dyy / a22_0])
+        self.k_est = np.array([md.Ksp / a12, 0.0])
+
         # state layout
         self.i_x = slice(0, 4)
         self.i_xh = slice(4, 8)
@@ -317,11 +426,15 @@ class ClosedLoop:
         self.i_w3 = slice(10 + 2 * n, 10 + 4 * n)
         self.i_a1f = slice(10 + 4 * n, 12 + 4 * n)
         self.i_om = 12 + 4 * n
-        self.size = 13 + 4 * n
+        self.i_fy = slice(13 + 4 * n, 17 + 4 * n)
+        self.i_fphi = slice(17 + 4 * n, 21 + 4 * n)
+        self.size = 21 + 4 * n
 
     # ---- initial state ------------------------------------------------
-    def initial_state(self) -> np.ndarray:
-        """x0, x_hat0, h0, W_obs = 0, zeta0, W3 = 0, alpha1_f = alpha1(0), omega0."""
+    def initial_state(self, n: np.ndarray | None = None) -> np.ndarray:
+        """x0, x_hat0, h0, W_obs = 0, zeta0, W3 = 0, alpha1_f = alpha1(0), omega0,
+        Fy = [y_f(0), 0, 0], Fphi = 0; n is the noise drawn at t = 0."""
+        n = np.zeros(2) if n is None else n
         sim = self.cfg["simulation"]
         y = np.zeros(self.size)
         y[self.i_x] = _vec(sim["x0"], 4)
@@ -329,13 +442,27 @@ class ClosedLoop:
         y[self.i_h] = self.h0
         y[self.i_zeta] = self.zeta0
         y[self.i_om] = self.omega0
-        y[self.i_a1f] = self._alpha1(0.0, y)
+        y[self.i_a1f] = self._alpha1(0.0, y, n)
+        fy = np.zeros(4)
+        fy[:2] = self.measure(0.0, y[self.i_x], n)
+        y[self.i_fy] = fy
         return y
 
-    def _alpha1(self, t: float, y: np.ndarray) -> np.ndarray:
+    def measure(self, t: float, x: np.ndarray, n: np.ndarray) -> np.ndarray:
+        """y_f = lam(t) (Q(x1) + n) (18), (21) with the sensors of docs/model.md."""
+        return fault_gain(self.lam, self.Tf, t) * (self.sensor.quantise(x[:2]) + n)
+
+    def h_c(self, h: float) -> float:
+        """The h_hat the evaluation uses: h_hat ("paper") or
+        clamp(h_hat, 1/lam_max, 1/lam_min) ("regressor")."""
+        if self.est_law == "paper":
+            return h
+        return min(max(h, 1.0 / self.lam_max), 1.0 / self.lam_min)
+
+    def _alpha1(self, t: float, y: np.ndarray, n: np.ndarray) -> np.ndarray:
         """alpha1 = -c1 z1 - e5_c + x_d' of (48), with z1 of (43) (step 5-6)."""
-        x, xh, h = y[self.i_x], y[self.i_xh], y[self.i_h]
-        yf = fault_gain(self.lam, self.Tf, t) * x[:2]
+        x, xh, h = y[self.i_x], y[self.i_xh], self.h_c(y[self.i_h])
+        yf = self.measure(t, x, n)
         xd, xd1, _ = self.ref(t)
         x1c = h * yf if self.z1_mode == "hhat_yf" else x[:2]
         z1 = x1c - xd
@@ -343,13 +470,16 @@ class ClosedLoop:
         return -self.c1 * z1 - e5c + xd1
 
     # ---- one evaluation -----------------------------------------------
-    def evaluate(self, t: float, y: np.ndarray):
+    def evaluate(self, t: float, y: np.ndarray, n: np.ndarray | None = None):
         """f(t, y) of the closed loop; returns (y', u) with u the control (55)/(65).
+        n is the sensor noise held over the current step.
 
         Steps follow docs/model.md "One evaluation of the controller".
         """
         N = self.N
-        x, xh, h = y[self.i_x], y[self.i_xh], y[self.i_h]
+        n = np.zeros(2) if n is None else n
+        x, xh, h_hat = y[self.i_x], y[self.i_xh], y[self.i_h]
+        h = self.h_c(h_hat)  # h_c: "h_hat" below means h_c throughout
         W_obs = y[self.i_wo].reshape(N, 2)
         zeta = y[self.i_zeta]
         W3 = y[self.i_w3].reshape(N, 2)
@@ -358,14 +488,19 @@ class ClosedLoop:
         x1, x2, xh1, xh2 = x[:2], x[2:], xh[:2], xh[2:]
 
         # sensor (18), (21)
-        yf = fault_gain(self.lam, self.Tf, t) * x1
+        yf = self.measure(t, x, n)
         # 1. reference
         xd, xd1, xd2 = self.ref(t)
         # 2. innovation, output injection of (22)-(23)
         nu = h * yf - xh1
         # 3. errors of (27) used by (33)-(35)
         e_pos = x1 - xh1 if self.e_pos == "truth" else nu
-        e_vel = x2 - xh2 if self.e_vel == "truth" else np.zeros(2)
+        if self.e_vel == "truth":
+            e_vel = x2 - xh2
+        elif self.e_vel == "innovation":
+            e_vel = nu
+        else:
+            e_vel = np.zeros(2)
         # 4. observer network (26)
         S1 = rbf(xh, self.C_obs, self.w_obs)
         dA_hat = W_obs.T @ S1
@@ -400,11 +535,18 @@ class ClosedLoop:
         z2z2 = z2 @ z2
         B_inv_z2 = B_hat_inv @ z2
 
+        def o_obs(u):
+            """8. the dead-zone signal seen by the observer."""
+            if self.dz_signal == "truth":
+                return self.act.applied(u)
+            if self.dz_signal == "nominal":
+                return self.act_nom.applied(u)
+            return u
+
         def pass_(u):
             """One pass u -> (x_hat2'(u) of (23), alpha1'(u), gamma(u) of (53)/(66),
             U(u) = the control (55)/(65) built on that gamma)."""
-            # 8. the dead-zone signal seen by the observer
-            o = self.act.applied(u) if self.dz_signal == "truth" else u
+            o = o_obs(u)
             xh2_dot = xh2_free + B_hat @ o
             # 10. alpha1'
             if self.alpha1_dot_mode == "filter":
@@ -446,7 +588,7 @@ class ClosedLoop:
         dy[4:6] = xh1_dot
         dy[6:8] = xh2_dot
         # (33)
-        if self.kind != "no_fault_compensation":
+        if self.kind != "no_fault_compensation" and self.est_law == "paper":
             P11, P12 = self.P1
             P21, P22 = self.P2
             pos = P11 * e_pos[0] * yf[0] + P12 * e_pos[1] * yf[1]
@@ -455,6 +597,27 @@ class ClosedLoop:
                 dy[self.i_h] = self.r1 * (pos + vel) - self.r2 * h
             else:
                 dy[self.i_h] = self.r1 * pos + vel - self.r2 * h
+        elif self.kind != "no_fault_compensation":
+            # the regressor estimator (docs/model.md "The regressor estimator")
+            Fy, Fphi = y[self.i_fy], y[self.i_fphi]
+            q1, q2 = Fy[:2], Fy[2:]
+            p1, p2 = Fphi[:2], Fphi[2:]
+            w = self.omega_f
+            phi = A_hat + self.d_est * xh2 + self.k_est * xh1 + B_hat @ o_obs(u)
+            q2_dot = w * w * (yf - q1) - 2.0 * w * q2
+            p2_dot = w * w * (phi - p1) - 2.0 * w * p2
+            z = q2_dot + self.d_est * q2 + self.k_est * q1
+            psi = p1
+            lam_c = 1.0 / h
+            eps = z - lam_c * psi
+            g = self.est_gamma * (psi @ eps) / (1.0 + self.kappa * (psi @ psi))
+            if self.rate_limit > 0.0:
+                g = min(max(g, -self.rate_limit), self.rate_limit)
+            if (h <= 1.0 / self.lam_max and g > 0.0) or (h >= 1.0 / self.lam_min and g < 0.0):
+                g = 0.0
+            dy[self.i_h] = -h * h * g + (h - h_hat) / self.aw_tau
+            dy[self.i_fy] = np.concatenate([q2, q2_dot])
+            dy[self.i_fphi] = np.concatenate([p2, p2_dot])
         # (34)-(35)
         dW_obs = self.Lam_obs[None, :] * (np.outer(S1, e_vel) - self.lam_obs[None, :] * W_obs)
         dy[self.i_wo] = dW_obs.ravel()
@@ -470,8 +633,9 @@ class ClosedLoop:
             dy[self.i_a1f] = a1d
         return dy, u
 
-    def record(self, t: float, y: np.ndarray, u: np.ndarray) -> dict:
-        """The recorded signals at (t, y) given the first-stage control u."""
+    def record(self, t: float, y: np.ndarray, u: np.ndarray, n: np.ndarray) -> dict:
+        """The recorded signals at (t, y) given the first-stage control u and the
+        noise n held over the step from t; lambda_hat = 1/h_c."""
         x = y[self.i_x]
         return {
             "x": x.copy(),
@@ -479,8 +643,8 @@ class ClosedLoop:
             "x_d": self.ref(t)[0],
             "u": u,
             "u_applied": self.act.applied(u),
-            "y_f": fault_gain(self.lam, self.Tf, t) * x[:2],
-            "lambda_hat": 1.0 / y[self.i_h],
+            "y_f": self.measure(t, x, n),
+            "lambda_hat": 1.0 / self.h_c(y[self.i_h]),
             "zeta_hat": y[self.i_zeta],
         }
 
@@ -512,28 +676,31 @@ def simulate_reference(cfg: dict) -> dict[str, np.ndarray]:
     n_rec = int(round(t_end / record_dt)) + 1
 
     loop = ClosedLoop(cfg)
-    y = loop.initial_state()
+    gen = loop.sensor.generator()
+    noise = loop.sensor.draw(gen)  # drawn at t = 0
+    y = loop.initial_state(noise)
     rec = {k: [] for k in ("t", "x", "x_hat", "x_d", "u", "u_applied", "y_f",
                            "lambda_hat", "zeta_hat")}
 
-    def store(t, y, u):
+    def store(t, y, u, n):
         rec["t"].append(t)
-        for k, v in loop.record(t, y, u).items():
+        for k, v in loop.record(t, y, u, n).items():
             rec[k].append(v)
 
     half = 0.5 * dt
     for k in range(n_steps):
         t = k * dt
-        k1, u = loop.evaluate(t, y)
+        k1, u = loop.evaluate(t, y, noise)
         if k % stride == 0:
-            store(t, y, u)
-        k2, _ = loop.evaluate(t + half, y + half * k1)
-        k3, _ = loop.evaluate(t + half, y + half * k2)
-        k4, _ = loop.evaluate(t + dt, y + dt * k3)
+            store(t, y, u, noise)
+        k2, _ = loop.evaluate(t + half, y + half * k1, noise)
+        k3, _ = loop.evaluate(t + half, y + half * k2, noise)
+        k4, _ = loop.evaluate(t + dt, y + dt * k3, noise)
         y = y + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        noise = loop.sensor.draw(gen)  # after every step, held over the next
     t = n_steps * dt
-    _, u = loop.evaluate(t, y)
-    store(t, y, u)
+    _, u = loop.evaluate(t, y, noise)
+    store(t, y, u, noise)
 
     out = {k: np.asarray(v, dtype=float) for k, v in rec.items()}
     assert out["t"].shape == (n_rec,)
@@ -556,6 +723,8 @@ _DEFAULTS = {
     "model": dict(_PAPER_PLANT),
     "dead_zone": {"enabled": True, "br": [1.5, 1.5], "bl": [1.45, 1.45],
                   "hr": [0.5, 0.5], "hl": [-0.4, -0.4]},
+    "model_dead_zone": {"enabled": True, "br": [1.5, 1.5], "bl": [1.45, 1.45],
+                        "hr": [0.5, 0.5], "hl": [-0.4, -0.4]},
     "saturation": {"enabled": False, "limit": [24.0, 24.0]},
     "fault": {"lam": [0.6, 0.6], "Tf": 10.0},
     "rbf": {
@@ -582,6 +751,10 @@ _DEFAULTS = {
         "alpha1_iterations": 3, "filter_tau": 0.005, "z1": "hhat_yf", "e5": "truth",
         "network_input": "truth",
     },
+    "estimator": {"law": "paper", "omega_f": 10.0, "gamma": 100.0, "kappa": 1.0,
+                  "lam_min": 0.2, "lam_max": 1.0, "rate_limit": 5.0,
+                  "antiwindup_tau": 0.01},
+    "sensor": {"noise": [0.0, 0.0], "resolution": [0.0, 0.0], "seed": 0},
     "reference": {"amplitude": [0.28, 0.33], "omega": [1.0, 1.0],
                   "phase": [0.0, 0.0], "offset": [0.0, 0.0]},
     "simulation": {"t_end": 30.0, "dt": 1e-4, "mode": "continuous",

@@ -9,7 +9,10 @@ about the model -- check the reference against docs/model.md first.
 
 The scenarios are ``case_b_proposed`` shortened to 2 s (one to 0.9 s), plus variations
 that switch each option of docs/model.md; most put the fault inside the
-horizon (fault.Tf = 1 s), where the loop is most sensitive.
+horizon (fault.Tf = 1 s), where the loop is most sensitive. The measured-signal
+variants start from the ``*_measured`` presets (regressor estimator, nominal
+dead zone, innovation errors) and the sensor variants switch on rounding and
+noise.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ _HERE = str(Path(__file__).resolve().parent)
 if _HERE not in sys.path:
     sys.path.insert(0, _HERE)
 
-from reference_impl import default_scenario, simulate_reference  # noqa: E402
+from reference_impl import SplitMix64, default_scenario, simulate_reference  # noqa: E402
 
 # --------------------------------------------------------------------------
 # tolerances
@@ -35,7 +38,8 @@ from reference_impl import default_scenario, simulate_reference  # noqa: E402
 #: max |ref| of that column. Both sides are the same RK4 in double precision;
 #: only round-off differs (summation order, the "fast" exp, libm ulps), and
 #: the closed loop propagates it. Measured against the Rust core on the cases
-#: below: <= 2e-13 in general, 1.5e-11 in the most sensitive case
+#: below: <= 2e-13 in general (<= 2e-12 for the measured form with sensor
+#: noise and rounding), 1.5e-11 in the most sensitive case
 #: (alpha1_dot = "filter" across the fault, where alpha1'/tau amplifies). The
 #: reference against itself with a relative 2e-16 perturbation of every state
 #: and derivative evaluation gives the same picture (<= 3e-12). 1e-9 keeps a
@@ -100,8 +104,24 @@ def _aero2_overrides(heli) -> dict:
     return out
 
 
+#: A model dead zone that differs from the true one in every parameter.
+_MODEL_DEAD_ZONE = {
+    "model_dead_zone.br": [1.4, 1.6],
+    "model_dead_zone.bl": [1.5, 1.3],
+    "model_dead_zone.hr": [0.45, 0.55],
+    "model_dead_zone.hl": [-0.35, -0.5],
+}
+
+#: The measured form over 0.8 s with the fault at 0.3 s: the regressor
+#: estimator gets 0.5 s after the fault (lambda_hat reaches ~0.56). The one
+#: variant longer than T_END_VARIANT.
+MEASURED_FAULT = {"simulation.t_end": 0.8, "fault.Tf": 0.3}
+
+#: Aero 2 encoder resolution (2 pi / 2048 rad) on pitch, 1 mrad on yaw.
+_RESOLUTION = [2.0 * math.pi / 2048.0, 1e-3]
+
 #: name -> overrides of case_b_proposed (dotted keys of docs/scenario.md),
-#: or a callable heli -> overrides.
+#: a callable heli -> overrides, or a pair (preset name, overrides).
 CASES = {
     "proposed": {},
     "proposed_fault": FAULT,
@@ -169,6 +189,59 @@ CASES = {
         "simulation.t_end": 0.9,
     },
     "aero2_fault": lambda heli: {**_aero2_overrides(heli), **FAULT},
+    # ---- the measured-signal options -------------------------------------
+    "e_vel_innovation_fault": {"observer.e_vel": "innovation", **FAULT},
+    "dead_zone_nominal_fault": {"observer.dead_zone_signal": "nominal",
+                                **_MODEL_DEAD_ZONE, **FAULT},
+    # the regressor estimator (with its rate limit, projection at lam_max = 1)
+    "measured_fault": ("case_b_proposed_measured", MEASURED_FAULT),
+    # no rate limit: lambda_hat hits the floor lam_min right after the fault,
+    # where the projection and the anti-windup term act
+    "measured_no_rate_limit_fault": ("case_b_proposed_measured",
+                                     {"estimator.rate_limit": 0.0, **FAULT}),
+    # other estimator gains and bounds (lambda_hat starting at 0.9), the
+    # stiffness term k, a wrong model dead zone and saturation in O_nom
+    "measured_estimator_options_fault": ("case_b_proposed_measured", {
+        "observer.h0": 1.0 / 0.9,
+        "estimator.lam_max": 0.95,
+        "estimator.lam_min": 0.3,
+        "estimator.omega_f": 8.0,
+        "estimator.gamma": 60.0,
+        "estimator.kappa": 0.5,
+        "estimator.rate_limit": 3.0,
+        "estimator.antiwindup_tau": 0.02,
+        "saturation.enabled": True,
+        "saturation.limit": [24.0, 20.0],
+        "plant.Ksp": 0.01,
+        "model.Ksp": 0.01,
+        **_MODEL_DEAD_ZONE,
+        **FAULT,
+    }),
+    # the estimator is off with no_fault_compensation (h_hat stays at h0)
+    "measured_no_fault_compensation_fault": ("case_b_proposed_measured", {
+        "controller.kind": "no_fault_compensation", **FAULT}),
+    "comparison_measured_fault": ("case_b_comparison_measured", FAULT),
+    # the sensors
+    "sensor_resolution_fault": {"sensor.resolution": _RESOLUTION, **FAULT},
+    "sensor_noise_fault": {"sensor.noise": [1e-3, 2e-3], "sensor.seed": 12345, **FAULT},
+    # ... in the measured form; phi of the regressor takes O_obs, here the true
+    # dead zone, not the (different) model dead zone
+    "measured_sensor_noise_resolution_fault": ("case_b_proposed_measured", {
+        "observer.dead_zone_signal": "truth",
+        **_MODEL_DEAD_ZONE,
+        "sensor.noise": [5e-4, 1e-3],
+        "sensor.resolution": _RESOLUTION,
+        "sensor.seed": 7,
+        **FAULT,
+    }),
+}
+
+#: Cases where the regressor estimator must actually move: min lambda_hat of
+#: the reference below this (lambda_hat starts at 1; the fault is 0.6).
+LAMBDA_MOVES = {
+    "measured_fault": 0.7,
+    "measured_no_rate_limit_fault": 0.7,
+    "comparison_measured_fault": 0.7,
 }
 
 
@@ -181,6 +254,9 @@ def heli():
 
 def _scenario(heli, case):
     overrides = CASES[case]
+    preset = "case_b_proposed"
+    if isinstance(overrides, tuple):
+        preset, overrides = overrides
     if callable(overrides):
         overrides = overrides(heli)
     if case in FULL_HORIZON:
@@ -189,7 +265,7 @@ def _scenario(heli, case):
         horizon = {"simulation.t_end": T_END_VARIANT}
         if overrides.get("fault.Tf") == FAULT["fault.Tf"]:
             overrides = {**overrides, "fault.Tf": 0.3}
-    return heli.preset("case_b_proposed").with_({**horizon, **overrides})
+    return heli.preset(preset).with_({**horizon, **overrides})
 
 
 def _relative_errors(actual, expected) -> np.ndarray:
@@ -225,6 +301,9 @@ def test_rust_matches_reference(heli, case):
             failures.append(f"{name}: relative error {np.array2string(err, precision=2)} "
                             f"> {rtol:g} (worst at t = {ref['t'][k]:.4f})")
     assert not failures, "\n".join(failures + ["all:"] + report)
+    if case in LAMBDA_MOVES:
+        assert np.min(ref["lambda_hat"]) < LAMBDA_MOVES[case], (
+            f"the estimator hardly moves: min lambda_hat = {np.min(ref['lambda_hat']):.3f}")
 
 
 def test_reference_matches_documented_defaults(heli):
@@ -293,3 +372,33 @@ def test_reference_fault_record():
     np.testing.assert_array_equal(out["y_f"][~after], out["x"][~after, :2])
     np.testing.assert_allclose(out["y_f"][after], 0.6 * out["x"][after, :2], rtol=1e-15)
     assert math.isfinite(out["lambda_hat"][-1]) and out["lambda_hat"][-1] < 1.0
+
+
+def test_reference_splitmix64_and_box_muller():
+    """SplitMix64 against the published reference outputs (Vigna's splitmix64.c),
+    and the Box-Muller pairs of docs/model.md are standard normals."""
+    assert SplitMix64(0).next() == 0xE220A8397B1DCDAF
+    gen = SplitMix64(1234567)
+    assert [gen.next() for _ in range(5)] == [
+        6457827717110365317, 3203168211198807973, 9817491932198370423,
+        4593380528125082431, 16408922859458223821]
+    gen = SplitMix64(42)
+    g = np.array([gen.normal_pair() for _ in range(20000)])
+    assert np.all(np.abs(g.mean(axis=0)) < 0.03)
+    assert np.all(np.abs(g.std(axis=0) - 1.0) < 0.03)
+    assert abs(np.corrcoef(g.T)[0, 1]) < 0.03
+
+
+def test_reference_sensor_record():
+    """y_f = lam (Q(x1) + n): rounding to the resolution, noise of the given size."""
+    q = [1e-3, 2e-3]
+    out = simulate_reference(default_scenario(**{"simulation.t_end": 0.05,
+                                                 "sensor.resolution": q}))
+    k = np.round(out["y_f"] / q)
+    np.testing.assert_allclose(out["y_f"], k * q, rtol=0, atol=1e-15)
+    assert np.all(np.abs(out["y_f"] - out["x"][:, :2]) <= 0.5 * np.array(q) + 1e-15)
+    sigma = np.array([1e-3, 2e-3])
+    out = simulate_reference(default_scenario(**{"simulation.t_end": 0.05,
+                                                 "sensor.noise": sigma.tolist()}))
+    n = (out["y_f"] - out["x"][:, :2]) / sigma
+    assert np.all(np.abs(n) < 6.0) and np.all(np.std(n, axis=0) > 0.5)

@@ -72,7 +72,9 @@ impl EstimatorConfig {
         if self.rate_limit > 0.0 {
             g = g.clamp(-self.rate_limit, self.rate_limit);
         }
-        if (lam >= self.lam_max && g > 0.0) || (lam <= self.lam_min && g < 0.0) {
+        // Projection, tested on h (clamped to exactly its bounds) so that 1/h
+        // rounding cannot miss a bound.
+        if (h <= 1.0 / self.lam_max && g > 0.0) || (h >= 1.0 / self.lam_min && g < 0.0) {
             g = 0.0;
         }
         EstimatorRates { filt_y: dy, filt_phi: dphi, h_hat: -h * h * g + (h - h_raw) / self.antiwindup_tau }

@@ -276,7 +276,10 @@ impl Scenario {
         self.estimator.validate()?;
         self.sensor.validate()?;
         let e = &self.estimator;
-        if e.law == FaultLaw::Regressor && !(e.lam_min..=e.lam_max).contains(&(1.0 / self.observer.h0)) {
+        // 1/h0 within the interval, to rounding (h0 = 1/lam_max is legal).
+        let lam0 = 1.0 / self.observer.h0;
+        let slack = 1e-12;
+        if e.law == FaultLaw::Regressor && !(e.lam_min * (1.0 - slack)..=e.lam_max * (1.0 + slack)).contains(&lam0) {
             return Err(ConfigError::new(
                 "observer.h0",
                 self.observer.h0,
