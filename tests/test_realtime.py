@@ -128,13 +128,13 @@ class FakeController:
     def needs_truth(self) -> bool:
         return self.real.needs_truth
 
-    def step(self, t, y, truth=None):
+    def step(self, t, y, truth=None, hold=None):
         self.n += 1
         if self.n >= 20:
             if self.how == "nan":
                 return (math.nan, 0.0)
             raise DivergedError(f"the controller diverged at t = {t}")
-        return self.real.step(t, y, truth)
+        return self.real.step(t, y, truth, hold=hold)
 
     def state(self):
         return self.real.state()
@@ -203,6 +203,46 @@ def test_a_stall_is_crossed_in_substeps(tmp_path) -> None:
     # one forward-Euler step over 0.1 s (P11 dt = 45) throws x_hat off by ~0.3 rad
     assert np.abs(r.observer_error[i + 1: i + 20, :2]).max() < 0.01
     assert r.meta["substep_gaps"] is True
+
+
+class RecordingController:
+    """The real controller, keeping every call's (t, y, hold) and result."""
+
+    def __init__(self, real) -> None:
+        self.real, self.calls = real, []
+
+    @property
+    def needs_truth(self) -> bool:
+        return self.real.needs_truth
+
+    def step(self, t, y, truth=None, hold=None):
+        u = self.real.step(t, y, truth, hold=hold)
+        self.calls.append((t, y, hold, u))
+        return u
+
+    def state(self):
+        return self.real.state()
+
+
+def test_a_stall_is_crossed_under_the_held_command_on_interpolated_readings(
+        monkeypatch, tmp_path) -> None:
+    real, made = heli.controller, []
+    monkeypatch.setattr(heli, "controller", lambda s: made.append(RecordingController(real(s)))
+                        or made[-1])
+    run(SECTION_V, Faulty(SECTION_V, "stall", at=150), 0.8, 500.0, tmp_path / "h.helilog",
+        safety=RELAXED)
+    calls = made[0].calls
+    held = [k for k, c in enumerate(calls) if c[2] is not None]
+    assert len(held) >= 40  # 0.1 s at 500 Hz
+    first, last = held[0], held[-1]
+    before, after = calls[first - 1], calls[last + 1]
+    assert all(calls[k][2] == before[3] for k in held)  # the command written before the stall
+    assert after[2] is None
+    for k in held:  # readings on the line between the two real samples
+        w = (calls[k][0] - before[0]) / (after[0] - before[0])
+        for j in range(2):
+            expect = before[1][j] + w * (after[1][j] - before[1][j])
+            assert abs(calls[k][1][j] - expect) < 1e-9
 
 
 def test_a_scenario_without_oracle_signals_needs_no_truth(tmp_path) -> None:

@@ -50,10 +50,12 @@ class FigureSpec:
     title: str
     run_set: str
     cases: tuple[str, ...]
-    kind: str           # "observer", "tracking_b", "tracking_c", "variants"
+    kind: str           # "observer", "tracking_b", "tracking_c", "variants", "signals"
     banner: str = _SIM_IV
-    #: for kind "variants": the run sets compared on cases[0]
+    #: for kinds "variants" and "signals": the run sets compared on cases[0]
     sets: tuple[str, ...] = ()
+    #: their legend labels, where not the default of _SET_LABELS
+    labels: tuple[tuple[str, str], ...] = ()
 
     @property
     def rows(self) -> int:
@@ -93,7 +95,8 @@ FIGURES: dict[str, FigureSpec] = {f.name: f for f in (
                sets=("main", "sat24", "sampled_1000", "sampled_500")),
     FigureSpec("signals_case_b", "Fig. 6", "Case B, proposed controller: oracle against "
                "measured signals", "main", ("case_b_proposed",), "signals",
-               sets=("main", "measured", "measured_sat24")),
+               sets=("main", "measured", "measured_sat24"),
+               labels=(("main", "oracle signals (the paper's)"),)),
 )}
 
 _SET_LABELS = {"main": "continuous, unsaturated", "sat24": "+-24 V saturation",
@@ -275,7 +278,8 @@ def draw(spec: FigureSpec, results: dict[str, Result], out_dir: str | os.PathLik
     from matplotlib.figure import Figure
 
     if spec.kind in ("variants", "signals"):
-        lines = [(_SET_LABELS.get(s, s), results[s]) for s in spec.sets if s in results]
+        labels = {**_SET_LABELS, **dict(spec.labels)}
+        lines = [(labels.get(s, s), results[s]) for s in spec.sets if s in results]
     else:
         lines = [(_setting_label(results[c], c), results[c]) for c in spec.cases]
     relative = len({r.scenario.fault.Tf for _, r in lines}) > 1
