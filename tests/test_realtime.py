@@ -232,17 +232,24 @@ def test_a_stall_is_crossed_under_the_held_command_on_interpolated_readings(
     run(SECTION_V, Faulty(SECTION_V, "stall", at=150), 0.8, 500.0, tmp_path / "h.helilog",
         safety=RELAXED)
     calls = made[0].calls
-    held = [k for k, c in enumerate(calls) if c[2] is not None]
-    assert len(held) >= 40  # 0.1 s at 500 Hz
-    first, last = held[0], held[-1]
-    before, after = calls[first - 1], calls[last + 1]
-    assert all(calls[k][2] == before[3] for k in held)  # the command written before the stall
-    assert after[2] is None
-    for k in held:  # readings on the line between the two real samples
-        w = (calls[k][0] - before[0]) / (after[0] - before[0])
-        for j in range(2):
-            expect = before[1][j] + w * (after[1][j] - before[1][j])
-            assert abs(calls[k][1][j] - expect) < 1e-9
+    # the runs of held steps: the forced stall, and any the machine added
+    gaps, k = [], 0
+    while k < len(calls):
+        if calls[k][2] is None:
+            k += 1
+            continue
+        start = k
+        while calls[k][2] is not None:
+            k += 1
+        gaps.append((start, k))  # calls[start:k] held; calls[k] the new sample
+    assert max(stop - start for start, stop in gaps) >= 40  # 0.1 s at 500 Hz
+    for start, stop in gaps:
+        before, after = calls[start - 1], calls[stop]
+        for t, y, hold, _ in calls[start:stop]:
+            assert hold == before[3]  # the command written before the stall
+            w = (t - before[0]) / (after[0] - before[0])  # on the line between the samples
+            for j in range(2):
+                assert abs(y[j] - (before[1][j] + w * (after[1][j] - before[1][j]))) < 1e-9
 
 
 def test_a_scenario_without_oracle_signals_needs_no_truth(tmp_path) -> None:
