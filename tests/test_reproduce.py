@@ -67,6 +67,26 @@ def test_each_claim_has_a_verdict_line(quick) -> None:
     assert "heli reproduce --figure" in report  # how to regenerate a figure
 
 
+def test_report_sets_each_measured_run_beside_its_oracle_twin(quick) -> None:
+    report = (quick / "REPORT.md").read_text()
+    section = report.split("## Measured signals against the oracle")[1].split("\n## ")[0]
+    rows = [line for line in section.splitlines()
+            if line.startswith("| ") and ("| oracle |" in line or "| measured |" in line)]
+    oracle = [r for r in rows if "| oracle |" in r]
+    measured = [r for r in rows if "| measured |" in r]
+    assert oracle and len(measured) >= len(oracle)
+    # the numbers are this run's: the measured B proposed row carries its metrics
+    import csv
+
+    from heli.reproduce.cases import plan
+    rid = plan(quick=True).index[("measured", "case_b_proposed")]
+    with open(quick / "metrics.csv") as f:
+        row = next(r for r in csv.DictReader(f) if r["run"] == rid)
+    cells = next(r for r in measured if "B proposed" in r).split(" | ")
+    assert cells[3] == f"{float(row['lambda_settle_time']):.2f}"
+    assert "lambda x Tf sweep" in section
+
+
 def test_metrics_table_has_one_row_per_run(quick) -> None:
     lines = (quick / "metrics.csv").read_text().splitlines()
     header = lines[0].split(",")

@@ -28,6 +28,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         return 0
     from .pipeline import reproduce
     from .report import TARGET_S, time_by_set
+    from .signals import summary_line
 
     command = f"heli reproduce --out {args.out}" + (" --quick" if args.quick else "")
     outcome = reproduce(args.out, quick=args.quick, workers=args.workers, command=command)
@@ -37,6 +38,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     print("\n".join(_verdict_lines(outcome)))
     conv = "pass" if all(r.passed for r in outcome.convergence) else "FAIL (see REPORT.md)"
     print(f"half-step check: {conv}")
+    print(summary_line(outcome))
     wall = time.perf_counter() - start
     target = "within" if wall <= TARGET_S else "OVER"
     print(f"wall time {wall:.1f} s (CPU {outcome.cpu_s:.1f} s), {target} the {TARGET_S:g} s target")

@@ -13,7 +13,7 @@ from .cases import SWEEP_CASE, SWEEP_LAM, SWEEP_TF, sweep_label
 if TYPE_CHECKING:
     from .pipeline import Outcome
 
-__all__ = ["signals_section", "PAIRS", "FAILURES"]
+__all__ = ["signals_section", "summary_line", "PAIRS", "FAILURES"]
 
 #: The core's settle band (metrics.rs SETTLE_BAND), for the text.
 SETTLE_BAND = 0.02
@@ -136,6 +136,16 @@ def _sweep(o: Outcome) -> list[str]:
         "Tracking RMS after Tf, worse channel, mrad:", "", *_table(heads, grid["post"]), "",
         "Peak |u| (command), worse channel, V:", "", *_table(heads, grid["peak"]), "",
     ]
+
+
+def summary_line(o: Outcome) -> str:
+    """One line for the command's output: where the measured form's lambda_hat settles."""
+    lines = []
+    for name in ("measured", "measured_input_gain", "section_v_measured"):
+        if name in o.store.plan.sets:
+            yes, no = _converged(o, name)
+            lines.append(f"{name}: {len(yes)} of {len(yes) + len(no)}")
+    return "measured-signal form, lambda_hat settles in: " + ("; ".join(lines) or "not run")
 
 
 def signals_section(o: Outcome) -> list[str]:
