@@ -30,7 +30,8 @@ fn sampled_1khz() -> Scenario {
     sc
 }
 
-/// Case B at 1 kHz in measured-signal form (the options `heli.measured` sets).
+/// Case B at 1 kHz in measured-signal form (the options `heli.measured` sets:
+/// keep in step with `MEASURED_OPTIONS` in python/heli/measured_form.py).
 fn measured_1khz() -> Scenario {
     use heli_core::config::*;
     let mut sc = sampled_1khz();
@@ -117,26 +118,38 @@ fn benches() -> Vec<Bench> {
     ));
 
     let mut sim = Box::new(Simulator::<256>::new(&case_b()).expect("valid"));
-    out.push(("closed-loop RK4 step, continuous (Case B)", timed(move || black_box(sim.advance()).then_some(()).unwrap_or(()))));
+    out.push((
+        "closed-loop RK4 step, continuous (Case B)",
+        timed(move || black_box(sim.advance()).then_some(()).unwrap_or(())),
+    ));
 
     let mut sim = Box::new(Simulator::<256>::new(&sampled_1khz()).expect("valid"));
-    out.push(("sampled-mode period at 1 kHz (controller + 10 plant sub-steps)", timed(move || {
-        black_box(sim.advance());
-    })));
+    out.push((
+        "sampled-mode period at 1 kHz (controller + 10 plant sub-steps)",
+        timed(move || {
+            black_box(sim.advance());
+        }),
+    ));
 
     let mut rt = Box::new(SampledController::<256>::new(&sampled_1khz()).expect("valid"));
     let mut t = 0.0;
-    out.push(("real-time controller step (SampledController::step)", timed(move || {
-        t += 1e-3;
-        black_box(rt.step(t, &y, &x).ok());
-    })));
+    out.push((
+        "real-time controller step (SampledController::step)",
+        timed(move || {
+            t += 1e-3;
+            black_box(rt.step(t, &y, &x).ok());
+        }),
+    ));
 
     let mut rt = Box::new(SampledController::<256>::new(&measured_1khz()).expect("valid"));
     let mut t = 0.0;
-    out.push(("real-time controller step, measured form (regressor estimator)", timed(move || {
-        t += 1e-3;
-        black_box(rt.step(t, &y, &x).ok());
-    })));
+    out.push((
+        "real-time controller step, measured form (regressor estimator)",
+        timed(move || {
+            t += 1e-3;
+            black_box(rt.step(t, &y, &x).ok());
+        }),
+    ));
     out
 }
 

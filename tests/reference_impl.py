@@ -433,7 +433,7 @@ class ClosedLoop:
     # ---- initial state ------------------------------------------------
     def initial_state(self, n: np.ndarray | None = None) -> np.ndarray:
         """x0, x_hat0, h0, W_obs = 0, zeta0, W3 = 0, alpha1_f = alpha1(0), omega0,
-        Fy = [y_f(0), 0, 0], Fphi = 0; n is the noise drawn at t = 0."""
+        Fy = [y_f(0), 0, 0], Fphi = [h0 k y_f(0), 0, 0]; n is the noise drawn at t = 0."""
         n = np.zeros(2) if n is None else n
         sim = self.cfg["simulation"]
         y = np.zeros(self.size)
@@ -446,6 +446,9 @@ class ClosedLoop:
         fy = np.zeros(4)
         fy[:2] = self.measure(0.0, y[self.i_x], n)
         y[self.i_fy] = fy
+        fphi = np.zeros(4)
+        fphi[:2] = self.h0 * self.k_est * fy[:2]
+        y[self.i_fphi] = fphi
         return y
 
     def measure(self, t: float, x: np.ndarray, n: np.ndarray) -> np.ndarray:

@@ -172,6 +172,8 @@ def test_sensor_resolution_rounds_the_reading() -> None:
     ("sensor.resolution", (0.0, -1.0), "sensor.resolution[1]"),
     ("model_dead_zone.br", 0.0, "model_dead_zone.br[0]"),
     ("observer.h0", 10.0, "observer.h0"),
+    ("estimator.omega_f", 2e4, "estimator.omega_f"),
+    ("estimator.antiwindup_tau", 5e-5, "estimator.antiwindup_tau"),
 ])
 def test_bad_measured_settings_name_the_field(path, value, field) -> None:
     with pytest.raises(ConfigError) as info:
@@ -230,3 +232,22 @@ def test_a_held_step_returns_the_held_command_and_advances_under_it() -> None:
     assert ua != ub  # the observer advanced under a different input
     with pytest.raises(heli.HeliError, match="hold"):
         a.step(3e-3, (0.0, 0.0), hold=(math.nan, 0.0))
+
+
+def test_a_start_away_from_zero_is_at_rest_for_the_estimator() -> None:
+    """The filters start at rest at the first measurement, F phi included
+    (model.md), so a start at theta = 0.3 rad with a pitch stiffness in the
+    model does not move lambda_hat before the fault."""
+    s = heli.preset("exp_b_proposed_measured").with_({
+        "model": heli.PlantParams.aero2(), "simulation.x0": (0.3, 0.0, 0.0, 0.0),
+        "simulation.t_end": 1.0})
+    r = heli.simulate(s)
+    assert r.lambda_hat.min() > 0.99, r.lambda_hat.min()
+
+
+def test_sampled_filters_need_a_short_enough_period() -> None:
+    with pytest.raises(ConfigError) as info:
+        heli.preset("case_b_proposed_measured").with_({
+            "simulation.mode": "sampled", "simulation.sample_rate": 50.0,
+            "simulation.record_dt": 0.02, "estimator.omega_f": 60.0})
+    assert info.value.field == "estimator.omega_f" and "1 / step" in str(info.value)

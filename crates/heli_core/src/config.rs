@@ -438,7 +438,7 @@ pub struct EstimatorConfig {
     pub lam_max: f64,
     /// Largest |lambda_hat'| (1/s); 0 = no limit. The fault is a step in y_f,
     /// which the filter turns into a transient of size `omega_f^2 |dy|`; the
-    /// unlimited law follows it at hundreds of 1/s (`docs/measured-signals.md` §3).
+    /// unlimited law follows it at hundreds of 1/s (`docs/measured-signals.md` §5).
     pub rate_limit: f64,
     /// Time constant (s) that returns an integrated h_hat which stepped past
     /// the projection bounds to them (anti-windup of a discrete step).

@@ -128,6 +128,11 @@ impl<const N: usize> Controller<N> {
         1.0 / self.h_used(c.h_hat)
     }
 
+    /// h_hat as the controller uses it (projected for the regressor law).
+    pub fn h_hat(&self, c: &ControllerState<N>) -> f64 {
+        self.h_used(c.h_hat)
+    }
+
     /// The initial state; `alpha1_f` starts at alpha1(t0) so the command
     /// filter begins at rest.
     pub fn initial_state(&self, t0: f64, y_f: &Vec2, truth: &Vec4) -> ControllerState<N> {
@@ -136,7 +141,7 @@ impl<const N: usize> Controller<N> {
         c.h_hat = self.obs.h0;
         c.zeta_hat = self.ctrl.zeta0;
         c.omega_f = self.ctrl.omega0;
-        (c.filt_y, c.filt_phi) = self.estimator.initial_filters(y_f);
+        (c.filt_y, c.filt_phi) = self.estimator.initial_filters(y_f, &self.linear.1, self.obs.h0);
         c.alpha1_f = self.virtual_control(&self.reference.eval(t0), &c, y_f, truth).2;
         c
     }

@@ -4,7 +4,8 @@
 //! command (through the observer's dead-zone signal) and the model.
 //!
 //! In measured coordinates `y = lam x1` the plant obeys
-//! `y'' + d y' + k y = lam phi + eps` (model.md's (M)), with `d`, `k` the
+//! `y'' + d y' + k y = lam phi + eps` (docs/measured-signals.md §2-§3; the
+//! exact statement is docs/model.md, "The regressor estimator"), with `d`, `k` the
 //! model's degree-1 terms and `phi = A(x) + d x2 + k x1 + B(x) O(u)` what the
 //! model predicts in physical units. Filtering both sides by
 //! `F(s) = omega_f^2 / (s + omega_f)^2` gives the static regression
@@ -38,10 +39,12 @@ impl EstimatorConfig {
         h_raw.clamp(1.0 / self.lam_max, 1.0 / self.lam_min)
     }
 
-    /// The filters' initial state for a first measurement `y0`: `F y = y0`
-    /// at rest, `F phi = 0` (the history before t0 taken as rest at y0).
-    pub fn initial_filters(&self, y0: &Vec2) -> (Vec4, Vec4) {
-        (Vec4::new(y0[0], y0[1], 0.0, 0.0), Vec4::zeros())
+    /// The filters' initial state for a first measurement `y0`, the history
+    /// before t0 taken as rest at y0: `F y = y0` and `F phi = h0 k y0`, what
+    /// the model predicts at rest (`phi = k x1`), so that `eps(0) = 0`.
+    pub fn initial_filters(&self, y0: &Vec2, k: &Vec2, h0: f64) -> (Vec4, Vec4) {
+        let phi0 = k.component_mul(y0) * h0;
+        (Vec4::new(y0[0], y0[1], 0.0, 0.0), Vec4::new(phi0[0], phi0[1], 0.0, 0.0))
     }
 
     /// Derivatives of the filters and of h_hat. One lambda for both channels

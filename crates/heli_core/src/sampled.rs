@@ -48,6 +48,11 @@ impl<const N: usize> SampledController<N> {
         self.controller.lambda_hat(&self.state)
     }
 
+    /// h_hat as the controller uses it (projected for the regressor law).
+    pub fn h_hat(&self) -> f64 {
+        self.controller.h_hat(&self.state)
+    }
+
     /// See [`Controller::oracle_signals`].
     pub fn oracle_signals(&self) -> impl Iterator<Item = (&'static str, bool)> + '_ {
         self.controller.oracle_signals()

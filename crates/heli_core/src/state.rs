@@ -72,11 +72,6 @@ impl<const N: usize> ControllerState<N> {
         }
     }
 
-    /// lambda_hat = 1 / h_hat.
-    pub fn lambda_hat(&self) -> f64 {
-        1.0 / self.h_hat
-    }
-
     /// All scalar and vector states finite and within `limit` (weights are
     /// left out: a non-finite weight reaches x_hat within one step).
     pub fn is_sane(&self, limit: f64) -> bool {

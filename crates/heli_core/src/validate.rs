@@ -289,6 +289,28 @@ impl Scenario {
                 ),
             ));
         }
+        if e.law == FaultLaw::Regressor {
+            // The filters and the anti-windup term are integrated with the run's
+            // step (RK4 at dt, or forward Euler over the sample period).
+            let step = self.simulation.step();
+            if e.omega_f * step >= 1.0 {
+                return Err(ConfigError::new(
+                    "estimator.omega_f",
+                    e.omega_f,
+                    &format!(
+                        "must be < 1 / step = {} rad/s (step {step} s: dt, or 1/sample_rate when sampled)",
+                        1.0 / step
+                    ),
+                ));
+            }
+            if e.antiwindup_tau < step {
+                return Err(ConfigError::new(
+                    "estimator.antiwindup_tau",
+                    e.antiwindup_tau,
+                    &format!("must be >= the step {step} s (dt, or 1/sample_rate when sampled)"),
+                ));
+            }
+        }
         let r = &self.reference;
         for (name, v) in [("amplitude", r.amplitude), ("phase", r.phase), ("offset", r.offset)] {
             each(&format!("reference.{name}"), &v, finite)?;

@@ -68,7 +68,8 @@ impl Buffers {
     }
 }
 
-/// The measured-signal form (the options `heli.measured` sets), with sensor
+/// The measured-signal form (the options `heli.measured` sets: keep in step
+/// with `MEASURED_OPTIONS` in python/heli/measured_form.py), with sensor
 /// noise and rounding: the regressor estimator and the noise source.
 fn measured(mut sc: Scenario) -> Scenario {
     use heli_core::config::*;

@@ -106,7 +106,7 @@ impl Controller {
         with_ctl!(&self.inner, c => {
             let s = c.state();
             d.set_item("x_hat", s.x_hat.as_slice().to_vec())?;
-            d.set_item("h_hat", s.h_hat)?;
+            d.set_item("h_hat", c.h_hat())?;
             d.set_item("lambda_hat", c.lambda_hat())?;
             d.set_item("zeta_hat", s.zeta_hat)?;
             d.set_item("omega_f", s.omega_f)?;

@@ -80,8 +80,9 @@ class RunReport:
 
 
 def oracle_signals(scenario: Scenario) -> list[str]:
-    """The scenario options that select a signal no sensor gives (the core's
-    list, :attr:`heli.Scenario.oracle_signals`)."""
+    """The scenario options that select a signal no sensor gives: an alias of
+    :attr:`heli.Scenario.oracle_signals` (the core's list), kept for the
+    ``heli.realtime`` API."""
     return scenario.oracle_signals
 
 
