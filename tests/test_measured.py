@@ -251,3 +251,12 @@ def test_sampled_filters_need_a_short_enough_period() -> None:
             "simulation.mode": "sampled", "simulation.sample_rate": 50.0,
             "simulation.record_dt": 0.02, "estimator.omega_f": 60.0})
     assert info.value.field == "estimator.omega_f" and "1 / step" in str(info.value)
+
+
+def test_the_loop_refuses_a_filter_too_fast_for_its_rate(tmp_path) -> None:
+    s = REALTIME.with_({"estimator.omega_f": 600.0})  # fine at dt = 1e-4
+    b = VirtualAero2(s)
+    with pytest.raises(ConfigError) as info:
+        run(s, b, 0.1, 500.0, tmp_path / "x.helilog")
+    assert info.value.field == "estimator.omega_f"
+    assert not b.events  # refused before the machine was opened

@@ -135,6 +135,12 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
 
     duration, rate_hz = _check("duration", duration), _check("rate_hz", rate_hz)
     _check("status_interval", status_interval)
+    # The core checks the estimator against the simulation's step; here the
+    # step is the loop's period (the rule of validate.rs, sampled mode).
+    period = 1.0 / rate_hz
+    scenario.with_({"simulation.mode": "sampled", "simulation.sample_rate": rate_hz,
+                    "simulation.dt": period, "simulation.record_dt": period,
+                    "simulation.t_end": period})
     limits = safety or SafetyLimits.for_scenario(scenario)
     ctl = heli.controller(scenario)
     inject = _dead_zone(scenario) if inject_dead_zone else None
@@ -186,7 +192,6 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
             pacer.begin()
             t_first, t_prev, next_status = None, None, 0.0
             u_last = (0.0, 0.0)  # the controller's last command, which the plant holds
-            period = 1.0 / rate_hz
             while True:
                 pacer.wait()
                 r = backend.read()
