@@ -191,6 +191,7 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
             gc.disable()  # no collector pauses inside the loop; it allocates no cycles
             pacer.begin()
             t_first, t_prev, next_status = None, None, 0.0
+            period = 1.0 / rate_hz
             u_last = (0.0, 0.0)  # the controller's last command, which the plant holds
             while True:
                 pacer.wait()
