@@ -30,19 +30,9 @@ fn sampled_1khz() -> Scenario {
     sc
 }
 
-/// Case B at 1 kHz in measured-signal form (the options `heli.measured` sets:
-/// keep in step with `MEASURED_OPTIONS` in python/heli/measured_form.py).
+/// Case B at 1 kHz in measured-signal form.
 fn measured_1khz() -> Scenario {
-    use heli_core::config::*;
-    let mut sc = sampled_1khz();
-    sc.estimator.law = FaultLaw::Regressor;
-    sc.observer.e_pos = PositionError::Innovation;
-    sc.observer.e_vel = ObserverVelocityError::Innovation;
-    sc.observer.dead_zone_signal = DeadZoneSignal::Nominal;
-    sc.controller.e5 = VelocityError::Zero;
-    sc.controller.network_input = NetworkInput::Estimate;
-    (sc.observer.p11, sc.observer.p12, sc.observer.p21, sc.observer.p22) = (60.0, 60.0, 900.0, 900.0);
-    sc
+    sampled_1khz().measured_form(Some(heli_core::measured_form::OMEGA_O)).expect("valid")
 }
 
 /// One benchmark: a name and a closure timing `iters` iterations.

@@ -13,7 +13,6 @@ import pytest
 import heli
 from heli.errors import ConfigError
 from heli.hardware import VirtualAero2
-from heli.measured_form import MEASURED_OPTIONS
 from heli.realtime import SafetyLimits, load_log, run
 
 SECTION_IV = ("case_1_1", "case_1_2", "case_1_3", "case_2_1", "case_2_2", "case_2_3",
@@ -62,6 +61,18 @@ def test_options_a_run_does_not_use_are_not_oracle_signals() -> None:
                     "controller.network_input": "truth"}).oracle_signals == []
 
 
+#: The signal choices of the measured form, as docs/measured-signals.md §5 lists them.
+MEASURED_OPTIONS = {
+    "estimator.law": "regressor",
+    "observer.e_pos": "innovation",
+    "observer.e_vel": "innovation",
+    "observer.dead_zone_signal": "nominal",
+    "controller.z1": "hhat_yf",
+    "controller.e5": "zero",
+    "controller.network_input": "estimate",
+}
+
+
 def test_measured_transform_sets_every_option() -> None:
     m = heli.measured(heli.preset("case_b_proposed"), omega_o=20.0)
     d = m.to_dict()
@@ -71,6 +82,9 @@ def test_measured_transform_sets_every_option() -> None:
     assert (m.observer.P11, m.observer.P21) == (40.0, 400.0)
     kept = heli.measured(heli.preset("case_b_proposed"), omega_o=None)
     assert (kept.observer.P11, kept.observer.P21) == (500.0, 1.0)
+    with pytest.raises(ConfigError) as info:
+        heli.measured(heli.preset("case_b_proposed"), omega_o=-1.0)
+    assert info.value.field == "omega_o"
 
 
 @pytest.mark.parametrize("name", ["case_b_proposed_measured", "case_b_comparison_measured",

@@ -19,44 +19,33 @@ option                                measured form
 ====================================  ==========================================
 
 ``[model_dead_zone]`` is set to the plant's dead zone: the designer is taken to
-know its nominal parameters, as the model knows Kpp..Kyy. The result's
-``Scenario.signals`` is ``"measured"``; the core decides that, not this table.
+know its nominal parameters, as the model knows Kpp..Kyy. The form is defined
+once, in the core (``heli_core::measured_form``); the result's
+``Scenario.signals`` is ``"measured"``, which the core decides too.
 """
 
 from __future__ import annotations
 
-from typing import Any
+import json
 
+from . import _core
 from .config import Scenario
 
-__all__ = ["MEASURED_OPTIONS", "OMEGA_O", "measured"]
+__all__ = ["OMEGA_O", "measured"]
 
-#: The signal choices of the measured form (without the observer gains).
-MEASURED_OPTIONS: dict[str, Any] = {
-    "estimator.law": "regressor",
-    "observer.e_pos": "innovation",
-    "observer.e_vel": "innovation",
-    "observer.dead_zone_signal": "nominal",
-    "controller.z1": "hhat_yf",
-    "controller.e5": "zero",
-    "controller.network_input": "estimate",
-}
-
-#: Default observer bandwidth (rad/s) of the measured form: the paper's
-#: P11 = 500, P21 = 1 put a pole at -0.002 rad/s, so that x_hat2 is in effect
-#: an open-loop integration of the model once e3, e4 are gone (§2.4).
-OMEGA_O = 30.0
+#: Default observer bandwidth (rad/s) of the measured form (the core's
+#: ``measured_form::OMEGA_O``): the paper's P11 = 500, P21 = 1 put a pole at
+#: -0.002 rad/s, so that x_hat2 is in effect an open-loop integration of the
+#: model once e3, e4 are gone (§2.4).
+OMEGA_O: float = _core.MEASURED_OMEGA_O
 
 
 def measured(scenario: Scenario, omega_o: float | None = OMEGA_O) -> Scenario:
-    """``scenario`` in measured form. ``omega_o`` sets the observer gains to
-    ``P1 = 2 omega_o``, ``P2 = omega_o**2``; ``None`` keeps the scenario's."""
-    overrides: dict[str, Any] = {**MEASURED_OPTIONS, "model_dead_zone": scenario.dead_zone}
-    if omega_o is not None:
-        p1, p2 = 2.0 * omega_o, omega_o * omega_o
-        overrides.update({"observer.P11": p1, "observer.P12": p1,
-                          "observer.P21": p2, "observer.P22": p2})
-    name = f"{scenario.name}_measured" if scenario.name else ""
-    return scenario.with_({**overrides, "name": name,
-                           "description": f"{scenario.description} Measured-signal form "
-                           "(docs/measured-signals.md).".strip()})
+    """``scenario`` in measured form (the core's ``Scenario::measured_form``).
+    ``omega_o`` sets the observer gains to ``P1 = 2 omega_o``,
+    ``P2 = omega_o**2``; ``None`` keeps the scenario's."""
+    data = json.loads(_core.measured_form(json.dumps(scenario.to_dict()), omega_o))
+    data["name"] = f"{scenario.name}_measured" if scenario.name else ""
+    data["description"] = (f"{scenario.description} Measured-signal form "
+                           "(docs/measured-signals.md).").strip()
+    return Scenario.from_dict(data)

@@ -9,7 +9,8 @@
 //!   [`signals`] the fault (18), the sensor and the reference.
 //! - [`rbf`] (16), [`fastexp`] its vectorised exponential; [`observer`] (22)-(24), (33)-(35);
 //!   [`control_law`] (48), (53)-(57), (65)-(67); [`estimator`] the measured-signal
-//!   fault estimator; [`controller`] one evaluation.
+//!   fault estimator; [`controller`] one evaluation; [`measured_form`] the
+//!   scenario with only measured signals.
 //! - [`state`], [`ode`] (RK4), [`sampled`] (the real-time controller),
 //!   [`simulator`] (continuous and sampled closed loop), [`metrics`].
 
@@ -20,6 +21,7 @@ pub mod controller;
 pub mod error;
 pub mod estimator;
 pub mod fastexp;
+pub mod measured_form;
 pub mod metrics;
 pub mod observer;
 pub mod ode;

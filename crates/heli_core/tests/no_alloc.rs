@@ -68,17 +68,10 @@ impl Buffers {
     }
 }
 
-/// The measured-signal form (the options `heli.measured` sets: keep in step
-/// with `MEASURED_OPTIONS` in python/heli/measured_form.py), with sensor
-/// noise and rounding: the regressor estimator and the noise source.
-fn measured(mut sc: Scenario) -> Scenario {
-    use heli_core::config::*;
-    sc.estimator.law = FaultLaw::Regressor;
-    sc.observer.e_pos = PositionError::Innovation;
-    sc.observer.e_vel = ObserverVelocityError::Innovation;
-    sc.observer.dead_zone_signal = DeadZoneSignal::Nominal;
-    sc.controller.e5 = VelocityError::Zero;
-    sc.controller.network_input = NetworkInput::Estimate;
+/// The measured-signal form, with sensor noise and rounding: the regressor
+/// estimator and the noise source.
+fn measured(sc: Scenario) -> Scenario {
+    let mut sc = sc.measured_form(Some(heli_core::measured_form::OMEGA_O)).unwrap();
     sc.sensor.noise = [1e-3; 2];
     sc.sensor.resolution = [2e-3; 2];
     sc

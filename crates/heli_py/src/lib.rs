@@ -39,6 +39,18 @@ mod _core {
         Ok(heli_core::controller::oracle_signals(&sc.observer, &sc.controller, &sc.estimator).collect())
     }
 
+    /// The JSON scenario in measured-signal form (`Scenario::measured_form`).
+    #[pyfunction]
+    #[pyo3(signature = (json, omega_o=None))]
+    fn measured_form(json: &str, omega_o: Option<f64>) -> PyResult<String> {
+        let sc = heli_core::Scenario::from_json(json).map_err(errors::config_error)?;
+        Ok(sc.measured_form(omega_o).map_err(errors::config_error)?.to_json())
+    }
+
+    /// The measured form's default observer bandwidth, rad/s.
+    #[pymodule_export]
+    const MEASURED_OMEGA_O: f64 = heli_core::measured_form::OMEGA_O;
+
     /// Node counts this build supports.
     #[pymodule_export]
     const SUPPORTED_NODES: [usize; 2] = heli_core::config::SUPPORTED_NODES;
