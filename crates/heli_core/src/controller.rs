@@ -125,7 +125,7 @@ impl<const N: usize> Controller<N> {
 
     /// lambda_hat = 1 / h_hat as the controller uses it.
     pub fn lambda_hat(&self, c: &ControllerState<N>) -> f64 {
-        1.0 / self.h_used(c.h_hat)
+        1.0 / self.h_hat(c)
     }
 
     /// h_hat as the controller uses it (projected for the regressor law).
@@ -296,24 +296,18 @@ impl<const N: usize> Controller<N> {
         // Derivatives of the states, with the final u.
         let b_o = b_hat * self.observed_input(&u);
         dc.x_hat = obs.x_hat_dot(&c.x_hat, &nu, &acc_free, &b_o);
-        match (ctrl.kind, self.estimator.law) {
-            (ControllerKind::NoFaultCompensation, _) => {
-                dc.h_hat = 0.0;
-                dc.filt_y.fill(0.0);
-                dc.filt_phi.fill(0.0);
-            }
-            (_, FaultLaw::Paper) => {
-                dc.h_hat = obs.h_hat_dot(&e_pos, &e_vel, y_f, c.h_hat);
-                dc.filt_y.fill(0.0);
-                dc.filt_phi.fill(0.0);
-            }
-            (_, FaultLaw::Regressor) => {
-                // The model's physical-unit prediction phi of (M), at x_hat.
-                let (d, k) = self.linear;
-                let phi = a_hat + d.component_mul(&x_hat2) + k.component_mul(&x_hat1) + b_o;
-                let r = self.estimator.rates(y_f, &phi, self.linear, &c.filt_y, &c.filt_phi, c.h_hat);
-                (dc.h_hat, dc.filt_y, dc.filt_phi) = (r.h_hat, r.filt_y, r.filt_phi);
-            }
+        let estimated = ctrl.kind != ControllerKind::NoFaultCompensation;
+        if estimated && self.estimator.law == FaultLaw::Regressor {
+            // The model's physical-unit prediction phi of (M), at x_hat.
+            let (d, k) = self.linear;
+            let phi = a_hat + d.component_mul(&x_hat2) + k.component_mul(&x_hat1) + b_o;
+            let r = self.estimator.rates(y_f, &phi, self.linear, &c.filt_y, &c.filt_phi, c.h_hat);
+            (dc.h_hat, dc.filt_y, dc.filt_phi) = (r.h_hat, r.filt_y, r.filt_phi);
+        } else {
+            // (33), or h_hat held at h0; the regressor's filters unused.
+            dc.h_hat = if estimated { obs.h_hat_dot(&e_pos, &e_vel, y_f, c.h_hat) } else { 0.0 };
+            dc.filt_y.fill(0.0);
+            dc.filt_phi.fill(0.0);
         }
         obs.weights_dot(&self.s_obs, &e_vel, &c.w_obs, &mut dc.w_obs);
         dc.zeta_hat = ctrl.zeta_hat_dot(&z2, &gamma, c.zeta_hat);

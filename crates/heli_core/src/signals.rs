@@ -15,15 +15,10 @@ impl Fault {
         }
     }
 
-    /// The faulty measurement `y_f = lam x1` of (18), (21).
+    /// The faulty measurement `y_f = lam x1` of (18), (21), read by an
+    /// imperfect sensor: `lam (Q(x1) + n)`.
     #[inline]
-    pub fn measure(&self, t: f64, x: &Vec4) -> Vec2 {
-        self.gain(t).component_mul(&Vec2::new(x[0], x[1]))
-    }
-
-    /// The faulty measurement of an imperfect sensor: `lam (Q(x1) + n)`.
-    #[inline]
-    pub fn measure_with(&self, t: f64, x: &Vec4, sensor: &SensorConfig, noise: &Vec2) -> Vec2 {
+    pub fn measure(&self, t: f64, x: &Vec4, sensor: &SensorConfig, noise: &Vec2) -> Vec2 {
         self.gain(t).component_mul(&sensor.read(x, noise))
     }
 

@@ -80,7 +80,7 @@ struct World {
 impl World {
     #[inline]
     fn measure(&self, t: f64, x: &Vec4) -> Vec2 {
-        self.fault.measure_with(t, x, &self.sensor, &self.noise)
+        self.fault.measure(t, x, &self.sensor, &self.noise)
     }
 }
 
