@@ -12,6 +12,7 @@ from .claims import CLAIMS
 from .cases import SHORT_AFTER_TF
 from .figures import FIGURES
 from .signals import signals_section
+from .tables import markdown_table
 from .rules import ACCURATE_FRACTION, CONVERGENCE_FLOOR, CONVERGENCE_TOL, THRESHOLDS
 
 if TYPE_CHECKING:
@@ -21,12 +22,6 @@ __all__ = ["write_report", "time_by_set", "TARGET_S"]
 
 #: The issue's target for the whole command on this 2-core machine.
 TARGET_S = 120.0
-
-
-def _table(headers, rows) -> list[str]:
-    esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
-    return ["| " + " | ".join(esc(h) for h in headers) + " |", "|" + "---|" * len(headers),
-            *("| " + " | ".join(esc(c) for c in r) + " |" for r in rows)]
 
 
 def _amplitude(o: Outcome, fraction: float = 1.0) -> str:
@@ -66,8 +61,8 @@ def _verdicts(o: Outcome) -> list[str]:
         rows.append((k + 1, claim.text, f"**{f.verdict}**{note}", f.summary,
                      _flips(o, claim.id, hardware, "main"),
                      _flips(o, claim.id, readings, "short" if short else "main")))
-    return _table(("#", "claim (Section IV)", "verdict", "measured", "changed by a hardware variant",
-                   "changed by another reading"), rows)
+    return markdown_table(("#", "claim (Section IV)", "verdict", "measured",
+                           "changed by a hardware variant", "changed by another reading"), rows)
 
 
 def _matrix(o: Outcome) -> list[str]:
@@ -76,7 +71,7 @@ def _matrix(o: Outcome) -> list[str]:
     heads = ["claim"] + [f"{n} ({_horizons(o, n)})" for n in names]
     rows = [[c.id] + [o.findings[n][c.id].verdict for n in names] for c in CLAIMS
             if c.id in o.findings["main"]]
-    lines = _table(heads, rows)
+    lines = markdown_table(heads, rows)
     lines += ["", *(f"- `{n}`: {p.sets[n].title}" + (f"; changes: {p.sets[n].choice}"
                                                      if p.sets[n].choice else "")
                     + (f"; overrides `{p.sets[n].overrides}`" if p.sets[n].overrides else "")
@@ -89,7 +84,7 @@ def _claim_sections(o: Outcome, findings: dict[str, Finding], others: bool) -> l
     for k, claim in enumerate(c for c in CLAIMS if c.id in findings):
         f = findings[claim.id]
         lines += [f"### {k + 1}. {f.text}", "", f"Rule: {claim.rule}", "",
-                  f"Verdict: **{f.verdict}** ({f.summary}).", "", *_table(f.headers, f.rows), ""]
+                  f"Verdict: **{f.verdict}** ({f.summary}).", "", *markdown_table(f.headers, f.rows), ""]
         if claim.id == "comparison_overshoot":
             lines += _peak_caveat(o)
         if others:
@@ -97,7 +92,7 @@ def _claim_sections(o: Outcome, findings: dict[str, Finding], others: bool) -> l
                     for n in o.findings if n != "main"]
             if rows:
                 lines += ["Under the other run sets:", "",
-                          *_table(("run set", "horizon", "verdict", "measured"), rows), ""]
+                          *markdown_table(("run set", "horizon", "verdict", "measured"), rows), ""]
     return lines
 
 
@@ -137,7 +132,7 @@ def _convergence(o: Outcome) -> list[str]:
             lines.append(f"- {r.case} {r.metric}: {fmt(r.at_dt, 6)} -> {fmt(r.at_half, 6)} {r.unit} "
                          f"({rel}){extra}")
         lines.append("")
-    lines += _table(("case", "metric", "at dt", "at dt / 2", "relative difference", "pass"),
+    lines += markdown_table(("case", "metric", "at dt", "at dt / 2", "relative difference", "pass"),
                     [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), fmt(r.at_dt, 6),
                       fmt(r.at_half, 6), "n/a" if r.relative is None else f"{r.relative:.2e}",
                       "yes" if r.passed else "NO") for r in rows])
@@ -173,7 +168,7 @@ def _timing(o: Outcome) -> list[str]:
                   f"of the wall time; of the summed run seconds: {top}.", ""]
     lines += ["Seconds per run are the wall time of each run on one thread; the runs share the "
               "cores with each other (and with anything else on the machine).", "",
-              *_table(("run set", "distinct runs", "summed run seconds", "share"), rows)]
+              *markdown_table(("run set", "distinct runs", "summed run seconds", "share"), rows)]
     return lines
 
 
@@ -199,7 +194,7 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "## Rules and thresholds", "",
         "A claim that is judged per setting or per measure holds when every setting (measure) "
         "meets it, holds in part when some do, and does not hold when none do.", "",
-        *_table(("term", "threshold", "why"), THRESHOLDS), "",
+        *markdown_table(("term", "threshold", "why"), THRESHOLDS), "",
         f"Here the reference amplitude is {_amplitude(o)} rad (pitch, yaw), so 'accurate' is "
         f"an error below {_amplitude(o, ACCURATE_FRACTION)} rad.", "",
         "## Verdict of every claim in every run set", "", *_matrix(o), "",
@@ -209,7 +204,7 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "Quanser's identified Aero 2, model = the paper's set, no wind) run as simulations. The "
         "same rules, with Section V's cases (Case 4: r2 sweep; Case 5: r1 sweep; named best "
         "r1 = 0.15, r2 = 1e-4). These are not the paper's hardware data.", "",
-        *_table(("claim", "verdict", "measured"),
+        *markdown_table(("claim", "verdict", "measured"),
                 [(f.text, f.verdict, f.summary) for f in o.findings_v.values()]), "",
         *_claim_sections(o, o.findings_v, False),
         "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",

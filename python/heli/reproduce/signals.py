@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 
 from .audit import case_label, fmt
 from .cases import SWEEP_CASE, SWEEP_LAM, SWEEP_TF, sweep_label
+from .tables import markdown_table
 
 if TYPE_CHECKING:
     from .pipeline import Outcome
@@ -31,12 +32,6 @@ PAIRS = (
 #: Measured-form variants without an oracle counterpart (the oracle uses none of it).
 FAILURES = ("measured_dead_zone", "measured_paper_gains", "measured_no_rate_limit",
             "section_v_measured_matched")
-
-
-def _table(headers, rows) -> list[str]:
-    from .report import _table as table
-
-    return table(headers, rows)
 
 
 def _mrad(v: list | None) -> str:
@@ -76,7 +71,7 @@ def _pair_table(o: Outcome, oracle: str, measured: str, cases) -> list[str]:
             row = _row(o, set_name, case, form)
             if row is not None:
                 rows.append(row)
-    return _table(_HEADS, rows) if rows else ["(not run)"]
+    return markdown_table(_HEADS, rows) if rows else ["(not run)"]
 
 
 def _distinct(o: Outcome, set_name: str, cases) -> list[str]:
@@ -132,9 +127,10 @@ def _sweep(o: Outcome) -> list[str]:
     heads = ("lambda", *(f"Tf = {tf:g} s" for tf in tfs))
     return [
         f"On {case_label(SWEEP_CASE)}, each run to Tf + 6 s. Each cell: oracle / measured.", "",
-        f"lambda_hat settle time ({SETTLE_BAND:.0%} band), s after Tf:", "", *_table(heads, grid["settle"]), "",
-        "Tracking RMS after Tf, worse channel, mrad:", "", *_table(heads, grid["post"]), "",
-        "Peak |u| (command), worse channel, V:", "", *_table(heads, grid["peak"]), "",
+        f"lambda_hat settle time ({SETTLE_BAND:.0%} band), s after Tf:", "",
+        *markdown_table(heads, grid["settle"]), "",
+        "Tracking RMS after Tf, worse channel, mrad:", "", *markdown_table(heads, grid["post"]), "",
+        "Peak |u| (command), worse channel, V:", "", *markdown_table(heads, grid["peak"]), "",
     ]
 
 

@@ -67,6 +67,13 @@ def _cell(v) -> str:
     return str(v)
 
 
+def markdown_table(headers, rows) -> list[str]:
+    """The lines of a Markdown table, ``|`` in a cell escaped."""
+    esc = lambda s: str(s).replace("|", "\\|")  # noqa: E731
+    return ["| " + " | ".join(esc(h) for h in headers) + " |", "|" + "---|" * len(headers),
+            *("| " + " | ".join(esc(c) for c in r) + " |" for r in rows)]
+
+
 def write_markdown(path: str | os.PathLike, rows: Iterable[dict], title: str) -> None:
     rows = list(rows)
     cols = _columns(rows)
@@ -75,8 +82,6 @@ def write_markdown(path: str | os.PathLike, rows: Iterable[dict], title: str) ->
              "rad (tracking, e1, e2), rad/s (e3, e4), s (times), V (peaks); lambda is "
              "dimensionless. `n/a`: not defined (not settled, or a diverged run). "
              "Full precision in metrics.csv.", "",
-             "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for r in rows:
-        lines.append("| " + " | ".join(_cell(r.get(c)) for c in cols) + " |")
+             *markdown_table(cols, ([_cell(r.get(c)) for c in cols] for r in rows))]
     with open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
