@@ -293,3 +293,140 @@ def test_the_loop_end_to_end_through_the_quanser_api(double, scenario, tmp_path)
     assert writes[-3:] == [("analog", {0: 0.0, 1: 0.0}), ("digital", {0: 0, 1: 0}),
                            ("other", dict(zip((11000, 11001, 11002), LED_STOPPED)))]
     assert double.history[-1][0] == "close" and not double.open
+
+
+# -- the safe stop when writes fail (the watchdog is the last defence) ------------------------
+
+def _await(predicate, timeout: float = 2.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.005)
+    return True
+
+
+def test_outputs_persist_after_close_until_the_watchdog_expires(double) -> None:
+    """The double is faithful where it matters: closing the card leaves the
+    amplifier's outputs; only a running watchdog's expiry cuts them."""
+    from quanser.hardware import HIL
+
+    b = QuanserAero2("0")
+    b.open(500.0, 0.05)
+    b.read()
+    b.enable(True)
+    b.write(-2.12, -3.79)
+    b._card.close()  # closed with the watchdog still running
+    assert double.outputs["analog"] == {0: -2.12, 1: -3.79}  # at once: still live
+    assert _await(lambda: double.outputs["digital"] == {0: 0, 1: 0})
+    assert double.outputs["analog"] == {0: 0.0, 1: 0.0} and double.outputs["digital"] == {0: 0, 1: 0}
+    assert tuple(double.outputs["other"].values()) == LED_WATCHDOG
+    # with the watchdog stopped first, nothing cuts them
+    d2 = __import__("quanser.hardware._device", fromlist=["install"]).install(heli.preset("exp_b_proposed"))
+    card = HIL("quanser_aero2_usb", "0")
+    card.watchdog_start(0.05)
+    card.write_digital(array.array("I", [0, 1]), 2, array.array("b", [1, 1]))
+    card.write_analog(array.array("I", [0, 1]), 2, array.array("d", [-2.12, -3.79]))
+    card.watchdog_stop()
+    card.close()
+    time.sleep(0.2)
+    assert d2.outputs["analog"] == {0: -2.12, 1: -3.79} and d2.outputs["digital"] == {0: 1, 1: 1}
+
+
+def test_a_watchdog_expiry_inside_a_stall_cuts_the_voltage_at_the_expiry(double, scenario) -> None:
+    b = QuanserAero2("0")  # "overwrite": the stall's samples are lost, the plant runs through it
+    b.open(500.0, 0.05)
+    b.read()
+    b.enable(True)
+    b.write(8.0, 8.0)
+    b.read()
+    task = double.tasks[0]
+    x0, k0 = double.state, task.next - 1
+    time.sleep(0.3)  # past the 0.1 s buffer: the plant runs through the lost samples
+    with pytest.raises(HardwareError, match="watchdog expired"):
+        b.read()
+    k1, period = task.next - 1, 1 / 500
+    t_expiry = double.expired_at - task.t_start
+    assert k0 * period < t_expiry < k1 * period  # inside the stall
+    machine = scenario.with_({"saturation.enabled": True, "saturation.limit": 24.0})
+    p = _core.PlantSim(json.dumps(machine.to_dict()))
+    p.state = x0
+    p.advance((8.0, 8.0), t_expiry - k0 * period)
+    p.advance((0.0, 0.0), k1 * period - t_expiry)
+    np.testing.assert_allclose(double.state, p.state, atol=1e-9)
+    # the voltage did not act over the whole stall
+    p.state = x0
+    p.advance((8.0, 8.0), (k1 - k0) * period)
+    assert abs(p.state[2] - double.state[2]) > 0.2 * abs(p.state[2])  # the pitch rate
+    b.close()
+
+
+def _fail_from(double, t_fail: float, kinds: dict):
+    """A status callback that makes the double's writes of ``kinds`` fail from
+    run time ``t_fail`` on."""
+    def status(s) -> None:
+        if s.t >= t_fail and not double.fail_writes:
+            double.fail_writes.update(kinds)
+    return status
+
+
+def test_failed_safe_writes_leave_the_watchdog_running_to_cut_the_outputs(double, scenario, tmp_path) -> None:
+    from heli.errors import SafeStopError
+    from heli.hardware import LED_FAULT
+    from heli.realtime import SafetyLimits, load_log, run
+
+    s = scenario.with_({"fault.Tf": 1.0})
+    limits = SafetyLimits.for_scenario(s, watchdog_s=0.05, overrun_budget=None)
+    status = _fail_from(double, 0.3, {"analog": math.inf, "digital": math.inf})
+    with pytest.raises(SafeStopError) as e:
+        run(s, QuanserAero2("0"), 2.0, 500.0, tmp_path / "f.helilog", safety=limits, status=status,
+            status_interval=0.05)
+    assert e.value.stop.watchdog == "expired" and isinstance(e.value.run_error, HardwareError)
+    kinds = [h[0] for h in double.history]
+    assert "watchdog_stop" not in kinds and "watchdog_expired" in kinds
+    assert kinds.count("analog_failed") == 1 + 3  # the loop's write, then three tries of 0 V
+    assert not double.open
+    for _ in range(2):  # at once, and 0.2 s later: cut by the watchdog, not left live
+        assert double.outputs["analog"] == {0: 0.0, 1: 0.0} and double.outputs["digital"] == {0: 0, 1: 0}
+        assert tuple(double.outputs["other"].values()) == LED_WATCHDOG
+        time.sleep(0.2)
+    end = load_log(tmp_path / "f.helilog").end
+    assert end["stop"] == {"zero_volts": False, "disabled": False, "led": list(LED_FAULT),
+                           "watchdog": "expired", "errors": end["stop"]["errors"]}
+    assert len(end["stop"]["errors"]) == 2 and "tried 3 times" in end["stop"]["errors"][0]
+
+
+def test_a_safe_write_that_fails_once_is_retried(double, scenario, tmp_path) -> None:
+    from heli.realtime import SafetyLimits, load_log, run
+
+    s = scenario.with_({"fault.Tf": 1.0})
+    limits = SafetyLimits.for_scenario(s, watchdog_s=5.0, overrun_budget=None)
+    # the loop's write fails, then the first two tries of 0 V; the third holds
+    status = _fail_from(double, 0.3, {"analog": 3})
+    with pytest.raises(HardwareError, match="write_analog") as e:
+        run(s, QuanserAero2("0"), 2.0, 500.0, tmp_path / "r.helilog", safety=limits, status=status,
+            status_interval=0.05)
+    assert type(e.value) is HardwareError  # the run's error, not a failed stop
+    writes = [h for h in double.history if h[0] in ("analog", "digital", "other", "watchdog_stop")]
+    assert writes[-4:] == [("analog", {0: 0.0, 1: 0.0}), ("digital", {0: 0, 1: 0}),
+                           ("other", dict(zip((11000, 11001, 11002), LED_STOPPED))), ("watchdog_stop", {})]
+    end = load_log(tmp_path / "r.helilog").end
+    assert end["stop"] == {"zero_volts": True, "disabled": True, "led": list(LED_STOPPED),
+                           "watchdog": "stopped", "errors": []}
+
+
+def test_heli_run_exits_3_when_the_safe_stop_fails(double, tmp_path, capsys) -> None:
+    import threading
+
+    from heli.cli import main
+
+    timer = threading.Timer(0.3, lambda: double.fail_writes.update({"analog": math.inf, "digital": math.inf}))
+    timer.start()
+    try:
+        code = main(["run", "exp_b_proposed", "--backend", "quanser", "--duration", "3", "--quiet",
+                     "--watchdog", "0.05", "--no-overrun-budget", "--log", str(tmp_path / "c.helilog")])
+    finally:
+        timer.cancel()
+    assert code == 3
+    assert "SAFE STOP FAILED" in capsys.readouterr().err
+    assert "watchdog_stop" not in [h[0] for h in double.history]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["HeliError", "ConfigError", "DivergedError", "HardwareError"]
+__all__ = ["HeliError", "ConfigError", "DivergedError", "HardwareError", "SafeStopError"]
 
 
 class HeliError(Exception):
@@ -30,3 +30,15 @@ class DivergedError(HeliError):
 
 class HardwareError(HeliError):
     """The hardware backend failed (card, watchdog, missed samples)."""
+
+
+class SafeStopError(HardwareError):
+    """The safe stop at the end of a real-time run could not confirm 0 V and
+    motors disabled (or could not close the backend). ``stop`` is the
+    :class:`heli.realtime.safety.StopRecord` (also in the log's end record);
+    ``run_error`` the error that ended the run, if any. ``heli run`` exits
+    with status 3."""
+
+    def __init__(self, message: str, stop: object = None, run_error: BaseException | None = None) -> None:
+        super().__init__(message)
+        self.stop, self.run_error = stop, run_error

@@ -8,7 +8,7 @@
 from __future__ import annotations
 
 from .base import (
-    AMPLIFIER_LIMIT, LED_RUNNING, LED_STOPPED, LED_WATCHDOG, PITCH_COUNTS_PER_REV,
+    AMPLIFIER_LIMIT, LED_FAULT, LED_RUNNING, LED_STOPPED, LED_WATCHDOG, PITCH_COUNTS_PER_REV,
     YAW_COUNTS_PER_REV, Backend, Reading,
 )
 from .quanser import DIGITAL_TWIN, QuanserAero2
@@ -17,5 +17,5 @@ from .virtual import VirtualAero2
 __all__ = [
     "Backend", "Reading", "VirtualAero2", "QuanserAero2", "DIGITAL_TWIN",
     "AMPLIFIER_LIMIT", "PITCH_COUNTS_PER_REV", "YAW_COUNTS_PER_REV",
-    "LED_RUNNING", "LED_STOPPED", "LED_WATCHDOG",
+    "LED_RUNNING", "LED_STOPPED", "LED_WATCHDOG", "LED_FAULT",
 ]

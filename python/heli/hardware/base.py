@@ -16,7 +16,7 @@ from ..errors import ConfigError
 
 __all__ = [
     "Reading", "Backend", "AMPLIFIER_LIMIT", "PITCH_COUNTS_PER_REV", "YAW_COUNTS_PER_REV",
-    "LED_RUNNING", "LED_STOPPED", "LED_WATCHDOG", "counts_to_rad", "check_rate",
+    "LED_RUNNING", "LED_STOPPED", "LED_WATCHDOG", "LED_FAULT", "counts_to_rad", "check_rate",
 ]
 
 #: The Aero 2 amplifier's absolute limit, V (IO.md: +-24 V maximum, +-18 V
@@ -28,10 +28,13 @@ PITCH_COUNTS_PER_REV = 2880
 YAW_COUNTS_PER_REV = 4096
 
 #: LED colours (r, g, b in 0..1), Quanser's convention: green while the loop
-#: runs, red once stopped, blue after a watchdog expiry.
+#: runs, red once stopped, blue after a watchdog expiry. Magenta is heli's
+#: own: the safe stop could not confirm 0 V and motors off, and is waiting
+#: for the watchdog to cut them (it turns blue when the watchdog has).
 LED_RUNNING = (0.0, 1.0, 0.0)
 LED_STOPPED = (1.0, 0.0, 0.0)
 LED_WATCHDOG = (0.0, 0.0, 1.0)
+LED_FAULT = (1.0, 0.0, 1.0)
 
 
 def counts_to_rad(counts_per_rev: int) -> float:
@@ -63,8 +66,10 @@ class Backend(abc.ABC):
 
     Life cycle: ``open(rate_hz, watchdog_s)``, then per period ``read()`` and
     ``write(u1, u2)``; ``enable``, ``led`` at any time after open; ``close()``
-    is idempotent and must leave the motors unpowered. Backends are context
-    managers (``close`` on exit)."""
+    is idempotent and must leave the motors unpowered. The watchdog is the
+    last defence: ``close(outputs_safe=False)``, for when 0 V and disable
+    could not be confirmed, must not stop it. Backends are context managers
+    (``close`` on exit)."""
 
     #: Short name for logs ("virtual", "quanser").
     name: str = "backend"
@@ -99,8 +104,14 @@ class Backend(abc.ABC):
         """Set the RGB LED, each component in 0..1."""
 
     @abc.abstractmethod
-    def close(self) -> None:
-        """Stop sampling and the watchdog, release the device. Idempotent."""
+    def close(self, *, outputs_safe: bool = True) -> None:
+        """Stop sampling and the watchdog, release the device. Idempotent.
+
+        With ``outputs_safe=False`` (the caller could not confirm 0 V and the
+        motors disabled) the watchdog is left running: the backend waits for
+        it to expire, which puts the outputs in their expiration state (0 V,
+        disabled), before releasing the device, and raises HardwareError if
+        the expiry cannot be confirmed."""
 
     def describe(self) -> dict:
         """What the log's metadata records about this backend."""

@@ -1,7 +1,7 @@
 """The Quanser Aero 2 (or its Quanser Interactive Labs digital twin) through
 Quanser's HIL API, ``quanser.hardware``.
 
-Channel map and units (/work/shared/aero2/IO.md; Quanser's ``pal`` aero2.py
+Channel map and units (docs/realtime.md, "The Quanser Aero 2"; Quanser's ``pal`` aero2.py
 and ``aero2_read_all_sensor_data_task.py``):
 
 ======================  =====================  ============================
@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import array
 import math
+import time
 
 from ..errors import HardwareError
 from .base import (
@@ -57,6 +58,11 @@ ANALOG_IN = (0, 1)
 ENCODER_IN = (2, 3)
 TACHOMETER_IN = (14002, 14003)
 _SCALE = (counts_to_rad(PITCH_COUNTS_PER_REV), counts_to_rad(YAW_COUNTS_PER_REV))
+#: With outputs not confirmed safe, ``close`` waits this many watchdog
+#: timeouts for the expiry before it gives up.
+EXPIRY_WAIT = 5.0
+#: Poll interval of that wait, s.
+EXPIRY_POLL = 0.001
 
 
 def _import_hil():
@@ -113,7 +119,7 @@ class QuanserAero2(Backend):
     def open(self, rate_hz: float, watchdog_s: float) -> None:
         check_rate(rate_hz, watchdog_s)
         hw, overflow_modes = _import_hil()
-        self._hw, self._rate = hw, float(rate_hz)
+        self._hw, self._rate, self._watchdog_s = hw, float(rate_hz), float(watchdog_s)
         self._samples, self._overflows = 0, 0
         try:
             self._card = hw.HIL()
@@ -179,17 +185,24 @@ class QuanserAero2(Backend):
         card = self._require("led")
         self._call(card.write_other, _channels(LED_OUT), len(LED_OUT), array.array("d", (r, g, b)))
 
-    def close(self) -> None:
+    def close(self, *, outputs_safe: bool = True) -> None:
         """Stop and delete the task, stop the watchdog, close the card; every
-        step is attempted, the first failure is raised at the end."""
+        step is attempted, the first failure is raised at the end.
+
+        With ``outputs_safe=False`` the watchdog is never stopped: the card is
+        first held open, unfed, until it reports the watchdog expired (its
+        expiration state: 0 V, enable off, LED blue), for at most
+        ``EXPIRY_WAIT`` timeouts; HardwareError if it never does."""
         card, self._card = self._card, None
         if card is None:
             return
         errors = []
         steps = []
+        if not outputs_safe:
+            steps.append(lambda: self._await_expiry(card))
         if self._task is not None:
             steps += [lambda: card.task_stop(self._task), lambda: card.task_delete(self._task)]
-        if self._watchdog:
+        if self._watchdog and outputs_safe:
             steps.append(card.watchdog_stop)
         steps.append(card.close)
         for step in steps:
@@ -200,6 +213,19 @@ class QuanserAero2(Backend):
         self._task, self._watchdog = None, False
         if errors:
             raise HardwareError(f"closing the Aero 2: {_message(errors[0])}") from errors[0]
+
+    def _await_expiry(self, card) -> None:
+        """Block until the card's watchdog has expired (the outputs are then in
+        their expiration state), polling every ``EXPIRY_POLL`` s."""
+        if not self._watchdog:
+            raise HardwareError("the outputs could not be confirmed safe and no watchdog is armed: "
+                                "switch the amplifier off")
+        deadline = time.monotonic() + EXPIRY_WAIT * self._watchdog_s
+        while not card.watchdog_is_expired():
+            if time.monotonic() > deadline:
+                raise HardwareError(f"the watchdog did not expire within {EXPIRY_WAIT} x "
+                                    f"{self._watchdog_s} s: the outputs may still be live")
+            time.sleep(EXPIRY_POLL)
 
     def describe(self) -> dict:
         return {**super().describe(), "card": CARD_TYPE, "board_id": self.board_id,

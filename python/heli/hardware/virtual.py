@@ -173,12 +173,14 @@ class VirtualAero2(Backend):
     def led(self, r: float, g: float, b: float) -> None:
         self.leds.append((self._rel(self._clock()), float(r), float(g), float(b)))
 
-    def close(self) -> None:
+    def close(self, *, outputs_safe: bool = True) -> None:
+        """Release the machine; a virtual amplifier switches off with it (the
+        event records whether the caller had confirmed the outputs safe)."""
         if self._closed:
             return
         if self._t_open is not None:
             self._advance(self._clock())
-        self.events.append((self._rel(self._clock()), "close"))
+        self.events.append((self._rel(self._clock()), "close" if outputs_safe else "close unconfirmed"))
         self._enabled = False
         self._closed = True
 

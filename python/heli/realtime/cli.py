@@ -8,12 +8,14 @@ import sys
 import time
 from pathlib import Path
 
-from ..errors import HeliError
+from ..errors import HeliError, SafeStopError
 
 __all__ = ["register"]
 
 #: Exit codes of a run stopped by a signal (the shell's 128 + signal number).
 EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+#: Exit code of a run whose safe stop could not confirm 0 V and motors off.
+EXIT_UNSAFE_STOP = 3
 
 
 def _us(v: float | None) -> str:
@@ -116,6 +118,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if Path(log_path).exists():
         print(_summary(name, load_log(log_path)))
         print(f"  log: {log_path}")
+    if isinstance(failure, SafeStopError):
+        print(f"heli: SAFE STOP FAILED: {failure}", file=sys.stderr)
+        return EXIT_UNSAFE_STOP
     if failure is not None:
         raise failure
     return {"interrupted": EXIT_INTERRUPTED, "terminated": EXIT_TERMINATED}.get(reason, 0)

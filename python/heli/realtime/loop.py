@@ -33,12 +33,14 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..config import Scenario
-from ..errors import ConfigError, DivergedError, HardwareError
+from ..errors import ConfigError, DivergedError, SafeStopError
 from ..hardware.base import LED_RUNNING, Backend
 from .log import LogWriter
 from .metrics import timing_stats
 from .pacing import SPIN_S, HardwarePacer, SoftwarePacer, fifo_scheduling
-from .safety import OverrunBudget, SafetyLimits, StopSignals, guard_command, guard_reading, safe_stop
+from .safety import (
+    OverrunBudget, SafetyLimits, StopRecord, StopSignals, guard_command, guard_reading, safe_stop,
+)
 
 __all__ = ["run", "RunReport", "Status", "oracle_signals"]
 
@@ -77,6 +79,8 @@ class RunReport:
     truth_source: str | None
     final_state: dict[str, Any] = field(default_factory=dict)
     shutdown_errors: tuple[str, ...] = ()
+    #: What the safe stop did (:class:`heli.realtime.safety.StopRecord`).
+    stop: dict[str, Any] = field(default_factory=dict)
 
 
 def oracle_signals(scenario: Scenario) -> list[str]:
@@ -118,9 +122,12 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     """Run the scenario's controller on ``backend`` for ``duration`` s at
     ``rate_hz`` (module docstring). Every exit (the end, an exception anywhere,
     Ctrl-C, SIGTERM) writes 0 V, disables the motors, sets the LED red, closes
-    the backend and closes the log. Ctrl-C and SIGTERM end the run like the
-    end of ``duration`` (``RunReport.reason`` says which); any error is
-    re-raised after the safe stop. ``status`` is called every
+    the backend and closes the log, whose end record says what the stop wrote
+    and whether each write succeeded (``stop``). If 0 V or the disable cannot
+    be confirmed, the watchdog is not stopped but left to cut the outputs, and
+    :class:`~heli.errors.SafeStopError` is raised. Ctrl-C and SIGTERM end the
+    run like the end of ``duration`` (``RunReport.reason`` says which); any
+    error is re-raised after the safe stop. ``status`` is called every
     ``status_interval`` s of run time. Signals are handled only from the main
     thread (``handle_signals``). ``realtime_priority`` (1-99, Linux) runs the
     loop under SCHED_FIFO (:func:`heli.realtime.pacing.fifo_scheduling`).
@@ -266,21 +273,27 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
             stop.shutting_down = True
             if gc_was_enabled:
                 gc.enable()
-            shutdown_errors: list[str] = []
+            stopped = StopRecord(errors=["the safe stop did not run to its end"])
             try:
-                shutdown_errors = safe_stop(backend)
+                stopped = safe_stop(backend)
             finally:
                 stats = timing_stats(*timing[:i].T, rate_hz)
                 final = ctl.state()
                 if log is not None:
                     log.close({"reason": reason, "t_diverged": t_diverged, "periods": i, "t_last": t,
                                "error": None if error is None else f"{type(error).__name__}: {error}",
-                               "timing": stats, "final_state": final,
-                               "shutdown_errors": shutdown_errors, "signal": stop.signum})
+                               "timing": stats, "final_state": final, "stop": stopped.to_dict(),
+                               "shutdown_errors": stopped.errors, "signal": stop.signum})
+    if stopped.errors:
+        what = "the run ended" if error is None else f"the run stopped ({type(error).__name__}: {error})"
+        cut = ("the watchdog's expiry cut the outputs" if stopped.watchdog == "expired" else
+               "the outputs may still be live: switch the amplifier off")
+        raise SafeStopError(f"{what} but the safe stop failed ({'; '.join(stopped.errors)}); {cut}",
+                            stopped, error) from error
+    if stopped.interrupt is not None:
+        raise stopped.interrupt
     if error is not None:
         raise error
-    if shutdown_errors:
-        raise HardwareError("the run ended but the safe stop failed: " + "; ".join(shutdown_errors))
     return RunReport(reason=reason, periods=i, t_last=t, timing=stats,
                      log_path=None if log is None else log.path, truth_source=truth_source,
-                     final_state=final, shutdown_errors=tuple(shutdown_errors))
+                     final_state=final, shutdown_errors=tuple(stopped.errors), stop=stopped.to_dict())

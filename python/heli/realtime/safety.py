@@ -2,22 +2,26 @@
 output, the safe stop every exit path ends with, and the stop signals.
 
 The safe stop is, in this order: 0 V on both rotors, motors disabled, LED red,
-backend closed. Each step is attempted even if an earlier one failed."""
+backend closed. Each step is attempted even if an earlier one failed. The
+watchdog is the last defence: it is stopped only once 0 V and disable were
+confirmed; otherwise it is left to expire and cut the outputs."""
 
 from __future__ import annotations
 
 import math
 import signal
 import threading
-from dataclasses import dataclass
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
 
 from ..config import Scenario
 from ..errors import ConfigError, HeliError
-from ..hardware.base import AMPLIFIER_LIMIT, LED_STOPPED, Backend, Reading
+from ..hardware.base import AMPLIFIER_LIMIT, LED_FAULT, LED_STOPPED, Backend, Reading
 
 __all__ = [
     "SafetyError", "SafetyLimits", "OverrunBudget", "guard_reading", "guard_command", "safe_stop",
-    "StopSignals",
+    "StopRecord", "StopSignals",
 ]
 
 #: Default pitch envelope, rad: the Section V reference swings 0.28 rad and a
@@ -153,26 +157,81 @@ def guard_command(u1: float, u2: float, t: float) -> None:
                           f"non-finite output at t = {t:.4f} s: {bad} = {u1 if bad == 'u1' else u2}")
 
 
-def safe_stop(backend: Backend) -> list[str]:
-    """0 V, motors off, LED red, close: every step attempted; returns the
-    failures as messages. A KeyboardInterrupt during a step is held until all
-    steps ran, then re-raised."""
-    errors: list[str] = []
-    interrupted = None
-    steps = (("write 0 V", lambda: backend.write(0.0, 0.0)),
-             ("disable the motors", lambda: backend.enable(False)),
-             ("set the LED red", lambda: backend.led(*LED_STOPPED)),
-             ("close the backend", backend.close))
-    for what, step in steps:
-        try:
-            step()
-        except KeyboardInterrupt as e:  # finish making the machine safe first
-            interrupted = e
-        except Exception as e:  # noqa: BLE001 - every step is attempted
-            errors.append(f"{what}: {type(e).__name__}: {e}")
-    if interrupted is not None:
-        raise interrupted
-    return errors
+@dataclass
+class StopRecord:
+    """What the safe stop did, for the log's end record and the report.
+
+    ``zero_volts``, ``disabled``: whether the 0 V and the disable writes were
+    confirmed (a write that returned without error, within
+    ``SAFE_WRITE_TRIES`` tries). ``led``: the colour set (None if that write
+    failed). ``watchdog``: "stopped" (outputs confirmed safe, then the
+    watchdog was stopped and the backend closed), "expired" (outputs not
+    confirmed: the watchdog was left running and its expiry, which puts 0 V
+    and disable on the outputs, was confirmed before the backend was
+    released) or "unknown" (closing failed). ``errors``: every failure."""
+
+    zero_volts: bool = False
+    disabled: bool = False
+    led: tuple[float, float, float] | None = None
+    watchdog: str = "unknown"
+    errors: list[str] = field(default_factory=list)
+    #: A KeyboardInterrupt that arrived during the stop, held for the caller
+    #: to re-raise once the stop is recorded.
+    interrupt: BaseException | None = field(default=None, repr=False)
+
+    @property
+    def outputs_safe(self) -> bool:
+        return self.zero_volts and self.disabled
+
+    def to_dict(self) -> dict:
+        return {"zero_volts": self.zero_volts, "disabled": self.disabled,
+                "led": None if self.led is None else list(self.led), "watchdog": self.watchdog,
+                "errors": list(self.errors)}
+
+
+#: Tries of each safe write (0 V, disable) before the stop gives up on it.
+SAFE_WRITE_TRIES = 3
+#: Pause between two tries, s.
+SAFE_WRITE_PAUSE = 0.002
+
+
+def safe_stop(backend: Backend, tries: int = SAFE_WRITE_TRIES) -> StopRecord:
+    """0 V, motors off, LED, close; every step attempted, the two safe writes
+    up to ``tries`` times each. Only when both are confirmed is the LED set
+    red and the backend closed normally (which stops the watchdog). If either
+    failed, the LED is set to :data:`LED_FAULT` and the backend is closed with
+    ``outputs_safe=False``: the watchdog, the last defence, is left to expire
+    and cut the outputs. A KeyboardInterrupt during a step is held until all
+    steps ran, then handed back as ``interrupt`` for the caller to re-raise."""
+    rec = StopRecord()
+    held: list[BaseException] = []
+
+    def attempt(what: str, step: Callable[[], object], n: int = 1) -> bool:
+        for k in range(n):
+            if k:
+                time.sleep(SAFE_WRITE_PAUSE)
+            try:
+                step()
+                return True
+            except KeyboardInterrupt as e:  # finish making the machine safe first
+                held.append(e)
+                last: BaseException = e
+            except Exception as e:  # noqa: BLE001 - every step is attempted
+                last = e
+        tried = f" (tried {n} times)" if n > 1 else ""
+        rec.errors.append(f"{what}{tried}: {type(last).__name__}: {last}")
+        return False
+
+    rec.zero_volts = attempt("write 0 V", lambda: backend.write(0.0, 0.0), tries)
+    rec.disabled = attempt("disable the motors", lambda: backend.enable(False), tries)
+    colour = LED_STOPPED if rec.outputs_safe else LED_FAULT
+    if attempt("set the LED", lambda: backend.led(*colour)):
+        rec.led = colour
+    safe = rec.outputs_safe
+    if attempt("close the backend", lambda: backend.close(outputs_safe=safe)):
+        rec.watchdog = "stopped" if safe else "expired"
+    rec.interrupt = held[0] if held else None
+    return rec
 
 
 class StopSignals:

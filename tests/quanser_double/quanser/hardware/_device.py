@@ -2,10 +2,18 @@
 
 ``install(scenario)`` makes the next ``HIL.open("quanser_aero2_usb", id)``
 connect to a new simulated unit, returned for inspection: ``outputs`` (the
-current analog, digital and other outputs by channel), ``history`` (every
-write, in order, with the watchdog's own actions), ``state`` (the plant),
-``board_id``, ``open``. The physics is the Rust plant (``heli._core.PlantSim``)
-with the 24 V amplifier limit and the scenario's dead zone."""
+analog, digital and other outputs by channel now), ``history`` (every write,
+in order, with the watchdog's own actions), ``state`` (the plant),
+``board_id``, ``open``, ``expired_at`` (the watchdog's expiry instant, on the
+``time.monotonic`` clock). The physics is the Rust plant
+(``heli._core.PlantSim``) with the 24 V amplifier limit and the scenario's
+dead zone.
+
+As on the card, the outputs are the amplifier's: they persist after the card
+is closed, until the watchdog (if still running) expires, in wall-clock time.
+An expiry that falls inside a sample interval cuts the voltages at that
+instant. ``fail_writes`` injects faults: ``{"analog": n}`` makes the next n
+analog writes raise HILError (``math.inf``: all of them)."""
 
 import json
 import math
@@ -50,8 +58,10 @@ class Aero2Device:
     def __init__(self, scenario):
         machine = scenario.with_({"saturation.enabled": True, "saturation.limit": 24.0})
         self.plant = _core.PlantSim(json.dumps(machine.to_dict()))
-        self.outputs = {"analog": {0: 0.0, 1: 0.0}, "digital": {0: 0, 1: 0},
-                        "other": {11000: 0.0, 11001: 0.0, 11002: 0.0}}
+        self._outputs = {"analog": {0: 0.0, 1: 0.0}, "digital": {0: 0, 1: 0},
+                         "other": {11000: 0.0, 11001: 0.0, 11002: 0.0}}
+        self.fail_writes = {}  # kind -> how many of the next writes fail
+        self.expired_at = None
         self.history = []
         self.expiration = {"analog": {}, "digital": {}, "other": {}}
         self.offsets = {c: 0 for c in COUNTS_PER_REV}
@@ -64,6 +74,12 @@ class Aero2Device:
     @property
     def state(self):
         return self.plant.state
+
+    @property
+    def outputs(self):
+        """The outputs now: the watchdog may have expired since the last call."""
+        self._check_watchdog()
+        return self._outputs
 
     @state.setter
     def state(self, x):
@@ -81,13 +97,29 @@ class Aero2Device:
         _check(values, {"analog": ANALOG_OUT, "digital": DIGITAL_OUT, "other": OTHER_OUT}[kind])
         if self.expired:
             raise HILError(-6)
-        self.outputs[kind].update(values)
+        if self.fail_writes.get(kind, 0) > 0:
+            self.fail_writes[kind] -= 1
+            self.history.append((kind + "_failed", dict(values)))
+            raise HILError(-8)
+        self._outputs[kind].update(values)
         self.history.append((kind, dict(values)))
 
     def voltages(self):
         """What drives the plant now: 0 unless the amplifier is enabled."""
-        a, d = self.outputs["analog"], self.outputs["digital"]
+        a, d = self._outputs["analog"], self._outputs["digital"]
         return (a[0] if d[0] else 0.0, a[1] if d[1] else 0.0)
+
+    def run(self, t0, t1):
+        """Advance the plant over the wall-clock interval [t0, t1] under the
+        outputs in force, cutting them at the watchdog's expiry inside it."""
+        te = self._expiry()
+        if te is not None and te < t1:
+            if te > t0:
+                self.plant.advance(self.voltages(), te - t0)
+                t0 = te
+            self._expire(te)
+        if t1 > t0:
+            self.plant.advance(self.voltages(), t1 - t0)
 
     # -- inputs ---------------------------------------------------------------------------
     def set_encoder_counts(self, channels, counts):
@@ -130,12 +162,23 @@ class Aero2Device:
         self._watchdog = None
         self.history.append(("watchdog_stop", {}))
 
+    def _expiry(self):
+        """When the running watchdog expires unless reloaded (None if it is
+        stopped or has expired)."""
+        if self._watchdog is None or self.expired:
+            return None
+        return self._reloaded + self._watchdog
+
+    def _expire(self, at):
+        self.expired, self.expired_at = True, at
+        for kind, values in self.expiration.items():
+            self._outputs[kind].update(values)
+        self.history.append(("watchdog_expired", {k: dict(v) for k, v in self.expiration.items()}))
+
     def _check_watchdog(self):
-        if self._watchdog is not None and not self.expired and time.monotonic() - self._reloaded > self._watchdog:
-            self.expired = True
-            for kind, values in self.expiration.items():
-                self.outputs[kind].update(values)
-            self.history.append(("watchdog_expired", {k: dict(v) for k, v in self.expiration.items()}))
+        te = self._expiry()
+        if te is not None and time.monotonic() > te:
+            self._expire(te)
 
     def watchdog_reload(self):
         self._check_watchdog()
@@ -149,7 +192,7 @@ class Aero2Device:
         return self.expired
 
     def watchdog_clear(self):
-        self.expired = False
+        self.expired, self.expired_at = False, None
         self._reloaded = time.monotonic()
 
 
@@ -184,7 +227,7 @@ class ReaderTask:
                 raise HILError(-5)
             if self.overflow_mode == 1:  # OVERWRITE_ON_OVERFLOW: the oldest samples are lost
                 lost = available - self.size
-                self.device.plant.advance(self.device.voltages(), lost * period)
+                self.device.run(self._at(self.next - 1), self._at(self.next - 1 + lost))
                 self.next += lost
                 self.overflows += lost
             elif self.overflow_mode == 3:  # WAIT_ON_OVERFLOW (simulated cards): the clock waits
@@ -193,13 +236,17 @@ class ReaderTask:
         if wait > 0:
             time.sleep(wait)  # the hardware clock paces the caller
         if self.next > 0:
-            self.device.plant.advance(self.device.voltages(), period)
+            self.device.run(self._at(self.next - 1), self._at(self.next))
         self.next += 1
         ai, enc, other = self.device.sample(self.analog, self.encoder, self.other)
         for buf, values in ((ai_buf, ai), (enc_buf, enc), (other_buf, other)):
             for i, v in enumerate(values):
                 buf[i] = v
         return 1
+
+    def _at(self, k):
+        """The wall-clock instant of sample k."""
+        return self.t_start + k / self.frequency
 
     def stop(self):
         self.running = False

@@ -11,6 +11,7 @@ MESSAGES = {
     -5: "the task buffer overflowed",
     -6: "the watchdog has expired: access to the outputs is protected until watchdog_clear",
     -7: "the task is not running",
+    -8: "the write failed (double: injected with Aero2Device.fail_writes)",
 }
 
 
