@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use criterion::Criterion;
 use heli_core::config::{ExpKind, Layout, Mode, NetworkConfig, Scenario};
-use heli_core::controller::Controller;
+use heli_core::controller::{Controller, Inputs};
 use heli_core::rbf::Rbf;
 use heli_core::sampled::SampledController;
 use heli_core::state::ControllerState;
@@ -100,10 +100,11 @@ fn benches() -> Vec<Bench> {
     let y = Vec2::new(0.1, -0.05);
     let c = ctl.initial_state(0.0, &y, &x);
     let mut dc = ControllerState::<256>::zeros();
+    let inputs = Inputs { y_f: y, y_f_rate: Vec2::new(x[2], x[3]), truth: x };
     out.push((
         "controller evaluation (observer + control, 256 + 256)",
         timed(move || {
-            black_box(ctl.evaluate(1.0, black_box(&c), &y, &x, &mut dc));
+            black_box(ctl.evaluate(1.0, black_box(&c), &inputs, &mut dc));
         }),
     ));
 

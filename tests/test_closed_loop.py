@@ -115,7 +115,7 @@ def test_realtime_controller_errors_are_clear() -> None:
         ctl.step(0.1, (float("nan"), 0.0), truth=(0.0, 0.0, 0.0, 0.0))
     measured = heli.preset("case_b_proposed").with_({
         "observer.e_pos": "innovation", "observer.e_vel": "zero", "controller.e5": "zero",
-        "controller.network_input": "estimate"})
+        "controller.network_input": "estimate", "controller.yf_dot": "observer"})
     ctl = heli.controller(measured)
     assert not ctl.needs_truth
     assert all(np.isfinite(ctl.step(0.0, (0.0, 0.0))))

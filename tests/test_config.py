@@ -151,7 +151,7 @@ def test_with_returns_new_scenario():
     assert new is not base and new != base
     assert base.to_dict() == before
     assert new.fault.lam == (0.7, 0.7) and new.controller.c1 == (18.0, 19.0)
-    assert new.rbf.observer.width == 2.0 and new.rbf.controller.width == 1.0
+    assert new.rbf.observer.width == 2.0 and new.rbf.controller.width == 0.7
     assert new.with_({"plant": PlantParams.aero2()}).plant == PlantParams.aero2()
     with pytest.raises(dataclasses.FrozenInstanceError):
         new.name = "x"

@@ -11,6 +11,7 @@ from ._core import SUPPORTED_NODES, Controller, __version__
 from .config import (
     Controller as ControllerConfig,
     DeadZone,
+    Envelope,
     Estimator,
     Fault,
     Network,
@@ -24,7 +25,7 @@ from .config import (
     Simulation,
     load_scenario,
 )
-from .errors import ConfigError, DivergedError, HardwareError, HeliError
+from .errors import ConfigError, DivergedError, HardwareError, HeliError, HeliWarning, InertNetworkWarning
 from .measured_form import measured
 from .presets import preset, presets
 from .result import Result, load_result
@@ -35,13 +36,15 @@ __all__ = [
     "SUPPORTED_NODES",
     # configuration
     "Scenario", "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "ControllerConfig", "Estimator", "Sensor", "Reference", "Simulation",
+    "Observer", "ControllerConfig", "Estimator", "Sensor", "Reference", "Envelope", "Simulation",
     "load_scenario", "preset", "presets", "measured",
     # running
     "simulate", "simulator", "open_loop", "Result", "load_result",
     "Controller", "controller", "load_log", "sweep",
     # errors
     "HeliError", "ConfigError", "DivergedError", "HardwareError",
+    # warnings
+    "HeliWarning", "InertNetworkWarning",
 ]
 
 

@@ -27,7 +27,7 @@ from .errors import ConfigError
 
 __all__ = [
     "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "Controller", "Estimator", "Sensor", "Reference", "Simulation",
+    "Observer", "Controller", "Estimator", "Sensor", "Reference", "Envelope", "Simulation",
     "Scenario",
     "load_scenario",
 ]
@@ -177,7 +177,7 @@ class PlantParams(_Section):
     @classmethod
     def paper(cls) -> PlantParams:
         """The paper's simulation set, Section IV (first paragraph): m, Jp, Jy, l
-        of the Aero 2, Kpp..Kyy, Dpp, Dyy of the first-generation Aero (NOTES.md);
+        of the Aero 2, Kpp..Kyy, Dpp, Dyy of the first-generation Aero (docs/errata.md);
         no stiffness, gravity term -m G l cos(theta) as printed in (1)."""
         return cls()
 
@@ -185,7 +185,7 @@ class PlantParams(_Section):
     def aero2(cls) -> PlantParams:
         """Quanser's identified Aero 2 (``aero2_parameters.m``,
         ``aero2_parameters_id.m``, Quanser_Academic_Resources; see
-        /work/shared/aero2/IO.md): Mb, Dm as l, CAD inertias, identified thrust
+        docs/errata.md): Mb, Dm as l, CAD inertias, identified thrust
         and damping gains and pitch stiffness Ksp, which replaces gravity."""
         return cls(m=1.07, G=9.81, l=0.0024, Jp=0.0232, Jy=0.0238, Kpp=0.00321,
                    Kpy=0.00137, Kyp=-0.00319, Kyy=0.00610, Dpp=0.00199,
@@ -221,18 +221,23 @@ class Fault(_Section):
 
 @dataclass(frozen=True)
 class Network(_Section):
-    """One Gaussian RBF network (16): centres by ``layout``, common ``width``."""
+    """One Gaussian RBF network (16): centres by ``layout``, common ``width``.
+    The defaults are the observer network's (see :class:`Rbf`)."""
 
     layout: Literal["grid", "diagonal", "explicit"] = "grid"
-    half_range: tuple[float, ...] = (0.5, 0.5, 1.0, 1.0)
-    width: float = 1.0
+    half_range: tuple[float, ...] = (0.4, 0.4, 0.5, 0.5)
+    width: float = 0.4
     centres: tuple[tuple[float, ...], ...] = ()
 
 
 @dataclass(frozen=True)
 class Rbf(_Section):
     """The observer's network (26) on x_hat (4 inputs) and the controller's (51)
-    on X (8 inputs), both with ``nodes`` nodes."""
+    on X (8 inputs), both with ``nodes`` nodes. The paper gives no centres or
+    widths; the defaults cover what the inputs visit in the presets (angles
+    within about 0.35 rad, rates within about 0.4 rad/s): the observer's grid
+    on +-0.4 rad / +-0.5 rad/s with width 0.4, the controller's on +-0.2 rad /
+    +-0.25 rad/s with width 0.7 (docs/networks.md)."""
 
     nodes: int = 256
     #: "fast": the core's vectorised polynomial exp (a few ulp from libm's);
@@ -240,7 +245,7 @@ class Rbf(_Section):
     exp: Literal["fast", "libm"] = "fast"
     observer: Network = field(default_factory=Network)
     controller: Network = field(
-        default_factory=lambda: Network(half_range=(0.5, 0.5, 1.0, 1.0) * 2))
+        default_factory=lambda: Network(half_range=(0.2, 0.2, 0.25, 0.25) * 2, width=0.7))
 
 
 @dataclass(frozen=True)
@@ -291,6 +296,12 @@ class Controller(_Section):
     z1: Literal["hhat_yf", "truth"] = "hhat_yf"
     e5: _TruthOrZero = "truth"
     network_input: Literal["truth", "estimate"] = "truth"
+    #: alpha1' from the derivative of the z1 that is computed ("consistent"),
+    #: or from (45) as printed, z1' = x2 - x_d' ("printed").
+    z1_dot: Literal["consistent", "printed"] = "consistent"
+    #: y_f' in the consistent alpha1': the true lam x2 ("truth", oracle) or the
+    #: observer's x_hat1' = x_hat2 + P1 nu ("observer").
+    yf_dot: Literal["truth", "observer"] = "truth"
 
 
 @dataclass(frozen=True)
@@ -330,8 +341,23 @@ class Reference(_Section):
 
 
 @dataclass(frozen=True)
+class Envelope(_Section):
+    """The physical envelope: a run that leaves it has diverged. ``pitch``:
+    largest |theta| (rad; the Aero 2 travels about +-0.86 rad between its
+    stops); ``yaw_error``: largest |psi - psi_d| (rad); ``rate``: largest
+    |theta'|, |psi'| (rad/s)."""
+
+    enabled: bool = True
+    pitch: float = 0.86
+    yaw_error: float = math.pi
+    rate: float = 20.0
+
+
+@dataclass(frozen=True)
 class Simulation(_Section):
-    """Integration settings (see docs/model.md, "Integration")."""
+    """Integration settings (see docs/model.md, "Integration"), the bounds
+    beyond which a run has diverged, and the step budget ``max_steps`` on
+    t_end / dt."""
 
     t_end: float = 30.0
     dt: float = 1e-4
@@ -340,6 +366,9 @@ class Simulation(_Section):
     record_dt: float = 1e-3
     x0: _State = (0.0, 0.0, 0.0, 0.0)
     divergence_limit: float = 1000.0
+    command_limit: float = 1e6
+    envelope: Envelope = field(default_factory=Envelope)
+    max_steps: int = 100_000_000
 
 
 @dataclass(frozen=True)

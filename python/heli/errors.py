@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-__all__ = ["HeliError", "ConfigError", "DivergedError", "HardwareError", "SafeStopError"]
+__all__ = [
+    "HeliError", "ConfigError", "DivergedError", "HardwareError", "SafeStopError", "HeliWarning",
+    "InertNetworkWarning",
+]
 
 
 class HeliError(Exception):
@@ -42,3 +45,12 @@ class SafeStopError(HardwareError):
     def __init__(self, message: str, stop: object = None, run_error: BaseException | None = None) -> None:
         super().__init__(message)
         self.stop, self.run_error = stop, run_error
+
+
+class HeliWarning(UserWarning):
+    """Base class of the warnings heli issues about suspicious settings."""
+
+
+class InertNetworkWarning(HeliWarning):
+    """An RBF network of a run has a share below 1 % in what it enters
+    (:mod:`heli.networks`): it does nothing that matters."""

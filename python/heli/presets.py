@@ -46,8 +46,11 @@ _SECTION_V: dict[str, Any] = {
     "plant": PlantParams.aero2(), "model": PlantParams.paper(),
     **_at("saturation", enabled=True, limit=24.0),
     "fault.lam": 0.7,
+    # 55 centres on the diagonal of the Section IV grids' box: the inputs lie
+    # off that line (rates are 90 degrees out of phase with the angles), so
+    # the widths are about twice the grids' (docs/networks.md).
     "rbf.nodes": 55, "rbf.observer.layout": "diagonal",
-    "rbf.controller.layout": "diagonal",
+    "rbf.controller.layout": "diagonal", "rbf.observer.width": 0.8, "rbf.controller.width": 1.4,
     **_at("observer", P11=450.0, P12=450.0, P21=1.0, P22=1.0, Lambda1=15.0,
           Lambda2=15.0, lambda1=0.8, lambda2=0.8, r1=0.15, r2=1e-4),
     **_at("controller", c1=18.0, c2=19.0, lambda3=0.015, sigma3=0.01,

@@ -12,7 +12,7 @@ import numpy as np
 
 from .config import Scenario
 
-__all__ = ["Result", "load_result", "SIGNALS", "METRIC_NAMES", "METRIC_WIDTHS"]
+__all__ = ["Result", "load_result", "describe_divergence", "SIGNALS", "METRIC_NAMES", "METRIC_WIDTHS"]
 
 #: The trajectories of a result, with their column names.
 SIGNALS: dict[str, tuple[str, ...]] = {
@@ -35,12 +35,31 @@ METRIC_WIDTHS: dict[str, int] = {
     "observer_rms_pre": 4, "observer_rms_post": 4,
     "lambda_settle_time": 0, "lambda_hat_final": 0,
     "peak_u": 2, "peak_u_applied": 2,
-    "t_diverged": 0, "t_last": 0,
+    "controller_network_share": 2, "observer_network_share": 2,
+    "controller_activation_peak": 0, "controller_activation_mean": 0,
+    "observer_activation_peak": 0, "observer_activation_mean": 0,
+    "t_diverged": 0, "diverged_value": 0, "diverged_bound": 0, "t_last": 0,
 }
+
+#: Metrics that describe how a run diverged, or when it ended.
+_OUTCOME = ("t_diverged", "diverged_value", "diverged_bound", "t_last")
 
 #: Metrics that are numbers (or lists of numbers) for a run that did not
 #: diverge, and None for one that did.
-METRIC_NAMES = tuple(name for name in METRIC_WIDTHS if name not in ("t_diverged", "t_last"))
+METRIC_NAMES = tuple(name for name in METRIC_WIDTHS if name not in _OUTCOME)
+
+
+def describe_divergence(metrics: dict[str, Any]) -> str | None:
+    """"diverged at t = .. s (reason: value > bound)" for a diverged run's
+    metrics, else None."""
+    if not metrics.get("diverged"):
+        return None
+    reason, value, bound = (metrics.get(k) for k in ("diverged_reason", "diverged_value", "diverged_bound"))
+    detail = reason or "unknown"
+    if value is not None and bound is not None:
+        detail += f": {value:.4g} > {bound:.4g}"
+    t = metrics.get("t_diverged")
+    return f"diverged at t = {t:.4g} s ({detail})" if t is not None else f"diverged ({detail})"
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +91,12 @@ class Result:
     @property
     def status(self) -> str:
         return "diverged" if self.diverged else "ok"
+
+    @property
+    def divergence(self) -> str | None:
+        """How the run diverged, in words ("diverged at t = 12.3 s
+        (simulation.envelope.pitch: 0.91 > 0.86)"), or None."""
+        return describe_divergence(self.metrics)
 
     @property
     def tracking_error(self) -> np.ndarray:

@@ -9,6 +9,7 @@ import numpy as np
 from . import _core
 from .config import PlantParams, Scenario
 from .errors import ConfigError, DivergedError
+from .networks import warn_if_inert
 from .result import METRIC_NAMES, Result
 
 __all__ = ["simulate", "simulator", "open_loop"]
@@ -32,7 +33,9 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
     A run that leaves ``simulation.divergence_limit`` (or produces a
     non-finite value) stops there: with ``on_divergence="return"`` the result
     says ``status == "diverged"`` and holds the trajectory up to then; with
-    ``"raise"`` a :class:`heli.DivergedError` is raised instead."""
+    ``"raise"`` a :class:`heli.DivergedError` is raised instead. An RBF
+    network that does nothing in the run gives an
+    :class:`heli.errors.InertNetworkWarning` (:mod:`heli.networks`)."""
     if on_divergence not in ("return", "raise"):
         raise ConfigError("on_divergence", on_divergence,
                           f"on_divergence must be 'return' or 'raise', got {on_divergence!r}")
@@ -40,7 +43,8 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
     arrays = sim.rollout()
     result = Result(scenario=scenario, metrics=_metrics(sim.metrics()), **arrays)
     if result.diverged and on_divergence == "raise":
-        raise DivergedError(f"{scenario.name or 'scenario'} diverged at t = {result.metrics['t_diverged']:.6g} s")
+        raise DivergedError(f"{scenario.name or 'scenario'} {result.divergence}")
+    warn_if_inert(result.metrics, scenario.name or "scenario")
     return result
 
 

@@ -47,7 +47,7 @@ pub struct PlantParams {
 
 impl PlantParams {
     /// Section IV of the paper. m, Jp, Jy, l are Aero 2 values; the thrust and
-    /// friction constants are the first-generation Aero's (NOTES.md).
+    /// friction constants are the first-generation Aero's (docs/errata.md).
     pub const fn paper() -> Self {
         Self {
             m: 1.0750,
@@ -167,8 +167,8 @@ pub struct NetworkConfig {
 }
 
 impl NetworkConfig {
-    fn grid(half_range: Vec<f64>) -> Self {
-        Self { layout: Layout::Grid, half_range, width: 1.0, centres: Vec::new() }
+    fn grid(half_range: Vec<f64>, width: f64) -> Self {
+        Self { layout: Layout::Grid, half_range, width, centres: Vec::new() }
     }
 }
 
@@ -193,14 +193,27 @@ pub struct RbfConfig {
 }
 
 impl Default for RbfConfig {
+    /// The paper states neither centres nor widths. These are chosen from the
+    /// envelope the inputs visit in the presets (x_d = 0.28 / 0.33 sin t:
+    /// angles within about 0.35 rad, rates within about 0.4 rad/s), so that
+    /// max_i S_i stays of order 0.1 to 1 along a run: the observer's 4^4 grid
+    /// on +-0.4 rad / +-0.5 rad/s with width 0.4, the controller's 2^8 grid on
+    /// +-0.2 rad / +-0.25 rad/s with width 0.7 (`docs/networks.md` gives the
+    /// activations measured in the presets).
     fn default() -> Self {
-        let r4 = vec![0.5, 0.5, 1.0, 1.0];
-        let r8 = [r4.as_slice(), r4.as_slice()].concat();
-        Self { nodes: 256, exp: ExpKind::Fast, observer: NetworkConfig::grid(r4), controller: NetworkConfig::grid(r8) }
+        let obs = vec![0.4, 0.4, 0.5, 0.5];
+        let half = [0.2, 0.2, 0.25, 0.25];
+        let ctrl = [half, half].concat();
+        Self {
+            nodes: 256,
+            exp: ExpKind::Fast,
+            observer: NetworkConfig::grid(obs, 0.4),
+            controller: NetworkConfig::grid(ctrl, 0.7),
+        }
     }
 }
 
-/// Which reading of the bracket of (33) (NOTES.md erratum 4).
+/// Which reading of the bracket of (33) (docs/errata.md, erratum 4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HLaw {
@@ -319,7 +332,7 @@ pub enum ControllerKind {
     NoFaultCompensation,
 }
 
-/// Sign of `c2 z2` in gamma (53), (66) (NOTES.md erratum 5).
+/// Sign of `c2 z2` in gamma (53), (66) (docs/errata.md, erratum 5).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum C2Sign {
@@ -346,6 +359,30 @@ pub enum Z1Source {
     HhatYf,
     /// z1 = x1 - x_d from the true state.
     Truth,
+}
+
+/// How the analytic alpha1' differentiates z1 (`docs/errata.md`, "alpha1'").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Z1Dot {
+    /// The derivative of the z1 that is computed: for `z1 = "hhat_yf"`,
+    /// `(h_hat y_f)' - x_d' = h_hat' y_f + h_hat y_f' - x_d'`, with y_f' from
+    /// `controller.yf_dot`.
+    Consistent,
+    /// (45) as printed: `z1' = x2 - x_d'`, x2 = x_hat2 + e5 (the derivative of
+    /// the true z1 = x1 - x_d only).
+    Printed,
+}
+
+/// Where y_f' comes from in the consistent alpha1' (`z1_dot = "consistent"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum YfRate {
+    /// The true rate of the faulty measurement, `lam(t) x2`, as the paper's
+    /// derivation assumes (an oracle signal).
+    Truth,
+    /// The observer's estimate of `(h_hat y_f)'`: `x_hat1' = x_hat2 + P1 nu` (22).
+    Observer,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -381,6 +418,10 @@ pub struct ControllerConfig {
     pub z1: Z1Source,
     pub e5: VelocityError,
     pub network_input: NetworkInput,
+    /// alpha1' from the derivative of the computed z1, or (45) as printed.
+    pub z1_dot: Z1Dot,
+    /// y_f' in the consistent alpha1'.
+    pub yf_dot: YfRate,
 }
 
 impl Default for ControllerConfig {
@@ -407,6 +448,8 @@ impl Default for ControllerConfig {
             z1: Z1Source::HhatYf,
             e5: VelocityError::Truth,
             network_input: NetworkInput::Truth,
+            z1_dot: Z1Dot::Consistent,
+            yf_dot: YfRate::Truth,
         }
     }
 }
@@ -507,6 +550,26 @@ pub enum Mode {
     Sampled,
 }
 
+/// The physical envelope of the Aero 2: a run that leaves it has diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Envelope {
+    pub enabled: bool,
+    /// Largest |theta| (rad): the Aero 2's pitch travel is about +-0.86 rad
+    /// (measured stop to stop on a real unit, `docs/realtime.md`).
+    pub pitch: f64,
+    /// Largest |psi - psi_d| (rad).
+    pub yaw_error: f64,
+    /// Largest |theta'|, |psi'| (rad/s).
+    pub rate: f64,
+}
+
+impl Default for Envelope {
+    fn default() -> Self {
+        Self { enabled: true, pitch: 0.86, yaw_error: std::f64::consts::PI, rate: 20.0 }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationConfig {
@@ -516,7 +579,15 @@ pub struct SimulationConfig {
     pub sample_rate: f64,
     pub record_dt: f64,
     pub x0: [f64; 4],
+    /// Largest |x_i| and |controller state| before a run counts as diverged
+    /// (a numerical bound; the physical one is `envelope`).
     pub divergence_limit: f64,
+    /// Largest |u| (V) of the command before saturation.
+    pub command_limit: f64,
+    pub envelope: Envelope,
+    /// Largest number of RK4 steps of dt a run may take (t_end / dt): a
+    /// budget, so that a mistyped t_end or dt is an error, not hours of work.
+    pub max_steps: u64,
 }
 
 impl Default for SimulationConfig {
@@ -529,6 +600,9 @@ impl Default for SimulationConfig {
             record_dt: 1e-3,
             x0: [0.0; 4],
             divergence_limit: 1e3,
+            command_limit: 1e6,
+            envelope: Envelope::default(),
+            max_steps: 100_000_000,
         }
     }
 }

@@ -22,21 +22,26 @@ fn filter_rate(w: f64, f: &Vec4, v: &Vec2) -> Vec4 {
     Vec4::new(f[2], f[3], acc(0), acc(1))
 }
 
-/// What one evaluation of the estimator produces.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EstimatorRates {
-    pub filt_y: Vec4,
-    pub filt_phi: Vec4,
-    pub h_hat: f64,
-}
-
 impl EstimatorConfig {
     /// The h_hat the controller uses: the integrated state projected onto
     /// `[1 / lam_max, 1 / lam_min]` (a state that a discrete step carried past
-    /// a bound is returned to it by `antiwindup_tau`, see [`Self::rates`]).
+    /// a bound is returned to it by `antiwindup_tau`, see [`Self::h_rate`]).
     #[inline]
     pub fn projected_h(&self, h_raw: f64) -> f64 {
         h_raw.clamp(1.0 / self.lam_max, 1.0 / self.lam_min)
+    }
+
+    /// The time derivative of [`Self::projected_h`] for a state moving at
+    /// `h_raw_dot`: that rate inside the bounds, or on a bound moving inwards;
+    /// 0 beyond a bound or on it moving outwards.
+    #[inline]
+    pub fn projected_h_rate(&self, h_raw: f64, h_raw_dot: f64) -> f64 {
+        let (lo, hi) = (1.0 / self.lam_max, 1.0 / self.lam_min);
+        if h_raw < lo || h_raw > hi || (h_raw == lo && h_raw_dot < 0.0) || (h_raw == hi && h_raw_dot > 0.0) {
+            0.0
+        } else {
+            h_raw_dot
+        }
     }
 
     /// The filters' initial state for a first measurement `y0`, the history
@@ -47,24 +52,15 @@ impl EstimatorConfig {
         (Vec4::new(y0[0], y0[1], 0.0, 0.0), Vec4::new(phi0[0], phi0[1], 0.0, 0.0))
     }
 
-    /// Derivatives of the filters and of h_hat. One lambda for both channels
-    /// (the paper's scalar h): the two regressions are stacked,
+    /// The derivative of the h_hat state. One lambda for both channels (the
+    /// paper's scalar h): the two regressions are stacked,
     /// `lam_hat' = Proj(sat(gamma sum_i psi_i eps_i / (1 + kappa |psi|^2)))`,
     /// `eps_i = z_i - lam_hat psi_i`, and `h_hat' = -h_hat^2 lam_hat'`; `sat`
-    /// bounds the rate by `rate_limit` (where > 0).
+    /// bounds the rate by `rate_limit` (where > 0). It reads the filters'
+    /// states only, not the prediction phi, so it does not depend on u.
     #[inline]
-    pub fn rates(
-        &self,
-        y_f: &Vec2,
-        phi: &Vec2,
-        (d, k): (Vec2, Vec2),
-        filt_y: &Vec4,
-        filt_phi: &Vec4,
-        h_raw: f64,
-    ) -> EstimatorRates {
-        let w = self.omega_f;
-        let dy = filter_rate(w, filt_y, y_f);
-        let dphi = filter_rate(w, filt_phi, phi);
+    pub fn h_rate(&self, y_f: &Vec2, (d, k): (Vec2, Vec2), filt_y: &Vec4, filt_phi: &Vec4, h_raw: f64) -> f64 {
+        let dy = filter_rate(self.omega_f, filt_y, y_f);
         let (fy, sfy) = (Vec2::new(filt_y[0], filt_y[1]), Vec2::new(filt_y[2], filt_y[3]));
         let z = Vec2::new(dy[2], dy[3]) + d.component_mul(&sfy) + k.component_mul(&fy);
         let psi = Vec2::new(filt_phi[0], filt_phi[1]);
@@ -80,6 +76,12 @@ impl EstimatorConfig {
         if (h <= 1.0 / self.lam_max && g > 0.0) || (h >= 1.0 / self.lam_min && g < 0.0) {
             g = 0.0;
         }
-        EstimatorRates { filt_y: dy, filt_phi: dphi, h_hat: -h * h * g + (h - h_raw) / self.antiwindup_tau }
+        -h * h * g + (h - h_raw) / self.antiwindup_tau
+    }
+
+    /// The derivatives of the filters `F y` and `F phi` for the inputs y_f, phi.
+    #[inline]
+    pub fn filter_rates(&self, y_f: &Vec2, phi: &Vec2, filt_y: &Vec4, filt_phi: &Vec4) -> (Vec4, Vec4) {
+        (filter_rate(self.omega_f, filt_y, y_f), filter_rate(self.omega_f, filt_phi, phi))
     }
 }

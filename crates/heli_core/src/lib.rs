@@ -12,12 +12,14 @@
 //!   fault estimator; [`controller`] one evaluation; [`measured_form`] the
 //!   scenario with only measured signals.
 //! - [`state`], [`ode`] (RK4), [`sampled`] (the real-time controller),
-//!   [`simulator`] (continuous and sampled closed loop), [`metrics`].
+//!   [`simulator`] (continuous and sampled closed loop), [`metrics`], [`envelope`]
+//!   (when a run has diverged).
 
 pub mod actuator;
 pub mod config;
 pub mod control_law;
 pub mod controller;
+pub mod envelope;
 pub mod error;
 pub mod estimator;
 pub mod fastexp;

@@ -26,6 +26,7 @@ impl Scenario {
         sc.controller.z1 = Z1Source::HhatYf;
         sc.controller.e5 = VelocityError::Zero;
         sc.controller.network_input = NetworkInput::Estimate;
+        sc.controller.yf_dot = YfRate::Observer;
         if let Some(w) = omega_o {
             if !(w > 0.0 && w.is_finite()) {
                 return Err(ConfigError::new("omega_o", w, "must be > 0"));

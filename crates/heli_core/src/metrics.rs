@@ -2,6 +2,8 @@
 //! stored trajectories: tracking and observer errors before and after the
 //! fault, the settling of lambda_hat, peak voltages, divergence.
 
+use crate::controller::NetworkTerms;
+use crate::envelope::Divergence;
 use crate::{Vec2, Vec4};
 
 /// Band around lambda within which lambda_hat counts as settled (2 %).
@@ -27,11 +29,69 @@ pub struct Metrics {
     /// Peak |u| of the command and of the applied input, per channel.
     pub peak_u: [f64; 2],
     pub peak_u_applied: [f64; 2],
+    /// The networks' activity (`docs/networks.md`), per channel: the RMS of
+    /// the controller network's effect on the command (u less u with W3^T S
+    /// taken out of gamma) over the RMS of u, and the RMS of the observer
+    /// network's W^T S over the RMS of x_hat2'. NaN where there is no such
+    /// network, or no evaluation was recorded (a log).
+    pub controller_network_share: [f64; 2],
+    pub observer_network_share: [f64; 2],
+    /// Peak and mean over the run of max_i S_i, per network.
+    pub controller_activation_peak: f64,
+    pub controller_activation_mean: f64,
+    pub observer_activation_peak: f64,
+    pub observer_activation_mean: f64,
     pub diverged: bool,
     /// Time of divergence (NaN if none).
     pub t_diverged: f64,
+    /// The bound a diverged run broke, its value and the bound.
+    pub divergence: Option<Divergence>,
     /// Last time simulated.
     pub t_last: f64,
+}
+
+/// Running sums behind the networks' metrics.
+#[derive(Debug, Clone, Copy, Default)]
+struct NetworkSums {
+    n: u64,
+    sq_u_effect: [f64; 2],
+    sq_u: [f64; 2],
+    sq_obs_term: [f64; 2],
+    sq_obs_rate: [f64; 2],
+    peak: [f64; 2],
+    sum: [f64; 2],
+}
+
+impl NetworkSums {
+    fn add(&mut self, u: &Vec2, net: &NetworkTerms) {
+        self.n += 1;
+        for j in 0..2 {
+            let effect = u[j] - net.u_without_controller_net[j];
+            self.sq_u_effect[j] += effect * effect;
+            self.sq_u[j] += u[j] * u[j];
+            self.sq_obs_term[j] += net.observer_term[j] * net.observer_term[j];
+            self.sq_obs_rate[j] += net.observer_rate[j] * net.observer_rate[j];
+        }
+        for (k, s) in [net.controller_peak, net.observer_peak].into_iter().enumerate() {
+            self.peak[k] = self.peak[k].max(s);
+            self.sum[k] += s;
+        }
+    }
+
+    /// (controller share, observer share, [peak, mean] per network).
+    fn finish(&self) -> ([f64; 2], [f64; 2], [[f64; 2]; 2]) {
+        let ratio = |a: f64, b: f64| if self.n == 0 || b == 0.0 { f64::NAN } else { (a / b).sqrt() };
+        let ctrl = std::array::from_fn(|j| ratio(self.sq_u_effect[j], self.sq_u[j]));
+        let obs = std::array::from_fn(|j| ratio(self.sq_obs_term[j], self.sq_obs_rate[j]));
+        let stats = std::array::from_fn(|k| {
+            if self.n == 0 || self.sum[k].is_nan() {
+                [f64::NAN; 2]
+            } else {
+                [self.peak[k], self.sum[k] / self.n as f64]
+            }
+        });
+        (ctrl, obs, stats)
+    }
 }
 
 /// Running sums behind [`Metrics`].
@@ -50,7 +110,8 @@ pub struct MetricsAccumulator {
     lambda_hat: f64,
     peak_u: [f64; 2],
     peak_u_applied: [f64; 2],
-    diverged_at: Option<f64>,
+    networks: NetworkSums,
+    diverged_at: Option<(f64, Divergence)>,
     t_last: f64,
 }
 
@@ -71,6 +132,7 @@ impl MetricsAccumulator {
             lambda_hat: f64::NAN,
             peak_u: [0.0; 2],
             peak_u_applied: [0.0; 2],
+            networks: NetworkSums::default(),
             diverged_at: None,
             t_last: 0.0,
         }
@@ -101,8 +163,14 @@ impl MetricsAccumulator {
         self.t_last = t;
     }
 
-    pub fn mark_diverged(&mut self, t: f64) {
-        self.diverged_at.get_or_insert(t);
+    /// The networks' terms at a sample (see [`Metrics::controller_network_share`]).
+    #[inline]
+    pub fn add_networks(&mut self, u: &Vec2, net: &NetworkTerms) {
+        self.networks.add(u, net);
+    }
+
+    pub fn mark_diverged(&mut self, t: f64, why: Divergence) {
+        self.diverged_at.get_or_insert((t, why));
         self.t_last = t;
     }
 
@@ -113,6 +181,7 @@ impl MetricsAccumulator {
     pub fn finish(&self) -> Metrics {
         let rms = |sq: f64, n: u64| if n == 0 { f64::NAN } else { (sq / n as f64).sqrt() };
         let max = |m: f64, n: u64| if n == 0 { f64::NAN } else { m };
+        let (ctrl_share, obs_share, [ctrl_stats, obs_stats]) = self.networks.finish();
         let settle = if !self.any_post || self.outside_at_end {
             f64::NAN
         } else {
@@ -129,8 +198,15 @@ impl MetricsAccumulator {
             lambda_hat_final: self.lambda_hat,
             peak_u: self.peak_u,
             peak_u_applied: self.peak_u_applied,
+            controller_network_share: ctrl_share,
+            observer_network_share: obs_share,
+            controller_activation_peak: ctrl_stats[0],
+            controller_activation_mean: ctrl_stats[1],
+            observer_activation_peak: obs_stats[0],
+            observer_activation_mean: obs_stats[1],
             diverged: self.diverged_at.is_some(),
-            t_diverged: self.diverged_at.unwrap_or(f64::NAN),
+            t_diverged: self.diverged_at.map_or(f64::NAN, |(t, _)| t),
+            divergence: self.diverged_at.map(|(_, why)| why),
             t_last: self.t_last,
         }
     }

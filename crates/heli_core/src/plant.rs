@@ -1,4 +1,4 @@
-//! The 2-DOF helicopter, (1)-(7), with the corrected shape of A(x) (NOTES.md erratum 1).
+//! The 2-DOF helicopter, (1)-(7), with the corrected shape of A(x) (docs/errata.md, erratum 1).
 
 use crate::config::PlantParams;
 use crate::{Mat2, Vec2, Vec4};

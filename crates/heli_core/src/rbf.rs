@@ -14,8 +14,8 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::config::{ExpKind, Layout, NetworkConfig};
-use crate::fastexp::exp_nonpositive;
 use crate::error::ConfigError;
+use crate::fastexp::exp_nonpositive;
 
 /// Most grid levels per input the factorised path handles (more: direct path).
 pub const MAX_GRID_LEVELS: usize = 16;
@@ -118,7 +118,6 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
 }
 
 impl<const N: usize, const I: usize> Rbf<N, I> {
-
     /// S(X) on a tensor grid: the I L one-dimensional factors, the outer
     /// products of the first and of the second half of the inputs, then
     /// their outer product (contiguous rows, so it vectorises). Nodes are

@@ -2,8 +2,8 @@
 //! the measurement, its state advanced by forward Euler over the interval that
 //! actually elapsed. The simulator's sampled mode uses this same type.
 
-use crate::config::Scenario;
-use crate::controller::{ControlOutput, Controller};
+use crate::config::{Fault, Scenario};
+use crate::controller::{ControlOutput, Controller, Inputs};
 use crate::error::ConfigError;
 use crate::ode::OdeState;
 use crate::state::ControllerState;
@@ -12,6 +12,9 @@ use crate::{Vec2, Vec4};
 #[derive(Debug, Clone)]
 pub struct SampledController<const N: usize> {
     controller: Controller<N>,
+    /// The scenario's fault, for the true rate `lam(t) x2` of y_f that the
+    /// option `controller.yf_dot = "truth"` reads.
+    fault: Fault,
     state: ControllerState<N>,
     /// Derivative at the previous sample, applied over the next interval.
     rate: ControllerState<N>,
@@ -32,7 +35,13 @@ pub enum StepError {
 impl<const N: usize> SampledController<N> {
     pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
         let controller = Controller::new(sc)?;
-        Ok(Self { controller, state: ControllerState::zeros(), rate: ControllerState::zeros(), t_prev: None })
+        Ok(Self {
+            controller,
+            fault: sc.fault,
+            state: ControllerState::zeros(),
+            rate: ControllerState::zeros(),
+            t_prev: None,
+        })
     }
 
     pub fn needs_truth(&self) -> bool {
@@ -64,7 +73,8 @@ impl<const N: usize> SampledController<N> {
     }
 
     /// One sample: advance the state over `t - t_prev` with the previous rate
-    /// (forward Euler), then evaluate the control at `t`.
+    /// (forward Euler), then evaluate the control at `t` on the measurement
+    /// `y_f` and, for oracle signals, the true state.
     pub fn step(&mut self, t: f64, y_f: &Vec2, truth: &Vec4) -> Result<ControlOutput, StepError> {
         self.step_with(t, y_f, truth, None)
     }
@@ -89,7 +99,10 @@ impl<const N: usize> SampledController<N> {
             Some(t_prev) => return Err(StepError::TimeNotIncreasing(t_prev, t)),
         }
         self.t_prev = Some(t);
-        let out = self.controller.evaluate_with(t, &self.state, y_f, truth, held, &mut self.rate);
+        // The true rate of y_f = lam(t) y: the gain the loop applied at t.
+        let y_f_rate = self.fault.gain(t).component_mul(&Vec2::new(truth[2], truth[3]));
+        let inputs = Inputs { y_f: *y_f, y_f_rate, truth: *truth };
+        let out = self.controller.evaluate_with(t, &self.state, &inputs, held, &mut self.rate);
         if out.u.iter().all(|v| v.is_finite()) {
             Ok(out)
         } else {

@@ -5,14 +5,26 @@ use crate::config::{Fault, Reference, SensorConfig};
 use crate::{Vec2, Vec4};
 
 impl Fault {
-    /// The sensor gain at time t: 1 (healthy) up to Tf, `lam` after.
+    /// Whether the fault is on at time t: `t > Tf` (18).
     #[inline]
-    pub fn gain(&self, t: f64) -> Vec2 {
-        if t > self.tf {
+    pub fn active(&self, t: f64) -> bool {
+        t > self.tf
+    }
+
+    /// The sensor gain with the fault on or off: `lam`, or 1 (healthy).
+    #[inline]
+    pub fn gain_in(&self, faulty: bool) -> Vec2 {
+        if faulty {
             Vec2::new(self.lam[0], self.lam[1])
         } else {
             Vec2::new(1.0, 1.0)
         }
+    }
+
+    /// The sensor gain at time t: 1 (healthy) up to Tf, `lam` after.
+    #[inline]
+    pub fn gain(&self, t: f64) -> Vec2 {
+        self.gain_in(self.active(t))
     }
 
     /// The faulty measurement `y_f = lam x1` of (18), (21), read by an

@@ -4,7 +4,8 @@
 
 use crate::actuator::Actuator;
 use crate::config::{Fault, Mode, PlantParams, Reference, Scenario, SensorConfig, SimulationConfig};
-use crate::controller::{ControlOutput, Controller};
+use crate::controller::{ControlOutput, Controller, Inputs};
+use crate::envelope::{Divergence, DivergenceReason};
 use crate::error::ConfigError;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::ode::Rk4;
@@ -27,6 +28,9 @@ pub struct Sample {
     pub y_f: Vec2,
     pub lambda_hat: f64,
     pub zeta_hat: f64,
+    /// The controller's evaluation at this instant (z1, z2, alpha1, alpha1',
+    /// gamma and the networks' terms).
+    pub control: ControlOutput,
 }
 
 /// Caller-owned buffers for a rollout: row-major, `len()` rows.
@@ -78,9 +82,16 @@ struct World {
 }
 
 impl World {
+    /// What the controller is given with the fault on (`faulty`) or off: the
+    /// measurement (18), its true rate `lam x2` and the true state.
     #[inline]
-    fn measure(&self, t: f64, x: &Vec4) -> Vec2 {
-        self.fault.measure(t, x, &self.sensor, &self.noise)
+    fn inputs(&self, faulty: bool, x: &Vec4) -> Inputs {
+        let gain = self.fault.gain_in(faulty);
+        Inputs {
+            y_f: gain.component_mul(&self.sensor.read(x, &self.noise)),
+            y_f_rate: gain.component_mul(&Vec2::new(x[2], x[3])),
+            truth: *x,
+        }
     }
 }
 
@@ -93,6 +104,9 @@ enum Engine<const N: usize> {
 pub struct Simulator<const N: usize> {
     world: World,
     sim: SimulationConfig,
+    /// Tf, put on the step grid in continuous mode when it falls on a step (to
+    /// 1e-9 of a step), so that the step that starts there is the first faulty one.
+    tf: f64,
     engine: Engine<N>,
     step_index: u64,
     noise: NoiseSource,
@@ -101,21 +115,35 @@ pub struct Simulator<const N: usize> {
     metrics: MetricsAccumulator,
 }
 
-/// The closed-loop derivative of the continuous mode; returns the control,
-/// the applied input and the measurement it used.
+/// The closed-loop derivative of the continuous mode with the fault on
+/// (`faulty`) or off; returns the control, the applied input and the
+/// measurement it used.
 #[inline]
 fn closed_loop_rhs<const N: usize>(
     world: &World,
     controller: &mut Controller<N>,
+    faulty: bool,
     t: f64,
     s: &ClosedLoopState<N>,
     ds: &mut ClosedLoopState<N>,
 ) -> (ControlOutput, Vec2, Vec2) {
-    let y_f = world.measure(t, &s.x);
-    let out = controller.evaluate(t, &s.c, &y_f, &s.x, &mut ds.c);
+    let inputs = world.inputs(faulty, &s.x);
+    let out = controller.evaluate(t, &s.c, &inputs, &mut ds.c);
     let u_applied = world.actuator.apply(&out.u);
     ds.x = world.plant.derivative(&s.x, &u_applied);
-    (out, u_applied, y_f)
+    (out, u_applied, inputs.y_f)
+}
+
+/// [`closed_loop_rhs`] as the ODE right-hand side of one RK4 step.
+#[inline]
+fn rhs<'a, const N: usize>(
+    world: &'a World,
+    controller: &'a mut Controller<N>,
+    faulty: bool,
+) -> impl FnMut(f64, &ClosedLoopState<N>, &mut ClosedLoopState<N>) + 'a {
+    move |t, y, dy| {
+        closed_loop_rhs(world, controller, faulty, t, y, dy);
+    }
 }
 
 impl<const N: usize> Simulator<N> {
@@ -133,7 +161,8 @@ impl<const N: usize> Simulator<N> {
         let engine = match sc.simulation.mode {
             Mode::Continuous => {
                 let controller = Controller::<N>::new(sc)?;
-                let c = controller.initial_state(0.0, &world.measure(0.0, &x0), &x0);
+                let y0 = world.inputs(sc.fault.active(0.0), &x0).y_f;
+                let c = controller.initial_state(0.0, &y0, &x0);
                 let state = ClosedLoopState { x: x0, c };
                 let rk = Rk4::new(&state);
                 Engine::Continuous { controller, state, rk }
@@ -146,9 +175,15 @@ impl<const N: usize> Simulator<N> {
             },
         };
         let step = sc.simulation.step();
+        // The continuous mode's time event; the sampled controller reads the
+        // fault at its sample instants, as the real-time loop does (t > Tf).
+        let k = (sc.fault.tf / step).round();
+        let on_grid = sc.simulation.mode == Mode::Continuous && (k * step - sc.fault.tf).abs() <= 1e-9 * step;
+        let tf = if on_grid { k * step } else { sc.fault.tf };
         Ok(Self {
             world,
             sim: sc.simulation,
+            tf,
             engine,
             step_index: 0,
             noise,
@@ -207,15 +242,17 @@ impl<const N: usize> Simulator<N> {
         }
         let t = self.time();
         let world = self.world;
+        let faulty = self.faulty_at(t);
         let (x, out, u_applied, y_f) = match &mut self.engine {
             Engine::Continuous { controller, state, rk } => {
-                let (out, u_applied, y_f) = closed_loop_rhs(&world, controller, t, state, rk.k1_mut());
+                let (out, u_applied, y_f) = closed_loop_rhs(&world, controller, faulty, t, state, rk.k1_mut());
                 (state.x, out, u_applied, y_f)
             }
             Engine::Sampled { controller, x, .. } => {
-                let y_f = world.measure(t, x);
+                let y_f = world.inputs(faulty, x).y_f;
                 let Ok(out) = controller.step(t, &y_f, x) else {
-                    self.metrics.mark_diverged(t);
+                    let why = Divergence { reason: DivergenceReason::NonFinite, value: f64::NAN, bound: f64::NAN };
+                    self.metrics.mark_diverged(t, why);
                     return None;
                 };
                 (*x, out, world.actuator.apply(&out.u), y_f)
@@ -236,19 +273,32 @@ impl<const N: usize> Simulator<N> {
             y_f,
             lambda_hat,
             zeta_hat: c.zeta_hat,
+            control: out,
         };
         let limit = self.sim.divergence_limit;
-        let sane = s.x.iter().all(|v| v.is_finite() && v.abs() <= limit)
-            && self.controller_state().is_sane(limit)
-            && s.u.iter().all(|v| v.is_finite());
-        if !sane {
-            self.metrics.mark_diverged(t);
+        let broken = self.sim.divergence(&s.x, &s.x_d, &s.u).or_else(|| {
+            (!self.controller_state().is_sane(limit)).then_some(Divergence {
+                reason: DivergenceReason::ControllerState,
+                value: f64::NAN,
+                bound: limit,
+            })
+        });
+        if let Some(why) = broken {
+            self.metrics.mark_diverged(t, why);
             return None;
         }
         let track = Vec2::new(s.x[0], s.x[1]) - s.x_d;
         self.metrics.add(t, &track, &(s.x - s.x_hat), s.lambda_hat, &s.u, &s.u_applied);
+        self.metrics.add_networks(&s.u, &out.networks);
         self.current = Some(s);
         Some(s)
+    }
+
+    /// Whether the fault is on at t (on the step grid: the instant Tf itself
+    /// is healthy, the step that starts there faulty).
+    #[inline]
+    fn faulty_at(&self, t: f64) -> bool {
+        t > self.tf
     }
 
     /// Advance one step (dt, or one sample period). Returns false once diverged.
@@ -258,10 +308,18 @@ impl<const N: usize> Simulator<N> {
         let world = self.world;
         match &mut self.engine {
             Engine::Continuous { controller, state, rk } => {
-                let f = |t: f64, y: &ClosedLoopState<N>, dy: &mut ClosedLoopState<N>| {
-                    closed_loop_rhs(&world, controller, t, y, dy);
-                };
-                rk.step(f, t, state, h, true);
+                // Every RK4 step lies wholly on one side of Tf: the step that
+                // starts at Tf is faulty in all its stages (its k1 is redone:
+                // the sample at Tf is healthy), and a Tf inside the step splits it.
+                let tf = self.tf;
+                if t == tf {
+                    rk.step(rhs(&world, controller, true), t, state, h, false);
+                } else if t < tf && tf < t + h {
+                    rk.step(rhs(&world, controller, false), t, state, tf - t, true);
+                    rk.step(rhs(&world, controller, true), tf, state, t + h - tf, false);
+                } else {
+                    rk.step(rhs(&world, controller, t > tf), t, state, h, true);
+                }
             }
             Engine::Sampled { x, rk, substeps, .. } => {
                 // Zero-order hold on u over the period; the plant is autonomous given u.

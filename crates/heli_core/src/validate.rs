@@ -211,7 +211,25 @@ impl SimulationConfig {
         positive("simulation.sample_rate", self.sample_rate)?;
         positive("simulation.record_dt", self.record_dt)?;
         positive("simulation.divergence_limit", self.divergence_limit)?;
+        positive("simulation.command_limit", self.command_limit)?;
+        if self.envelope.enabled {
+            positive("simulation.envelope.pitch", self.envelope.pitch)?;
+            positive("simulation.envelope.yaw_error", self.envelope.yaw_error)?;
+            positive("simulation.envelope.rate", self.envelope.rate)?;
+        }
         each("simulation.x0", &self.x0, finite)?;
+        // The step budget, in f64 before any count becomes an integer.
+        let steps = self.t_end / self.dt;
+        if !(steps <= self.max_steps as f64) {
+            return Err(ConfigError::new(
+                "simulation.t_end",
+                self.t_end,
+                &format!(
+                    "needs {steps:.4e} steps of simulation.dt = {} s; simulation.max_steps = {} allows at most that many",
+                    self.dt, self.max_steps
+                ),
+            ));
+        }
         if self.mode == Mode::Sampled && whole_ratio(1.0 / self.sample_rate, self.dt).is_none() {
             return Err(ConfigError::new(
                 "simulation.sample_rate",
@@ -229,12 +247,12 @@ impl SimulationConfig {
         if self.record_dt > self.t_end {
             return Err(ConfigError::new("simulation.record_dt", self.record_dt, "must be <= simulation.t_end"));
         }
-        let records = self.records_over(self.t_end);
-        if records as u64 > MAX_RECORDS {
+        let records = (self.t_end / self.record_dt + 1e-9).floor() + 1.0;
+        if records > MAX_RECORDS as f64 {
             return Err(ConfigError::new(
                 "simulation.record_dt",
                 self.record_dt,
-                &format!("gives {records} records over t_end; at most {MAX_RECORDS} are allowed"),
+                &format!("gives {records:.0} records over t_end; at most {MAX_RECORDS} are allowed"),
             ));
         }
         Ok(())

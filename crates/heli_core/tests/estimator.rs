@@ -17,13 +17,14 @@ fn gradient_is_the_normalised_static_regression() {
     let (phi, y) = (Vec2::new(0.4, -0.2), Vec2::new(0.1, 0.3));
     let (fy, fphi) = at_rest(y, phi);
     let h = 1.25; // lambda_hat = 0.8
-    let r = est.rates(&y, &phi, (d, k), &fy, &fphi, h);
+    let r = est.h_rate(&y, (d, k), &fy, &fphi, h);
     let z = k.component_mul(&y);
     let eps = z - phi * 0.8;
     let g = est.gamma * phi.dot(&eps) / (1.0 + est.kappa * phi.norm_squared());
-    assert!((r.h_hat - (-h * h * g)).abs() < 1e-12, "{} vs {}", r.h_hat, -h * h * g);
-    assert_eq!(r.filt_y, Vec4::zeros());
-    assert_eq!(r.filt_phi, Vec4::zeros());
+    assert!((r - (-h * h * g)).abs() < 1e-12, "{} vs {}", r, -h * h * g);
+    let (dfy, dfphi) = est.filter_rates(&y, &phi, &fy, &fphi);
+    assert_eq!(dfy, Vec4::zeros());
+    assert_eq!(dfphi, Vec4::zeros());
 }
 
 #[test]
@@ -35,8 +36,8 @@ fn lambda_at_the_true_value_is_a_rest_point() {
     // z = k y = lam psi  =>  psi = k y / lam
     let phi = k.component_mul(&y) / lam;
     let (fy, fphi) = at_rest(y, phi);
-    let r = est.rates(&y, &phi, (d, k), &fy, &fphi, 1.0 / lam);
-    assert!(r.h_hat.abs() < 1e-12);
+    let r = est.h_rate(&y, (d, k), &fy, &fphi, 1.0 / lam);
+    assert!(r.abs() < 1e-12);
 }
 
 #[test]
@@ -47,14 +48,14 @@ fn rate_limit_and_projection_bound_the_law() {
     let y = Vec2::new(1.0, 1.0); // z = 50 psi: pushes lambda_hat up hard
     let (fy, fphi) = at_rest(y, phi);
     let h = 2.0; // lambda_hat 0.5, inside
-    let r = est.rates(&y, &phi, (d, k), &fy, &fphi, h);
-    assert!((r.h_hat - (-h * h * 5.0)).abs() < 1e-12, "limited to 5/s: {}", r.h_hat);
+    let r = est.h_rate(&y, (d, k), &fy, &fphi, h);
+    assert!((r - (-h * h * 5.0)).abs() < 1e-12, "limited to 5/s: {}", r);
     // at lam_max and pushed further up: no motion
-    let r = est.rates(&y, &phi, (d, k), &fy, &fphi, 1.0);
-    assert_eq!(r.h_hat, 0.0);
+    let r = est.h_rate(&y, (d, k), &fy, &fphi, 1.0);
+    assert_eq!(r, 0.0);
     // a state past the bound (lambda 1.25) is returned to it, not moved on
-    let r = est.rates(&y, &phi, (d, k), &fy, &fphi, 0.8);
-    assert!((r.h_hat - (1.0 - 0.8) / est.antiwindup_tau).abs() < 1e-12);
+    let r = est.h_rate(&y, (d, k), &fy, &fphi, 0.8);
+    assert!((r - (1.0 - 0.8) / est.antiwindup_tau).abs() < 1e-12);
     assert_eq!(est.projected_h(0.8), 1.0);
     assert_eq!(est.projected_h(-3.0), 1.0);
     assert_eq!(est.projected_h(100.0), 5.0);
@@ -67,9 +68,9 @@ fn filters_are_the_second_order_lag() {
     let w = est.omega_f;
     let fy = Vec4::new(0.1, 0.2, 0.3, 0.4);
     let y = Vec2::new(1.0, -1.0);
-    let r = est.rates(&y, &Vec2::zeros(), (Vec2::zeros(), Vec2::zeros()), &fy, &Vec4::zeros(), 1.0);
+    let (dfy, _) = est.filter_rates(&y, &Vec2::zeros(), &fy, &Vec4::zeros());
     let expect = Vec4::new(0.3, 0.4, w * w * (1.0 - 0.1) - 2.0 * w * 0.3, w * w * (-1.0 - 0.2) - 2.0 * w * 0.4);
-    assert!((r.filt_y - expect).norm() < 1e-12);
+    assert!((dfy - expect).norm() < 1e-12);
 }
 
 #[test]

@@ -59,7 +59,7 @@ fn rk4_converges_at_fourth_order_on_the_full_plant() {
 
 #[test]
 fn gravity_balanced_by_the_thrust_holds_the_helicopter_at_rest() {
-    // NOTES.md: with the paper's numbers, holding theta = 0 needs about 24 V on
+    // docs/errata.md: with the paper's numbers, holding theta = 0 needs about 24 V on
     // the pitch rotor alone (Kpp Vp = m G l) ...
     let p = PlantParams::paper();
     let gravity = p.m * p.g * p.l;

@@ -31,7 +31,8 @@ fn check<const N: usize, const I: usize>(net: &Rbf<N, I>, x: SVector<f64, I>) {
 
 #[test]
 fn grid_256_on_4_and_8_inputs_matches_formula() {
-    let obs = Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![0.5, 0.5, 1.0, 1.0], 1.3), ExpKind::Libm, "obs").unwrap();
+    let obs = Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![0.5, 0.5, 1.0, 1.0], 1.3), ExpKind::Libm, "obs")
+        .unwrap();
     check(&obs, SVector::<f64, 4>::new(0.1, -0.2, 0.3, 0.7));
     let r8 = vec![0.5, 0.5, 1.0, 1.0, 0.5, 0.5, 1.0, 1.0];
     let ctl = Rbf::<256, 8>::from_config(&network(Layout::Grid, r8, 0.8), ExpKind::Libm, "ctl").unwrap();
@@ -40,7 +41,8 @@ fn grid_256_on_4_and_8_inputs_matches_formula() {
 
 #[test]
 fn diagonal_55_matches_formula() {
-    let net = Rbf::<55, 4>::from_config(&network(Layout::Diagonal, vec![1.0, 2.0, 3.0, 4.0], 2.0), ExpKind::Libm, "d").unwrap();
+    let net = Rbf::<55, 4>::from_config(&network(Layout::Diagonal, vec![1.0, 2.0, 3.0, 4.0], 2.0), ExpKind::Libm, "d")
+        .unwrap();
     check(&net, SVector::<f64, 4>::new(0.5, 0.5, -1.0, 2.0));
     // The first and last centres are the corners -r and +r; the middle one the origin.
     assert_eq!(net.centres().row(0).iter().copied().collect::<Vec<_>>(), vec![-1.0, -2.0, -3.0, -4.0]);
@@ -50,7 +52,8 @@ fn diagonal_55_matches_formula() {
 
 #[test]
 fn grid_levels_cover_the_box() {
-    let net = Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![0.5, 0.5, 1.0, 1.0], 1.0), ExpKind::Libm, "g").unwrap();
+    let net =
+        Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![0.5, 0.5, 1.0, 1.0], 1.0), ExpKind::Libm, "g").unwrap();
     // 4 levels per input: every centre coordinate is one of linspace(-r, r, 4), each used 64 times.
     for (k, r) in [0.5, 0.5, 1.0, 1.0].into_iter().enumerate() {
         for level in [-r, -r / 3.0, r / 3.0, r] {
@@ -79,11 +82,14 @@ fn explicit_centres_are_used_as_given() {
 
 #[test]
 fn layout_errors_name_the_field() {
-    let e = Rbf::<55, 4>::from_config(&network(Layout::Grid, vec![1.0; 4], 1.0), ExpKind::Libm, "rbf.observer").unwrap_err();
+    let e = Rbf::<55, 4>::from_config(&network(Layout::Grid, vec![1.0; 4], 1.0), ExpKind::Libm, "rbf.observer")
+        .unwrap_err();
     assert_eq!(e.field, "rbf.observer.layout");
-    let e = Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![1.0; 3], 1.0), ExpKind::Libm, "rbf.observer").unwrap_err();
+    let e = Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![1.0; 3], 1.0), ExpKind::Libm, "rbf.observer")
+        .unwrap_err();
     assert_eq!(e.field, "rbf.observer.half_range");
-    let e = Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![1.0; 4], -1.0), ExpKind::Libm, "rbf.observer").unwrap_err();
+    let e = Rbf::<256, 4>::from_config(&network(Layout::Grid, vec![1.0; 4], -1.0), ExpKind::Libm, "rbf.observer")
+        .unwrap_err();
     assert_eq!(e.message, "rbf.observer.width must be > 0, got -1");
 }
 

@@ -1,5 +1,6 @@
 //! `Simulator` and `open_loop` for Python.
 
+use heli_core::envelope::{Divergence, DivergenceReason};
 use heli_core::metrics::Metrics;
 use heli_core::simulator::{self, Record, Sample, Simulator as CoreSimulator};
 use heli_core::{Scenario, Vec4};
@@ -136,8 +137,18 @@ pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<
     d.set_item("lambda_hat_final", opt(m.lambda_hat_final))?;
     d.set_item("peak_u", list(&m.peak_u))?;
     d.set_item("peak_u_applied", list(&m.peak_u_applied))?;
+    d.set_item("controller_network_share", list(&m.controller_network_share))?;
+    d.set_item("observer_network_share", list(&m.observer_network_share))?;
+    d.set_item("controller_activation_peak", opt(m.controller_activation_peak))?;
+    d.set_item("controller_activation_mean", opt(m.controller_activation_mean))?;
+    d.set_item("observer_activation_peak", opt(m.observer_activation_peak))?;
+    d.set_item("observer_activation_mean", opt(m.observer_activation_mean))?;
     d.set_item("diverged", m.diverged)?;
     d.set_item("t_diverged", opt(m.t_diverged))?;
+    let why = m.divergence;
+    d.set_item("diverged_reason", why.map(|w| w.reason.field()))?;
+    d.set_item("diverged_value", why.and_then(|w| Some(w.value).filter(|v| v.is_finite())))?;
+    d.set_item("diverged_bound", why.and_then(|w| Some(w.bound).filter(|v| v.is_finite())))?;
     d.set_item("t_last", m.t_last)?;
     Ok(d)
 }
@@ -270,7 +281,9 @@ pub fn metrics_of<'py>(
         acc.add(t[i], &track, &(v4(&x, i) - v4(&x_hat, i)), lambda_hat[i], &v2(&u, i), &v2(&u_applied, i));
     }
     if let Some(td) = t_diverged {
-        acc.mark_diverged(td);
+        // A log records why the loop stopped in its end record, not here.
+        let why = Divergence { reason: DivergenceReason::NonFinite, value: f64::NAN, bound: f64::NAN };
+        acc.mark_diverged(td, why);
     }
     metrics_dict(py, &acc.finish())
 }

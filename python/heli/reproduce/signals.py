@@ -151,7 +151,7 @@ def signals_section(o: Outcome) -> list[str]:
         return ["(not run)"]
     yes, no = _converged(o, "measured")
     lines = [
-        "The paper's scheme reads signals that no sensor gives (NOTES.md). The *measured* form "
+        "The paper's scheme reads signals that no sensor gives (docs/errata.md). The *measured* form "
         "(`heli.measured`, presets `<case>_measured`) replaces each of them and replaces the fault "
         "law (33) by the filtered-regressor estimator of docs/measured-signals.md, which uses "
         "only y_f, the command and the model. It assumes the model's input gain and nominal dead "

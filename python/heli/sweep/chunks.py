@@ -11,12 +11,13 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..result import METRIC_WIDTHS  # the metric columns, fixed so every sweep has the same ones
+from ..result import METRIC_WIDTHS, describe_divergence  # the metric columns, fixed for every sweep
 
 __all__ = ["METRIC_WIDTHS", "flatten_metrics", "run_chunk", "invalid", "outcome"]
 
-# Metrics the table does not repeat: "diverged" is the status column.
-_SKIPPED = ("diverged",)
+# Metrics the table does not repeat: "diverged" is the status column, the
+# bound a diverged run broke its "field" column.
+_SKIPPED = ("diverged", "diverged_reason")
 
 
 def _number(value: Any) -> float:
@@ -68,9 +69,8 @@ def run_chunk(jsons: list[str], trajectories: bool = False, workers: int | None 
             outcomes.append(invalid(raw.get("field", ""), raw.get("message", "")))
             continue
         metrics = _metrics(raw["metrics"])  # a diverged run's numbers are None (heli.simulate)
-        message = ""
-        if status == "diverged":
-            t = raw["metrics"].get("t_diverged")
-            message = "diverged" if t is None else f"diverged at t = {t:.6g} s"
-        outcomes.append(outcome(status, metrics, "", message, raw.get("trajectory")))
+        field, message = "", ""
+        if status == "diverged":  # the bound it broke, and when
+            field, message = raw["metrics"].get("diverged_reason") or "", describe_divergence(raw["metrics"])
+        outcomes.append(outcome(status, metrics, field, message, raw.get("trajectory")))
     return outcomes
