@@ -24,7 +24,7 @@ from .config import (
     Simulation,
     load_scenario,
 )
-from .errors import ConfigError, DivergedError, HardwareError, HeliError
+from .errors import ConfigError, DivergedError, FileError, HardwareError, HeliError
 from .measured_form import measured
 from .presets import preset, presets
 from .result import Result, load_result
@@ -41,7 +41,7 @@ __all__ = [
     "simulate", "simulator", "open_loop", "Result", "load_result",
     "Controller", "controller", "load_log", "sweep",
     # errors
-    "HeliError", "ConfigError", "DivergedError", "HardwareError",
+    "HeliError", "ConfigError", "FileError", "DivergedError", "HardwareError",
 ]
 
 

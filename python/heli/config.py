@@ -15,7 +15,6 @@ import json
 import math
 import numbers
 import os
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields, is_dataclass
 from functools import cache
@@ -24,6 +23,7 @@ from typing import Annotated, Any, Literal, get_args, get_origin, get_type_hints
 import tomli_w
 
 from .errors import ConfigError
+from .loading import read_toml, reading
 
 __all__ = [
     "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
@@ -63,6 +63,19 @@ class _NotFinite(ConfigError):
     """A NaN or infinite number: reported as such, whatever encloses it."""
 
 
+def _finite(value: numbers.Real, path: str) -> float:
+    """``value`` as a finite float, or _NotFinite naming ``path``."""
+    try:
+        number = float(value)
+    except OverflowError:  # an integer (or fraction) beyond the float range
+        size = f" (about 10^{math.log10(abs(value)):.0f})" if isinstance(value, numbers.Integral) else ""
+        raise _NotFinite(path, value, f"{path} must be finite, got a number beyond the float "
+                         f"range{size}") from None
+    if not math.isfinite(number):
+        raise _NotFinite(path, value, f"{path} must be finite, got {value!r}")
+    return number
+
+
 def _convert(tp: Any, value: Any, path: str) -> Any:
     """``value`` as the annotation ``tp`` demands, or ConfigError naming ``path``."""
     if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
@@ -98,9 +111,7 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
             return _build(tp, value, path)
     elif tp is float:
         if _is_real(value):
-            if not math.isfinite(value):
-                raise _NotFinite(path, value, f"{path} must be finite, got {value!r}")
-            return float(value)
+            return _finite(value, path)
     elif tp is int:
         if isinstance(value, numbers.Integral) and not isinstance(value, bool):
             return int(value)
@@ -408,6 +419,8 @@ def _validate(scenario: Scenario) -> None:
 
 
 def load_scenario(path: str | os.PathLike) -> Scenario:
-    """Read a scenario TOML file (missing keys default, unknown keys are errors)."""
-    with open(path, "rb") as f:
-        return Scenario.from_dict(tomllib.load(f))
+    """Read a scenario TOML file (missing keys default, unknown keys are errors);
+    every error names the file (:mod:`heli.loading`)."""
+    data = read_toml(path, "scenario file")
+    with reading(path, "scenario file"):
+        return Scenario.from_dict(data)

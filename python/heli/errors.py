@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["HeliError", "ConfigError", "DivergedError", "HardwareError"]
+__all__ = ["HeliError", "ConfigError", "FileError", "DivergedError", "HardwareError"]
 
 
 class HeliError(Exception):
@@ -18,6 +18,20 @@ class ConfigError(HeliError, ValueError):
         super().__init__(field, value, message)  # args kept so the error pickles
         self.field = field
         self.value = value
+        self.message = message
+
+    def __str__(self) -> str:
+        return self.message
+
+
+class FileError(HeliError):
+    """A file heli cannot read as what it should be, or may not write:
+    ``path`` is the file, ``str()`` says which and what is wrong
+    (``"'run.npz': not a heli result: x has shape (5, 3), expected (5, 4)"``)."""
+
+    def __init__(self, path: object, message: str) -> None:
+        super().__init__(path, message)  # args kept so the error pickles
+        self.path = str(path)
         self.message = message
 
     def __str__(self) -> str:

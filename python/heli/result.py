@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 
 from .config import Scenario
+from .errors import FileError
+from .loading import reading
 
 __all__ = ["Result", "load_result", "SIGNALS", "METRIC_NAMES", "METRIC_WIDTHS"]
 
@@ -110,9 +112,48 @@ class Result:
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
+def _problem(z: dict[str, np.ndarray]) -> str | None:
+    """What is wrong with the arrays of a result file, or None."""
+    missing = [name for name in ("meta", *SIGNALS) if name not in z]
+    if missing:
+        return f"it has no {', '.join(missing)}"
+    if z["meta"].shape != () or z["meta"].dtype.kind != "U":
+        return "meta is not a text"
+    meta = json.loads(str(z["meta"]))
+    if not isinstance(meta, dict) or not isinstance(meta.get("scenario"), dict) \
+            or not isinstance(meta.get("metrics"), dict):
+        return "meta must be a JSON object with the tables 'scenario' and 'metrics'"
+    t = z["t"]
+    n = len(t) if t.ndim == 1 else -1
+    for name, columns in SIGNALS.items():
+        a = z[name]
+        shape = (n, len(columns)) if columns else (n,)
+        if a.dtype.kind != "f" or a.shape != shape:
+            want = "(n,)" if name == "t" else str(shape).replace(" ", "")
+            return f"{name} is {a.dtype} of shape {a.shape}, expected float of shape {want}"
+        if a.size and np.isnan(a).all():
+            return f"{name} is all NaN"
+    if n == 0:
+        return "it holds no samples"
+    if not (np.isfinite(t).all() and (np.diff(t) > 0).all()):
+        return "t is not finite and increasing"
+    return None
+
+
 def load_result(path: str | os.PathLike) -> Result:
-    """Read a result written by :meth:`Result.save`."""
-    with np.load(path, allow_pickle=False) as z:
-        meta = json.loads(str(z["meta"]))
-        arrays = {name: z[name] for name in SIGNALS}
-    return Result(scenario=Scenario.from_dict(meta["scenario"]), metrics=meta["metrics"], **arrays)
+    """Read a result written by :meth:`Result.save`; a file that is not one
+    (damaged, foreign, or with arrays of the wrong shape or all NaN) is a
+    :class:`heli.FileError` naming it and what is wrong."""
+    with reading(path, "heli result"):
+        with open(path, "rb") as f:  # closed whatever np.load raises
+            z = np.load(f, allow_pickle=False)
+            if not isinstance(z, np.lib.npyio.NpzFile):
+                contents, problem = {}, "it is one .npy array, not an .npz archive"
+            else:
+                with z:
+                    contents = {name: z[name] for name in ("meta", *SIGNALS) if name in z.files}
+                problem = _problem(contents)
+        if problem is not None:
+            raise FileError(path, f"{os.fspath(path)!r} is not a heli result: {problem}")
+        meta = json.loads(str(contents.pop("meta")))
+        return Result(scenario=Scenario.from_dict(meta["scenario"]), metrics=meta["metrics"], **contents)

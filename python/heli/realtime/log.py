@@ -14,7 +14,9 @@ Format (``docs/realtime.md``, "The log")::
 Each frame goes to the file in one ``os.write``: once written it is in the
 kernel's page cache and survives the death of the process. Rows are buffered
 for at most ``flush_interval`` (0.1 s) of samples, so a kill loses at most
-that. A reader stops at the first incomplete or corrupt frame."""
+that. A reader stops at the first incomplete or corrupt frame (length or
+CRC); a whole frame whose contents make no sense (a CRC-valid frame of bad
+JSON, or rows of the wrong width) is skipped and counted."""
 
 from __future__ import annotations
 
@@ -29,7 +31,8 @@ from typing import Any
 import numpy as np
 
 from ..config import Scenario
-from ..errors import HeliError
+from ..errors import FileError
+from ..loading import reading
 from ..result import Result
 from .metrics import null_if_diverged, run_metrics, timing_stats
 
@@ -99,15 +102,47 @@ class LogWriter:
             self._fd = None
 
 
-def read_log(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bool]:
-    """(header, rows (n, len(columns)), end record or None, intact). ``intact``
-    is False when the file ends in an incomplete or corrupt frame (the rows
-    before it are returned)."""
-    with open(path, "rb") as f:
+#: The columns :func:`load_log` reads, which a header must list.
+_NEEDED = frozenset(COLUMNS)
+
+
+def _header(path: str, payload: bytes) -> dict:
+    """The header frame's JSON, checked for what reading the rows needs."""
+    try:
+        header = json.loads(payload)
+    except ValueError as e:
+        raise FileError(path, f"{path!r}: the header frame is not valid JSON ({e})") from None
+    columns = header.get("columns") if isinstance(header, dict) else None
+    if not (isinstance(columns, list) and columns and all(isinstance(c, str) for c in columns)
+            and len(set(columns)) == len(columns)):
+        raise FileError(path, f"{path!r}: the header has no list of distinct column names")
+    missing = sorted(_NEEDED - set(columns))
+    if missing:
+        raise FileError(path, f"{path!r}: the header lacks the columns {', '.join(missing)}")
+    return header
+
+
+def _end(payload: bytes) -> dict | None:
+    """The end record, or None if it makes no sense (the frame is skipped)."""
+    try:
+        end = json.loads(payload)
+    except ValueError:
+        return None
+    if not (isinstance(end, dict) and isinstance(end.get("reason"), str)):
+        return None
+    t = end.get("t_diverged")
+    ok = t is None or (isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t))
+    return end if ok else None
+
+
+def _scan(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bool, int]:
+    """(header, rows, end, intact, frames skipped): see :func:`read_log`."""
+    name = os.fspath(path)
+    with reading(name, "heli log"), open(name, "rb") as f:
         data = f.read()
     if not data.startswith(MAGIC):
-        raise HeliError(f"{os.fspath(path)!r} is not a heli log: it does not start with {MAGIC!r}")
-    pos, header, end, chunks, intact = len(MAGIC), None, None, [], True
+        raise FileError(name, f"{name!r} is not a heli log: it does not start with {MAGIC!r}")
+    pos, header, end, chunks, intact, skipped = len(MAGIC), None, None, [], True, 0
     while pos < len(data):
         if pos + _FRAME.size > len(data):
             intact = False
@@ -118,19 +153,31 @@ def read_log(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bo
             intact = False
             break
         pos += _FRAME.size + length
-        if header is None and kind != HEADER:
-            raise HeliError(f"{os.fspath(path)!r}: the first frame is {kind!r}, not the header")
-        if kind == HEADER:
-            header = json.loads(payload)
-        elif kind == DATA:
+        if header is None:
+            if kind != HEADER:
+                raise FileError(name, f"{name!r}: the first frame is {kind!r}, not the header")
+            header = _header(name, payload)
+            width = len(header["columns"])
+        elif kind == DATA and length % (8 * width) == 0:
             chunks.append(payload)
-        elif kind == END:
-            end = json.loads(payload)
+        elif kind == END and end is None and (record := _end(payload)) is not None:
+            end = record
+        else:  # a second header or end record, rows of another width, an unknown kind
+            skipped += 1
     if header is None:
-        raise HeliError(f"{os.fspath(path)!r}: the log has no complete header")
-    width = len(header["columns"])
+        raise FileError(name, f"{name!r}: the log has no complete header")
     rows = np.frombuffer(b"".join(chunks), dtype="<f8").reshape(-1, width)
-    return header, rows, end, intact
+    return header, rows, end, intact and not skipped, skipped
+
+
+def read_log(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bool]:
+    """(header, rows (n, len(columns)), end record or None, intact). ``intact``
+    is False when the file ends in an incomplete or corrupt frame (the rows
+    before it are returned) or when a whole frame was skipped for contents
+    that make no sense (:attr:`RealtimeResult.skipped_frames` counts them).
+    A file that is not a log, or whose header is unreadable, is a
+    :class:`heli.FileError` naming it."""
+    return _scan(path)[:4]
 
 
 @dataclass(frozen=True, eq=False)
@@ -148,6 +195,8 @@ class RealtimeResult(Result):
     end: dict[str, Any] | None = None
     signals: dict[str, np.ndarray] = field(default_factory=dict)
     intact: bool = True
+    #: Whole frames skipped for contents that make no sense (see :func:`read_log`).
+    skipped_frames: int = 0
 
     @property
     def reason(self) -> str:
@@ -157,14 +206,21 @@ class RealtimeResult(Result):
 
 
 def load_log(path: str | os.PathLike) -> RealtimeResult:
-    """Read a log written by :func:`heli.realtime.run` (complete or not)."""
-    header, rows, end, intact = read_log(path)
+    """Read a log written by :func:`heli.realtime.run` (complete or not); every
+    error is a HeliError naming the file."""
+    header, rows, end, intact, skipped = _scan(path)
     col = {name: rows[:, i].copy() for i, name in enumerate(header["columns"])}
 
     def stack(*names: str) -> np.ndarray:
         return np.column_stack([col[n] for n in names]) if rows.size else np.empty((0, len(names)))
 
-    scenario = Scenario.from_dict(header["scenario"])
+    rate = header.get("rate_hz")
+    if not (isinstance(rate, (int, float)) and not isinstance(rate, bool) and math.isfinite(rate)
+            and rate > 0):
+        raise FileError(path, f"{os.fspath(path)!r}: the header's rate_hz must be a number > 0, "
+                        f"got {rate!r}")
+    with reading(path, "heli log"):
+        scenario = Scenario.from_dict(header["scenario"])
     arrays = {
         "t": col["t"], "x": stack("theta", "psi", "theta_dot", "psi_dot"),
         "x_hat": stack("x_hat_theta", "x_hat_psi", "x_hat_theta_dot", "x_hat_psi_dot"),
@@ -172,7 +228,6 @@ def load_log(path: str | os.PathLike) -> RealtimeResult:
         "u_applied": stack("u_applied_pitch", "u_applied_yaw"), "y_f": stack("y_f_theta", "y_f_psi"),
         "lambda_hat": col["lambda_hat"], "zeta_hat": col["zeta_hat"],
     }
-    rate = header["rate_hz"]
     lam = 0.5 * (scenario.fault.lam[0] + scenario.fault.lam[1])
     metrics = run_metrics(arrays["t"], arrays["x"], arrays["x_hat"], arrays["x_d"], arrays["u"],
                           arrays["u_applied"], arrays["lambda_hat"], tf=scenario.fault.Tf, lam=lam,
@@ -180,4 +235,5 @@ def load_log(path: str | os.PathLike) -> RealtimeResult:
     timing = timing_stats(col["start_error"], col["compute_time"], col["work_time"], col["overrun"],
                           col["missed"], rate)
     return RealtimeResult(scenario=scenario, metrics=null_if_diverged(metrics), timing=timing,
-                          meta=header, end=end, signals=col, intact=intact, **arrays)
+                          meta=header, end=end, signals=col, intact=intact, skipped_frames=skipped,
+                          **arrays)

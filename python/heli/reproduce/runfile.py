@@ -6,12 +6,12 @@ package version, so that any figure can be regenerated exactly
 from __future__ import annotations
 
 import os
-import tomllib
 from dataclasses import dataclass, field
 
 import tomli_w
 
 from ..config import Scenario
+from ..loading import read_toml, reading
 
 __all__ = ["RunFile", "write_runfile", "load_runfile"]
 
@@ -49,13 +49,14 @@ def write_runfile(path: str | os.PathLike, rf: RunFile) -> None:
 
 
 def load_runfile(path: str | os.PathLike) -> RunFile:
-    """Read run.toml back: the scenarios are validated :class:`heli.Scenario`."""
-    with open(path, "rb") as f:
-        data = tomllib.load(f)
-    rf = RunFile(version=data["heli_version"], command=data.get("command", ""),
-                 quick=bool(data.get("quick", False)))
-    for run_id, entry in data["runs"].items():
-        rf.runs[run_id] = Scenario.from_dict(entry["scenario"])
-        rf.members[run_id] = [tuple(m.split(":", 1)) for m in entry.get("members", [])]
-    rf.figures = {name: dict(spec["runs"]) for name, spec in data.get("figures", {}).items()}
-    return rf
+    """Read run.toml back: the scenarios are validated :class:`heli.Scenario`;
+    every error names the file (:mod:`heli.loading`)."""
+    data = read_toml(path, "run file")
+    with reading(path, "run file"):
+        rf = RunFile(version=data["heli_version"], command=data.get("command", ""),
+                     quick=bool(data.get("quick", False)))
+        for run_id, entry in data["runs"].items():
+            rf.runs[run_id] = Scenario.from_dict(entry["scenario"])
+            rf.members[run_id] = [tuple(m.split(":", 1)) for m in entry.get("members", [])]
+        rf.figures = {name: dict(spec["runs"]) for name, spec in data.get("figures", {}).items()}
+        return rf

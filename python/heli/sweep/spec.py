@@ -18,7 +18,6 @@ documented in ``docs/sweeps.md``::
 from __future__ import annotations
 
 import os
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +25,7 @@ from typing import Any
 
 from ..config import Scenario
 from ..errors import ConfigError
+from ..loading import read_toml, reading
 from .plan import flatten_paths, configure, normalise
 from .runner import DEFAULT_CHUNK_SIZE
 
@@ -94,13 +94,8 @@ def parse_spec(data: Mapping[str, Any], root: str | os.PathLike = ".") -> Spec:
 
 
 def load_spec(path: str | os.PathLike) -> Spec:
-    """Read a sweep spec file."""
+    """Read a sweep spec file; every error names the file (:mod:`heli.loading`)."""
     path = Path(path)
-    try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-    except FileNotFoundError:
-        raise ConfigError("spec", str(path), f"no such sweep spec: {str(path)!r}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError("spec", str(path), f"{path}: not valid TOML: {e}") from None
-    return parse_spec(data, path.parent)
+    data = read_toml(path, "sweep spec")
+    with reading(path, "sweep spec"):
+        return parse_spec(data, path.parent)

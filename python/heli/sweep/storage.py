@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
+from ..loading import reading
 
 __all__ = ["save", "load", "format_of"]
 
@@ -68,11 +69,17 @@ def save(result, path: str | os.PathLike) -> None:
 
 def load(path: str | os.PathLike):
     """Read results written by :func:`save`: a DataFrame from Parquet, a Dataset
-    (fully loaded into memory) from NetCDF or Zarr."""
+    (fully loaded into memory) from NetCDF or Zarr; a missing, damaged or
+    foreign file is a :class:`heli.FileError` naming it."""
     path = Path(path)
     kind = format_of(path)
-    if not path.exists():
-        raise ConfigError("path", str(path), f"no such results file: {str(path)!r}")
+    with reading(path, "results file"):
+        if not path.exists():
+            raise FileNotFoundError(path)
+        return _load(path, kind)
+
+
+def _load(path: Path, kind: str):
     if kind == "parquet":
         import pandas as pd
 
