@@ -52,15 +52,17 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
               f"{fmt(m['lambda_settle_time'])} s after Tf; peak |u| {fmt(m['peak_u'][0])}, "
               f"{fmt(m['peak_u'][1])} V")
     if args.out:
+        from .paths import inside
+
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
-        result.save(out / f"{name}.npz")
-        scenario.save(out / f"{name}.toml")
-        (out / f"{name}.metrics.json").write_text(json.dumps(m, indent=2))
+        result.save(inside(out, f"{name}.npz"))
+        scenario.save(inside(out, f"{name}.toml"))
+        inside(out, f"{name}.metrics.json").write_text(json.dumps(m, indent=2))
         if args.plot:
             from .plotting import plot_result
 
-            plot_result(result, out / f"{name}.png")
+            plot_result(result, inside(out, f"{name}.png"))
         print(f"wrote {out}/{name}.*")
     elif args.plot:
         raise HeliError("--plot needs --out DIR to write the figure into")

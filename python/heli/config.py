@@ -24,6 +24,7 @@ import tomli_w
 
 from .errors import ConfigError
 from .loading import read_toml, reading
+from .paths import NAME_RULE, is_safe_name
 
 __all__ = [
     "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
@@ -376,6 +377,9 @@ class Scenario(_Section):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.name and not is_safe_name(self.name):  # it names output files
+            raise ConfigError("name", self.name, f"name must be a safe file name ({NAME_RULE}), "
+                              f"got {self.name!r}")
         _validate(self)
 
     @property

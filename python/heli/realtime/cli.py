@@ -81,6 +81,7 @@ def _backend(args: argparse.Namespace, scenario):
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from ..cli import _scenario
+    from ..paths import inside
     from .log import load_log
     from .loop import run
     from .safety import SafetyLimits
@@ -90,7 +91,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         scenario = scenario.with_({"fault.Tf": args.tf})
     name = scenario.name or Path(args.scenario).stem
     duration = args.duration if args.duration is not None else scenario.simulation.t_end
-    log_path = args.log or f"{name}-{time.strftime('%Y%m%d-%H%M%S')}.helilog"
+    log_path = args.log or str(inside(".", f"{name}-{time.strftime('%Y%m%d-%H%M%S')}.helilog"))
     overrides = {}
     if args.voltage_limit is not None:
         overrides["voltage_limit"] = args.voltage_limit

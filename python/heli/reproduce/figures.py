@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..paths import inside
 from ..result import Result
 from .audit import case_label
 from .measures import ACCURATE_FRACTION, RAIL_V
@@ -311,8 +312,7 @@ def draw(spec: FigureSpec, results: dict[str, Result], out_dir: str | os.PathLik
                ncol=min(len(labels), 5), fontsize=9, frameon=False)
     fig.text(0.5, 0.06 / height, "\n".join(textwrap.wrap(_caption(spec), 200)), ha="center",
              va="bottom", fontsize=8)
-    out = Path(out_dir)
-    paths = [out / f"{spec.name}.png", out / f"{spec.name}.svg"]
+    paths = [inside(out_dir, f"{spec.name}.png"), inside(out_dir, f"{spec.name}.svg")]
     fig.savefig(paths[0], dpi=DPI)
     fig.savefig(paths[1], dpi=DPI, metadata={"Date": None})
     return paths

@@ -49,6 +49,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
+    from ..paths import inside
     from .plots import plot_sweep
     from .storage import load
     from .table import frame_of
@@ -56,7 +57,8 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     results = load(args.results)
     frame = frame_of(results)
     what = args.metric or args.hist
-    out = Path(args.out) if args.out else Path(args.results).with_suffix(f".{what}.png")
+    source = Path(args.results)
+    out = Path(args.out) if args.out else inside(source.parent, f"{source.stem}.{what}.png")
     plot_sweep(frame, out, x=args.x, y=args.y, metric=args.metric, hist=args.hist)
     print(f"wrote {out}")
     return 0
