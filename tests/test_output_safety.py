@@ -1,11 +1,13 @@
-"""Outputs are safe under bad names: nothing is written outside the output
-directory."""
+"""Outputs are safe under bad names, crashes and interruption: nothing is
+written outside the output directory, and every output file is replaced whole
+or not at all."""
 
 from __future__ import annotations
 
 import os
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -95,3 +97,109 @@ def test_plot_sweep_default_figure_stays_beside_the_results(tmp_path, capsys) ->
     hs.save(pd.DataFrame({"status": ["ok"], "m": [1.0]}), results)
     assert main(["plot-sweep", str(results), "--hist", "../../../escaped"]) == 2
     assert "not inside the output directory" in capsys.readouterr().err
+
+
+# -- 5. outputs replaced whole or not at all ----------------------------------------------------
+
+class Crash(Exception):
+    """A writer dying halfway (the disk filled, the process was killed)."""
+
+
+def torn(target) -> None:
+    """Write 4 bytes where the writer was told to, then die."""
+    if hasattr(target, "write"):
+        target.write(b"torn" if "b" in getattr(target, "mode", "b") else "torn")
+    elif Path(target).is_dir():
+        (Path(target) / "zarr.json").write_bytes(b"torn")
+    else:
+        Path(target).write_bytes(b"torn")
+    raise Crash
+
+
+@pytest.mark.parametrize("directory", [False, True])
+def test_atomic_path_replaces_whole_or_not_at_all(tmp_path, directory) -> None:
+    from heli.atomic import atomic_path
+
+    target = tmp_path / ("store.zarr" if directory else "f.bin")
+
+    def write(content: bytes, fail: bool) -> None:
+        with atomic_path(target, directory=directory) as tmp:
+            (tmp / "data" if directory else tmp).write_bytes(content)
+            if fail:
+                raise Crash
+
+    def read() -> bytes:
+        return (target / "data" if directory else target).read_bytes()
+
+    write(b"old", fail=False)
+    with pytest.raises(Crash):
+        write(b"new", fail=True)
+    assert read() == b"old" and listing(tmp_path) == [target.name]
+    write(b"new", fail=False)
+    assert read() == b"new" and listing(tmp_path) == [target.name]
+
+
+@pytest.fixture(scope="module")
+def frame() -> pd.DataFrame:
+    return hs.sweep(heli.preset("case_b_proposed").with_(TINY), {"observer.r1": [0.08, 0.8]})
+
+
+@pytest.fixture(scope="module")
+def dataset() -> object:
+    return hs.sweep(heli.preset("case_b_proposed").with_(TINY), {"observer.r1": [0.08, 0.8]},
+                    keep="trajectories")
+
+
+@pytest.mark.parametrize("name", ["r.parquet", "r.nc", "r.zarr"])
+def test_a_crash_while_saving_sweep_results_keeps_the_old_file(tmp_path, monkeypatch, frame, dataset,
+                                                               name) -> None:
+    import xarray as xr
+
+    result = frame if name.endswith("parquet") else dataset
+    path = tmp_path / name
+    hs.save(result, path)
+    monkeypatch.setattr(pd.DataFrame, "to_parquet", lambda self, p, **kw: torn(p))
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", lambda self, p, **kw: torn(p))
+    monkeypatch.setattr(xr.Dataset, "to_zarr", lambda self, p, **kw: torn(p))
+    with pytest.raises(Crash):
+        hs.save(result.iloc[:1] if name.endswith("parquet") else result.isel(run=[0]), path)
+    back = hs.load(path)
+    if name.endswith("parquet"):
+        pd.testing.assert_frame_equal(back, frame, check_exact=True)
+    else:
+        assert back.identical(dataset)
+    assert listing(tmp_path) == [name]
+
+
+def test_a_crash_while_saving_a_result_scenario_or_figure_keeps_the_old_files(tmp_path, monkeypatch) -> None:
+    import matplotlib.figure
+    import tomli_w
+
+    from heli.plotting import plot_result
+
+    r = heli.simulate(heli.preset("case_b_proposed").with_(TINY))
+    r.save(tmp_path / "r.npz")
+    r.scenario.save(tmp_path / "s.toml")
+    plot_result(r, tmp_path / "f.png")
+    before = {name: (tmp_path / name).read_bytes() for name in listing(tmp_path)}
+    monkeypatch.setattr(np, "savez_compressed", lambda f, **arrays: torn(f))
+    monkeypatch.setattr(tomli_w, "dump", lambda data, f: torn(f))
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", lambda self, p, **kw: torn(p))
+    for write in (lambda: r.save(tmp_path / "r.npz"), lambda: r.scenario.save(tmp_path / "s.toml"),
+                  lambda: plot_result(r, tmp_path / "f.png")):
+        with pytest.raises(Crash):
+            write()
+    assert {name: (tmp_path / name).read_bytes() for name in listing(tmp_path)} == before
+
+
+def test_a_crash_while_writing_the_reproduce_tables_keeps_the_old_ones(tmp_path) -> None:
+    from heli.reproduce.tables import write_csv, write_markdown
+
+    unwritable = "\udc80"  # a lone surrogate: the text write fails halfway, like a full disk
+    for write, name in ((write_csv, "metrics.csv"), (lambda p, r: write_markdown(p, r, "t"), "metrics.md")):
+        write(tmp_path / name, [{"run": "a", "x": 1.0}, {"run": "b", "x": 2.0}])
+        before = (tmp_path / name).read_bytes()
+        with pytest.raises(UnicodeEncodeError):
+            write(tmp_path / name, [{"run": "c", "x": 3.0}, {"run": unwritable, "x": 4.0}])
+        assert (tmp_path / name).read_bytes() == before
+    assert listing(tmp_path) == ["metrics.csv", "metrics.md"]

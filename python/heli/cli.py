@@ -52,13 +52,15 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
               f"{fmt(m['lambda_settle_time'])} s after Tf; peak |u| {fmt(m['peak_u'][0])}, "
               f"{fmt(m['peak_u'][1])} V")
     if args.out:
+        from .atomic import atomic_open
         from .paths import inside
 
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
         result.save(inside(out, f"{name}.npz"))
         scenario.save(inside(out, f"{name}.toml"))
-        inside(out, f"{name}.metrics.json").write_text(json.dumps(m, indent=2))
+        with atomic_open(inside(out, f"{name}.metrics.json"), "w") as f:
+            f.write(json.dumps(m, indent=2))
         if args.plot:
             from .plotting import plot_result
 

@@ -22,6 +22,7 @@ from typing import Annotated, Any, Literal, get_args, get_origin, get_type_hints
 
 import tomli_w
 
+from .atomic import atomic_open
 from .errors import ConfigError
 from .loading import read_toml, reading
 from .paths import NAME_RULE, is_safe_name
@@ -411,7 +412,7 @@ class Scenario(_Section):
 
     def save(self, path: str | os.PathLike) -> None:
         """Write as TOML, every key present; ``load_scenario`` gives it back equal."""
-        with open(path, "wb") as f:
+        with atomic_open(path, "wb") as f:
             tomli_w.dump(self.to_dict(), f)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 
+from .atomic import save_figure
 from .result import Result
 
 __all__ = ["plot_result"]
@@ -39,5 +40,7 @@ def plot_result(result: Result, path: str | os.PathLike) -> None:
     for ax in axes[-1]:
         ax.set_xlabel("t (s)")
     fig.suptitle(f"{result.scenario.name}: {result.status} (fault at Tf = {tf:g} s)")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        save_figure(fig, path, dpi=110)
+    finally:
+        plt.close(fig)

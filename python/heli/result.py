@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from .atomic import atomic_open
 from .config import Scenario
 from .errors import FileError
 from .loading import reading
@@ -93,7 +94,7 @@ class Result:
         from . import __version__
 
         meta = {"scenario": self.scenario.to_dict(), "metrics": self.metrics, "version": __version__}
-        with open(path, "wb") as f:
+        with atomic_open(path, "wb") as f:
             np.savez_compressed(f, **self.arrays(), meta=np.array(json.dumps(meta)))
 
     def to_xarray(self):

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import save_figure
 from ..paths import inside
 from ..result import Result
 from .audit import case_label
@@ -313,6 +314,6 @@ def draw(spec: FigureSpec, results: dict[str, Result], out_dir: str | os.PathLik
     fig.text(0.5, 0.06 / height, "\n".join(textwrap.wrap(_caption(spec), 200)), ha="center",
              va="bottom", fontsize=8)
     paths = [inside(out_dir, f"{spec.name}.png"), inside(out_dir, f"{spec.name}.svg")]
-    fig.savefig(paths[0], dpi=DPI)
-    fig.savefig(paths[1], dpi=DPI, metadata={"Date": None})
+    save_figure(fig, paths[0], dpi=DPI)
+    save_figure(fig, paths[1], dpi=DPI, metadata={"Date": None})
     return paths

@@ -7,6 +7,7 @@ import os
 from typing import TYPE_CHECKING
 
 from .. import __version__
+from ..atomic import atomic_open
 from .audit import Finding, fmt
 from .claims import CLAIMS
 from .cases import SHORT_AFTER_TF
@@ -226,5 +227,5 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "- `run.toml`: every run's scenario, the package version, the runs of each figure",
         "- `REPORT.md`: this file", "",
     ]
-    with open(path, "w") as f:
+    with atomic_open(path, "w") as f:
         f.write("\n".join(lines))

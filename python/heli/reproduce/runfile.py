@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import tomli_w
 
+from ..atomic import atomic_open
 from ..config import Scenario
 from ..loading import read_toml, reading
 
@@ -41,7 +42,7 @@ def write_runfile(path: str | os.PathLike, rf: RunFile) -> None:
             for run_id, scenario in rf.runs.items()
         },
     }
-    with open(path, "wb") as f:
+    with atomic_open(path, "wb") as f:
         f.write(b"# Written by `heli reproduce`: every run's scenario, complete.\n"
                 b"# Regenerate one figure: heli reproduce --figure NAME --from run.toml --out DIR\n"
                 b"# Run one scenario: extract [runs.\"ID\".scenario] to a file; heli simulate FILE\n\n")

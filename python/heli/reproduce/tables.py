@@ -8,6 +8,8 @@ import csv
 import os
 from collections.abc import Iterable
 
+from ..atomic import atomic_open
+
 __all__ = ["COLUMNS", "row_of", "write_csv", "write_markdown"]
 
 #: metric -> names of its components ("" for a scalar), in the core's order.
@@ -50,7 +52,7 @@ def _columns(rows: list[dict]) -> list[str]:
 
 def write_csv(path: str | os.PathLike, rows: Iterable[dict]) -> None:
     rows = list(rows)
-    with open(path, "w", newline="") as f:
+    with atomic_open(path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=_columns(rows), restval="")
         w.writeheader()
         for r in rows:
@@ -83,5 +85,5 @@ def write_markdown(path: str | os.PathLike, rows: Iterable[dict], title: str) ->
              "dimensionless. `n/a`: not defined (not settled, or a diverged run). "
              "Full precision in metrics.csv.", "",
              *markdown_table(cols, ([_cell(r.get(c)) for c in cols] for r in rows))]
-    with open(path, "w") as f:
+    with atomic_open(path, "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -7,6 +7,7 @@ import os
 
 import numpy as np
 
+from ..atomic import save_figure
 from ..errors import ConfigError
 
 __all__ = ["heatmap", "histogram", "plot_sweep"]
@@ -129,6 +130,6 @@ def plot_sweep(frame, path: str | os.PathLike, x: str | None = None, y: str | No
             k += 1
         if hist is not None:
             histogram(frame, hist, axes[0, k])
-        fig.savefig(path, dpi=120)
+        save_figure(fig, path, dpi=120)
     finally:
         plt.close(fig)

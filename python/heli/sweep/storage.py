@@ -5,7 +5,7 @@ NetCDF is written with the first engine installed of h5netcdf, netCDF4
 (NetCDF-4) and scipy (NetCDF-3, which has no 64-bit integers: the ``seed``
 variable is stored there as decimal text and restored on load). Zarr is
 written without consolidated metadata, which the Zarr 3 format does not
-define.
+define. Every file is written whole or not at all (:mod:`heli.atomic`).
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_path
 from ..errors import ConfigError
 from ..loading import reading
 
@@ -49,13 +50,15 @@ def save(result, path: str | os.PathLike) -> None:
     if isinstance(result, pd.DataFrame):
         if kind != "parquet":
             raise ConfigError("path", str(path), f"a DataFrame of results is saved as .parquet, got {str(path)!r}")
-        result.to_parquet(path, index=False)  # DataFrame.attrs travel in the pandas metadata
+        with atomic_path(path) as tmp:
+            result.to_parquet(tmp, index=False)  # DataFrame.attrs travel in the pandas metadata
         return
     if kind == "parquet":
         raise ConfigError("path", str(path), "a Dataset of trajectories is saved as .nc or .zarr, "
                           f"got {str(path)!r}")
     if kind == "zarr":
-        result.to_zarr(path, mode="w", consolidated=False)
+        with atomic_path(path, directory=True) as tmp:
+            result.to_zarr(tmp, mode="w", consolidated=False)
         return
     engine = _netcdf_engine()
     if engine == "scipy":
@@ -64,7 +67,8 @@ def save(result, path: str | os.PathLike) -> None:
             if var.dtype == np.int64:
                 result[name] = var.astype(str).assign_attrs({**var.attrs, _AS_TEXT: 1})
         result = result.assign_coords(run=result["run"].astype(np.int32))
-    result.to_netcdf(path, engine=engine)
+    with atomic_path(path) as tmp:
+        result.to_netcdf(tmp, engine=engine)
 
 
 def load(path: str | os.PathLike):
