@@ -1,10 +1,13 @@
 """Outputs are safe under bad names, crashes and interruption: nothing is
-written outside the output directory, and every output file is replaced whole
-or not at all."""
+written outside the output directory, every output file is replaced whole or
+not at all, and an interrupted sweep resumes with only its missing runs (and
+gives the uninterrupted table, bit for bit)."""
 
 from __future__ import annotations
 
 import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -203,3 +206,105 @@ def test_a_crash_while_writing_the_reproduce_tables_keeps_the_old_ones(tmp_path)
             write(tmp_path / name, [{"run": "c", "x": 3.0}, {"run": unwritable, "x": 4.0}])
         assert (tmp_path / name).read_bytes() == before
     assert listing(tmp_path) == ["metrics.csv", "metrics.md"]
+
+
+# -- 5. checkpoints and --resume ----------------------------------------------------------------
+
+#: Every status in six runs (seed 4): ok, diverged, and run 5 invalid.
+VARY = {"observer.r1": [0.08, 0.8], "observer.P11": {"normal": [300.0, 300.0]},
+        "simulation.divergence_limit": {"choice": [1000.0, 0.05]}}
+N, SEED, CHUNK = 3, 4, 2
+
+
+class Interrupt(BaseException):
+    """What kills the sweep after some chunks (a BaseException, like Ctrl-C)."""
+
+
+@pytest.fixture
+def chunks(monkeypatch) -> dict:
+    """Counts the runs sent to the core; ``calls["die_at"]`` = k kills the k-th chunk."""
+    import heli.sweep.runner as runner
+
+    real, lock = runner.run_chunk, threading.Lock()
+    calls = {"chunks": 0, "runs": 0, "die_at": None}
+
+    def counted(jsons, *args, **kwargs):
+        with lock:
+            calls["chunks"] += 1
+            if calls["chunks"] == calls["die_at"]:
+                raise Interrupt
+            calls["runs"] += len(jsons)
+        return real(jsons, *args, **kwargs)
+
+    monkeypatch.setattr(runner, "run_chunk", counted)
+    return calls
+
+
+def _spec_file(tmp_path) -> str:
+    heli.preset("case_b_proposed").with_(TINY).save(tmp_path / "base.toml")
+    (tmp_path / "spec.toml").write_text(
+        f'base = "base.toml"\nn = {N}\nseed = {SEED}\nchunk_size = {CHUNK}\n\n[vary]\n'
+        '"observer.r1" = [0.08, 0.8]\n"observer.P11" = { normal = [300.0, 300.0] }\n'
+        '"simulation.divergence_limit" = { choice = [1000.0, 0.05] }\n')
+    return str(tmp_path / "spec.toml")
+
+
+def test_heli_sweep_resume_runs_only_the_missing_runs(tmp_path, chunks, capsys) -> None:
+    spec, out, parts = _spec_file(tmp_path), tmp_path / "r.parquet", tmp_path / "r.parquet.parts"
+    assert main(["sweep", spec, "--out", str(tmp_path / "whole.parquet"), "--workers", "1"]) == 0
+    whole = hs.load(tmp_path / "whole.parquet")
+    assert set(whole["status"]) == {"ok", "diverged", "invalid"}
+    assert not (tmp_path / "whole.parquet.parts").exists()  # removed once the results are written
+
+    chunks.update(chunks=0, runs=0, die_at=3)
+    with pytest.raises(Interrupt):
+        main(["sweep", spec, "--out", str(out), "--workers", "1"])
+    assert not out.exists() and chunks["runs"] == 4
+    assert sorted(pd.read_parquet(parts)["run"]) == [0, 1, 2, 3]  # the chunks done, saved
+    capsys.readouterr()
+
+    assert main(["sweep", spec, "--out", str(out)]) == 2  # no --resume: nothing thrown away
+    err = capsys.readouterr().err
+    assert str(parts) in err and "--resume" in err and sorted(pd.read_parquet(parts)["run"]) == [0, 1, 2, 3]
+
+    chunks.update(chunks=0, runs=0, die_at=None)
+    assert main(["sweep", spec, "--out", str(out), "--workers", "1", "--resume"]) == 0
+    assert chunks["runs"] == 1  # run 4; run 5 is invalid, decided again without running
+    assert "resumed from" in capsys.readouterr().out and not parts.exists()
+    resumed = hs.load(out)
+    pd.testing.assert_frame_equal(resumed, whole, check_exact=True)
+    assert resumed.equals(whole) and resumed.attrs == whole.attrs
+
+
+def _saved_runs(parts: Path) -> int:
+    import pyarrow.parquet as pq
+
+    return sum(pq.read_metadata(p).num_rows for p in parts.glob("part-*.parquet"))
+
+
+@pytest.mark.parametrize("threads", [0, 2])
+def test_a_resumed_trajectory_sweep_is_identical(tmp_path, chunks, threads) -> None:
+    base = heli.preset("case_b_proposed").with_(TINY)
+    args = {"base": base, "vary": VARY, "n": N, "seed": SEED, "keep": "trajectories", "chunk_size": CHUNK}
+
+    def sweep(**kwargs):
+        if not threads:
+            return hs.sweep(**args, **kwargs)
+        with ThreadPoolExecutor(threads) as ex:
+            return hs.sweep(**args, **kwargs, executor=ex)
+
+    whole = sweep()
+    parts = tmp_path / "parts"
+    chunks.update(chunks=0, runs=0, die_at=2)
+    with pytest.raises(Interrupt):
+        sweep(checkpoint=parts)
+    done = _saved_runs(parts)
+    assert done < 5 and (threads or done == 2)  # on threads, the chunks finished before the death
+    chunks.update(chunks=0, runs=0, die_at=None)
+    with pytest.raises(FileError, match="resume"):
+        sweep(checkpoint=parts)
+    with pytest.raises(FileError, match="another sweep"):
+        hs.sweep(**{**args, "seed": SEED + 1}, checkpoint=parts, resume=True)
+    resumed = sweep(checkpoint=parts, resume=True)
+    assert chunks["runs"] == 5 - done  # five runs go to the core, the sixth is invalid
+    assert resumed.identical(whole)

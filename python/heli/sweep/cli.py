@@ -1,6 +1,6 @@
 """The sweep subcommands of ``heli``:
 
-- ``heli sweep spec.toml --out results.parquet [--workers N] [--scheduler ADDRESS]``
+- ``heli sweep spec.toml --out results.parquet [--workers N] [--scheduler ADDRESS] [--resume]``
 - ``heli plot-sweep results.parquet [--x PATH --y PATH --metric NAME] [--hist NAME] [--out fig.png]``
 
 Registered through ``heli.cli._SUBCOMMANDS`` as ``heli.sweep.cli:register``.
@@ -22,6 +22,7 @@ def _summary(frame) -> str:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .checkpoint import checkpoint_dir, discard
     from .runner import sweep
     from .spec import load_spec
     from .storage import format_of, save
@@ -32,19 +33,24 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     wanted = "parquet" if spec.keep == "metrics" else "netcdf or zarr"
     if (format_of(out) == "parquet") != (spec.keep == "metrics"):
         raise HeliError(f"keep = {spec.keep!r} writes {wanted}; --out {out} does not")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    parts = checkpoint_dir(out)
+    resumed = parts.exists()
+    options = {"workers": args.workers, "checkpoint": parts, "resume": args.resume}
     if args.scheduler is None:
-        result = sweep(**spec.kwargs(), workers=args.workers)
+        result = sweep(**spec.kwargs(), **options)
     else:
         try:
             from dask.distributed import Client
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise HeliError("--scheduler needs dask.distributed: pip install 'heli[sweep]'") from e
         with Client(args.scheduler) as client:
-            result = sweep(**spec.kwargs(), executor=client.get_executor(), workers=args.workers)
-    out.parent.mkdir(parents=True, exist_ok=True)
+            result = sweep(**spec.kwargs(), executor=client.get_executor(), **options)
     save(result, out)
+    discard(parts)  # the results are written: the checkpoint has done its work
     frame = frame_of(result)
-    print(f"{args.spec}: {len(frame)} runs ({_summary(frame)}); wrote {out}")
+    note = f", resumed from {parts}" if resumed else ""
+    print(f"{args.spec}: {len(frame)} runs ({_summary(frame)}){note}; wrote {out}")
     return 0
 
 
@@ -74,6 +80,9 @@ def register(sub) -> None:
                    help="threads per batch (default: every core here; 1 per chunk on a scheduler)")
     s.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786")
+    s.add_argument("--resume", action="store_true",
+                   help="continue an interrupted sweep from its checkpoint (OUT.parts/): "
+                   "run only the missing runs")
     s.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("plot-sweep", help="heat map / histogram of sweep results")

@@ -5,6 +5,7 @@ one row per run."""
 from __future__ import annotations
 
 import json
+import os
 import sys
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
@@ -13,6 +14,7 @@ from typing import Any
 
 from ..config import Scenario
 from ..errors import ConfigError
+from .checkpoint import Checkpoint
 from .chunks import invalid, run_chunk
 from .plan import Run, configure, normalise, plan
 from .table import describe, to_dataset, to_frame
@@ -56,10 +58,13 @@ def _chunks(base: Scenario, runs: list[Run], size: int, outcomes: list,
             update: Callable[[int], None]) -> Iterator[tuple[list[int], list[str]]]:
     """(run positions, JSON scenarios) of each chunk, configured lazily so that
     only the chunks in flight are held; a configuration the scenario rules
-    refuse is recorded in ``outcomes`` as an invalid run and not sent."""
+    refuse is recorded in ``outcomes`` as an invalid run and not sent; runs
+    whose outcome is already known are skipped."""
     for start in range(0, len(runs), size):
         positions, jsons = [], []
         for k in range(start, min(start + size, len(runs))):
+            if outcomes[k] is not None:  # restored from a checkpoint
+                continue
             try:
                 jsons.append(json.dumps(configure(base, runs[k].values).to_dict()))
                 positions.append(k)
@@ -72,10 +77,13 @@ def _chunks(base: Scenario, runs: list[Run], size: int, outcomes: list,
 
 def _gather(chunks: Iterator[tuple[list[int], list[str]]], executor: Executor | None,
             trajectories: bool, workers: int | None, outcomes: list,
-            update: Callable[[int], None]) -> None:
+            update: Callable[[int], None], store: Checkpoint | None = None) -> None:
     """Run every chunk, here or on ``executor`` (at most ``_IN_FLIGHT`` chunks
-    submitted at a time), writing each run's outcome at its position."""
+    submitted at a time), writing each run's outcome at its position and, with
+    a checkpoint, saving each chunk as it finishes."""
     def record(positions: list[int], results: list[dict]) -> None:
+        if store is not None:
+            store.save(positions, results)
         for k, result in zip(positions, results):
             outcomes[k] = result
         update(len(positions))
@@ -104,7 +112,8 @@ def _gather(chunks: Iterator[tuple[list[int], list[str]]], executor: Executor | 
 def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
           executor: Executor | None = None, keep: str = "metrics",
           chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
-          progress: bool | None = None):
+          progress: bool | None = None, checkpoint: str | os.PathLike | None = None,
+          resume: bool = False):
     """Run ``base`` with the dotted paths of ``vary`` set, once per run.
 
     ``vary`` maps a path (``"observer.r1"``, ``"fault.lam[0]"`` for one channel)
@@ -122,6 +131,13 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     that is invalid, and a run that diverges, is a row with its status and
     message; neither stops the sweep. ``progress``: a tqdm bar (None: only on
     a terminal).
+
+    ``checkpoint``: a directory where each chunk's outcomes are saved as it
+    finishes (:mod:`heli.sweep.checkpoint`). If it already holds this sweep's
+    checkpoint, ``resume=True`` runs only the runs missing from it, and the
+    result is bit-identical to an uninterrupted sweep's; without ``resume``
+    an existing checkpoint is a FileError. The directory is left in place:
+    delete it (:func:`heli.sweep.checkpoint.discard`) once the result is saved.
 
     Returns a pandas DataFrame, one row per run (:mod:`heli.sweep.table`), or
     with ``keep="trajectories"`` an xarray Dataset that also holds each run's
@@ -145,11 +161,18 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
         raise ConfigError("simulation.record_dt", vary.get("simulation.record_dt"),
                           "keep='trajectories' needs one time grid: simulation.record_dt cannot be swept")
     runs = plan(specs, n, seed)
+    info = describe(base, specs, n, seed)
 
     outcomes: list[dict | None] = [None] * len(runs)
+    store = None
+    if checkpoint is not None:
+        store = Checkpoint(checkpoint, {"sweep": json.loads(info), "keep": keep, "runs": len(runs)},
+                           resume)
+        for k, outcome in store.restore().items():
+            outcomes[k] = outcome
     with _progress(len(runs), progress) as update:
+        update(sum(o is not None for o in outcomes))
         chunks = _chunks(base, runs, chunk_size, outcomes, update)
-        _gather(chunks, executor, trajectories, workers, outcomes, update)
-    info = describe(base, specs, n, seed)
+        _gather(chunks, executor, trajectories, workers, outcomes, update, store)
     build = to_dataset if trajectories else to_frame
     return build(runs, outcomes, list(specs), info)
