@@ -1,7 +1,8 @@
 """Outputs are safe under bad names, crashes and interruption: nothing is
 written outside the output directory, every output file is replaced whole or
-not at all, and an interrupted sweep resumes with only its missing runs (and
-gives the uninterrupted table, bit for bit)."""
+not at all, an interrupted sweep resumes with only its missing runs (and
+gives the uninterrupted table, bit for bit), and ``heli run`` never destroys
+an existing log nor opens one before its start-up checks have passed."""
 
 from __future__ import annotations
 
@@ -308,3 +309,76 @@ def test_a_resumed_trajectory_sweep_is_identical(tmp_path, chunks, threads) -> N
     resumed = sweep(checkpoint=parts, resume=True)
     assert chunks["runs"] == 5 - done  # five runs go to the core, the sixth is invalid
     assert resumed.identical(whole)
+
+
+# -- 6. heli run never destroys a log ---------------------------------------------------------
+
+RUN = ["--duration", "0.05", "--rate", "500", "--watchdog", "5", "--no-overrun-budget", "--quiet"]
+
+
+@pytest.fixture
+def precious(tmp_path) -> Path:
+    path = tmp_path / "old.helilog"
+    path.write_bytes(b"a log of a run that cannot be repeated" * 1000)
+    return path
+
+
+def test_heli_run_refuses_an_existing_log_unless_forced(precious, capsys) -> None:
+    before = precious.read_bytes()
+    assert main(["run", "exp_b_proposed", "--log", str(precious), *RUN]) == 2
+    err = capsys.readouterr().err
+    assert str(precious) in err and "already exists" in err and "--force" in err
+    assert precious.read_bytes() == before
+    assert main(["run", "exp_b_proposed", "--log", str(precious), "--force", *RUN]) == 0
+    assert heli.load_log(precious).reason == "completed"
+
+
+def test_a_duration_over_the_memory_budget_fails_before_the_log_opens(precious, capsys) -> None:
+    from heli.hardware import VirtualAero2
+    from heli.realtime import run
+
+    s, before = heli.preset("exp_b_proposed"), precious.read_bytes()
+    with pytest.raises(ConfigError) as e:
+        run(s, VirtualAero2(s), 1e9, 500.0, precious, overwrite_log=True)
+    assert e.value.field == "duration" and "GiB" in str(e.value)
+    assert main(["run", "exp_b_proposed", "--log", str(precious), "--force", *RUN[2:],
+                 "--duration", "1e9"]) == 2
+    captured = capsys.readouterr()
+    assert "duration 1e+09 s at 500 Hz" in captured.err and "Traceback" not in captured.err
+    assert "log:" not in captured.out  # no summary of the file it did not write
+    assert precious.read_bytes() == before
+
+
+def test_the_budget_is_the_documented_constant() -> None:
+    from heli.realtime.budget import BYTES_PER_PERIOD, MEMORY_BUDGET, check_duration
+
+    assert MEMORY_BUDGET == 2 * 1024**3 and BYTES_PER_PERIOD == 20
+    longest = MEMORY_BUDGET / BYTES_PER_PERIOD / 1000.0
+    check_duration(0.999 * longest, 1000.0)
+    with pytest.raises(ConfigError, match="at most 107374 s at this rate"):
+        check_duration(1.001 * longest, 1000.0)
+
+
+def test_run_and_the_writer_refuse_an_existing_log(precious) -> None:
+    from heli.hardware import VirtualAero2
+    from heli.realtime import run
+    from heli.realtime.log import LogWriter
+
+    s, before = heli.preset("exp_b_proposed"), precious.read_bytes()
+    b = VirtualAero2(s)
+    with pytest.raises(FileError, match="already exists: refusing to overwrite it"):
+        run(s, b, 0.05, 500.0, precious)
+    assert precious.read_bytes() == before and list(b.events) == []  # the machine untouched
+    with pytest.raises(FileError, match="already exists"):
+        LogWriter(precious, {}, 500.0)
+    LogWriter(precious, {}, 500.0, overwrite=True).close({"reason": "completed"})
+    assert precious.read_bytes().startswith(b"HELILOG\x01")
+
+
+def test_a_log_in_a_missing_directory_is_a_clear_error(tmp_path, capsys) -> None:
+    log = tmp_path / "no" / "such" / "dir" / "x.helilog"
+    assert main(["run", "exp_b_proposed", "--log", str(log), *RUN]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("heli: error: log ") and "does not exist" in err and "Traceback" not in err
+    assert main(["run", "exp_b_proposed", "--log", str(tmp_path), *RUN]) == 2
+    assert "is a directory" in capsys.readouterr().err

@@ -4,6 +4,7 @@ line (stderr) and a summary at the end (stdout) read back from the log."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -66,6 +67,15 @@ def _summary(name: str, result) -> str:
     return "\n".join(lines)
 
 
+def _stamp(path: str) -> tuple[int, int, int] | None:
+    """What tells a file apart from itself before a run (None: no file)."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_ino, st.st_size, st.st_mtime_ns
+
+
 def _backend(args: argparse.Namespace, scenario):
     if args.backend == "quanser":
         from ..hardware.quanser import QuanserAero2
@@ -82,7 +92,7 @@ def _backend(args: argparse.Namespace, scenario):
 def _cmd_run(args: argparse.Namespace) -> int:
     from ..cli import _scenario
     from ..paths import inside
-    from .log import load_log
+    from .log import check_log_path, load_log
     from .loop import run
     from .safety import SafetyLimits
 
@@ -92,6 +102,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     name = scenario.name or Path(args.scenario).stem
     duration = args.duration if args.duration is not None else scenario.simulation.t_end
     log_path = args.log or str(inside(".", f"{name}-{time.strftime('%Y%m%d-%H%M%S')}.helilog"))
+    check_log_path(log_path, overwrite=args.force)  # before the machine is touched
+    before = _stamp(log_path)
     overrides = {}
     if args.voltage_limit is not None:
         overrides["voltage_limit"] = args.voltage_limit
@@ -108,13 +120,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         report = run(scenario, backend, duration, args.rate, log_path, safety=safety,
                      inject_dead_zone=args.inject_dead_zone, status=status,
-                     realtime_priority=args.rt_priority)
+                     realtime_priority=args.rt_priority, overwrite_log=args.force)
         reason = report.reason
     except HeliError as e:
         failure, reason = e, "error"
     if status is not None and sys.stderr.isatty():
         sys.stderr.write("\n")
-    if Path(log_path).exists():
+    if _stamp(log_path) not in (None, before):  # this run wrote it
         print(_summary(name, load_log(log_path)))
         print(f"  log: {log_path}")
     if failure is not None:
@@ -133,7 +145,9 @@ def register(sub) -> None:
                    help="HIL board id (default 0; Quanser Interactive Labs: 0@tcpip://localhost:18950)")
     s.add_argument("--rate", type=float, default=500.0, help="loop rate, Hz (default 500)")
     s.add_argument("--duration", type=float, help="run time, s (default: the scenario's simulation.t_end)")
-    s.add_argument("--log", help="log file (default: <name>-<date>-<time>.helilog here)")
+    s.add_argument("--log", help="log file (default: <name>-<date>-<time>.helilog here); "
+                   "an existing file is refused unless --force")
+    s.add_argument("--force", action="store_true", help="overwrite an existing --log file")
     s.add_argument("--tf", type=float, help="override the fault time fault.Tf, s")
     s.add_argument("--inject-dead-zone", action="store_true",
                    help="apply the scenario's saturation and dead zone (8) in software before the write")

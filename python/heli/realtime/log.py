@@ -16,7 +16,10 @@ kernel's page cache and survives the death of the process. Rows are buffered
 for at most ``flush_interval`` (0.1 s) of samples, so a kill loses at most
 that. A reader stops at the first incomplete or corrupt frame (length or
 CRC); a whole frame whose contents make no sense (a CRC-valid frame of bad
-JSON, or rows of the wrong width) is skipped and counted."""
+JSON, or rows of the wrong width) is skipped and counted.
+
+A log is never overwritten unless asked (``overwrite``, ``heli run
+--force``): :func:`check_log_path` says why a path cannot take a new log."""
 
 from __future__ import annotations
 
@@ -26,6 +29,7 @@ import os
 import struct
 import zlib
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -36,7 +40,8 @@ from ..loading import reading
 from ..result import Result
 from .metrics import null_if_diverged, run_metrics, timing_stats
 
-__all__ = ["COLUMNS", "MAGIC", "LogWriter", "read_log", "load_log", "RealtimeResult"]
+__all__ = ["COLUMNS", "MAGIC", "LogWriter", "check_log_path", "read_log", "load_log",
+           "RealtimeResult"]
 
 MAGIC = b"HELILOG\x01"
 _FRAME = struct.Struct("<cII")
@@ -58,13 +63,31 @@ def _frame(kind: bytes, payload: bytes) -> bytes:
     return _FRAME.pack(kind, len(payload), zlib.crc32(payload)) + payload
 
 
+def check_log_path(path: str | os.PathLike, overwrite: bool = False) -> None:
+    """FileError unless ``path`` can take a new log: its directory exists,
+    it is not a directory, and it is not a file already (unless ``overwrite``)."""
+    p = Path(path)
+    if p.is_dir():
+        problem = "is a directory"
+    elif p.exists() and not overwrite:
+        problem = ("already exists: refusing to overwrite it (heli run --force, or "
+                   "overwrite_log=True, replaces it)")
+    elif not p.parent.is_dir():
+        problem = f"cannot be created: its directory {str(p.parent)!r} does not exist"
+    else:
+        return
+    raise FileError(p, f"log {str(p)!r} {problem}")
+
+
 class LogWriter:
     """Streams rows (tuples in :data:`COLUMNS` order) to ``path``; the rows of
     one frame span less than ``flush_interval`` s including the period that
-    follows them. ``close(end)`` writes the end record (idempotent)."""
+    follows them. ``close(end)`` writes the end record (idempotent). An
+    existing file is a FileError unless ``overwrite``."""
 
     def __init__(self, path: str | os.PathLike, header: dict[str, Any], rate_hz: float,
-                 flush_interval: float = FLUSH_INTERVAL) -> None:
+                 flush_interval: float = FLUSH_INTERVAL, overwrite: bool = False) -> None:
+        check_log_path(path, overwrite)
         self.path = os.fspath(path)
         self._period = 1.0 / rate_hz
         self._span = flush_interval - self._period  # buffered rows + the next period <= interval
@@ -72,7 +95,12 @@ class LogWriter:
         self._rows = np.empty((capacity, len(COLUMNS)), dtype="<f8")
         self._n = 0
         self._t_first = 0.0
-        self._fd: int | None = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+        # O_EXCL: a file created since the check is not overwritten either
+        flags = os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if overwrite else os.O_EXCL)
+        try:
+            self._fd: int | None = os.open(self.path, flags, 0o644)
+        except OSError as e:
+            raise FileError(self.path, f"log {self.path!r} cannot be created: {e.strerror}") from e
         head = json.dumps({**header, "columns": list(COLUMNS), "flush_interval": flush_interval},
                           allow_nan=False).encode()
         os.write(self._fd, MAGIC + _frame(HEADER, head))

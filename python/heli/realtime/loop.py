@@ -35,6 +35,7 @@ import numpy as np
 from ..config import Scenario
 from ..errors import ConfigError, DivergedError, HardwareError
 from ..hardware.base import LED_RUNNING, Backend
+from .budget import check_duration
 from .log import LogWriter
 from .metrics import timing_stats
 from .pacing import SPIN_S, HardwarePacer, SoftwarePacer, fifo_scheduling
@@ -114,7 +115,7 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
         inject_dead_zone: bool = False, spin_s: float = SPIN_S,
         status: Callable[[Status], None] | None = None, status_interval: float = 0.25,
         handle_signals: bool = True, realtime_priority: int | None = None,
-        substep_gaps: bool = True) -> RunReport:
+        substep_gaps: bool = True, overwrite_log: bool = False) -> RunReport:
     """Run the scenario's controller on ``backend`` for ``duration`` s at
     ``rate_hz`` (module docstring). Every exit (the end, an exception anywhere,
     Ctrl-C, SIGTERM) writes 0 V, disables the motors, sets the LED red, closes
@@ -130,11 +131,15 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     the command the plant kept (``Controller.step(..., hold=)``), only the
     last command being written; one
     forward-Euler step over a long gap is unstable for the observer gains of
-    the paper (P11 = 450 needs steps under 2 / 450 s = 4.4 ms)."""
+    the paper (P11 = 450 needs steps under 2 / 450 s = 4.4 ms). The log is
+    opened once every start-up check has passed; an existing file is a
+    FileError unless ``overwrite_log``. A duration whose per-period buffers
+    exceed :data:`heli.realtime.budget.MEMORY_BUDGET` is a ConfigError."""
     import heli
 
     duration, rate_hz = _check("duration", duration), _check("rate_hz", rate_hz)
     _check("status_interval", status_interval)
+    check_duration(duration, rate_hz)
     # The core checks the estimator against the simulation's step; here the
     # step is the loop's period (the rule of validate.rs, sampled mode).
     period = 1.0 / rate_hz
@@ -149,11 +154,12 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
         scope.enter_context(fifo_scheduling(realtime_priority))
     with scope:
         return _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, spin_s,
-                    status, status_interval, handle_signals, realtime_priority, substep_gaps)
+                    status, status_interval, handle_signals, realtime_priority, substep_gaps,
+                    overwrite_log)
 
 
 def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, spin_s, status,
-         status_interval, handle_signals, realtime_priority, substep_gaps) -> RunReport:
+         status_interval, handle_signals, realtime_priority, substep_gaps, overwrite_log) -> RunReport:
     """The body of :func:`run`, its arguments checked."""
     import heli
 
@@ -172,7 +178,7 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
         "fault_injection": "software: y_f = lam * y for t > Tf (18)",
         "dead_zone_injection": inject is not None, "safety": limits.to_dict(),
         "realtime_priority": realtime_priority, "substep_gaps": substep_gaps,
-    }, rate_hz)
+    }, rate_hz, overwrite=overwrite_log)
     pacer = HardwarePacer(rate_hz) if backend.has_hardware_clock else SoftwarePacer(rate_hz, spin_s)
     # start_error, compute, work, overrun, missed per period: float32 keeps a
     # long run's in-memory timing small (20 B/period) at 0.1 us resolution
