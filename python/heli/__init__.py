@@ -25,7 +25,9 @@ from .config import (
     Simulation,
     load_scenario,
 )
-from .errors import ConfigError, DivergedError, HardwareError, HeliError, HeliWarning, InertNetworkWarning
+from .errors import (
+    ConfigError, DivergedError, FileError, HardwareError, HeliError, HeliWarning, InertNetworkWarning,
+)
 from .measured_form import measured
 from .presets import preset, presets
 from .result import Result, load_result
@@ -42,7 +44,7 @@ __all__ = [
     "simulate", "simulator", "open_loop", "Result", "load_result",
     "Controller", "controller", "load_log", "sweep",
     # errors
-    "HeliError", "ConfigError", "DivergedError", "HardwareError",
+    "HeliError", "ConfigError", "FileError", "DivergedError", "HardwareError",
     # warnings
     "HeliWarning", "InertNetworkWarning",
 ]

@@ -6,12 +6,13 @@ package version, so that any figure can be regenerated exactly
 from __future__ import annotations
 
 import os
-import tomllib
 from dataclasses import dataclass, field
 
 import tomli_w
 
+from ..atomic import atomic_open
 from ..config import Scenario
+from ..loading import read_toml, reading
 
 __all__ = ["RunFile", "write_runfile", "load_runfile"]
 
@@ -41,7 +42,7 @@ def write_runfile(path: str | os.PathLike, rf: RunFile) -> None:
             for run_id, scenario in rf.runs.items()
         },
     }
-    with open(path, "wb") as f:
+    with atomic_open(path, "wb") as f:
         f.write(b"# Written by `heli reproduce`: every run's scenario, complete.\n"
                 b"# Regenerate one figure: heli reproduce --figure NAME --from run.toml --out DIR\n"
                 b"# Run one scenario: extract [runs.\"ID\".scenario] to a file; heli simulate FILE\n\n")
@@ -49,13 +50,14 @@ def write_runfile(path: str | os.PathLike, rf: RunFile) -> None:
 
 
 def load_runfile(path: str | os.PathLike) -> RunFile:
-    """Read run.toml back: the scenarios are validated :class:`heli.Scenario`."""
-    with open(path, "rb") as f:
-        data = tomllib.load(f)
-    rf = RunFile(version=data["heli_version"], command=data.get("command", ""),
-                 quick=bool(data.get("quick", False)))
-    for run_id, entry in data["runs"].items():
-        rf.runs[run_id] = Scenario.from_dict(entry["scenario"])
-        rf.members[run_id] = [tuple(m.split(":", 1)) for m in entry.get("members", [])]
-    rf.figures = {name: dict(spec["runs"]) for name, spec in data.get("figures", {}).items()}
-    return rf
+    """Read run.toml back: the scenarios are validated :class:`heli.Scenario`;
+    every error names the file (:mod:`heli.loading`)."""
+    data = read_toml(path, "run file")
+    with reading(path, "run file"):
+        rf = RunFile(version=data["heli_version"], command=data.get("command", ""),
+                     quick=bool(data.get("quick", False)))
+        for run_id, entry in data["runs"].items():
+            rf.runs[run_id] = Scenario.from_dict(entry["scenario"])
+            rf.members[run_id] = [tuple(m.split(":", 1)) for m in entry.get("members", [])]
+        rf.figures = {name: dict(spec["runs"]) for name, spec in data.get("figures", {}).items()}
+        return rf
