@@ -136,8 +136,8 @@ class FakeController:
             raise DivergedError(f"the controller diverged at t = {t}")
         return self.real.step(t, y, truth, hold=hold)
 
-    def state(self):
-        return self.real.state()
+    def __getattr__(self, name):  # the rest of the controller's interface
+        return getattr(self.real, name)
 
 
 @pytest.mark.parametrize(("where", "error", "match"), [
@@ -220,8 +220,8 @@ class RecordingController:
         self.calls.append((t, y, hold, u))
         return u
 
-    def state(self):
-        return self.real.state()
+    def __getattr__(self, name):  # the rest of the controller's interface
+        return getattr(self.real, name)
 
 
 def test_a_stall_is_crossed_under_the_held_command_on_interpolated_readings(
@@ -255,7 +255,7 @@ def test_a_stall_is_crossed_under_the_held_command_on_interpolated_readings(
 def test_a_scenario_without_oracle_signals_needs_no_truth(tmp_path) -> None:
     s = SECTION_V.with_({"observer.e_pos": "innovation", "observer.e_vel": "zero",
                          "observer.dead_zone_signal": "command", "controller.e5": "zero",
-                         "controller.network_input": "estimate"})
+                         "controller.network_input": "estimate", "controller.yf_dot": "observer"})
     report = run(s, VirtualAero2(s), SHORT, 500.0, tmp_path / "n.helilog", safety=RELAXED)
     assert report.truth_source is None
     assert load_log(tmp_path / "n.helilog").meta["truth"] == {"needed": False, "source": None, "options": []}
@@ -404,8 +404,13 @@ def test_python_metrics_match_the_core(tf) -> None:
             return len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
         return a == pytest.approx(b, rel=1e-12) if isinstance(b, float) else a == b
 
+    # a log holds no network terms: those metrics are the core's alone
+    networks = {k for k in res.metrics if "network" in k or "activation" in k}
     for key, value in res.metrics.items():
-        assert same(mine[key], value), (key, mine[key], value)
+        if key in networks:
+            assert mine[key] is None or mine[key] == [None, None], (key, mine[key])
+        else:
+            assert same(mine[key], value), (key, mine[key], value)
     assert (mine["tracking_rms_post"][0] is None) == (tf >= 1.5)
 
 

@@ -2,8 +2,9 @@
 //! the measurement, its state advanced by forward Euler over the interval that
 //! actually elapsed. The simulator's sampled mode uses this same type.
 
-use crate::config::{Fault, Scenario};
+use crate::config::{Fault, Reference, Scenario, SimulationConfig};
 use crate::controller::{ControlOutput, Controller, Inputs};
+use crate::envelope::Divergence;
 use crate::error::ConfigError;
 use crate::ode::OdeState;
 use crate::state::ControllerState;
@@ -15,6 +16,9 @@ pub struct SampledController<const N: usize> {
     /// The scenario's fault, for the true rate `lam(t) x2` of y_f that the
     /// option `controller.yf_dot = "truth"` reads.
     fault: Fault,
+    /// The bounds beyond which a run has diverged, and x_d for the yaw error.
+    simulation: SimulationConfig,
+    reference: Reference,
     state: ControllerState<N>,
     /// Derivative at the previous sample, applied over the next interval.
     rate: ControllerState<N>,
@@ -38,6 +42,8 @@ impl<const N: usize> SampledController<N> {
         Ok(Self {
             controller,
             fault: sc.fault,
+            simulation: sc.simulation,
+            reference: sc.reference,
             state: ControllerState::zeros(),
             rate: ControllerState::zeros(),
             t_prev: None,
@@ -65,6 +71,13 @@ impl<const N: usize> SampledController<N> {
     /// See [`Controller::oracle_signals`].
     pub fn oracle_signals(&self) -> impl Iterator<Item = (&'static str, bool)> + '_ {
         self.controller.oracle_signals()
+    }
+
+    /// The first bound of `simulation` (divergence limit, command limit,
+    /// physical envelope) that the state `x` (a real-time loop's reading) and
+    /// the command `u` at time t break, as in the simulator.
+    pub fn divergence(&self, t: f64, x: &Vec4, u: &Vec2) -> Option<Divergence> {
+        self.simulation.divergence(x, &self.reference.eval(t).xd, u)
     }
 
     /// Forget the history: the next step starts from the initial state.

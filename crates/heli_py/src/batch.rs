@@ -2,6 +2,9 @@
 //! with the interpreter lock released. Each run's outcome (metrics, optional
 //! trajectory, or the error that stopped it) is returned in input order.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
 use heli_core::metrics::Metrics;
 use heli_core::Scenario;
 use pyo3::prelude::*;
@@ -9,23 +12,46 @@ use pyo3::types::PyDict;
 use rayon::prelude::*;
 
 use crate::errors::heli_error;
+use crate::interrupt::run_interruptibly;
 use crate::simulator::{metrics_dict, AnySim, Buffers};
+
+/// The worker pools built so far, by thread count (0: one per core): built
+/// once, reused by every later call.
+static POOLS: Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(Vec::new());
+
+fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((_, p)) = pools.iter().find(|(n, _)| *n == threads) {
+        return Ok(Arc::clone(p));
+    }
+    let p = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| heli_error(format!("cannot start {threads} worker threads: {e}")))?;
+    let p = Arc::new(p);
+    pools.push((threads, Arc::clone(&p)));
+    Ok(p)
+}
 
 enum Outcome {
     Done(Metrics, Option<(Buffers, usize)>),
     Invalid(String, String),
+    Cancelled,
 }
 
-fn run_one(json: &str, keep: bool) -> Outcome {
+fn run_one(json: &str, keep: bool, cancel: &AtomicBool) -> Outcome {
+    if cancel.load(Ordering::Relaxed) {
+        return Outcome::Cancelled;
+    }
     let sc = match Scenario::from_json(json) {
         Ok(sc) => sc,
         Err(e) => return Outcome::Invalid(e.field, e.message),
     };
     match AnySim::new(&sc) {
-        Ok(mut sim) => {
-            let (metrics, trajectory) = sim.run(keep);
-            Outcome::Done(metrics, trajectory)
-        }
+        Ok(mut sim) => match sim.run(keep, cancel) {
+            Some((metrics, trajectory)) => Outcome::Done(metrics, trajectory),
+            None => Outcome::Cancelled,
+        },
         Err(Some(e)) => Outcome::Invalid(e.field, e.message),
         Err(None) => Outcome::Invalid("rbf.nodes".into(), format!("rbf.nodes = {} is not built", sc.rbf.nodes)),
     }
@@ -44,12 +70,14 @@ pub fn run_batch<'py>(
     trajectories: bool,
     workers: Option<usize>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(workers.unwrap_or(0))
-        .build()
-        .map_err(|e| heli_error(format!("cannot start {workers:?} worker threads: {e}")))?;
-    let outcomes: Vec<Outcome> =
-        py.detach(|| pool.install(|| scenarios.par_iter().map(|json| run_one(json, trajectories)).collect()));
+    let pool = pool(workers.unwrap_or(0))?;
+    // Ctrl-C: every run stops within a few thousand steps and the handler's
+    // KeyboardInterrupt is raised here.
+    let outcomes: Vec<Outcome> = py.detach(|| {
+        run_interruptibly(|cancel| {
+            pool.install(|| scenarios.par_iter().map(|json| run_one(json, trajectories, cancel)).collect())
+        })
+    })?;
     outcomes
         .into_iter()
         .map(|outcome| {
@@ -62,6 +90,7 @@ pub fn run_batch<'py>(
                         d.set_item("trajectory", buffers.into_dict(py, n)?)?;
                     }
                 }
+                Outcome::Cancelled => unreachable!("a cancelled batch raised above"),
                 Outcome::Invalid(field, message) => {
                     d.set_item("status", "invalid")?;
                     d.set_item("metrics", py.None())?;

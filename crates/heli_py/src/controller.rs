@@ -95,6 +95,16 @@ impl Controller {
         }
     }
 
+    /// The bound of the scenario's `[simulation]` (divergence limit, command
+    /// limit, physical envelope) that the reading `(theta, psi, theta_dot,
+    /// psi_dot)` and the command `u` at time t break, as
+    /// `(field, value, bound)`; None inside every bound. The real-time loop
+    /// stops on it.
+    fn divergence(&self, t: f64, reading: [f64; 4], u: (f64, f64)) -> Option<(&'static str, f64, f64)> {
+        let (x, u) = (Vec4::from(reading), Vec2::new(u.0, u.1));
+        with_ctl!(&self.inner, c => c.divergence(t, &x, &u)).map(|d| (d.reason.field(), d.value, d.bound))
+    }
+
     /// Start again from the initial state at the next step.
     fn reset(&mut self) {
         with_ctl!(&mut self.inner, c => c.reset())

@@ -6,6 +6,7 @@
 mod batch;
 mod controller;
 mod errors;
+mod interrupt;
 mod nodes;
 mod plant;
 mod simulator;
@@ -20,6 +21,8 @@ mod _core {
     use crate::batch::run_batch;
     #[pymodule_export]
     use crate::controller::Controller;
+    #[pymodule_export]
+    use crate::interrupt::cancel_batches;
     #[pymodule_export]
     use crate::plant::PlantSim;
     #[pymodule_export]

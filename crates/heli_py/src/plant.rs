@@ -60,7 +60,9 @@ impl PlantSim {
     /// seconds, in equal RK4 sub-steps no longer than `simulation.dt`.
     fn advance(&mut self, u: (f64, f64), duration: f64) -> PyResult<()> {
         if !(duration >= 0.0 && duration.is_finite()) || !u.0.is_finite() || !u.1.is_finite() {
-            return Err(heli_error(format!("PlantSim.advance needs finite u and duration >= 0, got {u:?}, {duration}")));
+            return Err(heli_error(format!(
+                "PlantSim.advance needs finite u and duration >= 0, got {u:?}, {duration}"
+            )));
         }
         if duration == 0.0 {
             return Ok(());

@@ -8,7 +8,10 @@ use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use crate::errors::{config_error, heli_error};
+use crate::interrupt::SignalCheck;
 use crate::nodes::{build_error, by_nodes, with_nodes};
 
 by_nodes!(AnySim, CoreSimulator);
@@ -20,16 +23,18 @@ macro_rules! with_sim {
 }
 
 impl AnySim {
-    /// Run to t_end; the trajectory only if `keep`. Returns rows written.
-    pub(crate) fn run(&mut self, keep: bool) -> (Metrics, Option<(Buffers, usize)>) {
+    /// Run to t_end; the trajectory only if `keep`. Returns rows written, or
+    /// None if `cancel` was set (checked every few thousand steps).
+    pub(crate) fn run(&mut self, keep: bool, cancel: &AtomicBool) -> Option<(Metrics, Option<(Buffers, usize)>)> {
+        let stop = || cancel.load(Ordering::Relaxed);
         with_sim!(self, s => {
             if keep {
                 let mut b = Buffers::new(s.records_remaining());
-                let n = s.rollout(&mut b.record());
-                (s.metrics(), Some((b, n)))
+                let n = s.rollout_checked(&mut b.record(), stop).ok()?;
+                Some((s.metrics(), Some((b, n))))
             } else {
-                s.run_to_end();
-                (s.metrics(), None)
+                s.run_to_end_checked(stop).ok()?;
+                Some((s.metrics(), None))
             }
         })
     }
@@ -199,13 +204,17 @@ impl Simulator {
     }
 
     /// Record `n` samples (default: to t_end) every record_dt, with the
-    /// interpreter lock released. Fewer rows come back if the run diverges.
+    /// interpreter lock released. Fewer rows come back if the run diverges;
+    /// Ctrl-C raises KeyboardInterrupt within a few thousand steps.
     #[pyo3(signature = (n=None))]
     fn rollout<'py>(&mut self, py: Python<'py>, n: Option<usize>) -> PyResult<Bound<'py, PyDict>> {
         let n = n.unwrap_or_else(|| with_sim!(&self.inner, s => s.records_remaining()));
         let mut buffers = Buffers::new(n);
         let inner = &mut self.inner;
-        let written = py.detach(|| with_sim!(inner, s => s.rollout(&mut buffers.record())));
+        let mut check = SignalCheck::default();
+        let written = py.detach(|| with_sim!(inner, s => s.rollout_checked(&mut buffers.record(), || check.stop())));
+        // Ctrl-C: the handler's KeyboardInterrupt, the rows so far dropped
+        let written = check.result(written)?.map_err(|_| heli_error("the rollout was cancelled".into()))?;
         buffers.into_dict(py, written)
     }
 
@@ -233,7 +242,11 @@ pub fn open_loop<'py>(
     }
     let shape = u.shape();
     if shape[1] != 2 {
-        return Err(config_error(heli_core::ConfigError::new("u", format!("shape {shape:?}"), "must have shape (n, 2)")));
+        return Err(config_error(heli_core::ConfigError::new(
+            "u",
+            format!("shape {shape:?}"),
+            "must have shape (n, 2)",
+        )));
     }
     let u = u.as_slice().map(<[f64]>::to_vec).unwrap_or_else(|_| u.as_array().iter().copied().collect());
     if let Some(bad) = u.iter().find(|v| !v.is_finite()) {
@@ -267,11 +280,14 @@ pub fn metrics_of<'py>(
     t_diverged: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, lambda_hat) = (t.as_array(), lambda_hat.as_array());
-    let (x, x_hat, x_d, u, u_applied) = (x.as_array(), x_hat.as_array(), x_d.as_array(), u.as_array(), u_applied.as_array());
+    let (x, x_hat, x_d, u, u_applied) =
+        (x.as_array(), x_hat.as_array(), x_d.as_array(), u.as_array(), u_applied.as_array());
     let n = t.len();
     let shapes = [(x.shape(), 4), (x_hat.shape(), 4), (x_d.shape(), 2), (u.shape(), 2), (u_applied.shape(), 2)];
     if lambda_hat.len() != n || shapes.iter().any(|(s, w)| s[0] != n || s[1] != *w) {
-        return Err(heli_error(format!("metrics_of: arrays must have {n} rows of 4 (x, x_hat) or 2 (x_d, u, u_applied)")));
+        return Err(heli_error(format!(
+            "metrics_of: arrays must have {n} rows of 4 (x, x_hat) or 2 (x_d, u, u_applied)"
+        )));
     }
     let mut acc = heli_core::metrics::MetricsAccumulator::new(tf, lam, step);
     let v2 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| heli_core::Vec2::new(a[[i, 0]], a[[i, 1]]);

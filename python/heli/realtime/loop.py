@@ -16,7 +16,10 @@ Per period k (t is the sample time, relative to the first sample):
 4. optionally ``v = O(sat(u))``, the scenario's saturation and dead zone (8)
    injected in software; else ``v = u``.
 5. ``v`` clamped to ``safety.voltage_limit`` (never above the 24 V amplifier
-   limit), written; the watchdog is fed by the read.
+   limit), written; the watchdog is fed by the read. Before the write, the
+   reading and u are checked against the scenario's divergence bounds and
+   physical envelope (``[simulation]``, as in a simulation): a run that
+   breaks one stops (``reason = "diverged"``).
 """
 
 from __future__ import annotations
@@ -40,7 +43,8 @@ from .log import LogWriter
 from .metrics import timing_stats
 from .pacing import SPIN_S, HardwarePacer, SoftwarePacer, fifo_scheduling
 from .safety import (
-    OverrunBudget, SafetyLimits, StopRecord, StopSignals, guard_command, guard_reading, safe_stop,
+    OverrunBudget, SafetyError, SafetyLimits, StopRecord, StopSignals, guard_command, guard_reading,
+    safe_stop,
 )
 
 __all__ = ["run", "RunReport", "Status", "oracle_signals"]
@@ -48,6 +52,10 @@ __all__ = ["run", "RunReport", "Status", "oracle_signals"]
 #: A gap between samples longer than this many periods is crossed in
 #: sub-steps (``substep_gaps``).
 GAP = 1.5
+#: The highest loop rate, Hz: a period of 500 us is three times the p99 work
+#: of a period measured on the development machine (docs/realtime.md, "Timing
+#: on this machine": 68-169 us). Faster, the loop cannot hold its deadlines.
+MAX_RATE_HZ = 2000.0
 #: The healthy measurement that stands in for the truth (metadata text).
 TRUTH_SOURCE = ("healthy measurement (theta, psi, theta_dot, psi_dot) before software fault "
                 "injection, standing in for the true state as in the paper's experiment")
@@ -145,6 +153,9 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     import heli
 
     duration, rate_hz = _check("duration", duration), _check("rate_hz", rate_hz)
+    if rate_hz > MAX_RATE_HZ:
+        raise ConfigError("rate_hz", rate_hz, f"rate_hz must be <= {MAX_RATE_HZ:g} Hz (the fastest rate the "
+                          f"loop holds, docs/realtime.md), got {rate_hz:g}")
     _check("status_interval", status_interval)
     check_duration(duration, rate_hz)
     # The core checks the estimator against the simulation's step; here the
@@ -243,6 +254,11 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                 compute = clock() - c0
                 t_prev, reading_prev, u_last = t, reading, (u1, u2)
                 guard_command(u1, u2, t)
+                broken = ctl.divergence(t, reading, u_last)  # the simulator's bounds (docs/model.md)
+                if broken is not None:
+                    t_diverged = t
+                    raise SafetyError(broken[0], broken[1], (
+                        f"diverged at t = {t:.4f} s: {broken[0]}: {broken[1]:.4g} > {broken[2]:.4g}"))
                 v1, v2 = inject(u1, u2) if inject else (u1, u2)
                 v1 = vmax1 if v1 > vmax1 else (-vmax1 if v1 < -vmax1 else v1)
                 v2 = vmax2 if v2 > vmax2 else (-vmax2 if v2 < -vmax2 else v2)
@@ -274,7 +290,7 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
             elif isinstance(e, KeyboardInterrupt):
                 reason = "interrupted"  # no handler installed: re-raised below
             else:
-                reason = "diverged" if isinstance(e, DivergedError) else "error"
+                reason = "diverged" if isinstance(e, DivergedError) or t_diverged is not None else "error"
         finally:
             stop.shutting_down = True
             if gc_was_enabled:

@@ -104,6 +104,13 @@ def _gather(chunks: Iterator[tuple[list[int], list[str]]], executor: Executor | 
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
                 record(pending.pop(future), future.result())
+    except KeyboardInterrupt:
+        # Ctrl-C reaches this thread only: stop the batches running on this
+        # process's other threads too (a thread pool), within a few ms.
+        from .._core import cancel_batches
+
+        cancel_batches()
+        raise
     finally:
         for future in pending:
             future.cancel()
