@@ -19,7 +19,9 @@ Closed-loop state (one flat vector, integrated by classical RK4 with step dt)::
 (Fy = [q1_1, q1_2, q2_1, q2_2] and Fphi = [p1_1, p1_2, p2_1, p2_2] are the
 filters of the regressor estimator.) The control u is recomputed inside every
 RK4 stage from that stage's state; the sensor noise n is drawn at t = 0 and
-after every RK4 step and held over the step (all four stages).
+after every RK4 step of dt and held over the step (all four stages, both
+parts of a step split at Tf). The fault time is an event of the step grid
+(:class:`FaultEvent`): each step, and each of its stages, is on one side of Tf.
 
 Readings taken where docs/model.md leaves room:
 
@@ -38,7 +40,20 @@ Readings taken where docs/model.md leaves room:
   true state, without DeltaA.
 - no_fault_compensation: h_hat keeps its initial value ``observer.h0``.
 - RK4 stage times are t_k + dt/2 and t_k + dt with t_k = k*dt (not (k+1)*dt);
-  this matters only for the fault switch when a stage lands within an ulp of Tf.
+  they enter only the reference x_d (the side of Tf is the step's).
+- Step 10, h_c' with law = "regressor": "on a bound" is h_hat equal to it
+  (as at the start, h0 = 1 = 1/lam_max); an h_hat beyond a bound (an RK4
+  stage can overshoot; the anti-windup term pulls it back) gives h_c' = 0,
+  since the clamp holds h_c there. h_c' uses the same h_hat' as step 13 (it
+  does not depend on u, phi entering only Fphi').
+- Step 10, z1_dot = "printed": x1_c' = x_hat2 + e5_c whatever controller.z1;
+  yf_dot applies only to z1 = "hhat_yf" with z1_dot = "consistent".
+- Divergence (docs/model.md "When a run has diverged"), at every sample k dt
+  (x and the first-stage u there) before it is recorded: the records are
+  those before it. The value is |.| of the first offender (x0..x3, then
+  u0, u1), the non-finite value itself for non_finite; "any controller
+  state" is the whole state after x (x_hat, h_hat, the weights, zeta_hat,
+  alpha1_f, Omega_f, Fy, Fphi).
 - States a controller does not use (W3 for the comparison, Omega_f for the
   others, alpha1_f in the analytic mode, Fy and Fphi with estimator.law =
   "paper") have zero derivative.
@@ -68,7 +83,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["simulate_reference", "default_scenario", "ClosedLoop", "SplitMix64"]
+__all__ = ["simulate_reference", "default_scenario", "ClosedLoop", "SplitMix64", "FaultEvent",
+           "FAULT_SNAP"]
 
 
 # --------------------------------------------------------------------------
@@ -232,9 +248,55 @@ class Actuator:
         return self.dead_zone(self.saturate(u))
 
 
-def fault_gain(lam: np.ndarray, Tf: float, t: float) -> np.ndarray:
-    """lam(t) of (18): 1 for t <= Tf, ``fault.lam`` (per channel) for t > Tf."""
-    return lam if t > Tf else np.ones(2)
+def fault_gain(lam: np.ndarray, faulty: bool) -> np.ndarray:
+    """lam(t) of (18): 1 for t <= Tf, ``fault.lam`` (per channel) for t > Tf.
+
+    The side of Tf is passed as ``faulty`` rather than compared on t: in
+    continuous mode it belongs to the sample or RK4 step (docs/model.md
+    "Integration"; see :class:`FaultEvent`)."""
+    return lam if faulty else np.ones(2)
+
+
+#: docs/model.md "Integration": a Tf within this many dt of a step instant k dt
+#: is taken as that instant.
+FAULT_SNAP = 1e-9
+
+
+@dataclass(frozen=True)
+class FaultEvent:
+    """The fault time as a time event of the RK4 grid (docs/model.md "Integration").
+
+    Every step lies wholly on one side of Tf. With ``k`` the step index of Tf:
+    the sample at k dt is faulty iff its index is > k (t > Tf is false at Tf
+    itself); on the grid (``split is None``) the step starting at k dt = Tf is
+    faulty in all four stages; a Tf strictly inside step k splits that step
+    at ``split`` = Tf into an RK4 step of Tf - k dt, healthy, and one of
+    (k + 1) dt - Tf, faulty.
+    """
+
+    k: float  # an int, or +inf when the fault never comes
+    split: float | None
+
+    @classmethod
+    def on_grid(cls, Tf: float, dt: float) -> "FaultEvent":
+        r = Tf / dt
+        if not math.isfinite(r):
+            return cls(k=math.inf if r > 0 else -math.inf, split=None)
+        k = round(r)
+        if abs(Tf - k * dt) <= FAULT_SNAP * dt:
+            return cls(k=k, split=None)
+        return cls(k=math.floor(r), split=Tf)
+
+    def sample_faulty(self, i: int) -> bool:
+        """lam of the sample at i dt: faulty iff i dt > Tf."""
+        return i > self.k
+
+    def step_faulty(self, i: int) -> bool:
+        """The side of the whole step from i dt (not asked of a split step)."""
+        return i >= self.k if self.split is None else i > self.k
+
+    def splits(self, i: int) -> bool:
+        return self.split is not None and i == self.k
 
 
 @dataclass(frozen=True)
@@ -350,6 +412,13 @@ class ClosedLoop:
         self.lam = _vec(cfg["fault"]["lam"])
         self.Tf = float(cfg["fault"]["Tf"])
 
+        sim = cfg["simulation"]
+        env = sim["envelope"]
+        self.divergence_limit = float(sim["divergence_limit"])
+        self.command_limit = float(sim["command_limit"])
+        self.envelope = (bool(env["enabled"]), float(env["pitch"]),
+                         float(env["yaw_error"]), float(env["rate"]))
+
         r = cfg["reference"]
         self.ref = Reference(_vec(r["amplitude"]), _vec(r["omega"]),
                              _vec(r["phase"]), _vec(r["offset"]))
@@ -398,6 +467,8 @@ class ClosedLoop:
             raise ValueError("controller.alpha1_iterations must be in 1..=50")
         self.tau = float(c["filter_tau"])
         self.z1_mode = _choice(c["z1"], ("hhat_yf", "truth"), "controller.z1")
+        self.z1_dot = _choice(c["z1_dot"], ("consistent", "printed"), "controller.z1_dot")
+        self.yf_dot = _choice(c["yf_dot"], ("truth", "observer"), "controller.yf_dot")
         self.e5_mode = _choice(c["e5"], ("truth", "zero"), "controller.e5")
         self.net_input = _choice(c["network_input"], ("truth", "estimate"),
                                  "controller.network_input")
@@ -431,9 +502,10 @@ class ClosedLoop:
         self.size = 21 + 4 * n
 
     # ---- initial state ------------------------------------------------
-    def initial_state(self, n: np.ndarray | None = None) -> np.ndarray:
+    def initial_state(self, n: np.ndarray | None = None, faulty: bool = False) -> np.ndarray:
         """x0, x_hat0, h0, W_obs = 0, zeta0, W3 = 0, alpha1_f = alpha1(0), omega0,
-        Fy = [y_f(0), 0, 0], Fphi = [h0 k y_f(0), 0, 0]; n is the noise drawn at t = 0."""
+        Fy = [y_f(0), 0, 0], Fphi = [h0 k y_f(0), 0, 0]; n is the noise drawn at
+        t = 0, ``faulty`` the side of Tf of the sample at t = 0."""
         n = np.zeros(2) if n is None else n
         sim = self.cfg["simulation"]
         y = np.zeros(self.size)
@@ -442,18 +514,18 @@ class ClosedLoop:
         y[self.i_h] = self.h0
         y[self.i_zeta] = self.zeta0
         y[self.i_om] = self.omega0
-        y[self.i_a1f] = self._alpha1(0.0, y, n)
+        y[self.i_a1f] = self._alpha1(0.0, y, n, faulty)
         fy = np.zeros(4)
-        fy[:2] = self.measure(0.0, y[self.i_x], n)
+        fy[:2] = self.measure(faulty, y[self.i_x], n)
         y[self.i_fy] = fy
         fphi = np.zeros(4)
         fphi[:2] = self.h0 * self.k_est * fy[:2]
         y[self.i_fphi] = fphi
         return y
 
-    def measure(self, t: float, x: np.ndarray, n: np.ndarray) -> np.ndarray:
+    def measure(self, faulty: bool, x: np.ndarray, n: np.ndarray) -> np.ndarray:
         """y_f = lam(t) (Q(x1) + n) (18), (21) with the sensors of docs/model.md."""
-        return fault_gain(self.lam, self.Tf, t) * (self.sensor.quantise(x[:2]) + n)
+        return fault_gain(self.lam, faulty) * (self.sensor.quantise(x[:2]) + n)
 
     def h_c(self, h: float) -> float:
         """The h_hat the evaluation uses: h_hat ("paper") or
@@ -462,20 +534,73 @@ class ClosedLoop:
             return h
         return min(max(h, 1.0 / self.lam_max), 1.0 / self.lam_min)
 
-    def _alpha1(self, t: float, y: np.ndarray, n: np.ndarray) -> np.ndarray:
+    def _alpha1(self, t: float, y: np.ndarray, n: np.ndarray, faulty: bool) -> np.ndarray:
         """alpha1 = -c1 z1 - e5_c + x_d' of (48), with z1 of (43) (step 5-6)."""
         x, xh, h = y[self.i_x], y[self.i_xh], self.h_c(y[self.i_h])
-        yf = self.measure(t, x, n)
+        yf = self.measure(faulty, x, n)
         xd, xd1, _ = self.ref(t)
         x1c = h * yf if self.z1_mode == "hhat_yf" else x[:2]
         z1 = x1c - xd
         e5c = x[2:] - xh[2:] if self.e5_mode == "truth" else np.zeros(2)
         return -self.c1 * z1 - e5c + xd1
 
+    # ---- the h_hat law (step 13) and the rate of h_c (step 10) ----------
+    def _h_rate(self, y: np.ndarray, h: float, yf: np.ndarray,
+                e_pos: np.ndarray, e_vel: np.ndarray):
+        """h_hat' of step 13 and, for the regressor, Fy' = [q2, q2'].
+
+        Neither depends on u (phi, which does, enters only Fphi'), so the same
+        numbers serve h_c' in alpha1' (step 10) and the laws (step 13).
+        Returns (h_hat', Fy' or None); h_hat' = 0 without fault compensation.
+        """
+        if self.kind == "no_fault_compensation":
+            return 0.0, None  # h_hat stays at h0; the estimator is off too
+        if self.est_law == "paper":
+            # (33), observer.h_law
+            P11, P12 = self.P1
+            P21, P22 = self.P2
+            pos = P11 * e_pos[0] * yf[0] + P12 * e_pos[1] * yf[1]
+            vel = P21 * e_vel[0] * yf[0] + P22 * e_vel[1] * yf[1]
+            if self.h_law == "corrected":
+                return self.r1 * (pos + vel) - self.r2 * h, None
+            return self.r1 * pos + vel - self.r2 * h, None
+        # the regressor estimator (docs/model.md "The regressor estimator")
+        h_hat = y[self.i_h]
+        Fy, Fphi = y[self.i_fy], y[self.i_fphi]
+        q1, q2 = Fy[:2], Fy[2:]
+        p1 = Fphi[:2]
+        w = self.omega_f
+        q2_dot = w * w * (yf - q1) - 2.0 * w * q2
+        z = q2_dot + self.d_est * q2 + self.k_est * q1
+        psi = p1
+        lam_c = 1.0 / h
+        eps = z - lam_c * psi
+        g = self.est_gamma * (psi @ eps) / (1.0 + self.kappa * (psi @ psi))
+        if self.rate_limit > 0.0:
+            g = min(max(g, -self.rate_limit), self.rate_limit)
+        # projection, tested on h_c (which the clamp puts exactly on its bounds)
+        if (h <= 1.0 / self.lam_max and g > 0.0) or (h >= 1.0 / self.lam_min and g < 0.0):
+            g = 0.0
+        h_dot = -h * h * g + (h - h_hat) / self.aw_tau
+        return h_dot, np.concatenate([q2, q2_dot])
+
+    def _h_c_rate(self, h_hat: float, h_dot: float) -> float:
+        """h_c' (step 10): h_hat' with law = "paper"; with "regressor" h_hat' when
+        1/lam_max < h_hat < 1/lam_min or on a bound moving inwards, else 0 (the
+        clamp holds h_c); 0 without fault compensation (h_dot = 0 then)."""
+        if self.est_law == "paper":
+            return h_dot
+        lo, hi = 1.0 / self.lam_max, 1.0 / self.lam_min
+        if lo < h_hat < hi or (h_hat == lo and h_dot > 0.0) or (h_hat == hi and h_dot < 0.0):
+            return h_dot
+        return 0.0
+
     # ---- one evaluation -----------------------------------------------
-    def evaluate(self, t: float, y: np.ndarray, n: np.ndarray | None = None):
+    def evaluate(self, t: float, y: np.ndarray, n: np.ndarray | None = None,
+                 faulty: bool = False):
         """f(t, y) of the closed loop; returns (y', u) with u the control (55)/(65).
-        n is the sensor noise held over the current step.
+        n is the sensor noise held over the current step, ``faulty`` the side of
+        Tf of the step (docs/model.md "Integration").
 
         Steps follow docs/model.md "One evaluation of the controller".
         """
@@ -491,7 +616,8 @@ class ClosedLoop:
         x1, x2, xh1, xh2 = x[:2], x[2:], xh[:2], xh[2:]
 
         # sensor (18), (21)
-        yf = self.measure(t, x, n)
+        lam_t = fault_gain(self.lam, faulty)
+        yf = self.measure(faulty, x, n)
         # 1. reference
         xd, xd1, xd2 = self.ref(t)
         # 2. innovation, output injection of (22)-(23)
@@ -529,6 +655,18 @@ class ClosedLoop:
         # 9. observer (22)-(23): x_hat2' = xh2_free + B(x_hat) O_obs(u)
         xh1_dot = xh2 + self.P1 * nu
         xh2_free = A_hat + self.P2 * nu + dA_hat
+        # 13. h_hat' (independent of u), needed by h_c' in step 10
+        h_dot, fy_dot = self._h_rate(y, h, yf, e_pos, e_vel)
+        # 10. x1_c', the u-independent part of alpha1' (analytic)
+        if self.z1_dot == "printed":
+            x1c_dot = xh2 + e5c  # (45) as printed: z1' = x2 - x_d'
+        elif self.z1_mode == "truth":
+            x1c_dot = x2
+        elif self.yf_dot == "truth":
+            # (h_c y_f)' = h_c' y_f + h_c lam(t) x2
+            x1c_dot = self._h_c_rate(h_hat, h_dot) * yf + h * lam_t * x2
+        else:
+            x1c_dot = xh1_dot  # the observer's rate of x_hat1 (22)
         # 11. the u-independent part of gamma, (53) / (66)
         gamma_free = A_hat + self.P2 * nu + self.s * self.c2 * z2 + z1
         if self.kind == "comparison":
@@ -555,12 +693,11 @@ class ClosedLoop:
             if self.alpha1_dot_mode == "filter":
                 a1d = (alpha1 - a1f) / self.tau
             else:
-                x2c = xh2 + e5c
                 if self.e5_mode == "truth":
                     e5_dot = (A_mx + B_mx @ o) - xh2_dot
                 else:
                     e5_dot = np.zeros(2)
-                a1d = -self.c1 * (x2c - xd1) - e5_dot + xd2
+                a1d = -self.c1 * (x1c_dot - xd1) - e5_dot + xd2
             # 11. gamma
             g = gamma_free - a1d
             # 12. control (55) / (65)
@@ -590,36 +727,16 @@ class ClosedLoop:
         # observer (22)-(23)
         dy[4:6] = xh1_dot
         dy[6:8] = xh2_dot
-        # (33)
-        if self.kind != "no_fault_compensation" and self.est_law == "paper":
-            P11, P12 = self.P1
-            P21, P22 = self.P2
-            pos = P11 * e_pos[0] * yf[0] + P12 * e_pos[1] * yf[1]
-            vel = P21 * e_vel[0] * yf[0] + P22 * e_vel[1] * yf[1]
-            if self.h_law == "corrected":
-                dy[self.i_h] = self.r1 * (pos + vel) - self.r2 * h
-            else:
-                dy[self.i_h] = self.r1 * pos + vel - self.r2 * h
-        elif self.kind != "no_fault_compensation":
-            # the regressor estimator (docs/model.md "The regressor estimator")
-            Fy, Fphi = y[self.i_fy], y[self.i_fphi]
-            q1, q2 = Fy[:2], Fy[2:]
+        # (33) or the regressor estimator
+        dy[self.i_h] = h_dot
+        if fy_dot is not None:
+            # the regressor's model filter, with phi at the final u
+            Fphi = y[self.i_fphi]
             p1, p2 = Fphi[:2], Fphi[2:]
             w = self.omega_f
             phi = A_hat + self.d_est * xh2 + self.k_est * xh1 + B_hat @ o_obs(u)
-            q2_dot = w * w * (yf - q1) - 2.0 * w * q2
             p2_dot = w * w * (phi - p1) - 2.0 * w * p2
-            z = q2_dot + self.d_est * q2 + self.k_est * q1
-            psi = p1
-            lam_c = 1.0 / h
-            eps = z - lam_c * psi
-            g = self.est_gamma * (psi @ eps) / (1.0 + self.kappa * (psi @ psi))
-            if self.rate_limit > 0.0:
-                g = min(max(g, -self.rate_limit), self.rate_limit)
-            if (h <= 1.0 / self.lam_max and g > 0.0) or (h >= 1.0 / self.lam_min and g < 0.0):
-                g = 0.0
-            dy[self.i_h] = -h * h * g + (h - h_hat) / self.aw_tau
-            dy[self.i_fy] = np.concatenate([q2, q2_dot])
+            dy[self.i_fy] = fy_dot
             dy[self.i_fphi] = np.concatenate([p2, p2_dot])
         # (34)-(35)
         dW_obs = self.Lam_obs[None, :] * (np.outer(S1, e_vel) - self.lam_obs[None, :] * W_obs)
@@ -636,9 +753,11 @@ class ClosedLoop:
             dy[self.i_a1f] = a1d
         return dy, u
 
-    def record(self, t: float, y: np.ndarray, u: np.ndarray, n: np.ndarray) -> dict:
-        """The recorded signals at (t, y) given the first-stage control u and the
-        noise n held over the step from t; lambda_hat = 1/h_c."""
+    def record(self, t: float, y: np.ndarray, u: np.ndarray, n: np.ndarray,
+               faulty: bool) -> dict:
+        """The recorded signals at (t, y) given the first-stage control u, the
+        noise n held over the step from t and the side of Tf of the sample;
+        lambda_hat = 1/h_c."""
         x = y[self.i_x]
         return {
             "x": x.copy(),
@@ -646,22 +765,68 @@ class ClosedLoop:
             "x_d": self.ref(t)[0],
             "u": u,
             "u_applied": self.act.applied(u),
-            "y_f": self.measure(t, x, n),
+            "y_f": self.measure(faulty, x, n),
             "lambda_hat": 1.0 / self.h_c(y[self.i_h]),
             "zeta_hat": y[self.i_zeta],
         }
 
+    def divergence(self, t: float, y: np.ndarray, u: np.ndarray) -> dict | None:
+        """docs/model.md "When a run has diverged", at the sample (t, y) with its
+        control u: the first bound broken, in the documented order, as
+        {t, reason (the bound's field), value}, or None."""
+        x = y[self.i_x]
 
-def simulate_reference(cfg: dict) -> dict[str, np.ndarray]:
+        def hit(reason, value):
+            return {"t": t, "reason": reason, "value": float(value)}
+
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
+            bad = np.concatenate([x, u])
+            return hit("non_finite", bad[~np.isfinite(bad)][0])
+        checks = [(np.abs(x), self.divergence_limit, "simulation.divergence_limit"),
+                  (np.abs(u), self.command_limit, "simulation.command_limit")]
+        enabled, pitch, yaw_error, rate = self.envelope
+        if enabled:
+            checks += [(np.abs(x[:1]), pitch, "simulation.envelope.pitch"),
+                       (np.abs(x[1:2] - self.ref(t)[0][1]), yaw_error,
+                        "simulation.envelope.yaw_error"),
+                       (np.abs(x[2:]), rate, "simulation.envelope.rate")]
+        checks.append((np.abs(y[self.i_xh.start:]), self.divergence_limit,
+                       "simulation.divergence_limit"))
+        for values, bound, reason in checks:
+            over = values > bound
+            if np.any(over):
+                return hit(reason, values[over][0])
+        return None
+
+
+def _rk4_step(loop: ClosedLoop, t: float, y: np.ndarray, h: float, noise: np.ndarray,
+              faulty: bool, k1: np.ndarray | None = None) -> np.ndarray:
+    """One classical RK4 step of length h from (t, y), all four stages on the
+    side ``faulty`` of Tf; k1 is the first stage when already evaluated there."""
+    half = 0.5 * h
+    if k1 is None:
+        k1, _ = loop.evaluate(t, y, noise, faulty)
+    k2, _ = loop.evaluate(t + half, y + half * k1, noise, faulty)
+    k3, _ = loop.evaluate(t + half, y + half * k2, noise, faulty)
+    k4, _ = loop.evaluate(t + h, y + h * k3, noise, faulty)
+    return y + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def simulate_reference(cfg: dict) -> dict:
     """Simulate a scenario (nested dict of docs/scenario.md) in continuous mode.
 
     Classical RK4 with step dt over the whole closed-loop state; step k is at
-    t_k = k*dt, its stages at t_k, t_k + dt/2, t_k + dt/2, t_k + dt. Records at
-    t = 0, record_dt, ..., t_end (inclusive) hold the state at t_k and the
-    control of the first RK4 stage there.
+    t_k = k*dt, its stages at t_k, t_k + dt/2, t_k + dt/2, t_k + dt, all on one
+    side of Tf (:class:`FaultEvent`; the step containing an off-grid Tf is two
+    RK4 steps). Records at t = 0, record_dt, ..., t_end (inclusive) hold the
+    state at t_k and the control of the first RK4 stage there (at t_k = Tf the
+    healthy one). Every sample t_k is checked for divergence
+    (:meth:`ClosedLoop.divergence`); a diverged run stops there, its records
+    those before it.
 
     Returns arrays t (n,), x (n,4), x_hat (n,4), x_d (n,2), u (n,2),
-    u_applied (n,2), y_f (n,2), lambda_hat (n,), zeta_hat (n,).
+    u_applied (n,2), y_f (n,2), lambda_hat (n,), zeta_hat (n,), and
+    ``divergence``: None, or a dict t, reason, value.
     """
     sim = cfg["simulation"]
     mode = _choice(sim["mode"], ("continuous", "sampled"), "simulation.mode")
@@ -676,37 +841,52 @@ def simulate_reference(cfg: dict) -> dict[str, np.ndarray]:
             and math.isclose(stride * dt, record_dt, rel_tol=1e-9)
             and stride >= 1 and n_steps % stride == 0):
         raise ValueError("t_end and record_dt must be multiples of dt, t_end of record_dt")
+    if n_steps > int(sim["max_steps"]):
+        raise ValueError(f"t_end / dt = {n_steps} steps > simulation.max_steps")
     n_rec = int(round(t_end / record_dt)) + 1
 
     loop = ClosedLoop(cfg)
+    fault = FaultEvent.on_grid(loop.Tf, dt)
     gen = loop.sensor.generator()
     noise = loop.sensor.draw(gen)  # drawn at t = 0
-    y = loop.initial_state(noise)
+    y = loop.initial_state(noise, fault.sample_faulty(0))
     rec = {k: [] for k in ("t", "x", "x_hat", "x_d", "u", "u_applied", "y_f",
                            "lambda_hat", "zeta_hat")}
 
-    def store(t, y, u, n):
-        rec["t"].append(t)
-        for k, v in loop.record(t, y, u, n).items():
-            rec[k].append(v)
+    def sample(k, y, noise):
+        """The sample at k dt: its first-stage derivative and control, or the
+        divergence found there."""
+        t = k * dt
+        faulty = fault.sample_faulty(k)
+        k1, u = loop.evaluate(t, y, noise, faulty)
+        diverged = loop.divergence(t, y, u)
+        if diverged is None and k % stride == 0:
+            rec["t"].append(t)
+            for name, v in loop.record(t, y, u, noise, faulty).items():
+                rec[name].append(v)
+        return k1, diverged
 
-    half = 0.5 * dt
+    diverged = None
     for k in range(n_steps):
         t = k * dt
-        k1, u = loop.evaluate(t, y, noise)
-        if k % stride == 0:
-            store(t, y, u, noise)
-        k2, _ = loop.evaluate(t + half, y + half * k1, noise)
-        k3, _ = loop.evaluate(t + half, y + half * k2, noise)
-        k4, _ = loop.evaluate(t + dt, y + dt * k3, noise)
-        y = y + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        k1, diverged = sample(k, y, noise)
+        if diverged is not None:
+            break
+        if fault.splits(k):
+            y = _rk4_step(loop, t, y, fault.split - t, noise, False, k1)
+            y = _rk4_step(loop, fault.split, y, (t + dt) - fault.split, noise, True)
+        else:
+            faulty = fault.step_faulty(k)
+            # the step that starts at Tf: its first stage anew with the faulty gain
+            reuse = k1 if faulty == fault.sample_faulty(k) else None
+            y = _rk4_step(loop, t, y, dt, noise, faulty, reuse)
         noise = loop.sensor.draw(gen)  # after every step, held over the next
-    t = n_steps * dt
-    _, u = loop.evaluate(t, y, noise)
-    store(t, y, u, noise)
+    else:
+        _, diverged = sample(n_steps, y, noise)
 
     out = {k: np.asarray(v, dtype=float) for k, v in rec.items()}
-    assert out["t"].shape == (n_rec,)
+    out["divergence"] = diverged
+    assert diverged is not None or out["t"].shape == (n_rec,)
     return out
 
 
@@ -733,11 +913,11 @@ _DEFAULTS = {
     "rbf": {
         "nodes": 256,
         "exp": "fast",
-        "observer": {"layout": "grid", "half_range": [0.5, 0.5, 1.0, 1.0],
-                     "width": 1.0, "centres": []},
+        "observer": {"layout": "grid", "half_range": [0.4, 0.4, 0.5, 0.5],
+                     "width": 0.4, "centres": []},
         "controller": {"layout": "grid",
-                       "half_range": [0.5, 0.5, 1.0, 1.0, 0.5, 0.5, 1.0, 1.0],
-                       "width": 1.0, "centres": []},
+                       "half_range": [0.2, 0.2, 0.25, 0.25, 0.2, 0.2, 0.25, 0.25],
+                       "width": 0.7, "centres": []},
     },
     "observer": {
         "P11": 500.0, "P12": 500.0, "P21": 1.0, "P22": 1.0,
@@ -752,7 +932,7 @@ _DEFAULTS = {
         "epsilon": 0.25, "zeta0": 1.0, "d1": 0.25, "lambda5": 1.5, "sigma5": 0.01,
         "omega0": 0.0, "c2_sign": "lyapunov", "alpha1_dot": "analytic",
         "alpha1_iterations": 3, "filter_tau": 0.005, "z1": "hhat_yf", "e5": "truth",
-        "network_input": "truth",
+        "network_input": "truth", "z1_dot": "consistent", "yf_dot": "truth",
     },
     "estimator": {"law": "paper", "omega_f": 10.0, "gamma": 100.0, "kappa": 1.0,
                   "lam_min": 0.2, "lam_max": 1.0, "rate_limit": 5.0,
@@ -762,7 +942,11 @@ _DEFAULTS = {
                   "phase": [0.0, 0.0], "offset": [0.0, 0.0]},
     "simulation": {"t_end": 30.0, "dt": 1e-4, "mode": "continuous",
                    "sample_rate": 1000.0, "record_dt": 1e-3,
-                   "x0": [0.0, 0.0, 0.0, 0.0], "divergence_limit": 1000.0},
+                   "x0": [0.0, 0.0, 0.0, 0.0], "divergence_limit": 1000.0,
+                   "command_limit": 1e6,
+                   "envelope": {"enabled": True, "pitch": 0.86, "yaw_error": math.pi,
+                                "rate": 20.0},
+                   "max_steps": 100_000_000},
 }
 
 

@@ -12,7 +12,13 @@ that switch each option of docs/model.md; most put the fault inside the
 horizon (fault.Tf = 1 s), where the loop is most sensitive. The measured-signal
 variants start from the ``*_measured`` presets (regressor estimator, nominal
 dead zone, innovation errors) and the sensor variants switch on rounding and
-noise.
+noise. The fault-event variants put Tf on, next to and between the step
+instants (docs/model.md "Integration"); the ``preset_*`` cases run Case B
+(proposed, comparison) and Case C (no compensation) with the settings of the
+project's issue (PRESET_SETTINGS). The divergence cases stop on each bound of
+docs/model.md "When a run has diverged", and one check runs the reference
+with a deliberate error (alpha1' as printed in (45)) to show that the
+comparison can fail.
 """
 
 from __future__ import annotations
@@ -28,7 +34,13 @@ _HERE = str(Path(__file__).resolve().parent)
 if _HERE not in sys.path:
     sys.path.insert(0, _HERE)
 
-from reference_impl import SplitMix64, default_scenario, simulate_reference  # noqa: E402
+from reference_impl import (  # noqa: E402
+    FAULT_SNAP,
+    FaultEvent,
+    SplitMix64,
+    default_scenario,
+    simulate_reference,
+)
 
 # --------------------------------------------------------------------------
 # tolerances
@@ -38,23 +50,25 @@ from reference_impl import SplitMix64, default_scenario, simulate_reference  # n
 #: max |ref| of that column. Both sides are the same RK4 in double precision;
 #: only round-off differs (summation order, the "fast" exp, libm ulps), and
 #: the closed loop propagates it. Measured against the Rust core on the cases
-#: below: <= 2e-13 in general (<= 2e-12 for the measured form with sensor
-#: noise and rounding), 1.5e-11 in the most sensitive case
-#: (alpha1_dot = "filter" across the fault, where alpha1'/tau amplifies). The
-#: reference against itself with a relative 2e-16 perturbation of every state
-#: and derivative evaluation gives the same picture (<= 3e-12). 1e-9 keeps a
-#: margin of ~70 on the worst case and is still >= 2000 times below the
-#: smallest effect of any option exercised here (h_law = "printed" and
-#: alpha1_iterations = 1 move x by ~3e-6; most options by >= 1e-3).
+#: below: <= 5e-14 in general, <= 1e-12 with the regressor estimator, 3e-11 in
+#: the most sensitive case (the preset_* cases: dt = 1 ms, (53) with the
+#: printed sign, across the fault). The loop can amplify round-off
+#: exponentially: in measured_sensor_noise_resolution_fault a 1e-15
+#: perturbation of x_hat0 grows e-fold every ~10 ms after ~0.45 s, in the
+#: reference on its own as against Rust (1.8e-8 at 0.6 s), hence that case's
+#: shorter horizon. 1e-9 keeps a margin of ~30 on the worst case and is still
+#: >= 250 times below the smallest effect of any option exercised here
+#: (alpha1_iterations = 1 and h_law = "printed" move x by ~3e-7 and ~5e-7;
+#: most options by >= 1e-2).
 RTOL_STATE = 1e-9
 
 #: Relative tolerance for u and u_applied (same measure). The control is the
 #: state times large gains (c1 c2 B^-1 ~ 4e4 V/rad, and 1/filter_tau), and at
-#: the fault step it peaks at ~2e3-9e3 V, so round-off in the state shows in
-#: u magnified. Measured against the Rust core: <= 2e-11 without the filter,
-#: 7.8e-9 with alpha1_dot = "filter" across the fault (at the fault step).
-#: 1e-7 keeps a margin of ~13 there and stays 300 times below the smallest
-#: option effect on u (~3e-5).
+#: the fault step it peaks at ~1e3 V, so round-off in the state shows in u
+#: magnified. Measured against the Rust core: <= 5e-12 at dt = 0.1 ms, 1.9e-9
+#: in the preset_* cases (dt = 1 ms, at the fault step). 1e-7 keeps a margin
+#: of ~50 there and stays 30 times below the smallest option effect on u
+#: (~3e-6).
 RTOL_CONTROL = 1e-7
 
 #: t and x_d are functions of time only: record times may differ in the last
@@ -66,7 +80,8 @@ SCALE_FLOOR = 1e-12
 
 #: The Case B comparison runs over 2 s (fault at 1 s); the option variants
 #: over a shorter 0.6 s (fault at 0.3 s), which crosses the fault as well and
-#: keeps the numpy side of the suite to about a minute.
+#: keeps the numpy side of the suite to a few minutes. A case that sets
+#: simulation.t_end keeps its horizon and fault time (see _scenario).
 T_END = 2.0
 T_END_VARIANT = 0.6
 FAULT = {"fault.Tf": 1.0}
@@ -86,9 +101,10 @@ SIGNAL_RTOL = {
 
 
 def _explicit_observer_centres(nodes: int = 256) -> list[list[float]]:
-    """Fixed scattered centres in the observer's default box."""
+    """Fixed scattered centres in the observer's default box (docs/model.md
+    "RBF networks": half_range = [0.4, 0.4, 0.5, 0.5])."""
     rng = np.random.default_rng(2024)
-    c = rng.uniform(-1.0, 1.0, (nodes, 4)) * np.array([0.5, 0.5, 1.0, 1.0])
+    c = rng.uniform(-1.0, 1.0, (nodes, 4)) * np.array([0.4, 0.4, 0.5, 0.5])
     return c.tolist()
 
 
@@ -113,12 +129,43 @@ _MODEL_DEAD_ZONE = {
 }
 
 #: The measured form over 0.8 s with the fault at 0.3 s: the regressor
-#: estimator gets 0.5 s after the fault (lambda_hat reaches ~0.56). The one
-#: variant longer than T_END_VARIANT.
+#: estimator gets 0.5 s after the fault (lambda_hat goes down to ~0.35).
 MEASURED_FAULT = {"simulation.t_end": 0.8, "fault.Tf": 0.3}
+
+#: The observer fed the raw command (the plant gets the clipped one): a loop
+#: that runs away.
+_COMMAND_SATURATION = {
+    "observer.dead_zone_signal": "command",
+    "saturation.enabled": True,
+    "saturation.limit": [24.0, 20.0],
+}
 
 #: Aero 2 encoder resolution (2 pi / 2048 rad) on pitch, 1 mrad on yaw.
 _RESOLUTION = [2.0 * math.pi / 2048.0, 1e-3]
+
+#: The settings under which the project's issue requires Case B (proposed,
+#: comparison) and Case C (without compensation) to match the reference: the
+#: default grids (spelled out, so that a change of the defaults does not
+#: change this check), (53) with the printed sign, two passes of the algebraic
+#: loop, dt = record_dt = 1 ms. The fault is moved from the presets' 10 s to
+#: FAULT (1 s) and the run stopped at T_END (2 s), which keeps the numpy side
+#: at ~1.5 s a case; the full 12 s (fault at 10 s) agrees as closely (x
+#: <= 2e-12, u <= 1e-10) at ~8 s a case. Two passes against the default three
+#: move x by only ~7e-9 here (u by ~5e-7).
+PRESET_SETTINGS = {
+    "rbf.observer.layout": "grid",
+    "rbf.observer.half_range": [0.4, 0.4, 0.5, 0.5],
+    "rbf.observer.width": 0.4,
+    "rbf.controller.layout": "grid",
+    "rbf.controller.half_range": [0.2, 0.2, 0.25, 0.25, 0.2, 0.2, 0.25, 0.25],
+    "rbf.controller.width": 0.7,
+    "controller.c2_sign": "printed",
+    "controller.alpha1_iterations": 2,
+    "simulation.dt": 1e-3,
+    "simulation.record_dt": 1e-3,
+    "simulation.t_end": T_END,
+    **FAULT,
+}
 
 #: name -> overrides of case_b_proposed (dotted keys of docs/scenario.md),
 #: a callable heli -> overrides, or a pair (preset name, overrides).
@@ -148,10 +195,13 @@ CASES = {
         "saturation.limit": [24.0, 20.0],
         **FAULT,
     },
+    # 55 diagonal nodes with the widths of the Section V presets
     "rbf55_diagonal_no_dead_zone_fault": {
         "rbf.nodes": 55,
         "rbf.observer.layout": "diagonal",
         "rbf.controller.layout": "diagonal",
+        "rbf.observer.width": 0.8,
+        "rbf.controller.width": 1.4,
         "dead_zone.enabled": False,
         **FAULT,
     },
@@ -181,14 +231,33 @@ CASES = {
     },
     "libm_exp_fault": {"rbf.exp": "libm", **FAULT},
     # the observer fed the raw command while the plant gets the clipped one
-    # (yaw saturates throughout); the loop diverges after ~1.2 s, so stop at 0.9 s
-    "dead_zone_command_saturation": {
-        "observer.dead_zone_signal": "command",
-        "saturation.enabled": True,
-        "saturation.limit": [24.0, 20.0],
-        "simulation.t_end": 0.9,
-    },
+    # (yaw saturates throughout); the command passes simulation.command_limit
+    # at 0.81 s (DIVERGENCE_CASES), so stop at 0.8 s
+    "dead_zone_command_saturation": {**_COMMAND_SATURATION, "simulation.t_end": 0.8},
     "aero2_fault": lambda heli: {**_aero2_overrides(heli), **FAULT},
+    # ---- alpha1' (step 10) -------------------------------------------------
+    # (45) as printed: z1' = x2 - x_d', without the h_c' y_f and lam terms
+    "z1_dot_printed_fault": {"controller.z1_dot": "printed", **FAULT},
+    # ... and with e5 = "zero": x1_c' = x_hat2
+    "z1_dot_printed_e5_zero_fault": {"controller.z1_dot": "printed",
+                                     "controller.e5": "zero", **FAULT},
+    # y_f' from the observer: x1_c' = x_hat2 + P1 nu
+    "yf_dot_observer_fault": {"controller.yf_dot": "observer", **FAULT},
+    # h_c' of the regressor (projection) with the observer's y_f'
+    "yf_dot_observer_measured_fault": ("case_b_proposed_measured", {
+        "controller.yf_dot": "observer", **FAULT}),
+    # ---- the fault time as an event of the RK4 grid ("Integration") ---------
+    # Tf strictly inside the step (0.1, 0.1001): two RK4 steps of dt/2
+    "fault_off_grid": {"simulation.t_end": 0.2, "fault.Tf": 0.10005},
+    # Tf on the grid: the sample at 0.1 is healthy, the step from it faulty
+    "fault_on_grid": {"simulation.t_end": 0.2, "fault.Tf": 0.1},
+    # Tf within 1e-9 dt below the step instant 0.1: snapped to it (the record
+    # at t = 0.1 is healthy, where t > Tf would call it faulty)
+    "fault_snapped": {"simulation.t_end": 0.2, "fault.Tf": 0.1 - 0.3 * FAULT_SNAP * 1e-4},
+    # ---- the presets with the settings of the project's issue ---------------
+    "preset_case_b_proposed": ("case_b_proposed", PRESET_SETTINGS),
+    "preset_case_b_comparison": ("case_b_comparison", PRESET_SETTINGS),
+    "preset_case_c_no_compensation": ("case_c_no_compensation", PRESET_SETTINGS),
     # ---- the measured-signal options -------------------------------------
     "e_vel_innovation_fault": {"observer.e_vel": "innovation", **FAULT},
     "dead_zone_nominal_fault": {"observer.dead_zone_signal": "nominal",
@@ -225,8 +294,11 @@ CASES = {
     "sensor_resolution_fault": {"sensor.resolution": _RESOLUTION, **FAULT},
     "sensor_noise_fault": {"sensor.noise": [1e-3, 2e-3], "sensor.seed": 12345, **FAULT},
     # ... in the measured form; phi of the regressor takes O_obs, here the true
-    # dead zone, not the (different) model dead zone
+    # dead zone, not the (different) model dead zone. Over 0.5 s: this loop
+    # amplifies round-off exponentially after ~0.45 s (see RTOL_STATE)
     "measured_sensor_noise_resolution_fault": ("case_b_proposed_measured", {
+        "simulation.t_end": 0.5,
+        "fault.Tf": 0.3,
         "observer.dead_zone_signal": "truth",
         **_MODEL_DEAD_ZONE,
         "sensor.noise": [5e-4, 1e-3],
@@ -259,7 +331,8 @@ def _scenario(heli, case):
         preset, overrides = overrides
     if callable(overrides):
         overrides = overrides(heli)
-    if case in FULL_HORIZON:
+    if case in FULL_HORIZON or "simulation.t_end" in overrides:
+        # a case that sets its own horizon keeps its fault time too
         horizon = {"simulation.t_end": T_END}
     else:
         horizon = {"simulation.t_end": T_END_VARIANT}
@@ -279,14 +352,9 @@ def _relative_errors(actual, expected) -> np.ndarray:
     return np.max(np.abs(a2 - e2), axis=0) / scale
 
 
-@pytest.mark.parametrize("case", list(CASES))
-def test_rust_matches_reference(heli, case):
-    scenario = _scenario(heli, case)
-    result = heli.simulate(scenario)
-    ref = simulate_reference(scenario.to_dict())
-
-    sim = scenario.to_dict()["simulation"]
-    n = int(round(sim["t_end"] / sim["record_dt"])) + 1
+def _disagreements(result, ref, n: int) -> tuple[list[str], list[str]]:
+    """Compare the n records of a heli Result with the reference's, signal by
+    signal at SIGNAL_RTOL: (failures, the full report)."""
     failures = []
     report = []
     for name, rtol in SIGNAL_RTOL.items():
@@ -300,17 +368,140 @@ def test_rust_matches_reference(heli, case):
                                             - ref[name].reshape(n, -1)), axis=1)))
             failures.append(f"{name}: relative error {np.array2string(err, precision=2)} "
                             f"> {rtol:g} (worst at t = {ref['t'][k]:.4f})")
+    return failures, report
+
+
+_REFERENCE_RUNS: dict = {}
+
+
+def _reference(heli, case):
+    """(scenario, reference run) of a case, each run once per session."""
+    if case not in _REFERENCE_RUNS:
+        scenario = _scenario(heli, case)
+        _REFERENCE_RUNS[case] = (scenario, simulate_reference(scenario.to_dict()))
+    return _REFERENCE_RUNS[case]
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_rust_matches_reference(heli, case):
+    scenario, ref = _reference(heli, case)
+    result = heli.simulate(scenario)
+
+    assert result.status == "ok" and ref["divergence"] is None, (
+        result.divergence, ref["divergence"])
+    sim = scenario.to_dict()["simulation"]
+    n = int(round(sim["t_end"] / sim["record_dt"])) + 1
+    failures, report = _disagreements(result, ref, n)
     assert not failures, "\n".join(failures + ["all:"] + report)
     if case in LAMBDA_MOVES:
         assert np.min(ref["lambda_hat"]) < LAMBDA_MOVES[case], (
             f"the estimator hardly moves: min lambda_hat = {np.min(ref['lambda_hat']):.3f}")
 
 
+#: name -> (overrides of case_b_proposed, the bound that stops the run), one
+#: per bound of docs/model.md "When a run has diverged" (but non_finite), each
+#: broken after a few records (none at t = 0, where u is ~300 V already).
+DIVERGENCE_CASES = {
+    # theta = 0.28 sin t reaches 0.2 at ~0.8 s
+    "envelope_pitch": ({"simulation.t_end": 1.0, "simulation.envelope.pitch": 0.2},
+                       "simulation.envelope.pitch"),
+    "envelope_yaw_error": ({"simulation.t_end": 0.1, "simulation.envelope.yaw_error": 1e-3},
+                           "simulation.envelope.yaw_error"),
+    "envelope_rate": ({"simulation.t_end": 0.1, "simulation.envelope.rate": 0.2},
+                      "simulation.envelope.rate"),
+    # the run-away loop: the default 1e6 V at 0.81 s
+    "command_limit": ({**_COMMAND_SATURATION, "simulation.t_end": 0.9},
+                      "simulation.command_limit"),
+    # ... with the envelope off and a low limit: a controller state at 0.12 s
+    "controller_state": ({**_COMMAND_SATURATION, "simulation.t_end": 0.2,
+                          "simulation.envelope.enabled": False,
+                          "simulation.divergence_limit": 5.0},
+                         "simulation.divergence_limit"),
+}
+
+#: Rust names a controller state's bound "<field> (controller state)" and
+#: gives no value there (docs/model.md: "the reason (the bound's field) and
+#: the value"); the reference follows docs/model.md.
+_CONTROLLER_STATE = " (controller state)"
+
+
+@pytest.mark.parametrize("case", list(DIVERGENCE_CASES))
+def test_rust_matches_reference_divergence(heli, case):
+    """Both stop at the same sample, for the same bound and value, with the
+    same records before it."""
+    overrides, reason = DIVERGENCE_CASES[case]
+    scenario = heli.preset("case_b_proposed").with_(overrides)
+    result = heli.simulate(scenario)
+    ref = simulate_reference(scenario.to_dict())
+
+    d = ref["divergence"]
+    assert d is not None and d["reason"] == reason, d
+    assert result.status == "diverged", result.metrics
+    m = result.metrics
+    assert m["t_diverged"] == pytest.approx(d["t"], rel=RTOL_TIME), (m, d)
+    if m["diverged_reason"] == reason + _CONTROLLER_STATE:
+        assert m["diverged_value"] is None, m
+    else:
+        assert m["diverged_reason"] == reason, m
+        value_rtol = RTOL_CONTROL if reason == "simulation.command_limit" else RTOL_STATE
+        assert m["diverged_value"] == pytest.approx(d["value"], rel=value_rtol), (m, d)
+    n = len(ref["t"])
+    assert n > 1, "diverged at the first record"
+    failures, report = _disagreements(result, ref, n)
+    assert not failures, "\n".join(failures + ["all:"] + report)
+
+
+#: The deliberate error: the reference with alpha1' as printed in (45)
+#: (z1_dot = "printed") against Rust's default "consistent" must differ by at
+#: least this factor times the tolerance (measured: x by 0.11 and u by 0.79
+#: relative over the 0.6 s run with the fault at 0.3 s, 1e8 and 8e6 times
+#: RTOL_STATE and RTOL_CONTROL).
+DELIBERATE_ERROR_FACTOR = 1e6
+
+
+def test_reference_detects_a_deliberate_error(heli):
+    """The comparison can fail: a reference run with a model error (z1_dot =
+    "printed", against the default "consistent") disagrees with Rust far
+    beyond the tolerances."""
+    scenario, ref = _reference(heli, "z1_dot_printed_fault")
+    assert scenario.to_dict()["controller"]["z1_dot"] == "printed"
+    result = heli.simulate(scenario.with_({"controller.z1_dot": "consistent"}))
+    err = {name: np.max(_relative_errors(getattr(result, name), ref[name]))
+           for name in ("x", "u")}
+    assert err["x"] > DELIBERATE_ERROR_FACTOR * RTOL_STATE, err
+    assert err["u"] > DELIBERATE_ERROR_FACTOR * RTOL_CONTROL, err
+
+
+#: Defaults stated in docs/model.md for the newer fields, checked by value in
+#: the reference's defaults (the comparison with the preset below then covers
+#: the preset as well).
+DOCUMENTED_DEFAULTS = {
+    "controller.z1_dot": "consistent",
+    "controller.yf_dot": "truth",
+    "simulation.command_limit": 1e6,
+    "simulation.envelope.enabled": True,
+    "simulation.envelope.pitch": 0.86,
+    "simulation.envelope.yaw_error": math.pi,
+    "simulation.envelope.rate": 20.0,
+    "simulation.max_steps": 1e8,
+    "rbf.observer.half_range": [0.4, 0.4, 0.5, 0.5],
+    "rbf.observer.width": 0.4,
+    "rbf.controller.half_range": [0.2, 0.2, 0.25, 0.25] * 2,
+    "rbf.controller.width": 0.7,
+}
+
+
 def test_reference_matches_documented_defaults(heli):
     """The reference's hand-built defaults are case_b_proposed's (so the
-    heli-free tests below run the same scenario)."""
+    heli-free tests below run the same scenario), including the fields of
+    DOCUMENTED_DEFAULTS at their documented values."""
     preset = heli.preset("case_b_proposed").to_dict()
     mine = default_scenario()
+    for key, value in DOCUMENTED_DEFAULTS.items():
+        node = mine
+        for part in key.split("."):
+            node = node[part]
+        assert node == value, f"{key}: {node!r} != {value!r} (docs/model.md)"
 
     def compare(a, b, path):
         if isinstance(b, dict):
@@ -372,6 +563,25 @@ def test_reference_fault_record():
     np.testing.assert_array_equal(out["y_f"][~after], out["x"][~after, :2])
     np.testing.assert_allclose(out["y_f"][after], 0.6 * out["x"][after, :2], rtol=1e-15)
     assert math.isfinite(out["lambda_hat"][-1]) and out["lambda_hat"][-1] < 1.0
+
+
+def test_reference_fault_event():
+    """docs/model.md "Integration": Tf on the step grid, within 1e-9 dt of it
+    (snapped), and strictly inside a step (split)."""
+    dt = 1e-4
+    on = FaultEvent.on_grid(0.1, dt)
+    assert (on.k, on.split) == (1000, None)
+    assert not on.sample_faulty(1000) and on.sample_faulty(1001)
+    assert not on.step_faulty(999) and on.step_faulty(1000)
+    assert not any(on.splits(k) for k in (999, 1000, 1001))
+    assert FaultEvent.on_grid(0.1 - 0.3 * FAULT_SNAP * dt, dt) == on
+    assert FaultEvent.on_grid(0.1 + 0.3 * FAULT_SNAP * dt, dt) == on
+    inside = FaultEvent.on_grid(0.10005, dt)
+    assert (inside.k, inside.split) == (1000, 0.10005) and inside.splits(1000)
+    assert not inside.sample_faulty(1000) and inside.sample_faulty(1001)
+    assert not inside.step_faulty(999) and inside.step_faulty(1001)
+    never = FaultEvent.on_grid(math.inf, dt)
+    assert not never.sample_faulty(10**12) and not never.step_faulty(10**12)
 
 
 def test_reference_splitmix64_and_box_muller():
