@@ -2,6 +2,7 @@
 //! the measurement, its state advanced by forward Euler over the interval that
 //! actually elapsed. The simulator's sampled mode uses this same type.
 
+use crate::actuator::Actuator;
 use crate::config::{Fault, Reference, Scenario, SimulationConfig};
 use crate::controller::{ControlOutput, Controller, Inputs};
 use crate::envelope::Divergence;
@@ -19,6 +20,8 @@ pub struct SampledController<const N: usize> {
     /// The bounds beyond which a run has diverged, and x_d for the yaw error.
     simulation: SimulationConfig,
     reference: Reference,
+    /// The scenario's saturation and dead zone (8), for a loop that injects them.
+    actuator: Actuator,
     state: ControllerState<N>,
     /// Derivative at the previous sample, applied over the next interval.
     rate: ControllerState<N>,
@@ -44,6 +47,7 @@ impl<const N: usize> SampledController<N> {
             fault: sc.fault,
             simulation: sc.simulation,
             reference: sc.reference,
+            actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
             state: ControllerState::zeros(),
             rate: ControllerState::zeros(),
             t_prev: None,
@@ -78,6 +82,21 @@ impl<const N: usize> SampledController<N> {
     /// the command `u` at time t break, as in the simulator.
     pub fn divergence(&self, t: f64, x: &Vec4, u: &Vec2) -> Option<Divergence> {
         self.simulation.divergence(x, &self.reference.eval(t).xd, u)
+    }
+
+    /// The scenario's sensor gain at t, (18): 1 up to Tf, `lam` after.
+    pub fn fault_gain(&self, t: f64) -> Vec2 {
+        self.fault.gain(t)
+    }
+
+    /// x_d at t.
+    pub fn reference(&self, t: f64) -> Vec2 {
+        self.reference.eval(t).xd
+    }
+
+    /// O(sat(u)): the scenario's saturation, then its dead zone (8).
+    pub fn actuate(&self, u: &Vec2) -> Vec2 {
+        self.actuator.apply(u)
     }
 
     /// Forget the history: the next step starts from the initial state.

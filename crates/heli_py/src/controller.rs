@@ -105,6 +105,24 @@ impl Controller {
         with_ctl!(&self.inner, c => c.divergence(t, &x, &u)).map(|d| (d.reason.field(), d.value, d.bound))
     }
 
+    /// The scenario's sensor gain at t (18): (1, 1) up to Tf, `fault.lam` after.
+    fn fault_gain(&self, t: f64) -> (f64, f64) {
+        let g = with_ctl!(&self.inner, c => c.fault_gain(t));
+        (g[0], g[1])
+    }
+
+    /// The desired trajectory x_d at t (rad).
+    fn reference(&self, t: f64) -> (f64, f64) {
+        let xd = with_ctl!(&self.inner, c => c.reference(t));
+        (xd[0], xd[1])
+    }
+
+    /// O(sat(u)) with the scenario's saturation and dead zone (8), V.
+    fn actuate(&self, u: (f64, f64)) -> (f64, f64) {
+        let v = with_ctl!(&self.inner, c => c.actuate(&Vec2::new(u.0, u.1)));
+        (v[0], v[1])
+    }
+
     /// Start again from the initial state at the next step.
     fn reset(&mut self) {
         with_ctl!(&mut self.inner, c => c.reset())

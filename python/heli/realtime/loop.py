@@ -99,23 +99,6 @@ def oracle_signals(scenario: Scenario) -> list[str]:
     return scenario.oracle_signals
 
 
-def _dead_zone(scenario: Scenario) -> Callable[[float, float], tuple[float, float]]:
-    """``O(sat(u))`` of (8) with the scenario's saturation and dead zone."""
-    dz, sat = scenario.dead_zone, scenario.saturation
-
-    def apply(u1: float, u2: float) -> tuple[float, float]:
-        out = []
-        for j, v in enumerate((u1, u2)):
-            if sat.enabled:
-                v = min(max(v, -sat.limit[j]), sat.limit[j])
-            if dz.enabled:
-                v = dz.br[j] * (v - dz.hr[j]) if v >= dz.hr[j] else (
-                    dz.bl[j] * (v - dz.hl[j]) if v <= dz.hl[j] else 0.0)
-            out.append(v)
-        return out[0], out[1]
-    return apply
-
-
 def _check(name: str, v: float) -> float:
     if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0):
         raise ConfigError(name, v, f"{name} must be a finite number > 0, got {v!r}")
@@ -166,7 +149,8 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
                     "simulation.t_end": period})
     limits = safety or SafetyLimits.for_scenario(scenario)
     ctl = heli.controller(scenario)
-    inject = _dead_zone(scenario) if inject_dead_zone else None
+    # O(sat(u)) of (8), the core's actuator, when the loop injects it in software
+    inject = ctl.actuate if inject_dead_zone else None
     scope = contextlib.ExitStack()
     if realtime_priority is not None:
         scope.enter_context(fifo_scheduling(realtime_priority))
@@ -184,8 +168,6 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
     needs_truth = ctl.needs_truth
     truth_source = TRUTH_SOURCE if needs_truth else None
     n_total = max(1, round(duration * rate_hz))
-    fault, ref = scenario.fault, scenario.reference
-    lam1, lam2, tf = fault.lam[0], fault.lam[1], fault.Tf
     vmax1, vmax2 = limits.voltage_limit
     log = None if log_path is None else LogWriter(log_path, {
         "format": "heli-log", "version": 1, "heli_version": heli.__version__,
@@ -227,8 +209,8 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                     t_first = r.t
                 t = r.t - t_first
                 guard_reading(r, limits, t)
-                after = t > tf
-                y_f = (lam1 * r.theta, lam2 * r.psi) if after else (r.theta, r.psi)
+                g1, g2 = ctl.fault_gain(t)  # (18), the core's rule t > Tf
+                y_f = (g1 * r.theta, g2 * r.psi)
                 truth = (r.theta, r.psi, r.theta_dot, r.psi_dot) if needs_truth else None
                 c0 = clock()
                 try:
@@ -244,7 +226,7 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                             w = j / n
                             tj = t_prev + w * (t - t_prev)
                             rj = [a + w * (b - a) for a, b in zip(reading_prev, reading)]
-                            gj = (lam1, lam2) if tj > tf else (1.0, 1.0)
+                            gj = ctl.fault_gain(tj)
                             ctl.step(tj, (gj[0] * rj[0], gj[1] * rj[1]),
                                      tuple(rj) if needs_truth else None, hold=u_last)
                     u1, u2 = ctl.step(t, y_f, truth)
@@ -259,7 +241,7 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                     t_diverged = t
                     raise SafetyError(broken[0], broken[1], (
                         f"diverged at t = {t:.4f} s: {broken[0]}: {broken[1]:.4g} > {broken[2]:.4g}"))
-                v1, v2 = inject(u1, u2) if inject else (u1, u2)
+                v1, v2 = inject(u_last) if inject else u_last
                 v1 = vmax1 if v1 > vmax1 else (-vmax1 if v1 < -vmax1 else v1)
                 v2 = vmax2 if v2 > vmax2 else (-vmax2 if v2 < -vmax2 else v2)
                 backend.write(v1, v2)
@@ -270,8 +252,7 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                 i += 1
                 s = ctl.state()
                 xh, lh = s["x_hat"], s["lambda_hat"]
-                xd1 = ref.offset[0] + ref.amplitude[0] * math.sin(ref.omega[0] * t + ref.phase[0])
-                xd2 = ref.offset[1] + ref.amplitude[1] * math.sin(ref.omega[1] * t + ref.phase[1])
+                xd1, xd2 = ctl.reference(t)
                 if log is not None:
                     log.append((t, r.theta, r.psi, r.theta_dot, r.psi_dot, y_f[0], y_f[1],
                                 xh[0], xh[1], xh[2], xh[3], xd1, xd2, u1, u2, v1, v2, lh,
