@@ -468,7 +468,7 @@ class ClosedLoop:
         self.tau = float(c["filter_tau"])
         self.z1_mode = _choice(c["z1"], ("hhat_yf", "truth"), "controller.z1")
         self.z1_dot = _choice(c["z1_dot"], ("consistent", "printed"), "controller.z1_dot")
-        self.yf_dot = _choice(c["yf_dot"], ("truth", "observer"), "controller.yf_dot")
+        self.yf_dot = _choice(c["yf_dot"], ("truth", "observer", "x_hat2"), "controller.yf_dot")
         self.e5_mode = _choice(c["e5"], ("truth", "zero"), "controller.e5")
         self.net_input = _choice(c["network_input"], ("truth", "estimate"),
                                  "controller.network_input")
@@ -665,6 +665,8 @@ class ClosedLoop:
         elif self.yf_dot == "truth":
             # (h_c y_f)' = h_c' y_f + h_c lam(t) x2
             x1c_dot = self._h_c_rate(h_hat, h_dot) * yf + h * lam_t * x2
+        elif self.yf_dot == "x_hat2":
+            x1c_dot = self._h_c_rate(h_hat, h_dot) * yf + xh2  # h_c' y_f, and x_hat2 for h_c y_f'
         else:
             x1c_dot = xh1_dot  # the observer's rate of x_hat1 (22)
         # 11. the u-independent part of gamma, (53) / (66)

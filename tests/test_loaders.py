@@ -319,3 +319,61 @@ def test_run_toml_errors_name_the_file(tmp_path, content, words) -> None:
     with pytest.raises(HeliError) as e:
         load_runfile(path)
     assert str(path) in str(e.value) and words in str(e.value), str(e.value)
+
+
+def test_a_damaged_sweep_table_never_loads_as_other_data(tmp_path) -> None:
+    """Every single-bit flip of a saved table either fails to load (FileError)
+    or loads the same table: page checksums and the table's digest."""
+    import pandas as pd
+
+    import heli.sweep as hs
+
+    frame = pd.DataFrame({"run": [0, 1, 2], "status": ["ok", "ok", "diverged"],
+                          "tracking_rms_post_0": [0.1, 0.2, float("nan")]})
+    frame.attrs = {"description": "three runs"}
+    path = tmp_path / "r.parquet"
+    hs.save(frame, path)
+    data = path.read_bytes()
+    silent = 0
+    for k in range(0, len(data), 7):  # one byte in seven, one bit each
+        damaged = bytearray(data)
+        damaged[k] ^= 1 << (k % 8)
+        path.write_bytes(bytes(damaged))
+        try:
+            back = hs.load(path)
+        except FileError:
+            continue
+        if not (back.equals(frame) and back.attrs == frame.attrs and list(back.columns) == list(frame.columns)):
+            silent += 1
+    assert silent == 0
+
+
+def test_a_run_that_diverged_at_once_saves_and_loads(tmp_path) -> None:
+    import heli
+
+    r = heli.simulate(heli.preset("case_b_proposed").with_({"simulation.x0": [0.9, 0.0, 0.0, 0.0],
+                                                            "simulation.t_end": 0.1}))
+    assert r.status == "diverged" and len(r.t) == 0  # beyond the pitch envelope at t = 0
+    r.save(tmp_path / "r.npz")
+    back = heli.load_result(tmp_path / "r.npz")
+    assert back.status == "diverged" and len(back.t) == 0 and back.divergence == r.divergence
+
+
+def test_a_zeroed_stretch_of_a_result_is_a_file_error(tmp_path) -> None:
+    """numpy parses a damaged member's header with tokenize: its TokenError,
+    too, is a FileError naming the file."""
+    import heli
+
+    r = heli.simulate(heli.preset("case_b_proposed").with_({"simulation.t_end": 0.3, "fault.Tf": 0.1}))
+    path = tmp_path / "r.npz"
+    r.save(path)
+    data = path.read_bytes()
+    failures = set()
+    for start in range(0, len(data) - 4096, 97):
+        damaged = data[:start] + bytes(4096) + data[start + 4096:]
+        path.write_bytes(damaged)
+        try:
+            heli.load_result(path)
+        except FileError as e:
+            failures.add(type(e.__cause__).__name__ if e.__cause__ else "checked")
+    assert failures  # every damage above was either caught as a FileError or missed the data

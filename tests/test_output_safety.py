@@ -162,7 +162,9 @@ def test_a_crash_while_saving_sweep_results_keeps_the_old_file(tmp_path, monkeyp
     result = frame if name.endswith("parquet") else dataset
     path = tmp_path / name
     hs.save(result, path)
-    monkeypatch.setattr(pd.DataFrame, "to_parquet", lambda self, p, **kw: torn(p))
+    import pyarrow.parquet as pq
+
+    monkeypatch.setattr(pq, "write_table", lambda table, p, **kw: torn(p))
     monkeypatch.setattr(xr.Dataset, "to_netcdf", lambda self, p, **kw: torn(p))
     monkeypatch.setattr(xr.Dataset, "to_zarr", lambda self, p, **kw: torn(p))
     with pytest.raises(Crash):

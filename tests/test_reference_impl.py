@@ -246,6 +246,7 @@ CASES = {
     # h_c' of the regressor (projection) with the observer's y_f'
     "yf_dot_observer_measured_fault": ("case_b_proposed_measured", {
         "controller.yf_dot": "observer", **FAULT}),
+    "yf_dot_x_hat2_fault": {"controller.yf_dot": "x_hat2", **FAULT},
     # ---- the fault time as an event of the RK4 grid ("Integration") ---------
     # Tf strictly inside the step (0.1, 0.1001): two RK4 steps of dt/2
     "fault_off_grid": {"simulation.t_end": 0.2, "fault.Tf": 0.10005},
@@ -266,8 +267,12 @@ CASES = {
     "measured_fault": ("case_b_proposed_measured", MEASURED_FAULT),
     # no rate limit: lambda_hat hits the floor lam_min right after the fault,
     # where the projection and the anti-windup term act
+    # To Tf + 4 ms: after the fault the unlimited law and the measured form's
+    # alpha1' (yf_dot = "x_hat2", with h_c') make a chaotic loop (commands of
+    # 1e5 V; 1e-12 rad on x_hat0 flips their sign 15 ms after Tf), which no two
+    # implementations can follow to 1e-9 for longer
     "measured_no_rate_limit_fault": ("case_b_proposed_measured",
-                                     {"estimator.rate_limit": 0.0, **FAULT}),
+                                     {"estimator.rate_limit": 0.0, **FAULT, "simulation.t_end": 1.004}),
     # other estimator gains and bounds (lambda_hat starting at 0.9), the
     # stiffness term k, a wrong model dead zone and saturation in O_nom
     "measured_estimator_options_fault": ("case_b_proposed_measured", {

@@ -312,9 +312,10 @@ class Controller(_Section):
     #: alpha1' from the derivative of the z1 that is computed ("consistent"),
     #: or from (45) as printed, z1' = x2 - x_d' ("printed").
     z1_dot: Literal["consistent", "printed"] = "consistent"
-    #: y_f' in the consistent alpha1': the true lam x2 ("truth", oracle) or the
-    #: observer's x_hat1' = x_hat2 + P1 nu ("observer").
-    yf_dot: Literal["truth", "observer"] = "truth"
+    #: y_f' in the consistent alpha1': the true lam x2 ("truth", oracle), the
+    #: observer's x_hat1' = x_hat2 + P1 nu ("observer"), or h_hat' y_f + x_hat2
+    #: ("x_hat2", the measured form's).
+    yf_dot: Literal["truth", "observer", "x_hat2"] = "truth"
 
 
 @dataclass(frozen=True)

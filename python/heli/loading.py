@@ -7,6 +7,7 @@ its field and names the file too."""
 from __future__ import annotations
 
 import os
+import tokenize
 import tomllib
 import zipfile
 import zlib
@@ -22,7 +23,9 @@ __all__ = ["READ_ERRORS", "reading", "read_toml"]
 #: directory, unreadable; the rest: contents that are not what they should be;
 #: pyarrow's, xarray's and zarr's errors derive from these).
 READ_ERRORS = (OSError, EOFError, ValueError, KeyError, IndexError, TypeError, AttributeError,
-               NotImplementedError, zipfile.BadZipFile, zlib.error)
+               NotImplementedError, zipfile.BadZipFile, zlib.error,
+               # numpy parses a damaged .npy member's header with tokenize
+               tokenize.TokenError, SyntaxError)
 
 
 @contextmanager

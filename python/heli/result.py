@@ -159,8 +159,8 @@ def _problem(z: dict[str, np.ndarray]) -> str | None:
             return f"{name} is {a.dtype} of shape {a.shape}, expected float of shape {want}"
         if a.size and np.isnan(a).all():
             return f"{name} is all NaN"
-    if n == 0:
-        return "it holds no samples"
+    if n == 0 and not meta["metrics"].get("diverged"):
+        return "it holds no samples"  # only a run that diverged at t = 0 has none
     if not (np.isfinite(t).all() and (np.diff(t) > 0).all()):
         return "t is not finite and increasing"
     return None

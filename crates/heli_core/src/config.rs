@@ -383,6 +383,9 @@ pub enum YfRate {
     Truth,
     /// The observer's estimate of `(h_hat y_f)'`: `x_hat1' = x_hat2 + P1 nu` (22).
     Observer,
+    /// `h_hat' y_f` (known) plus x_hat2 for `h_hat y_f'`: the observer's
+    /// velocity estimate without its output injection.
+    XHat2,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -334,6 +334,7 @@ impl<const N: usize> Controller<N> {
             (Z1Dot::Consistent, Z1Source::HhatYf) => match self.ctrl.yf_dot {
                 YfRate::Truth => inp.y_f * self.h_used_rate(c.h_hat, h_raw_dot) + inp.y_f_rate * ot.h_hat,
                 YfRate::Observer => x_hat2 + self.obs.p1().component_mul(&ot.nu),
+                YfRate::XHat2 => inp.y_f * self.h_used_rate(c.h_hat, h_raw_dot) + x_hat2,
             },
         };
         -self.ctrl.c1().component_mul(&(x1_c_dot - xd.xd_dot)) + xd.xd_ddot

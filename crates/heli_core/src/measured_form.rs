@@ -26,7 +26,9 @@ impl Scenario {
         sc.controller.z1 = Z1Source::HhatYf;
         sc.controller.e5 = VelocityError::Zero;
         sc.controller.network_input = NetworkInput::Estimate;
-        sc.controller.yf_dot = YfRate::Observer;
+        // h_hat' y_f is known; h_hat y_f' from x_hat2: the injection P1 nu of
+        // the "observer" estimate doubles the fault's command peak (docs/measured-signals.md)
+        sc.controller.yf_dot = YfRate::XHat2;
         if let Some(w) = omega_o {
             if !(w > 0.0 && w.is_finite()) {
                 return Err(ConfigError::new("omega_o", w, "must be > 0"));

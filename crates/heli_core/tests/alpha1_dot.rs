@@ -135,6 +135,29 @@ fn the_observer_estimate_of_yf_dot_is_not_exact() {
 }
 
 #[test]
+fn the_x_hat2_estimate_misses_exactly_h_hat_y_f_dot_less_x_hat2() {
+    // The measured form: x1_c' = h_hat' y_f + x_hat2, exact in h_hat' y_f and
+    // x_hat2 for h_hat y_f' = h_hat lam x2. With e5 = 0 (measured form), so
+    // d/dt alpha1 - alpha1' = -c1 (h_hat lam x2 - x_hat2).
+    let mut sc = base().measured_form(Some(30.0)).expect("valid");
+    assert_eq!(sc.controller.yf_dot, YfRate::XHat2);
+    (sc.estimator.lam_min, sc.estimator.lam_max, sc.estimator.rate_limit) = (0.05, 2.0, 0.0);
+    let run = record(&sc);
+    let (c1, tol) = (sc.controller.c1, EXACT * scale(&run));
+    let mut largest_term: f64 = 0.0;
+    for (k, d) in mismatches(&run, REGRESSOR_TRANSIENT) {
+        let s = &run[k];
+        let lam = if s.t > TF { sc.fault.lam } else { [1.0; 2] };
+        for j in 0..2 {
+            let term = -c1[j] * (lam[j] / s.lambda_hat * s.x[2 + j] - s.x_hat[2 + j]);
+            largest_term = largest_term.max(term.abs());
+            assert!((d[j] - term).abs() < tol, "t = {}: mismatch {} against the predicted {term}", s.t, d[j]);
+        }
+    }
+    assert!(largest_term > 100.0 * tol, "largest missing term {largest_term}");
+}
+
+#[test]
 fn printed_45_misses_exactly_the_terms_of_the_computed_z1() {
     // alpha1'(printed) - alpha1'(consistent) = c1 [h_hat' y_f + (h_hat lam - 1) x2],
     // so d/dt alpha1 - alpha1'(printed) = -c1 [h_hat' y_f + (h_hat lam - 1) x2].

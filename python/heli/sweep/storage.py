@@ -6,10 +6,18 @@ NetCDF is written with the first engine installed of h5netcdf, netCDF4
 variable is stored there as decimal text and restored on load). Zarr is
 written without consolidated metadata, which the Zarr 3 format does not
 define. Every file is written whole or not at all (:mod:`heli.atomic`).
+
+Parquet has no checksum of its own by default, so a flipped bit could load
+as a different number. heli writes page checksums (which the reader
+verifies) and, in the file's metadata, a SHA-256 digest of the whole table
+(column names, types, values and ``DataFrame.attrs``), checked on load: a
+damaged table is a :class:`heli.FileError`, never different data.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 from importlib.util import find_spec
 from pathlib import Path
@@ -23,6 +31,46 @@ from ..loading import reading
 __all__ = ["save", "load", "format_of"]
 
 _AS_TEXT = "heli_int64_as_text"  # attribute marking an int64 variable stored as text
+#: Parquet metadata keys: the table's digest, and where pandas keeps DataFrame.attrs.
+_DIGEST = b"heli.sha256"
+_ATTRS = b"PANDAS_ATTRS"
+
+
+def _digest(frame) -> bytes:
+    """SHA-256 of a DataFrame's column names, types, values and attrs."""
+    h = hashlib.sha256(json.dumps(frame.attrs, sort_keys=True, default=str).encode())
+    for name in frame.columns:
+        column = frame[name]
+        h.update(f"\0{name}\0{column.dtype}\0".encode())
+        if column.dtype.kind in "biufcM":
+            h.update(np.ascontiguousarray(column.to_numpy()).tobytes())
+        else:
+            h.update("\0".join(map(str, column.tolist())).encode())
+    return h.hexdigest().encode()
+
+
+def _save_parquet(frame, tmp) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    meta = {**(table.schema.metadata or {}), _DIGEST: _digest(frame)}
+    if frame.attrs:
+        meta[_ATTRS] = json.dumps(frame.attrs).encode()
+    pq.write_table(table.replace_schema_metadata(meta), tmp, write_page_checksum=True)
+
+
+def _load_parquet(path: Path):
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(path, page_checksum_verification=True)
+    frame = table.to_pandas()
+    meta = table.schema.metadata or {}
+    if _ATTRS in meta:
+        frame.attrs = json.loads(meta[_ATTRS])
+    if _DIGEST in meta and meta[_DIGEST] != _digest(frame):
+        raise ValueError("its contents do not match the digest written with them (the file is damaged)")
+    return frame
 
 
 def format_of(path: Path) -> str:
@@ -51,7 +99,7 @@ def save(result, path: str | os.PathLike) -> None:
         if kind != "parquet":
             raise ConfigError("path", str(path), f"a DataFrame of results is saved as .parquet, got {str(path)!r}")
         with atomic_path(path) as tmp:
-            result.to_parquet(tmp, index=False)  # DataFrame.attrs travel in the pandas metadata
+            _save_parquet(result, tmp)
         return
     if kind == "parquet":
         raise ConfigError("path", str(path), "a Dataset of trajectories is saved as .nc or .zarr, "
@@ -85,9 +133,7 @@ def load(path: str | os.PathLike):
 
 def _load(path: Path, kind: str):
     if kind == "parquet":
-        import pandas as pd
-
-        return pd.read_parquet(path)
+        return _load_parquet(path)
     import xarray as xr
 
     if kind == "zarr":
