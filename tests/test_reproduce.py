@@ -40,7 +40,9 @@ def png_size(path) -> tuple[int, int]:
 
 
 def test_every_file_is_written(quick) -> None:
-    expected = set(FILES) | {f"{name}.{ext}" for name in FIGURES for ext in ("png", "svg")}
+    from heli.reproduce.design_report import FIGURE
+
+    expected = set(FILES) | {f"{name}.{ext}" for name in (*FIGURES, FIGURE) for ext in ("png", "svg")}
     written = {p.name for p in quick.iterdir()}
     assert expected <= written, f"missing: {sorted(expected - written)}"
     for name in FILES:
@@ -62,7 +64,7 @@ def test_each_claim_has_a_verdict_line(quick) -> None:
     for claim in CLAIMS:
         line = re.search(rf"^\| \d+ \| {re.escape(claim.text)} \| \*\*({verdicts})\*\*", report, re.M)
         assert line, f"no verdict line for {claim.id}"
-    assert "## Convergence: half the step" in report and "Result: **" in report
+    assert "## Convergence: the order check" in report and "Result: **" in report
     assert "SIMULATED (not hardware data)" in report
     assert "heli reproduce --figure" in report  # how to regenerate a figure
 
@@ -140,3 +142,24 @@ def test_recovery_time_is_when_the_error_stays_in_the_band() -> None:
     band = 0.02 * np.asarray(s.reference.amplitude)
     after = r.t >= s.fault.Tf + rec
     assert (np.abs(r.observer_error[after, :2]) <= band).all()
+
+
+def test_report_flags_inert_networks_beside_the_verdicts(quick) -> None:
+    """Section IV's observer network is inert (the model equals the plant): the
+    verdict table says so beside each observer claim, from the runs' shares."""
+    report = (quick / "REPORT.md").read_text()
+    table = report.split("## Verdicts")[1].split("\n## ")[0]
+    observer_rows = [line for line in table.splitlines() if line.startswith("| 1 |")]
+    assert observer_rows and "observer network inert in" in observer_rows[0]
+    networks = (quick / "networks.md").read_text()
+    rid = plan(quick=True).index[("main", "case_b_proposed")]
+    assert f"| main | {rid} |" in networks and "| section_v |" in networks
+
+
+def test_verdict_table_has_a_design_space_column(quick) -> None:
+    report = (quick / "REPORT.md").read_text()
+    assert "| design space |" in report
+    section = report.split("## Design space of the unstated options")[1].split("\n## ")[0]
+    for claim in CLAIMS:
+        assert f"| {claim.id} |" in section, claim.id
+    assert "not a finding about the paper" in section

@@ -13,7 +13,8 @@ pub const SETTLE_BAND: f64 = 0.02;
 /// when Tf >= t_end) are NaN here and `None` in Python.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Metrics {
-    /// RMS of x1 - x_d per channel, for t <= Tf and t > Tf.
+    /// RMS of x1 - x_d per channel, for t <= Tf and t > Tf, over the
+    /// instants of the record_dt grid (as are the maxima and the observer's).
     pub tracking_rms_pre: [f64; 2],
     pub tracking_rms_post: [f64; 2],
     pub tracking_max_pre: [f64; 2],
@@ -36,7 +37,7 @@ pub struct Metrics {
     /// network, or no evaluation was recorded (a log).
     pub controller_network_share: [f64; 2],
     pub observer_network_share: [f64; 2],
-    /// Peak and mean over the run of max_i S_i, per network.
+    /// Peak and mean over the run (the record_dt grid) of max_i S_i, per network.
     pub controller_activation_peak: f64,
     pub controller_activation_mean: f64,
     pub observer_activation_peak: f64,
@@ -139,17 +140,37 @@ impl MetricsAccumulator {
     }
 
     #[inline]
-    pub fn add(&mut self, t: f64, track_err: &Vec2, obs_err: &Vec4, lambda_hat: f64, u: &Vec2, u_applied: &Vec2) {
+    ///
+    /// `record`: t is an instant of the `record_dt` grid. The RMS and maxima
+    /// of the tracking and observer errors are taken over those instants only,
+    /// the same at every step size, so that they converge with the
+    /// integrator's order; the peaks of u (set by the narrow spike at Tf) and
+    /// the settling of lambda_hat see every step.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add(
+        &mut self,
+        t: f64,
+        record: bool,
+        track_err: &Vec2,
+        obs_err: &Vec4,
+        lambda_hat: f64,
+        u: &Vec2,
+        u_applied: &Vec2,
+    ) {
         let phase = usize::from(t > self.tf);
-        self.n[phase] += 1;
         for j in 0..2 {
-            self.sq_track[phase][j] += track_err[j] * track_err[j];
-            self.max_track[phase][j] = self.max_track[phase][j].max(track_err[j].abs());
             self.peak_u[j] = self.peak_u[j].max(u[j].abs());
             self.peak_u_applied[j] = self.peak_u_applied[j].max(u_applied[j].abs());
         }
-        for k in 0..4 {
-            self.sq_obs[phase][k] += obs_err[k] * obs_err[k];
+        if record {
+            self.n[phase] += 1;
+            for j in 0..2 {
+                self.sq_track[phase][j] += track_err[j] * track_err[j];
+                self.max_track[phase][j] = self.max_track[phase][j].max(track_err[j].abs());
+            }
+            for k in 0..4 {
+                self.sq_obs[phase][k] += obs_err[k] * obs_err[k];
+            }
         }
         if phase == 1 {
             self.any_post = true;
@@ -163,7 +184,8 @@ impl MetricsAccumulator {
         self.t_last = t;
     }
 
-    /// The networks' terms at a sample (see [`Metrics::controller_network_share`]).
+    /// The networks' terms at an instant of the record_dt grid (see
+    /// [`Metrics::controller_network_share`]).
     #[inline]
     pub fn add_networks(&mut self, u: &Vec2, net: &NetworkTerms) {
         self.networks.add(u, net);

@@ -288,8 +288,11 @@ impl<const N: usize> Simulator<N> {
             return None;
         }
         let track = Vec2::new(s.x[0], s.x[1]) - s.x_d;
-        self.metrics.add(t, &track, &(s.x - s.x_hat), s.lambda_hat, &s.u, &s.u_applied);
-        self.metrics.add_networks(&s.u, &out.networks);
+        let record = self.step_index % self.sim.steps_per_record() == 0;
+        self.metrics.add(t, record, &track, &(s.x - s.x_hat), s.lambda_hat, &s.u, &s.u_applied);
+        if record {
+            self.metrics.add_networks(&s.u, &out.networks);
+        }
         self.current = Some(s);
         Some(s)
     }

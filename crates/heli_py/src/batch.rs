@@ -16,7 +16,7 @@ use crate::interrupt::run_interruptibly;
 use crate::simulator::{metrics_dict, AnySim, Buffers};
 
 /// The worker pools built so far, by thread count (0: one per core): built
-/// once, reused by every later call.
+/// once, reused by every later call (calls made at once share its threads).
 static POOLS: Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(Vec::new());
 
 fn pool(threads: usize) -> PyResult<Arc<rayon::ThreadPool>> {
@@ -70,12 +70,18 @@ pub fn run_batch<'py>(
     trajectories: bool,
     workers: Option<usize>,
 ) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    let pool = pool(workers.unwrap_or(0))?;
+    // One worker: no pool, so that calls from several Python threads (a
+    // thread executor's chunks) run side by side instead of queueing on a
+    // shared one-thread pool.
+    let pool = if workers == Some(1) { None } else { Some(pool(workers.unwrap_or(0))?) };
     // Ctrl-C: every run stops within a few thousand steps and the handler's
     // KeyboardInterrupt is raised here.
     let outcomes: Vec<Outcome> = py.detach(|| {
-        run_interruptibly(|cancel| {
-            pool.install(|| scenarios.par_iter().map(|json| run_one(json, trajectories, cancel)).collect())
+        run_interruptibly(|cancel| match &pool {
+            Some(pool) => {
+                pool.install(|| scenarios.par_iter().map(|json| run_one(json, trajectories, cancel)).collect())
+            }
+            None => scenarios.iter().map(|json| run_one(json, trajectories, cancel)).collect(),
         })
     })?;
     outcomes

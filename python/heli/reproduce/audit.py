@@ -10,10 +10,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..config import Scenario
+from ..result import describe_divergence
 from .measures import Measures
 
 __all__ = ["Entry", "CaseMap", "SECTION_IV_MAP", "SECTION_V_MAP", "Claim", "Finding", "Lookup",
-           "fmt", "pair", "case_label", "setting_label", "distinct", "normalised"]
+           "fmt", "pair", "case_label", "setting_label", "distinct", "normalised", "shown", "num", "NO_NUMBER"]
 
 
 @dataclass(frozen=True)
@@ -30,6 +31,11 @@ class Entry:
     @property
     def diverged(self) -> bool:
         return bool(self.metrics.get("diverged"))
+
+    @property
+    def divergence(self) -> str | None:
+        """"diverged at t = .. s (reason: value > bound)", or None."""
+        return describe_divergence(self.metrics)
 
     @property
     def amplitude(self) -> tuple[float, float]:
@@ -80,6 +86,11 @@ class Claim:
     evaluate: Callable[[Lookup, CaseMap], Finding]
     sections: tuple[str, ...] = ("IV", "V")
     text_v: str = ""
+    #: The cases the claim reads, in a section's case map.
+    needs: Callable[[CaseMap], tuple[str, ...]] = lambda m: ()
+    #: The RBF networks its verdict speaks about ("controller": W3^T S3 of
+    #: (51)-(53); "observer": W^T S of (26) in (23), and DeltaA_hat of (66)).
+    networks: tuple[str, ...] = ()
 
     def text_for(self, section: str) -> str:
         return self.text_v if section == "V" and self.text_v else self.text
@@ -112,6 +123,23 @@ def fmt(v: float | None, digits: int = 3) -> str:
 
 def pair(v: list | None, digits: int = 3) -> str:
     return "n/a" if v is None else "/".join(fmt(x, digits) for x in v)
+
+
+#: The cell beside a diverged run's description, where a number would be.
+NO_NUMBER = "-"
+
+
+def shown(e: Entry, cells: tuple[str, ...]) -> tuple[str, ...]:
+    """The cells of a run's numbers, or, for a diverged run, its description
+    in the first cell and NO_NUMBER in the others: never its numbers."""
+    if not e.diverged:
+        return cells
+    return (num(e, ""),) + (NO_NUMBER,) * (len(cells) - 1)
+
+
+def num(e: Entry, text: str) -> str:
+    """``text`` (a run's number), or the run's divergence if it diverged."""
+    return (e.divergence or "diverged") if e.diverged else text
 
 
 def case_label(case: str) -> str:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -21,6 +22,7 @@ __all__ = [
     "SECTION_IV", "SECTION_V", "CONVERGENCE_CASES", "Variant", "VARIANTS", "QUICK_VARIANTS",
     "HALF_STEP", "Run", "Plan", "plan", "SHORT_AFTER_TF", "QUICK_T_END", "QUICK_TF_SCALE",
     "config_key", "EXPERIMENT_CASES", "SIGNAL_CASES", "SWEEP_CASE", "SWEEP_LAM", "SWEEP_TF", "sweep_label",
+    "ORDER_STEPS", "dt_label", "DESIGN_AFTER_TF", "scenario_for",
 ]
 
 #: Section IV simulation cases (Figs. 3-7), in the paper's order.
@@ -45,10 +47,15 @@ SWEEP_LAM = (0.3, 0.45, 0.6, 0.75, 0.9)
 SWEEP_TF = (5.0, 10.0, 15.0, 20.0)
 #: The cases checked at half the step (the issue asks for Case B and Case C).
 CONVERGENCE_CASES = ("case_b_proposed", "case_b_comparison", "case_c_no_compensation")
+#: The order check's steps, x the presets' dt: 2e-4, 1e-4 (``main``'s), 5e-5 s.
+ORDER_STEPS = (2.0, 1.0, 0.5)
 
 #: The short horizon of the variant sets: t_end = Tf + this. The first Tf + 6 s
 #: of a run do not depend on t_end, so a short run is the start of the full one.
 SHORT_AFTER_TF = 6.0
+#: The design space's horizon, t_end = Tf + this: the 1 s transient after Tf
+#: (QUICK_S) and as long again "after the transient", which the claims judge.
+DESIGN_AFTER_TF = 2.0
 #: ``--quick``: t_end and the factor on every Tf (10 s -> 1.5 s, 15 s -> 2.25 s).
 QUICK_T_END = 3.0
 QUICK_TF_SCALE = 0.15
@@ -64,7 +71,7 @@ class Variant:
     #: "baseline", "hardware" (a more faithful model of the rig) or "reading"
     #: (another reading of an open choice of the paper).
     kind: str
-    #: "full" (the presets' 30 s) or "short" (Tf + SHORT_AFTER_TF).
+    #: "full" (30 s), "short" (Tf + SHORT_AFTER_TF), "design" (Tf + DESIGN_AFTER_TF).
     horizon: str
     #: The README "open choices" row this variant changes.
     choice: str = ""
@@ -73,6 +80,8 @@ class Variant:
     form: str = "oracle"
     #: The cases it runs (default: every Section IV case).
     cases: tuple[str, ...] = SECTION_IV
+    #: (scenario, overrides) -> the overrides applied to that case (default: all).
+    adapt: Callable[[Scenario, dict[str, Any]], dict[str, Any]] | None = None
 
 
 _SAT24 = {"saturation.enabled": True, "saturation.limit": 24.0}
@@ -146,7 +155,7 @@ VARIANTS = (
             {"observer.h_law": "printed"}, "reading", "short", "bracket of the fault law (33)"),
     Variant("rbf_diagonal", "RBF centres on the diagonal (rbf.*.layout = \"diagonal\")",
             {"rbf.observer.layout": "diagonal", "rbf.controller.layout": "diagonal"},
-            "reading", "short", "RBF centres, width"),
+            "reading", "short", "RBF centre layout"),
     Variant("alpha1_filter", "controller.alpha1_dot = \"filter\" (command filter, tau = 5 ms)",
             {"controller.alpha1_dot": "filter"}, "reading", "short", "alpha1' in (53)"),
     # The measured-signal comparison (docs/measured-signals.md): kind "signals",
@@ -156,8 +165,8 @@ VARIANTS = (
 #: The variants of ``--quick`` (fewer, for CI).
 QUICK_VARIANTS = ("main", "sampled_1000", "c2_printed", "measured", "measured_noise", "noise")
 
-#: The convergence check's set: ``simulation.dt`` halved (set in :func:`plan`).
-HALF_STEP = Variant("half_dt", "simulation.dt halved", {}, "check", "full")
+#: The order check's set: CONVERGENCE_CASES at every step of ORDER_STEPS (in :func:`plan`).
+HALF_STEP = Variant("half_dt", "simulation.dt x 2, x 1, x 1/2 (the order check)", {}, "check", "full")
 
 
 def config_key(scenario: Scenario) -> str:
@@ -216,16 +225,23 @@ def _horizon(scenario: Scenario, horizon: str, quick: bool) -> Scenario:
     if quick:
         return scenario.with_({"simulation.t_end": QUICK_T_END,
                                "fault.Tf": scenario.fault.Tf * QUICK_TF_SCALE})
-    if horizon == "short":
-        t_end = min(scenario.simulation.t_end, scenario.fault.Tf + SHORT_AFTER_TF)
+    after = {"short": SHORT_AFTER_TF, "design": DESIGN_AFTER_TF}.get(horizon)
+    if after is not None:
+        t_end = min(scenario.simulation.t_end, scenario.fault.Tf + after)
         return scenario.with_({"simulation.t_end": t_end})
     return scenario
 
 
 def scenario_for(case: str, variant: Variant, quick: bool) -> Scenario:
     """The scenario of one case under one variant."""
-    base = preset(case if variant.form == "oracle" else f"{case}_measured")
-    return _horizon(base, variant.horizon, quick).with_(variant.overrides)
+    base = _horizon(preset(case if variant.form == "oracle" else f"{case}_measured"),
+                    variant.horizon, quick)
+    return base.with_(variant.adapt(base, variant.overrides) if variant.adapt else variant.overrides)
+
+
+def dt_label(case: str, dt: float) -> str:
+    """The case label of one run of the order check: ``case,dt=2e-04``."""
+    return f"{case},dt={dt:.0e}"
 
 
 def sweep_label(lam: float, tf: float) -> str:
@@ -249,25 +265,33 @@ def _sweep_sets(out: Plan, keys: dict[str, str], quick: bool) -> None:
                 out.add(v.name, sweep_label(lam, tf), sc, keys)
 
 
+def _add_set(out: Plan, keys: dict[str, str], variant: Variant, quick: bool) -> None:
+    out.sets[variant.name] = variant
+    for case in variant.cases:
+        out.add(variant.name, case, scenario_for(case, variant, quick), keys)
+
+
 def plan(quick: bool = False) -> Plan:
-    """Every run of ``heli reproduce`` (``--quick``: fewer variants, 3 s)."""
+    """Every run of ``heli reproduce`` (``--quick``: fewer variants, 3 s, a
+    coarser design space)."""
+    from .design import design_variants
+
     out = Plan(quick=quick)
     keys: dict[str, str] = {}
     wanted = QUICK_VARIANTS if quick else tuple(v.name for v in VARIANTS)
     for variant in VARIANTS:
-        if variant.name not in wanted:
-            continue
-        out.sets[variant.name] = variant
-        for case in variant.cases:
-            out.add(variant.name, case, scenario_for(case, variant, quick), keys)
+        if variant.name in wanted:
+            _add_set(out, keys, variant, quick)
     _sweep_sets(out, keys, quick)
     # Section V settings: as configured only (already saturated at 24 V).
-    sec5 = Variant("section_v", "Section V experiment settings, simulated", {}, "baseline", "full")
-    out.sets[sec5.name] = sec5
-    for case in SECTION_V:
-        out.add(sec5.name, case, scenario_for(case, sec5, quick), keys)
+    _add_set(out, keys, Variant("section_v", "Section V experiment settings, simulated", {},
+                                "baseline", "full", cases=SECTION_V), quick)
     out.sets[HALF_STEP.name] = HALF_STEP
     for case in CONVERGENCE_CASES:
-        base = out.run_of("main", case).scenario
-        out.add(HALF_STEP.name, case, base.with_({"simulation.dt": base.simulation.dt / 2}), keys)
+        base = scenario_for(case, VARIANTS[0], quick)
+        for factor in ORDER_STEPS:
+            dt = base.simulation.dt * factor
+            out.add(HALF_STEP.name, dt_label(case, dt), base.with_({"simulation.dt": dt}), keys)
+    for variant in design_variants(quick):  # the design space (design.py), a set per point
+        _add_set(out, keys, variant, quick)
     return out

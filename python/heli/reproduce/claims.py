@@ -7,8 +7,10 @@ from __future__ import annotations
 
 import math
 
+from collections.abc import Callable
+
 from .audit import (CaseMap, Claim, Entry, Finding, Lookup, case_label, distinct, fmt,
-                    normalised, pair, setting_label)
+                    normalised, num, pair, setting_label, shown)
 from .rules import (ACCURATE_FRACTION, FAILED_FRACTION, MARGIN, OVERSHOOT_RATIO,
                     PRECISE_FRACTION, QUICK_S, RAIL_V, UNSTABLE_U_RATIO, tally)
 
@@ -22,7 +24,7 @@ def _per_setting(get: Lookup, m: CaseMap, test, headers) -> Finding:
     for e in distinct(get, m.observer):
         ok, cells = test(e)
         met.append(ok)
-        rows.append((setting_label(e), *cells, "yes" if ok else "no"))
+        rows.append((setting_label(e), *shown(e, cells), "yes" if ok else "no"))
     n = sum(met)
     return Finding(tally(met), f"met in {n} of {len(met)} settings",
                    (*headers, "met"), rows)
@@ -95,7 +97,7 @@ def _sweep(cases: tuple[str, str, str], note: str = ""):
             v = [x[name] for x in s]
             ok = _better(v[1], v[0]) and _better(v[1], v[2])
             met.append(ok)
-            rows.append((name, *(fmt(x) for x in v),
+            rows.append((name, *(num(e, fmt(x)) for e, x in zip((lo, mid, hi), v)),
                          f"{_trend(v[0], v[1])}, then {_trend(v[1], v[2])}", "yes" if ok else "no"))
         heads = tuple(setting_label(e) for e in (lo, mid, hi))
         summary = "; ".join(f"{r[0].split(' (')[0]}: {r[4]}" for r in rows)
@@ -122,7 +124,8 @@ def _best_setting(get: Lookup, m: CaseMap) -> Finding:
         rv = _scores(rival)[name]
         ok = all(_better(v, _scores(e)[name]) for e in others)
         met.append(ok)
-        rows.append((name, fmt(v), f"{fmt(rv)} ({' = '.join(case_label(c) for c in rival.aliases)})",
+        rows.append((name, num(best, fmt(v)),
+                     f"{num(rival, fmt(rv))} ({' = '.join(case_label(c) for c in rival.aliases)})",
                      "yes" if ok else "no"))
     n = sum(met)
     return Finding(tally(met), f"best on {n} of {len(met)} measures",
@@ -145,7 +148,7 @@ def _proposed_better(get: Lookup, m: CaseMap) -> Finding:
                 ok, d = a[j] < (1 - MARGIN) * b[j], (b[j] - a[j]) / b[j]
             met.append(ok)
             rows.append((f"{ch} RMS {'before' if window == 'pre' else 'after'} Tf (rad)",
-                         fmt(a[j] if a else None), fmt(b[j] if b else None),
+                         num(p, fmt(a[j] if a else None)), num(c, fmt(b[j] if b else None)),
                          "n/a" if d is None else f"{d:+.1%}", "yes" if ok else "no"))
     return Finding(tally(met), f"proposed lower by >= {MARGIN:.0%} in {sum(met)} of 4",
                    ("tracking error", "proposed", "comparison", "comparison - proposed, relative",
@@ -164,15 +167,15 @@ def _comparison_overshoot(get: Lookup, m: CaseMap) -> Finding:
                               and any(urc[j] > UNSTABLE_U_RATIO * urp[j] for j in range(2)))
     overshoot = over_peak or over_count or c.diverged
     rows = [
-        ("peak |u| (V), u1/u2", pair(pu_p), pair(pu_c), "yes" if over_peak else "no"),
-        (f"excursions beyond {RAIL_V:g} V, u1/u2", pair(exc_p), pair(exc_c),
+        ("peak |u| (V), u1/u2", num(p, pair(pu_p)), num(c, pair(pu_c)), "yes" if over_peak else "no"),
+        (f"excursions beyond {RAIL_V:g} V, u1/u2", num(p, pair(exc_p)), num(c, pair(exc_c)),
          "yes" if over_count else "no"),
-        ("command RMS after transient (V), u1/u2", pair(urp), pair(urc),
+        ("command RMS after transient (V), u1/u2", num(p, pair(urp)), num(c, pair(urc)),
          "yes" if unstable and not c.diverged else "no"),
         ("diverged", str(p.diverged), str(c.diverged), "yes" if c.diverged else "no"),
     ]
     summary = (f"overshoot: {'yes' if overshoot else 'no'}, instability: {'yes' if unstable else 'no'}"
-               f" (peak |u| {pair(pu_c, 3)} V vs {pair(pu_p, 3)} V)")
+               f" (peak |u| {num(c, pair(pu_c, 3) + ' V')} vs {num(p, pair(pu_p, 3) + ' V')})")
     return Finding(tally([overshoot, unstable]), summary,
                    ("measure", "proposed", "comparison", "criterion met"), rows)
 
@@ -184,14 +187,36 @@ def _no_compensation_fails(get: Lookup, m: CaseMap) -> Finding:
     fails = n.diverged or (tn is not None and any(tn[j] > FAILED_FRACTION * amp[j] for j in range(2)))
     accurate = tp is not None and all(tp[j] < ACCURATE_FRACTION * amp[j] for j in range(2))
     rows = [
-        ("theta/psi RMS after the transient (rad)", pair(tp), pair(tn)),
+        ("theta/psi RMS after the transient (rad)", num(p, pair(tp)), num(n, pair(tn))),
         ("criterion", f"accurate (< {ACCURATE_FRACTION:.0%} amplitude): {'yes' if accurate else 'no'}",
          f"fails (> {FAILED_FRACTION:.0%} amplitude): {'yes' if fails else 'no'}"),
     ]
-    summary = (f"without: {pair(tn)} rad, proposed: {pair(tp)} rad RMS after the transient")
+    summary = (f"without: {num(n, pair(tn) + ' rad')}, proposed: {num(p, pair(tp) + ' rad')} RMS "
+               "after the transient")
     return Finding(tally([fails, accurate]), summary,
                    ("measure", "proposed", "without fault compensation"), rows)
 
+
+def _observer(m: CaseMap) -> tuple[str, ...]:
+    return m.observer
+
+
+def _sweeps(m: CaseMap) -> tuple[str, ...]:
+    return m.r2_sweep + m.r1_sweep
+
+
+def _b_pair(m: CaseMap) -> tuple[str, ...]:
+    return m.b_pair
+
+
+def _c_pair(m: CaseMap) -> tuple[str, ...]:
+    return m.c_pair
+
+
+#: The networks of the observer claims (W^T S of (26) in the observer (23),
+#: learnt by (34)-(35)) and of the controller claims: the proposed controller's
+#: W3^T S3 (51)-(53), the comparison's DeltaA_hat = W^T S (66).
+_OBS, _BOTH, _CTRL = ("observer",), ("controller", "observer"), ("controller",)
 
 CLAIMS = (
     Claim("observer_accurate",
@@ -199,21 +224,21 @@ CLAIMS = (
           f"per setting of the observer cases (IV: Cases 1-3; V: Cases 4-6): e1 and e2 RMS before "
           f"Tf below {ACCURATE_FRACTION:.0%} of the amplitude. Holds: every setting; in part: some; "
           "does not hold: none.",
-          _observer_accurate,
+          _observer_accurate, needs=_observer, networks=_OBS,
           text_v="The observer accurately estimates the states before the fault (Figs. 9-11 (a), (b))."),
     Claim("observer_recovers",
           "After the fault the observer deviates briefly, then quickly re-establishes accurate "
           "estimation (Figs. 3-5 (a), (b)).",
           f"per setting: |e1|, |e2| back within {ACCURATE_FRACTION:.0%} of the amplitude, to the "
           f"end of the run, less than {QUICK_S:g} s after Tf. All / some / none.",
-          _observer_recovers,
+          _observer_recovers, needs=_observer, networks=_OBS,
           text_v="After the fault the observer deviates briefly, then quickly restores accurate "
                  "estimation (Figs. 9-11 (a), (b))."),
     Claim("lambda_estimate",
           "lambda_hat estimates the fault quickly and precisely (Figs. 3(c), 4(c), 5(c)-(d)).",
           f"per setting: lambda_settle_time below {QUICK_S:g} s and |lambda_hat_final - lambda| "
           f"below {PRECISE_FRACTION:.0%} of lambda. All / some / none.",
-          _lambda_estimate,
+          _lambda_estimate, needs=_observer, networks=_OBS,
           text_v="lambda_hat identifies the fault rapidly and precisely (Figs. 9(c), 10(c), 11(c)-(d))."),
     Claim("r2_sweep",
           "With r1 fixed, raising r2 first improves, then degrades the observer (Case 1, Fig. 3).",
@@ -221,21 +246,23 @@ CLAIMS = (
           f"time; e1, e2 RMS after the transient relative to the amplitude; lambda_hat settle "
           f"time) the middle r2 is at least {MARGIN:.0%} better than both neighbours. All four: "
           "holds; some: in part; none: does not hold.",
-          _r2_sweep,
+          _r2_sweep, needs=_sweeps, networks=_OBS,
           text_v="With r1 fixed, raising r2 first improves, then degrades the observer (Case 4, Fig. 9)."),
     Claim("r1_sweep",
           "With r2 fixed, raising r1 first improves, then degrades the observer (Case 2, Fig. 4).",
           "as for r2, over the r1 settings (IV: Case 2; V: Case 5).", _r1_sweep,
+          needs=_sweeps, networks=_OBS,
           text_v="With r2 fixed, raising r1 first improves, then degrades the observer (Case 5, Fig. 10)."),
     Claim("best_setting", "r1 = 0.8, r2 = 0.01 gives the best observer (Figs. 3, 4).",
           f"on each of the four measures the named setting is at least {MARGIN:.0%} better than "
           "every other setting of the two sweeps. All / some / none.", _best_setting,
+          needs=_sweeps, networks=_OBS,
           text_v="r1 = 0.15, r2 = 1e-4 gives the best observer (Figs. 9, 10)."),
     Claim("proposed_better",
           "The proposed controller tracks better than the comparison controller (Fig. 6(a)-(d)).",
           f"theta and psi tracking RMS before and after Tf (4 numbers): proposed at least "
           f"{MARGIN:.0%} lower. All four: holds; some: in part; none: does not hold.",
-          _proposed_better,
+          _proposed_better, needs=_b_pair, networks=_BOTH,
           text_v="The proposed controller gives improved tracking over the comparison controller "
                  "(Fig. 12)."),
     Claim("comparison_overshoot",
@@ -244,24 +271,28 @@ CLAIMS = (
           f"overshoot (peak |u| > {OVERSHOOT_RATIO:g} x the proposed's, or more excursions beyond "
           f"{RAIL_V:g} V) and instability (diverged, or command RMS after the transient > "
           f"{UNSTABLE_U_RATIO:g} x the proposed's). Both: holds; one: in part; neither: does not hold.",
-          _comparison_overshoot, sections=("IV",)),
+          _comparison_overshoot, sections=("IV",), needs=_b_pair, networks=_BOTH),
     Claim("no_compensation_fails",
           "Without fault compensation tracking fails after the fault, while the proposed "
           "controller keeps tracking accurately (Fig. 7).",
           f"after the transient: tracking RMS without compensation above {FAILED_FRACTION:.0%} of the "
           f"amplitude on a channel (or diverged), and the proposed's below {ACCURATE_FRACTION:.0%} "
           "on both. Both: holds; one: in part; neither: does not hold.",
-          _no_compensation_fails,
+          _no_compensation_fails, needs=_c_pair, networks=_CTRL,
           text_v="Without fault compensation tracking fails after the fault, while the proposed "
                  "controller keeps tracking well (Fig. 13)."),
 )
 
 
-def audit(get: Lookup, case_map: CaseMap) -> dict[str, Finding]:
-    """Every claim of ``case_map``'s section, judged on one run set."""
+def audit(get: Lookup, case_map: CaseMap,
+          available: Callable[[str], bool] | None = None) -> dict[str, Finding]:
+    """Every claim of ``case_map``'s section, judged on one run set; with
+    ``available``, only the claims whose cases it says the set ran."""
     out: dict[str, Finding] = {}
     for claim in CLAIMS:
         if case_map.section not in claim.sections:
+            continue
+        if available is not None and not all(available(c) for c in claim.needs(case_map)):
             continue
         finding = claim.evaluate(get, case_map)
         finding.claim, finding.section = claim, case_map.section

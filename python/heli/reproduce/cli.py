@@ -16,6 +16,14 @@ def _verdict_lines(outcome) -> list[str]:
     return [f"  {k:<{width}}  {f.verdict:<14} {f.summary}" for k, f in main.items()]
 
 
+def _design_lines(outcome) -> list[str]:
+    from .design_report import design_column
+
+    width = max(len(k) for k in outcome.design_space)
+    return [f"  {k:<{width}}  {design_column(outcome, k).replace('**', '')}"
+            for k in outcome.design_space]
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     if args.figure:
@@ -36,8 +44,16 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
           f"{len(outcome.figures)} figure files, report {outcome.out / 'REPORT.md'}")
     print("verdicts (Section IV, main run set):")
     print("\n".join(_verdict_lines(outcome)))
-    conv = "pass" if all(r.passed for r in outcome.convergence) else "FAIL (see REPORT.md)"
-    print(f"half-step check: {conv}")
+    if outcome.design_space:
+        print("design space of the unstated options:")
+        print("\n".join(_design_lines(outcome)))
+    from .convergence import EXCLUDED
+    from .rules import MIN_ORDER
+
+    judged = [r for r in outcome.convergence if r.status not in EXCLUDED]
+    low = sum(not r.passed for r in judged)
+    conv = "pass" if not low else f"FAIL: {low} of {len(judged)} below {MIN_ORDER:g} (see REPORT.md)"
+    print(f"order check (dt x 2, x 1, x 1/2): {conv}")
     print(summary_line(outcome))
     wall = time.perf_counter() - start
     target = "within" if wall <= TARGET_S else "OVER"
@@ -54,7 +70,7 @@ def register(sub) -> None:
         "reproduce", help="run every case of the paper: figures, metrics, claims audit",
         description="Run every simulation case of the paper (Section IV; Section V's settings as "
                     "simulations; hardware-faithful variants; other readings of the open "
-                    "choices; a half-step check) and write figures, metrics.csv/.md, run.toml "
+                    "choices; a design space of the unstated options; an order check) and write figures, metrics.csv/.md, run.toml "
                     "and the claims audit REPORT.md into --out (docs/reproduce.md).")
     s.add_argument("--out", default="heli-results", help="output directory (default ./heli-results)")
     s.add_argument("--quick", action="store_true",

@@ -1,14 +1,24 @@
-"""The half-step check: the cases of :data:`.cases.CONVERGENCE_CASES` at
-``simulation.dt`` and at ``dt / 2``, metric by metric, with the relative
-difference and the pass rule of :mod:`.rules`."""
+"""The order check: each case of :data:`.cases.CONVERGENCE_CASES` at the steps
+of :data:`.cases.ORDER_STEPS` (2e-4, 1e-4, 5e-5 s), metric by metric, and the
+observed order p = log2(|m(2e-4) - m(1e-4)| / |m(1e-4) - m(5e-5)|). RK4 is
+fourth order; :data:`.rules.MIN_ORDER` is the least p accepted of a metric
+that is not set by a spike or by the step grid (those are shown, excluded)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from .rules import CONVERGENCE_FLOOR, CONVERGENCE_TOL
+from .audit import Entry, fmt
+from .cases import CONVERGENCE_CASES, HALF_STEP, ORDER_STEPS, dt_label
+from .rules import MIN_ORDER, ROUND_OFF, ROUND_OFF_ABS, SPIKE_RATIO
+from .tables import markdown_table
 
-__all__ = ["COMPARED", "Comparison", "compare"]
+if TYPE_CHECKING:
+    from .pipeline import Outcome
+
+__all__ = ["COMPARED", "OrderRow", "compare", "order_rows", "convergence_section", "EXCLUDED"]
 
 #: (metric, component names, unit of each component)
 COMPARED: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = (
@@ -22,17 +32,34 @@ COMPARED: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = (
     ("peak_u", ("u1", "u2"), ("V", "V")),
     ("peak_u_applied", ("u1", "u2"), ("V", "V")),
 )
+#: The RMS metrics also recomputed on the recorded samples (Measures.grid_rms).
+_GRID = ("tracking_rms_pre", "tracking_rms_post", "observer_rms_pre", "observer_rms_post")
+GRID_SUFFIX = " (record grid)"
+#: Statuses that leave a metric out of the rule, and why (the report prints these).
+EXCLUDED = {
+    "spike": "set by a spike: the peak over every step lies above the peak on the recorded "
+             f"samples by more than {SPIKE_RATIO - 1:.0%}, so it is a spike narrower than the "
+             "record interval, resolved only by the step itself (an observed order says nothing "
+             "about the integration elsewhere)",
+    "step grid": "a crossing time read on the step grid (the last step outside the band, plus "
+                 "one step): its resolution is the step, so it changes by whole steps",
+}
+_PASS = {"order", "exact", "round-off", "undefined", *EXCLUDED}
 
 
 @dataclass(frozen=True)
-class Comparison:
+class OrderRow:
     case: str
     metric: str
     unit: str
-    at_dt: float | None
-    at_half: float | None
-    relative: float | None
-    passed: bool
+    values: tuple  # at 2 dt, dt, dt / 2 (None: not defined)
+    order: float | None
+    status: str    # "order", "low order", "exact", "round-off", "undefined", "diverged", or EXCLUDED
+    note: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return self.status in _PASS
 
 
 def _components(value, n: int) -> list:
@@ -41,18 +68,116 @@ def _components(value, n: int) -> list:
     return [value] * n if n == 1 else [None] * n
 
 
-def compare(case: str, coarse: dict, fine: dict) -> list[Comparison]:
-    """One row per metric component: ``coarse`` at dt, ``fine`` at dt / 2."""
-    rows = []
-    for name, parts, units in COMPARED:
-        a, b = _components(coarse.get(name), len(parts)), _components(fine.get(name), len(parts))
-        for part, unit, x, y in zip(parts, units, a, b):
-            label = f"{name}[{part}]" if part else name
-            if x is None or y is None:
-                rows.append(Comparison(case, label, unit, x, y, None, x is None and y is None))
+def _order(a: float, b: float, c: float) -> tuple[float | None, str]:
+    d1, d2 = abs(a - b), abs(b - c)
+    if d1 == 0 and d2 == 0:
+        return None, "exact"
+    if max(d1, d2) <= max(ROUND_OFF * max(abs(a), abs(b), abs(c)), ROUND_OFF_ABS):
+        return None, "round-off"
+    p = math.inf if d2 == 0 else (-math.inf if d1 == 0 else math.log2(d1 / d2))
+    return p, "order" if p >= MIN_ORDER else "low order"
+
+
+def _spike(runs: list[Entry], name: str, j: int) -> str:
+    """The spike note of a peak metric, "" if its peak is on the recorded samples."""
+    worst = max(runs, key=lambda e: e.metrics["peak_u"][j] / max(e.measures.peak_u_recorded[j], 1e-300))
+    step, grid = worst.metrics["peak_u"][j], worst.measures.peak_u_recorded[j]
+    if step <= SPIKE_RATIO * grid:
+        return ""
+    dt = worst.scenario.simulation.dt
+    return (f"at dt = {dt:g} s the peak over every step is {fmt(step)} V, on the recorded samples "
+            f"{fmt(grid)} V (there at t = {worst.measures.t_peak_u[j]:.3f} s, Tf = "
+            f"{worst.scenario.fault.Tf:g} s)")
+
+
+def compare(case: str, runs: list[Entry]) -> list[OrderRow]:
+    """One row per metric component, then the RMS metrics on the record grid;
+    ``runs`` at 2 dt, dt, dt / 2."""
+    if any(e.diverged for e in runs):
+        why = "; ".join(f"dt = {e.scenario.simulation.dt:g} s: {e.divergence}" for e in runs if e.diverged)
+        return [OrderRow(case, "every metric", "", (None,) * 3, None, "diverged", why)]
+    rows: list[OrderRow] = []
+    for grid in (False, True):
+        for name, parts, units in COMPARED:
+            if grid and name not in _GRID:
                 continue
-            diff = abs(y - x)
-            rel = diff / abs(y) if y != 0 else (0.0 if diff == 0 else float("inf"))
-            passed = diff <= CONVERGENCE_TOL * abs(y) or diff <= CONVERGENCE_FLOOR[unit]
-            rows.append(Comparison(case, label, unit, x, y, rel, passed))
+            got = [e.measures.grid_rms.get(name) if grid else e.metrics.get(name) for e in runs]
+            for j, (part, unit) in enumerate(zip(parts, units)):
+                label = (f"{name}[{part}]" if part else name) + (GRID_SUFFIX if grid else "")
+                v = tuple(_components(g, len(parts))[j] for g in got)
+                if all(x is None for x in v):
+                    rows.append(OrderRow(case, label, unit, v, None, "undefined"))
+                    continue
+                if any(x is None for x in v):
+                    rows.append(OrderRow(case, label, unit, v, None, "low order", "defined at some steps only"))
+                    continue
+                p, status = _order(*v)
+                note = ""
+                if name.startswith("peak_u") and (note := _spike(runs, name, j)):
+                    status = "spike"
+                elif name == "lambda_settle_time":
+                    status = "step grid"
+                    steps = [abs(v[k] - v[k + 1]) / runs[k + 1].scenario.simulation.dt for k in range(2)]
+                    note = "changes by " + ", then ".join(f"{s:.3g}" for s in steps) + " steps"
+                rows.append(OrderRow(case, label, unit, v, p, status, note))
+    return _diagnose(rows)
+
+
+def _diagnose(rows: list[OrderRow]) -> list[OrderRow]:
+    """A low order of a core RMS metric, set beside the same RMS on the record grid."""
+    grid = {(r.case, r.metric[: -len(GRID_SUFFIX)]): r for r in rows if r.metric.endswith(GRID_SUFFIX)}
+    out = []
+    for r in rows:
+        g = grid.get((r.case, r.metric))
+        if r.status == "low order" and g is not None:
+            where = "p = " + ("n/a" if g.order is None else f"{g.order:.2f}") + f" ({g.status})"
+            note = (f"the core's mean over every step (first order in dt at its ends); on the "
+                    f"record grid {where}" if g.passed else f"on the record grid too: {where}")
+            r = OrderRow(r.case, r.metric, r.unit, r.values, r.order, r.status, note)
+        out.append(r)
+    return out
+
+
+def order_rows(entry) -> list[OrderRow]:
+    """Every row of the check; ``entry(set, case)`` gives an :class:`Entry`."""
+    rows = []
+    for case in CONVERGENCE_CASES:
+        dt = entry("main", case).scenario.simulation.dt
+        rows += compare(case, [entry(HALF_STEP.name, dt_label(case, dt * f)) for f in ORDER_STEPS])
     return rows
+
+
+def _p(r: OrderRow) -> str:
+    if r.order is None:
+        return "n/a"
+    return "inf" if math.isinf(r.order) else f"{r.order:.2f}"
+
+
+def convergence_section(o: Outcome) -> list[str]:
+    """REPORT.md's section on the order check, as lines."""
+    rows = o.convergence
+    judged = [r for r in rows if r.status not in EXCLUDED]
+    low = [r for r in judged if not r.passed]
+    # A record-grid row whose core twin is listed is in that row's note.
+    listed = {(r.case, r.metric + GRID_SUFFIX) for r in low}
+    shown_low = [r for r in low if (r.case, r.metric) not in listed]
+    dts = ", ".join(f"{f:g} dt" for f in ORDER_STEPS)
+    lines = [f"Rule: each metric of {', '.join(CONVERGENCE_CASES)} at {dts} (dt = `simulation.dt`, "
+             "the same horizon), observed order p = log2(|m(2 dt) - m(dt)| / |m(dt) - m(dt / 2)|), "
+             f"at least {MIN_ORDER:g} (RK4 is fourth order). Differences below {ROUND_OFF:g} of the "
+             f"value, or below {ROUND_OFF_ABS:g} in its unit, are round-off and count as converged. "
+             "Excluded, with the reason:", "",
+             *(f"- {k}: {v}." for k, v in EXCLUDED.items()), "",
+             "Rows marked (record grid) recompute an RMS metric on the recorded samples, the same "
+             "instants at every step, to tell the integration from the core's per-step sum.", "",
+             f"Result: **{'PASS' if not low else 'FAIL'}**: {len(judged) - len(low)} of {len(judged)} "
+             f"judged numbers meet the rule; {len(rows) - len(judged)} excluded.", ""]
+    if low:
+        lines.append(f"Observed order below {MIN_ORDER:g} (or not defined at every step):")
+        lines += [f"- {r.case} {r.metric}: p = {_p(r)}" + (f"; {r.note}" if r.note else "") for r in shown_low]
+        lines.append("")
+    lines += markdown_table(
+        ("case", "metric", "at 2 dt", "at dt", "at dt / 2", "p", "status", "note"),
+        [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), *(fmt(v, 6) for v in r.values), _p(r),
+          r.status if r.passed else f"**{r.status}**", r.note) for r in rows])
+    return lines

@@ -7,7 +7,7 @@ Each is computed for diverged runs too, on the trajectory up to divergence."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -53,6 +53,12 @@ class Measures:
     t_peak_u: list[float]
     t_end: float
     diverged: bool
+    #: The core's RMS metrics (tracking_rms_pre/post, observer_rms_pre/post)
+    #: recomputed on the recorded samples, the same instants (every
+    #: record_dt) whatever dt: the core sums every integration step, a
+    #: rectangle rule whose error is first order in dt; these are not. None
+    #: for a diverged run.
+    grid_rms: dict[str, list[float] | None] = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -102,6 +108,11 @@ def measure(result: Result) -> Measures:
     settled = t >= tf + QUICK_S
     e = result.observer_error[:, :2]
     ok = not result.diverged
+    pre = t <= tf
+    grid = {f"{name}_{phase}": (_rms(signal[mask]) if ok else None)
+            for name, signal in (("tracking_rms", result.tracking_error),
+                                 ("observer_rms", result.observer_error))
+            for phase, mask in (("pre", pre), ("post", after))}
     return Measures(
         recovery_time=recovery_time(result),
         observer_peak_post=([float(v) for v in np.abs(e[after]).max(axis=0)]
@@ -114,4 +125,5 @@ def measure(result: Result) -> Measures:
         t_peak_u=[float(t[k]) for k in np.argmax(np.abs(result.u), axis=0)],
         t_end=float(t[-1]),
         diverged=result.diverged,
+        grid_rms=grid,
     )

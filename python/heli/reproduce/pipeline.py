@@ -15,8 +15,9 @@ from .. import __version__
 from ..result import Result
 from .audit import SECTION_IV_MAP, SECTION_V_MAP, Entry, Finding
 from .claims import audit
-from .cases import CONVERGENCE_CASES, HALF_STEP, Plan, plan
-from .convergence import Comparison, compare
+from .cases import Plan, Variant, plan
+from .convergence import OrderRow, order_rows
+from .design import ClaimSpace, judge, summarise
 from .figures import FIGURES, FigureSpec, draw
 from .measures import Measures, measure
 from .runfile import RunFile, load_runfile, write_runfile
@@ -25,7 +26,7 @@ from .runner import progress, run_all
 __all__ = ["Store", "Outcome", "reproduce", "regenerate_figure", "figure_inputs", "FILES"]
 
 #: Files every run writes besides the figures.
-FILES = ("REPORT.md", "metrics.csv", "metrics.md", "run.toml")
+FILES = ("REPORT.md", "metrics.csv", "metrics.md", "networks.md", "run.toml")
 
 
 @dataclass
@@ -55,8 +56,11 @@ class Outcome:
     store: Store
     findings: dict[str, dict[str, Finding]]       # Section IV: set -> claim -> finding
     findings_v: dict[str, Finding]                 # Section V settings, simulated
-    convergence: list[Comparison]
+    convergence: list[OrderRow]
     figures: list[Path]
+    design: dict[str, dict[str, Finding]] = field(default_factory=dict)  # point -> claim -> finding
+    design_space: dict[str, ClaimSpace] = field(default_factory=dict)    # claim -> over the points
+    design_variants: list[Variant] = field(default_factory=list)
     wall_s: float = 0.0
     cpu_s: float = 0.0
     phases: dict[str, float] = field(default_factory=dict)
@@ -81,6 +85,8 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
               workers: int | None = None, show_progress: bool | None = None,
               command: str = "heli reproduce") -> Outcome:
     """Run every case and variant and write every output into ``out``."""
+    from .design_report import draw_design_figure
+    from .inert import write_networks
     from .report import write_report
     from .tables import row_of, write_csv, write_markdown
 
@@ -131,9 +137,9 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
                 for name, v in p.sets.items() if v.kind in ("baseline", "hardware", "reading")
                 and name != "section_v"}
     findings_v = audit(store.lookup("section_v"), SECTION_V_MAP)
-    convergence = [row for case in CONVERGENCE_CASES
-                   for row in compare(case, store.entry("main", case).metrics,
-                                      store.entry(HALF_STEP.name, case).metrics)]
+    convergence = order_rows(store.entry)
+    variants = [v for v in p.sets.values() if v.kind == "design"]
+    design = judge(store.lookup, lambda s, c: (s, c) in p.index, variants)
 
     rows = [row_of(rid, run.members, store.metrics[rid], run.scenario.simulation.t_end,
                    store.seconds[rid]) for rid, run in p.runs.items()]
@@ -141,7 +147,11 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
     write_markdown(out / "metrics.md", rows, "Metrics of every run of `heli reproduce`")
     write_runfile(out / "run.toml", _runfile(p, command))
 
-    outcome = Outcome(out, store, findings, findings_v, convergence, paths, phases=phases)
+    outcome = Outcome(out, store, findings, findings_v, convergence, paths, design,
+                      summarise(design, variants) if variants else {}, variants, phases=phases)
+    if variants:
+        outcome.figures += draw_design_figure(outcome, out)
+    write_networks(out / "networks.md", outcome)
     outcome.wall_s = time.perf_counter() - start
     outcome.cpu_s = time.process_time() - cpu0
     write_report(out / "REPORT.md", outcome)

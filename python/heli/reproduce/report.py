@@ -1,5 +1,5 @@
-"""REPORT.md: the claims audit, written only from the findings, the half-step
-check and the timings of one ``heli reproduce`` run."""
+"""REPORT.md: the claims audit, written only from the findings, the design
+space, the order check and the timings of one ``heli reproduce`` run."""
 
 from __future__ import annotations
 
@@ -8,21 +8,25 @@ from typing import TYPE_CHECKING
 
 from .. import __version__
 from ..atomic import atomic_open
-from .audit import Finding, fmt
+from .audit import SECTION_IV_MAP, SECTION_V_MAP, CaseMap, Finding
 from .claims import CLAIMS
 from .cases import SHORT_AFTER_TF
+from .convergence import convergence_section
+from .design_report import FIGURE as DESIGN_FIGURE, design_column, design_section
 from .figures import FIGURES
+from .inert import claim_flags
 from .signals import signals_section
 from .tables import markdown_table
-from .rules import ACCURATE_FRACTION, CONVERGENCE_FLOOR, CONVERGENCE_TOL, THRESHOLDS
+from .rules import ACCURATE_FRACTION, THRESHOLDS
 
 if TYPE_CHECKING:
     from .pipeline import Outcome
 
 __all__ = ["write_report", "time_by_set", "TARGET_S"]
 
-#: The issue's target for the whole command on this 2-core machine.
-TARGET_S = 120.0
+#: The target for the whole command on this 2-core machine (issue "A claims
+#: audit you can trust": within 4 minutes, with the design space).
+TARGET_S = 240.0
 
 
 def _amplitude(o: Outcome, fraction: float = 1.0) -> str:
@@ -49,6 +53,11 @@ def _horizons(o: Outcome, set_name: str) -> str:
     return " / ".join(f"{t:g}" for t in ends) + " s"
 
 
+def _inert(o: Outcome, set_name: str, claim_id: str, case_map: CaseMap = SECTION_IV_MAP) -> str:
+    claim = next(c for c in CLAIMS if c.id == claim_id)
+    return claim_flags(o.store.lookup(set_name), case_map, claim) or "none"
+
+
 def _verdicts(o: Outcome) -> list[str]:
     main = o.findings["main"]
     hardware, readings = _sets(o, "hardware"), _sets(o, "reading")
@@ -61,9 +70,11 @@ def _verdicts(o: Outcome) -> list[str]:
             note = f" (short horizon: {o.findings['short'][claim.id].verdict})"
         rows.append((k + 1, claim.text, f"**{f.verdict}**{note}", f.summary,
                      _flips(o, claim.id, hardware, "main"),
-                     _flips(o, claim.id, readings, "short" if short else "main")))
+                     _flips(o, claim.id, readings, "short" if short else "main"),
+                     design_column(o, claim.id), _inert(o, "main", claim.id)))
     return markdown_table(("#", "claim (Section IV)", "verdict", "measured",
-                           "changed by a hardware variant", "changed by another reading"), rows)
+                           "changed by a hardware variant", "changed by another reading",
+                           "design space", "inert networks (share < 1 %)"), rows)
 
 
 def _matrix(o: Outcome) -> list[str]:
@@ -84,68 +95,49 @@ def _claim_sections(o: Outcome, findings: dict[str, Finding], others: bool) -> l
     lines: list[str] = []
     for k, claim in enumerate(c for c in CLAIMS if c.id in findings):
         f = findings[claim.id]
+        set_name, case_map = ("main", SECTION_IV_MAP) if f.section == "IV" else ("section_v", SECTION_V_MAP)
+        inert = claim_flags(o.store.lookup(set_name), case_map, claim)
         lines += [f"### {k + 1}. {f.text}", "", f"Rule: {claim.rule}", "",
-                  f"Verdict: **{f.verdict}** ({f.summary}).", "", *markdown_table(f.headers, f.rows), ""]
+                  f"Verdict: **{f.verdict}** ({f.summary})."
+                  + (f" Inert: {inert}; the verdict says nothing about that network." if inert else ""),
+                  "", *markdown_table(f.headers, f.rows), ""]
         if claim.id == "comparison_overshoot":
             lines += _peak_caveat(o)
         if others:
-            rows = [(n, _horizons(o, n), o.findings[n][claim.id].verdict, o.findings[n][claim.id].summary)
-                    for n in o.findings if n != "main"]
+            rows = [(n, _horizons(o, n), o.findings[n][claim.id].verdict, o.findings[n][claim.id].summary,
+                     _inert(o, n, claim.id)) for n in o.findings if n != "main"]
             if rows:
                 lines += ["Under the other run sets:", "",
-                          *markdown_table(("run set", "horizon", "verdict", "measured"), rows), ""]
+                          *markdown_table(("run set", "horizon", "verdict", "measured",
+                                           "inert networks"), rows), ""]
     return lines
 
 
 def _peak_caveat(o: Outcome) -> list[str]:
-    """The half-step change of peak |u|, beside the rule that compares peaks."""
-    peaks = [r for r in o.convergence if r.metric.startswith("peak_u[") and r.relative is not None]
+    """How far the peak |u| moves with the step, beside the rule that compares peaks."""
+    peaks = [r for r in o.convergence if r.metric.startswith("peak_u[") and None not in r.values]
     if not peaks:
         return []
-    worst = max(peaks, key=lambda r: r.relative)
-    state = "within" if all(r.passed for r in peaks) else "outside"
-    return [f"Half-step check of peak |u|: up to {worst.relative:.1%} change when dt is halved "
-            f"({worst.case} {worst.metric}), {state} the {CONVERGENCE_TOL:.0%} rule; a peak "
-            "ratio closer to 1 than that is not resolved by this step.", ""]
-
-
-def _convergence(o: Outcome) -> list[str]:
-    rows = o.convergence
-    failed = [r for r in rows if not r.passed]
-    cases = sorted({r.case for r in rows})
-    verdict = "PASS" if not failed else "FAIL"
-    floors = ", ".join(f"{v:g} {u or '(no unit)'}" for u, v in CONVERGENCE_FLOOR.items())
-    lines = [f"Rule: each metric of {', '.join(cases)} at `simulation.dt` and at dt / 2 (same "
-             f"horizon) differs by at most {CONVERGENCE_TOL:.0%} relative to the dt / 2 value; a "
-             f"difference below the floor of its unit ({floors}) counts as none.", "",
-             f"Result: **{verdict}** ({len(rows) - len(failed)} of {len(rows)} compared numbers "
-             "within the rule).", ""]
-    if failed:
-        lines.append("Outside the rule:")
-        for r in failed:
-            e = o.store.entry("main", r.case)
-            extra = ""
-            if r.metric.startswith("peak_u"):
-                j = 0 if r.metric.endswith("u1]") else 1
-                extra = (f"; the recorded |u{j + 1}| peaks at t = {e.measures.t_peak_u[j]:.3f} s "
-                         f"(Tf = {e.scenario.fault.Tf:g} s)")
-            rel = "n/a" if r.relative is None else f"{r.relative:.2%}"
-            lines.append(f"- {r.case} {r.metric}: {fmt(r.at_dt, 6)} -> {fmt(r.at_half, 6)} {r.unit} "
-                         f"({rel}){extra}")
-        lines.append("")
-    lines += markdown_table(("case", "metric", "at dt", "at dt / 2", "relative difference", "pass"),
-                    [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), fmt(r.at_dt, 6),
-                      fmt(r.at_half, 6), "n/a" if r.relative is None else f"{r.relative:.2e}",
-                      "yes" if r.passed else "NO") for r in rows])
-    return lines
+    change = lambda r: abs(r.values[2] - r.values[1]) / abs(r.values[2])  # noqa: E731
+    worst = max(peaks, key=change)
+    spikes = sum(r.status == "spike" for r in peaks)
+    return [f"Order check of peak |u|: up to {change(worst):.1%} change from dt to dt / 2 "
+            f"({worst.case} {worst.metric}); {spikes} of {len(peaks)} peaks are set by a spike "
+            "narrower than the record interval. A peak ratio closer to 1 than that change is not "
+            "resolved by this step.", ""]
 
 
 def time_by_set(o: Outcome) -> list[tuple[str, int, str, str]]:
     """(run set, distinct runs, summed run seconds, share), largest first; a
     run shared by several sets counts under the first."""
     by_set: dict[str, list[float]] = {}
+    sets = o.store.plan.sets
+    design = sum(v.kind == "design" for v in sets.values())
     for rid, run in o.store.plan.runs.items():
-        by_set.setdefault(run.members[0][0], []).append(o.store.seconds[rid])
+        name = run.members[0][0]
+        if sets[name].kind == "design":  # the design points as one row
+            name = f"design_* ({design} points)"
+        by_set.setdefault(name, []).append(o.store.seconds[rid])
     total = sum(sum(v) for v in by_set.values()) or 1.0
     return sorted(((n, len(v), f"{sum(v):.1f}", f"{sum(v) / total:.0%}") for n, v in by_set.items()),
                   key=lambda r: -float(r[2]))
@@ -205,11 +197,13 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "Quanser's identified Aero 2, model = the paper's set, no wind) run as simulations. The "
         "same rules, with Section V's cases (Case 4: r2 sweep; Case 5: r1 sweep; named best "
         "r1 = 0.15, r2 = 1e-4). These are not the paper's hardware data.", "",
-        *markdown_table(("claim", "verdict", "measured"),
-                [(f.text, f.verdict, f.summary) for f in o.findings_v.values()]), "",
+        *markdown_table(("claim", "verdict", "measured", "inert networks (share < 1 %)"),
+                [(f.text, f.verdict, f.summary, _inert(o, "section_v", f.claim.id, SECTION_V_MAP))
+                 for f in o.findings_v.values()]), "",
         *_claim_sections(o, o.findings_v, False),
         "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",
-        "## Convergence: half the step", "", *_convergence(o), "",
+        "## Design space of the unstated options", "", *design_section(o), "",
+        "## Convergence: the order check", "", *convergence_section(o), "",
         "## Runs and time", "", *_timing(o), "",
         "## Regenerating a figure", "",
         "run.toml holds every run's complete scenario and, per figure, the runs it draws. To "
@@ -224,6 +218,10 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
           + (" (simulation of the experiment's settings)" if spec.run_set == "section_v" else "")
           for name, spec in FIGURES.items()),
         "- `metrics.csv`, `metrics.md`: every metric of every run",
+        "- `networks.md`: each RBF network's share and activation in every run of `main` and "
+        "`section_v`",
+        f"- `{DESIGN_FIGURE}.png`, `{DESIGN_FIGURE}.svg`: the design space, proposed / comparison "
+        "tracking RMS after Tf over the controller network's range x width",
         "- `run.toml`: every run's scenario, the package version, the runs of each figure",
         "- `REPORT.md`: this file", "",
     ]

@@ -9,7 +9,7 @@ from .measures import ACCURATE_FRACTION, MERGE_S, QUICK_S, RAIL_V
 __all__ = [
     "HOLDS", "PARTLY", "FAILS", "VERDICTS", "ACCURATE_FRACTION", "QUICK_S", "RAIL_V",
     "MERGE_S", "FAILED_FRACTION", "PRECISE_FRACTION", "MARGIN", "OVERSHOOT_RATIO",
-    "UNSTABLE_U_RATIO", "CONVERGENCE_TOL", "CONVERGENCE_FLOOR", "THRESHOLDS", "tally",
+    "UNSTABLE_U_RATIO", "MIN_ORDER", "ROUND_OFF", "ROUND_OFF_ABS", "SPIKE_RATIO", "THRESHOLDS", "tally",
 ]
 
 HOLDS, PARTLY, FAILS = "holds", "holds in part", "does not hold"
@@ -21,7 +21,7 @@ FAILED_FRACTION = 0.10
 #: "Precisely": |lambda_hat - lambda| at the end of the run within 1 % of lambda.
 PRECISE_FRACTION = 0.01
 #: "Better" / "best": at least 5 % lower than the other, on the same horizon.
-#: Far above the numerical error (see the half-step check), and small enough
+#: Far above the numerical error (see the order check), and small enough
 #: that a difference below it would not be visible in a figure.
 MARGIN = 0.05
 #: "Voltage overshoot" of the comparison controller: its peak |u| more than
@@ -32,10 +32,18 @@ OVERSHOOT_RATIO = 1.10
 #: transient its command RMS exceeds 1.5 times the proposed controller's on a
 #: channel (a sustained voltage oscillation the proposed controller lacks).
 UNSTABLE_U_RATIO = 1.5
-#: The half-step check passes when every compared metric changes by at most
-#: 1 % relative, differences below the floor of its unit counting as zero.
-CONVERGENCE_TOL = 0.01
-CONVERGENCE_FLOOR = {"rad": 1e-6, "rad/s": 1e-6, "s": 1e-3, "V": 1e-3, "": 1e-6}
+#: The order check: RK4 is fourth order; an observed order of at least 3.5
+#: (dt 2e-4, 1e-4, 5e-5 s) leaves half an order for a step that is not yet
+#: wholly in the asymptotic range.
+MIN_ORDER = 3.5
+#: Differences below this fraction of the value, or below ROUND_OFF_ABS in its
+#: unit (a few ulps of the state, whose angles and rates are ~0.3), are
+#: round-off, not a truncation error with an order.
+ROUND_OFF = 1e-10
+ROUND_OFF_ABS = 1e-15
+#: A peak over every step more than 1 % above the peak on the recorded samples
+#: is a spike narrower than the record interval ("set by a spike").
+SPIKE_RATIO = 1.01
 
 #: (name, value, meaning and reason) for the report.
 THRESHOLDS = (

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from .audit import case_label, fmt
+from ..result import describe_divergence
+from .audit import NO_NUMBER, case_label, fmt
 from .cases import SWEEP_CASE, SWEEP_LAM, SWEEP_TF, sweep_label
 from .tables import markdown_table
 
@@ -40,7 +41,7 @@ def _mrad(v: list | None) -> str:
 
 def _settle(m: dict, estimated: bool) -> str:
     if m.get("diverged"):
-        return "diverged"
+        return describe_divergence(m) or "diverged"
     if not estimated:
         return "not estimated"
     t = m.get("lambda_settle_time")
@@ -55,9 +56,13 @@ def _row(o: Outcome, set_name: str, case: str, form: str) -> list[str] | None:
     m, sc = e.metrics, e.scenario
     estimated = sc.controller.kind != "no_fault_compensation"
     peak = m.get("peak_u")
-    return [" = ".join(case_label(a) for a in e.aliases), form, " / ".join(f"{x:g}" for x in sc.fault.lam),
-            _settle(m, estimated), fmt(m.get("lambda_hat_final")), _mrad(m.get("tracking_rms_pre")),
-            _mrad(m.get("tracking_rms_post")), "n/a" if peak is None else " / ".join(f"{x:.0f}" for x in peak)]
+    head = [" = ".join(case_label(a) for a in e.aliases), form, " / ".join(f"{x:g}" for x in sc.fault.lam),
+            _settle(m, estimated)]
+    if e.diverged:  # its description, never its numbers
+        return head + [NO_NUMBER] * 4
+    return head + [fmt(m.get("lambda_hat_final")), _mrad(m.get("tracking_rms_pre")),
+                   _mrad(m.get("tracking_rms_post")),
+                   "n/a" if peak is None else " / ".join(f"{x:.0f}" for x in peak)]
 
 
 _HEADS = ("case", "signals", "lambda", f"lambda_hat settles ({SETTLE_BAND:.0%}), s after Tf",
@@ -116,6 +121,10 @@ def _sweep(o: Outcome) -> list[str]:
                     continue
                 m = o.store.entry(*key).metrics
                 cells["settle"].append(_settle(m, True))
+                if m.get("diverged"):  # its description, never its numbers
+                    cells["post"].append(_settle(m, True))
+                    cells["peak"].append(_settle(m, True))
+                    continue
                 post = m.get("tracking_rms_post")
                 cells["post"].append("n/a" if post is None else f"{1e3 * max(post):.3g}")
                 peak = m.get("peak_u")

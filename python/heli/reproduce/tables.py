@@ -9,6 +9,7 @@ import os
 from collections.abc import Iterable
 
 from ..atomic import atomic_open
+from ..result import describe_divergence
 
 __all__ = ["COLUMNS", "row_of", "write_csv", "write_markdown"]
 
@@ -19,7 +20,11 @@ COLUMNS: dict[str, tuple[str, ...]] = {
     "observer_rms_pre": ("e1", "e2", "e3", "e4"), "observer_rms_post": ("e1", "e2", "e3", "e4"),
     "lambda_settle_time": ("",), "lambda_hat_final": ("",),
     "peak_u": ("u1", "u2"), "peak_u_applied": ("u1", "u2"),
-    "diverged": ("",), "t_diverged": ("",),
+    "controller_network_share": ("pitch", "yaw"), "observer_network_share": ("pitch", "yaw"),
+    "controller_activation_peak": ("",), "controller_activation_mean": ("",),
+    "observer_activation_peak": ("",), "observer_activation_mean": ("",),
+    "diverged": ("",), "t_diverged": ("",), "diverged_reason": ("",), "diverged_value": ("",),
+    "diverged_bound": ("",), "t_last": ("",),
 }
 _LEAD = ("run", "set", "cases", "status", "t_end", "wall_s")
 
@@ -76,14 +81,23 @@ def markdown_table(headers, rows) -> list[str]:
             *("| " + " | ".join(esc(c) for c in r) + " |" for r in rows)]
 
 
+def _cells(r: dict, cols: list[str]) -> list[str]:
+    """A row's cells; a diverged run shows its divergence, never its numbers."""
+    if r.get("status") != "diverged":
+        return [_cell(r.get(c)) for c in cols]
+    what = describe_divergence({**r, "diverged": True}) or "diverged"
+    return [what if c == "status" else _cell(r.get(c)) if c in _LEAD else "-" for c in cols]
+
+
 def write_markdown(path: str | os.PathLike, rows: Iterable[dict], title: str) -> None:
     rows = list(rows)
     cols = _columns(rows)
     lines = [f"# {title}", "",
              "One row per distinct run (`cases`: every case it stands for in its set). Units: "
              "rad (tracking, e1, e2), rad/s (e3, e4), s (times), V (peaks); lambda is "
-             "dimensionless. `n/a`: not defined (not settled, or a diverged run). "
-             "Full precision in metrics.csv.", "",
-             *markdown_table(cols, ([_cell(r.get(c)) for c in cols] for r in rows))]
+             "dimensionless; network shares are fractions (`heli.networks`). `n/a`: not defined "
+             "(e.g. not settled). A diverged run shows where and why it diverged in `status`, and "
+             "no numbers. Full precision in metrics.csv.", "",
+             *markdown_table(cols, (_cells(r, cols) for r in rows))]
     with atomic_open(path, "w") as f:
         f.write("\n".join(lines) + "\n")
