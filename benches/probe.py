@@ -138,6 +138,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 DOUBLE = ROOT / "tests" / "quanser_double"
+sys.path.insert(0, str(ROOT / "tests"))
+from scenario_paths import get, leaves, near  # noqa: E402 - the fuzz test's, shared
 CATEGORIES = ("clean", "wrong-silent", "crash", "hang", "data lost")
 #: Tries per probe (full run); --quick runs about a tenth (at least 1-2).
 TRIES = {"config fuzz": 2240, "random TOML": 600, "corrupted result (.npz)": 200,
@@ -723,12 +725,6 @@ _SPECIAL = (0, 1, -1, 0.0, -0.0, 1e-12, -1e-12, 1e12, 1e308, -1e308, 5e-324, 10*
             10**30, 2**63, 2**64 + 1, 55, 256, 4, 50, 51, float("nan"), float("inf"), float("-inf"))
 
 
-def _leaves(d: dict, prefix: str = "") -> list[str]:
-    out = []
-    for k, v in d.items():
-        path = f"{prefix}{k}"
-        out += _leaves(v, path + ".") if isinstance(v, dict) else [path]
-    return out
 
 
 def _number(rng: random.Random):
@@ -766,25 +762,15 @@ def _value(rng: random.Random):
     return None
 
 
-def _near(value, factor: float):
-    if isinstance(value, bool) or not isinstance(value, (int, float, list)):
-        return value
-    if isinstance(value, list):
-        return [_near(v, factor) for v in value]
-    return value * factor if isinstance(value, float) else max(0, round(value * factor))
 
 
-def _get(d: dict, path: str):
-    for key in path.split("."):
-        d = d[key]
-    return d
 
 
 def gen_fuzz(rng: random.Random, n: int) -> list:
     import heli
 
     dicts = {p: heli.preset(p).with_(SHORT).to_dict() for p in PRESETS}
-    keys = sorted(set(_leaves(dicts[PRESETS[0]])) - {"simulation.max_steps"})
+    keys = sorted(set(leaves(dicts[PRESETS[0]])) - {"simulation.max_steps"})
     extra = ["observer.r3", "x.y", "observer", "simulation.envelope", "fault.lam[0]", "rbf", "",
              "plant.m.x", "Simulation.t_end"]
     out = []
@@ -796,7 +782,7 @@ def gen_fuzz(rng: random.Random, n: int) -> list:
         overrides = {}
         for key in chosen:
             if key in keys and rng.random() < 0.5:
-                overrides[key] = _near(_get(dicts[preset], key), rng.choice([0.0, 0.1, 0.5, 2.0, 10.0, -1.0]))
+                overrides[key] = near(get(dicts[preset], key), rng.choice([0.0, 0.1, 0.5, 2.0, 10.0, -1.0]))
             else:
                 overrides[key] = _value(rng)
         out.append((preset, overrides))

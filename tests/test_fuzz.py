@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 import heli
 from heli.errors import ConfigError, HeliError
+from scenario_paths import get, leaves, near
 
 #: Presets the overrides start from: both controllers, no compensation, 55
 #: nodes sampled... and the measured form.
@@ -28,16 +29,8 @@ DEADLINE_MS = 10_000
 EXAMPLES = 300
 
 
-def _leaves(d: dict, prefix: str = "") -> list[str]:
-    out = []
-    for k, v in d.items():
-        path = f"{prefix}{k}"
-        out += _leaves(v, path + ".") if isinstance(v, dict) else [path]
-    return out
-
-
 #: Every key of a scenario but the budget itself (which the fuzz relies on).
-KEYS = sorted(set(_leaves(heli.preset("case_b_proposed").to_dict())) - {"simulation.max_steps"})
+KEYS = sorted(set(leaves(heli.preset("case_b_proposed").to_dict())) - {"simulation.max_steps"})
 _WORDS = ("truth", "zero", "innovation", "estimate", "grid", "diagonal", "explicit", "sampled",
           "continuous", "printed", "corrected", "lyapunov", "consistent", "observer", "regressor",
           "paper", "nominal", "command", "filter", "analytic", "proposed", "comparison", "", "../x")
@@ -69,21 +62,6 @@ def _check_run(scenario: heli.Scenario) -> None:
         assert all(v is None or math.isfinite(v) for v in values), (name, value)
 
 
-def _get(d: dict, path: str):
-    for key in path.split("."):
-        d = d[key]
-    return d
-
-
-def _near(value, factor: float):
-    """A plausible value: the current one scaled (numbers, lists of numbers)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, list)):
-        return value
-    if isinstance(value, list):
-        return [_near(v, factor) for v in value]
-    return type(value)(value * factor) if isinstance(value, float) else max(0, round(value * factor))
-
-
 @settings(max_examples=EXAMPLES, deadline=DEADLINE_MS, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(preset=st.sampled_from(PRESETS), data=st.data())
@@ -95,7 +73,7 @@ def test_random_overrides_give_a_clean_error_or_a_sane_run(preset, data) -> None
     for key in keys:
         # half the time a value near the current one (a run, often), else anything
         if data.draw(st.booleans()):
-            overrides[key] = _near(_get(plain, key), data.draw(st.sampled_from([0.0, 0.1, 0.5, 2.0, 10.0, -1.0])))
+            overrides[key] = near(get(plain, key), data.draw(st.sampled_from([0.0, 0.1, 0.5, 2.0, 10.0, -1.0])))
         else:
             overrides[key] = data.draw(VALUES)
     try:
