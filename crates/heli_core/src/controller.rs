@@ -36,6 +36,10 @@ pub struct Controller<const N: usize> {
     /// S(x_hat) of (26) and S(X) of (51): scratch, overwritten each evaluation.
     s_obs: SVector<f64, N>,
     s_ctrl: SVector<f64, N>,
+    /// Compute [`NetworkTerms`] (a maximum over each network's nodes and one
+    /// more control (55)): only for the samples the metrics see, not in every
+    /// RK4 stage.
+    diagnostics: bool,
 }
 
 /// What the controller is given at one instant.
@@ -50,7 +54,8 @@ pub struct Inputs {
 }
 
 /// The networks' terms at one evaluation, for the activity diagnostics of
-/// `docs/networks.md`. NaN where the controller has no such network.
+/// `docs/networks.md`. NaN where the controller has no such network, or
+/// where they were not asked for ([`Controller::set_diagnostics`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NetworkTerms {
     /// W^T S(x_hat) of (26), and x_hat2' of (23), the quantity it enters.
@@ -62,6 +67,20 @@ pub struct NetworkTerms {
     pub u_without_controller_net: Vec2,
     /// max_i S_i(X).
     pub controller_peak: f64,
+}
+
+impl NetworkTerms {
+    /// Not computed for this evaluation.
+    pub fn unmeasured() -> Self {
+        let nan2 = Vec2::repeat(f64::NAN);
+        Self {
+            observer_term: nan2,
+            observer_rate: nan2,
+            observer_peak: f64::NAN,
+            u_without_controller_net: nan2,
+            controller_peak: f64::NAN,
+        }
+    }
 }
 
 /// What an evaluation produces besides the derivative.
@@ -166,7 +185,14 @@ impl<const N: usize> Controller<N> {
             net_ctrl: Rbf::from_config(&sc.rbf.controller, sc.rbf.exp, "rbf.controller")?,
             s_obs: SVector::zeros(),
             s_ctrl: SVector::zeros(),
+            diagnostics: false,
         })
+    }
+
+    /// Whether the next evaluations fill [`ControlOutput::networks`] (NaN
+    /// otherwise).
+    pub fn set_diagnostics(&mut self, on: bool) {
+        self.diagnostics = on;
     }
 
     /// True when some signal comes from the true state.
@@ -485,17 +511,36 @@ impl<const N: usize> Controller<N> {
         let rate_free = self.alpha1_rate_free(&xd, c, inp, &ot, &vc, h_raw_dot);
         let (u, alpha1_dot, gamma) = self.control_with_alpha1(c, inp, &ot, &vc, gamma_base, rate_free, held);
         let observer_rate = self.state_rates(c, inp, &ot, &vc, &u, &gamma, h_raw_dot, dc);
-        let networks = NetworkTerms {
-            observer_term: ot.delta_a_hat,
-            observer_rate,
-            observer_peak: self.s_obs.max(),
-            u_without_controller_net: if net[0].is_nan() {
-                Vec2::repeat(f64::NAN)
-            } else {
-                self.ctrl.control(&ot.model.b_inv, &vc.z2, &(gamma - net), c.zeta_hat)
-            },
-            controller_peak: if net[0].is_nan() { f64::NAN } else { self.s_ctrl.max() },
+        let networks = if self.diagnostics {
+            self.network_terms(c, &ot, &vc, observer_rate, &gamma, &net)
+        } else {
+            NetworkTerms::unmeasured()
         };
         ControlOutput { u, z1: vc.z1, z2: vc.z2, alpha1: vc.alpha1, alpha1_dot, gamma, networks }
+    }
+
+    /// The networks' terms of this evaluation (`docs/networks.md`).
+    fn network_terms(
+        &self,
+        c: &ControllerState<N>,
+        ot: &ObserverTerms,
+        vc: &VirtualControl,
+        observer_rate: Vec2,
+        gamma: &Vec2,
+        net: &Vec2,
+    ) -> NetworkTerms {
+        let peak = |s: &SVector<f64, N>| s.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let has_net = !net[0].is_nan();
+        NetworkTerms {
+            observer_term: ot.delta_a_hat,
+            observer_rate,
+            observer_peak: peak(&self.s_obs),
+            u_without_controller_net: if has_net {
+                self.ctrl.control(&ot.model.b_inv, &vc.z2, &(gamma - net), c.zeta_hat)
+            } else {
+                Vec2::repeat(f64::NAN)
+            },
+            controller_peak: if has_net { peak(&self.s_ctrl) } else { f64::NAN },
+        }
     }
 }

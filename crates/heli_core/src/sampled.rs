@@ -84,6 +84,11 @@ impl<const N: usize> SampledController<N> {
         self.simulation.divergence(x, &self.reference.eval(t).xd, u)
     }
 
+    /// See [`Controller::set_diagnostics`].
+    pub fn set_diagnostics(&mut self, on: bool) {
+        self.controller.set_diagnostics(on);
+    }
+
     /// The scenario's sensor gain at t, (18): 1 up to Tf, `lam` after.
     pub fn fault_gain(&self, t: f64) -> Vec2 {
         self.fault.gain(t)

@@ -243,14 +243,21 @@ impl<const N: usize> Simulator<N> {
         let t = self.time();
         let world = self.world;
         let faulty = self.faulty_at(t);
+        // The networks' terms only where the metrics take them (the record grid).
+        let record = self.step_index % self.sim.steps_per_record() == 0;
         let (x, out, u_applied, y_f) = match &mut self.engine {
             Engine::Continuous { controller, state, rk } => {
+                controller.set_diagnostics(record);
                 let (out, u_applied, y_f) = closed_loop_rhs(&world, controller, faulty, t, state, rk.k1_mut());
+                controller.set_diagnostics(false);
                 (state.x, out, u_applied, y_f)
             }
             Engine::Sampled { controller, x, .. } => {
                 let y_f = world.inputs(faulty, x).y_f;
-                let Ok(out) = controller.step(t, &y_f, x) else {
+                controller.set_diagnostics(record);
+                let step = controller.step(t, &y_f, x);
+                controller.set_diagnostics(false);
+                let Ok(out) = step else {
                     let why = Divergence { reason: DivergenceReason::NonFinite, value: f64::NAN, bound: f64::NAN };
                     self.metrics.mark_diverged(t, why);
                     return None;
@@ -288,7 +295,6 @@ impl<const N: usize> Simulator<N> {
             return None;
         }
         let track = Vec2::new(s.x[0], s.x[1]) - s.x_d;
-        let record = self.step_index % self.sim.steps_per_record() == 0;
         self.metrics.add(t, record, &track, &(s.x - s.x_hat), s.lambda_hat, &s.u, &s.u_applied);
         if record {
             self.metrics.add_networks(&s.u, &out.networks);
