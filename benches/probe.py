@@ -242,31 +242,34 @@ def _check_result(r) -> tuple[str, str] | None:
     return None
 
 
+def _save_load(save, load, what: str):
+    """``load()`` after ``save()``, or the (outcome, detail) of the failure:
+    a save that fails is a crash, a saved file that does not load lost data."""
+    try:
+        save()
+    except Exception as e:  # noqa: BLE001
+        return None, ("crash", f"{what} cannot be saved: {type(e).__name__}: {e}")
+    try:
+        return load(), None
+    except Exception as e:  # noqa: BLE001
+        return None, ("data lost", f"{what}, once saved, does not load: {type(e).__name__}: {e}")
+
+
 def _roundtrip(s, r, tmp: Path) -> tuple[str, str] | None:
     import heli
 
     path = tmp / "s.toml"
-    try:
-        s.save(path)
-    except Exception as e:  # noqa: BLE001
-        return "crash", f"a valid scenario cannot be saved: {type(e).__name__}: {e}"
-    try:
-        back = heli.load_scenario(path)
-    except Exception as e:  # noqa: BLE001
-        return "data lost", f"a saved valid scenario does not load: {type(e).__name__}: {e}"
+    back, failed = _save_load(lambda: s.save(path), lambda: heli.load_scenario(path), "a valid scenario")
+    if failed:
+        return failed
     if not same(back.to_dict(), s.to_dict()):
         return "wrong-silent", "the scenario does not round-trip through its TOML file"
     if r is None:
         return None
     rp = tmp / "r.npz"
-    try:
-        r.save(rp)
-    except Exception as e:  # noqa: BLE001
-        return "crash", f"a result cannot be saved: {type(e).__name__}: {e}"
-    try:
-        rb = heli.load_result(rp)
-    except Exception as e:  # noqa: BLE001
-        return "data lost", f"a saved result does not load: {type(e).__name__}: {e}"
+    rb, failed = _save_load(lambda: r.save(rp), lambda: heli.load_result(rp), "a result")
+    if failed:
+        return failed
     for name in ("t", "x", "x_hat", "x_d", "u", "u_applied", "y_f", "lambda_hat", "zeta_hat"):
         if not same(getattr(rb, name), getattr(r, name)):
             return "wrong-silent", f"result {name} does not round-trip through .npz"
