@@ -47,3 +47,199 @@ impl Actuator {
         self.dead_zone.apply(&self.saturation.apply(u))
     }
 }
+
+/// Which linear piece of the saturation and of the dead zone (8) a command
+/// is on, per channel: -1 (clamped low / left of hl), 0 (linear / dead
+/// band), +1 (clamped high / right of hr). Inside one piece O(sat(u)) is
+/// affine in u, so a vector field evaluated with its pieces held fixed is
+/// smooth; `docs/model.md` ("Integration events") uses this to locate the
+/// instants at which the command crosses a corner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Branch {
+    pub sat: [i8; 2],
+    pub dz: [i8; 2],
+}
+
+impl Saturation {
+    #[inline]
+    fn branch(&self, v: f64, j: usize) -> i8 {
+        let l = self.limit[j];
+        match self.enabled {
+            true if v > l => 1,
+            true if v < -l => -1,
+            _ => 0,
+        }
+    }
+
+    #[inline]
+    fn on(&self, v: f64, j: usize, b: i8) -> f64 {
+        match b {
+            1 => self.limit[j],
+            -1 => -self.limit[j],
+            _ => v,
+        }
+    }
+
+    /// How far v lies inside piece b (negative: outside).
+    #[inline]
+    fn margin(&self, v: f64, j: usize, b: i8) -> f64 {
+        let l = self.limit[j];
+        match (self.enabled, b) {
+            (false, _) => f64::INFINITY,
+            (true, 1) => v - l,
+            (true, -1) => -l - v,
+            (true, _) => (v + l).min(l - v),
+        }
+    }
+}
+
+impl DeadZone {
+    #[inline]
+    fn branch(&self, v: f64, j: usize) -> i8 {
+        match self.enabled {
+            true if v >= self.hr[j] => 1,
+            true if v <= self.hl[j] => -1,
+            _ => 0,
+        }
+    }
+
+    /// (8) on piece b, whatever side of the corners v is on.
+    #[inline]
+    fn on(&self, v: f64, j: usize, b: i8) -> f64 {
+        match (self.enabled, b) {
+            (false, _) => v,
+            (true, 1) => self.br[j] * (v - self.hr[j]),
+            (true, -1) => self.bl[j] * (v - self.hl[j]),
+            (true, _) => 0.0,
+        }
+    }
+
+    #[inline]
+    fn margin(&self, v: f64, j: usize, b: i8) -> f64 {
+        match (self.enabled, b) {
+            (false, _) => f64::INFINITY,
+            (true, 1) => v - self.hr[j],
+            (true, -1) => self.hl[j] - v,
+            (true, _) => (v - self.hl[j]).min(self.hr[j] - v),
+        }
+    }
+}
+
+impl Actuator {
+    /// The pieces u is on.
+    #[inline]
+    pub fn branch(&self, u: &Vec2) -> Branch {
+        let mut b = Branch::default();
+        for j in 0..2 {
+            b.sat[j] = self.saturation.branch(u[j], j);
+            b.dz[j] = self.dead_zone.branch(self.saturation.on(u[j], j, b.sat[j]), j);
+        }
+        b
+    }
+
+    /// O(sat(u)) with the pieces held at b: equal to [`Actuator::apply`]
+    /// (bit for bit) when u is on b, its affine continuation otherwise.
+    #[inline]
+    pub fn apply_on(&self, u: &Vec2, b: &Branch) -> Vec2 {
+        Vec2::from_fn(|j, _| self.dead_zone.on(self.saturation.on(u[j], j, b.sat[j]), j, b.dz[j]))
+    }
+
+    /// How far u lies inside the pieces b, the least over both channels and
+    /// both maps (negative: u has left them).
+    #[inline]
+    pub fn margin(&self, u: &Vec2, b: &Branch) -> f64 {
+        (0..2)
+            .map(|j| {
+                let v = self.saturation.on(u[j], j, b.sat[j]);
+                self.saturation.margin(u[j], j, b.sat[j]).min(self.dead_zone.margin(v, j, b.dz[j]))
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Actuator calls one evaluation of the closed loop may make: the passes of
+/// the analytic alpha1' (at most 50, `controller.alpha1_iterations`), the
+/// observer's and the plant's.
+pub const TRACE_CAPACITY: usize = 64;
+
+/// How a [`Trace`] treats the actuator calls of an evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TraceMode {
+    /// Plain (8) and saturation, nothing kept (the sampled mode, the
+    /// real-time controller).
+    Off,
+    /// Plain, and each call's pieces kept in order.
+    Record,
+    /// Each call on the pieces kept by the last `Record`, in the same order;
+    /// the least margin and the pieces the calls would have taken are kept.
+    Replay,
+}
+
+/// The pieces of every actuator call of one closed-loop evaluation, so that
+/// the RK4 stages of a step (and the interpolated states of an event search)
+/// see one smooth vector field (`docs/model.md`, "Integration events").
+/// Interior mutability: the controller's evaluation takes `&self`.
+#[derive(Debug, Clone)]
+pub struct Trace {
+    mode: std::cell::Cell<TraceMode>,
+    next: std::cell::Cell<usize>,
+    held: [std::cell::Cell<Branch>; TRACE_CAPACITY],
+    seen: [std::cell::Cell<Branch>; TRACE_CAPACITY],
+    margin: std::cell::Cell<f64>,
+}
+
+impl Default for Trace {
+    fn default() -> Self {
+        Self {
+            mode: TraceMode::Off.into(),
+            next: 0.into(),
+            held: std::array::from_fn(|_| Branch::default().into()),
+            seen: std::array::from_fn(|_| Branch::default().into()),
+            margin: f64::INFINITY.into(),
+        }
+    }
+}
+
+impl Trace {
+    /// Start an evaluation in `mode`.
+    #[inline]
+    pub fn begin(&self, mode: TraceMode) {
+        self.mode.set(mode);
+        self.next.set(0);
+        self.margin.set(f64::INFINITY);
+    }
+
+    /// O(sat(u)) through `a`, as the mode says.
+    #[inline]
+    pub fn apply(&self, a: &Actuator, u: &Vec2) -> Vec2 {
+        let mode = self.mode.get();
+        let i = self.next.get();
+        if mode == TraceMode::Off || i >= TRACE_CAPACITY {
+            return a.apply(u);
+        }
+        self.next.set(i + 1);
+        let now = a.branch(u);
+        self.seen[i].set(now);
+        if mode == TraceMode::Record {
+            self.held[i].set(now);
+            return a.apply(u);
+        }
+        let held = self.held[i].get();
+        self.margin.set(self.margin.get().min(a.margin(u, &held)));
+        a.apply_on(u, &held)
+    }
+
+    /// The least margin of the last `Replay` (+inf if it crossed no corner's
+    /// side, negative once some command has left its piece).
+    #[inline]
+    pub fn margin(&self) -> f64 {
+        self.margin.get()
+    }
+
+    /// Hold from now on the pieces the last evaluation's calls were on.
+    pub fn adopt_seen(&self) {
+        for (h, s) in self.held.iter().zip(&self.seen) {
+            h.set(s.get());
+        }
+    }
+}

@@ -573,6 +573,17 @@ impl Default for Envelope {
     }
 }
 
+/// The continuous mode's integrator (`docs/model.md`, "Integration events").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Integrator {
+    /// Classical RK4 on the fixed step `dt`.
+    Rk4,
+    /// Dormand–Prince 5(4) with error control at `rtol`, `atol` (dt is its
+    /// first step); records from its dense output.
+    Dp5,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimulationConfig {
@@ -591,6 +602,19 @@ pub struct SimulationConfig {
     /// Largest number of RK4 steps of dt a run may take (t_end / dt): a
     /// budget, so that a mistyped t_end or dt is an error, not hours of work.
     pub max_steps: u64,
+    /// Continuous mode with RK4: end integration steps where the command
+    /// crosses a corner of the saturation or of the dead zone (8), so that
+    /// the integrator keeps its order (`docs/model.md`, "Integration
+    /// events"). `false` integrates across the corners. (With dp5 the error
+    /// control shortens the steps at a corner instead.)
+    pub corner_events: bool,
+    /// The continuous mode's integrator; the sampled mode's plant sub-steps
+    /// are always RK4 on dt.
+    pub integrator: Integrator,
+    /// `integrator = "dp5"`: relative and absolute tolerance of every state
+    /// component's local error (the largest scaled error must be <= 1).
+    pub rtol: f64,
+    pub atol: f64,
 }
 
 impl Default for SimulationConfig {
@@ -606,6 +630,10 @@ impl Default for SimulationConfig {
             command_limit: 1e6,
             envelope: Envelope::default(),
             max_steps: 100_000_000,
+            corner_events: true,
+            integrator: Integrator::Rk4,
+            rtol: 1e-6,
+            atol: 1e-9,
         }
     }
 }

@@ -9,7 +9,7 @@
 
 use nalgebra::{SVector, Vector4};
 
-use crate::actuator::Actuator;
+use crate::actuator::{Actuator, Trace};
 use crate::config::*;
 use crate::error::ConfigError;
 use crate::plant::PlantTerms;
@@ -40,6 +40,9 @@ pub struct Controller<const N: usize> {
     /// more control (55)): only for the samples the metrics see, not in every
     /// RK4 stage.
     diagnostics: bool,
+    /// The pieces of the actuator calls (the dead zone (8) and saturation) of
+    /// the last evaluation, held over an integration step by the simulator.
+    trace: Trace,
 }
 
 /// What the controller is given at one instant.
@@ -186,6 +189,7 @@ impl<const N: usize> Controller<N> {
             s_obs: SVector::zeros(),
             s_ctrl: SVector::zeros(),
             diagnostics: false,
+            trace: Trace::default(),
         })
     }
 
@@ -193,6 +197,18 @@ impl<const N: usize> Controller<N> {
     /// otherwise).
     pub fn set_diagnostics(&mut self, on: bool) {
         self.diagnostics = on;
+    }
+
+    /// What reaches the plant, O(sat(u)) with the true dead zone, through the
+    /// same [`Trace`] as the observer's calls.
+    #[inline]
+    pub fn plant_input(&self, u: &Vec2) -> Vec2 {
+        self.trace.apply(&self.actuator, u)
+    }
+
+    /// The actuator calls' pieces (`docs/model.md`, "Integration events").
+    pub fn trace(&self) -> &Trace {
+        &self.trace
     }
 
     /// True when some signal comes from the true state.
@@ -426,9 +442,9 @@ impl<const N: usize> Controller<N> {
     #[inline]
     fn observed_input(&self, u: &Vec2) -> Vec2 {
         match self.obs.dead_zone_signal {
-            DeadZoneSignal::Truth => self.actuator.apply(u),
+            DeadZoneSignal::Truth => self.trace.apply(&self.actuator, u),
             DeadZoneSignal::Command => *u,
-            DeadZoneSignal::Nominal => self.nominal_actuator.apply(u),
+            DeadZoneSignal::Nominal => self.trace.apply(&self.nominal_actuator, u),
         }
     }
 

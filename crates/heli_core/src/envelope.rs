@@ -23,6 +23,10 @@ pub enum DivergenceReason {
     YawError,
     /// |theta'| or |psi'| > `simulation.envelope.rate`.
     Rate,
+    /// The adaptive integrator's step fell below its floor (the value is the
+    /// step, the bound the floor): the solution is no longer smooth enough to
+    /// follow at `simulation.rtol`.
+    StepSize,
 }
 
 impl DivergenceReason {
@@ -36,6 +40,7 @@ impl DivergenceReason {
             Self::Pitch => "simulation.envelope.pitch",
             Self::YawError => "simulation.envelope.yaw_error",
             Self::Rate => "simulation.envelope.rate",
+            Self::StepSize => "simulation.rtol (step size)",
         }
     }
 }

@@ -16,12 +16,16 @@
 //!   (when a run has diverged).
 
 pub mod actuator;
+pub mod adaptive;
 pub mod config;
+pub mod continuous;
 pub mod control_law;
 pub mod controller;
+pub mod dp5;
 pub mod envelope;
 pub mod error;
 pub mod estimator;
+pub mod events;
 pub mod fastexp;
 pub mod measured_form;
 pub mod metrics;

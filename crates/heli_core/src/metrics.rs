@@ -184,6 +184,16 @@ impl MetricsAccumulator {
         self.t_last = t;
     }
 
+    /// Peaks of |u| and |u_applied| seen by the integrator between samples
+    /// (a step's first stage: the faulty one at Tf, the adaptive steps).
+    #[inline]
+    pub fn add_peaks(&mut self, peaks: &[Vec2; 2]) {
+        for j in 0..2 {
+            self.peak_u[j] = self.peak_u[j].max(peaks[0][j]);
+            self.peak_u_applied[j] = self.peak_u_applied[j].max(peaks[1][j]);
+        }
+    }
+
     /// The networks' terms at an instant of the record_dt grid (see
     /// [`Metrics::controller_network_share`]).
     #[inline]

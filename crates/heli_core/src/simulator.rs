@@ -3,8 +3,11 @@
 //! real-time controller with zero-order hold, plant by RK4 sub-steps).
 
 use crate::actuator::Actuator;
-use crate::config::{Fault, Mode, PlantParams, Reference, Scenario, SensorConfig, SimulationConfig};
+use crate::adaptive::{Adaptive, StepStats};
+use crate::config::{Fault, Integrator, Mode, PlantParams, Reference, Scenario, SensorConfig, SimulationConfig};
+use crate::continuous::Continuous;
 use crate::controller::{ControlOutput, Controller, Inputs};
+use crate::dp5::Tolerance;
 use crate::envelope::{Divergence, DivergenceReason};
 use crate::error::ConfigError;
 use crate::metrics::{Metrics, MetricsAccumulator};
@@ -12,6 +15,7 @@ use crate::ode::Rk4;
 use crate::sampled::SampledController;
 use crate::signals::NoiseSource;
 use crate::state::{ClosedLoopState, ControllerState};
+
 use crate::{Vec2, Vec4};
 
 /// Everything recorded at one instant.
@@ -71,21 +75,21 @@ impl Record<'_> {
 
 /// The environment the controller acts on.
 #[derive(Debug, Clone, Copy)]
-struct World {
-    plant: PlantParams,
-    actuator: Actuator,
-    fault: Fault,
-    sensor: SensorConfig,
+pub(crate) struct World {
+    pub(crate) plant: PlantParams,
+    pub(crate) actuator: Actuator,
+    pub(crate) fault: Fault,
+    pub(crate) sensor: SensorConfig,
     /// The sensor noise held over the current step.
-    noise: Vec2,
-    reference: Reference,
+    pub(crate) noise: Vec2,
+    pub(crate) reference: Reference,
 }
 
 impl World {
     /// What the controller is given with the fault on (`faulty`) or off: the
     /// measurement (18), its true rate `lam x2` and the true state.
     #[inline]
-    fn inputs(&self, faulty: bool, x: &Vec4) -> Inputs {
+    pub(crate) fn inputs(&self, faulty: bool, x: &Vec4) -> Inputs {
         let gain = self.fault.gain_in(faulty);
         Inputs {
             y_f: gain.component_mul(&self.sensor.read(x, &self.noise)),
@@ -96,7 +100,8 @@ impl World {
 }
 
 enum Engine<const N: usize> {
-    Continuous { controller: Controller<N>, state: ClosedLoopState<N>, rk: Rk4<ClosedLoopState<N>> },
+    Continuous(Box<Continuous<N>>),
+    Adaptive(Box<Adaptive<N>>),
     Sampled { controller: SampledController<N>, x: Vec4, rk: Rk4<Vec4>, substeps: u64 },
 }
 
@@ -113,37 +118,6 @@ pub struct Simulator<const N: usize> {
     /// The evaluation at the current instant, if already made.
     current: Option<Sample>,
     metrics: MetricsAccumulator,
-}
-
-/// The closed-loop derivative of the continuous mode with the fault on
-/// (`faulty`) or off; returns the control, the applied input and the
-/// measurement it used.
-#[inline]
-fn closed_loop_rhs<const N: usize>(
-    world: &World,
-    controller: &mut Controller<N>,
-    faulty: bool,
-    t: f64,
-    s: &ClosedLoopState<N>,
-    ds: &mut ClosedLoopState<N>,
-) -> (ControlOutput, Vec2, Vec2) {
-    let inputs = world.inputs(faulty, &s.x);
-    let out = controller.evaluate(t, &s.c, &inputs, &mut ds.c);
-    let u_applied = world.actuator.apply(&out.u);
-    ds.x = world.plant.derivative(&s.x, &u_applied);
-    (out, u_applied, inputs.y_f)
-}
-
-/// [`closed_loop_rhs`] as the ODE right-hand side of one RK4 step.
-#[inline]
-fn rhs<'a, const N: usize>(
-    world: &'a World,
-    controller: &'a mut Controller<N>,
-    faulty: bool,
-) -> impl FnMut(f64, &ClosedLoopState<N>, &mut ClosedLoopState<N>) + 'a {
-    move |t, y, dy| {
-        closed_loop_rhs(world, controller, faulty, t, y, dy);
-    }
 }
 
 impl<const N: usize> Simulator<N> {
@@ -164,8 +138,20 @@ impl<const N: usize> Simulator<N> {
                 let y0 = world.inputs(sc.fault.active(0.0), &x0).y_f;
                 let c = controller.initial_state(0.0, &y0, &x0);
                 let state = ClosedLoopState { x: x0, c };
-                let rk = Rk4::new(&state);
-                Engine::Continuous { controller, state, rk }
+                // Sensor noise redrawn every step makes the input jump at
+                // every step: the corners are then not located.
+                let quiet = sc.sensor.noise.iter().all(|&n| n == 0.0);
+                let sim = &sc.simulation;
+                match sim.integrator {
+                    Integrator::Rk4 => {
+                        let locate = sim.corner_events && quiet;
+                        Engine::Continuous(Box::new(Continuous::new(controller, state, locate)))
+                    }
+                    Integrator::Dp5 => {
+                        let tol = Tolerance { rtol: sim.rtol, atol: sim.atol };
+                        Engine::Adaptive(Box::new(Adaptive::new(controller, state, sim.dt, tol)))
+                    }
+                }
             }
             Mode::Sampled => Engine::Sampled {
                 controller: SampledController::new(sc)?,
@@ -178,7 +164,8 @@ impl<const N: usize> Simulator<N> {
         // The continuous mode's time event; the sampled controller reads the
         // fault at its sample instants, as the real-time loop does (t > Tf).
         let k = (sc.fault.tf / step).round();
-        let on_grid = sc.simulation.mode == Mode::Continuous && (k * step - sc.fault.tf).abs() <= 1e-9 * step;
+        let rk4 = sc.simulation.integrator == Integrator::Rk4;
+        let on_grid = sc.simulation.mode == Mode::Continuous && rk4 && (k * step - sc.fault.tf).abs() <= 1e-9 * step;
         let tf = if on_grid { k * step } else { sc.fault.tf };
         Ok(Self {
             world,
@@ -195,6 +182,25 @@ impl<const N: usize> Simulator<N> {
     /// The current time: `step_index * step`, not accumulated.
     pub fn time(&self) -> f64 {
         self.step_index as f64 * self.sim.step()
+    }
+
+    /// Corner crossings of the saturation and dead zone located so far
+    /// (continuous mode; `docs/model.md`, "Integration events").
+    pub fn corner_crossings(&self) -> u64 {
+        match &self.engine {
+            Engine::Continuous(e) => e.crossings,
+            Engine::Adaptive(e) => e.stats.crossings,
+            Engine::Sampled { .. } => 0,
+        }
+    }
+
+    /// The adaptive integrator's accepted and rejected steps and located
+    /// crossings (zeros for the fixed-step engines).
+    pub fn step_stats(&self) -> StepStats {
+        match &self.engine {
+            Engine::Adaptive(e) => e.stats,
+            _ => StepStats { crossings: self.corner_crossings(), ..StepStats::default() },
+        }
     }
 
     pub fn diverged(&self) -> bool {
@@ -218,7 +224,8 @@ impl<const N: usize> Simulator<N> {
     /// The plant state now.
     pub fn plant_state(&self) -> Vec4 {
         match &self.engine {
-            Engine::Continuous { state, .. } => state.x,
+            Engine::Continuous(e) => e.x(),
+            Engine::Adaptive(e) => e.at.x,
             Engine::Sampled { x, .. } => *x,
         }
     }
@@ -226,7 +233,8 @@ impl<const N: usize> Simulator<N> {
     /// The controller state now.
     pub fn controller_state(&self) -> &ControllerState<N> {
         match &self.engine {
-            Engine::Continuous { state, .. } => &state.c,
+            Engine::Continuous(e) => &e.state.c,
+            Engine::Adaptive(e) => &e.at.c,
             Engine::Sampled { controller, .. } => controller.state(),
         }
     }
@@ -246,11 +254,13 @@ impl<const N: usize> Simulator<N> {
         // The networks' terms only where the metrics take them (the record grid).
         let record = self.step_index % self.sim.steps_per_record() == 0;
         let (x, out, u_applied, y_f) = match &mut self.engine {
-            Engine::Continuous { controller, state, rk } => {
-                controller.set_diagnostics(record);
-                let (out, u_applied, y_f) = closed_loop_rhs(&world, controller, faulty, t, state, rk.k1_mut());
-                controller.set_diagnostics(false);
-                (state.x, out, u_applied, y_f)
+            Engine::Continuous(e) => {
+                let ev = e.evaluate(&world, t, faulty, record);
+                (e.x(), ev.out, ev.u_applied, ev.y_f)
+            }
+            Engine::Adaptive(e) => {
+                let ev = e.evaluate(&world, faulty, record);
+                (e.at.x, ev.out, ev.u_applied, ev.y_f)
             }
             Engine::Sampled { controller, x, .. } => {
                 let y_f = world.inputs(faulty, x).y_f;
@@ -267,7 +277,8 @@ impl<const N: usize> Simulator<N> {
         };
         let c = self.controller_state();
         let lambda_hat = match &self.engine {
-            Engine::Continuous { controller, .. } => controller.lambda_hat(c),
+            Engine::Continuous(e) => e.controller.lambda_hat(c),
+            Engine::Adaptive(e) => e.controller.lambda_hat(c),
             Engine::Sampled { controller, .. } => controller.lambda_hat(),
         };
         let s = Sample {
@@ -316,18 +327,20 @@ impl<const N: usize> Simulator<N> {
         let (t, h) = (self.time(), self.sim.dt);
         let world = self.world;
         match &mut self.engine {
-            Engine::Continuous { controller, state, rk } => {
-                // Every RK4 step lies wholly on one side of Tf: the step that
-                // starts at Tf is faulty in all its stages (its k1 is redone:
-                // the sample at Tf is healthy), and a Tf inside the step splits it.
-                let tf = self.tf;
-                if t == tf {
-                    rk.step(rhs(&world, controller, true), t, state, h, false);
-                } else if t < tf && tf < t + h {
-                    rk.step(rhs(&world, controller, false), t, state, tf - t, true);
-                    rk.step(rhs(&world, controller, true), tf, state, t + h - tf, false);
-                } else {
-                    rk.step(rhs(&world, controller, t > tf), t, state, h, true);
+            Engine::Continuous(e) => {
+                let t1 = (self.step_index + 1) as f64 * self.sim.step();
+                let record_at_t1 = (self.step_index + 1) % self.sim.steps_per_record() == 0;
+                e.advance(&world, t, t1, self.tf, record_at_t1);
+                self.metrics.add_peaks(&e.take_peaks());
+            }
+            Engine::Adaptive(e) => {
+                let t1 = (self.step_index + 1) as f64 * self.sim.step();
+                let noisy = world.sensor.noise.iter().any(|&n| n != 0.0);
+                let done = e.advance(&world, t1, self.tf, self.sim.t_end, noisy);
+                self.metrics.add_peaks(&e.take_peaks());
+                if let Err(why) = done {
+                    self.metrics.mark_diverged(t, why);
+                    return false;
                 }
             }
             Engine::Sampled { x, rk, substeps, .. } => {

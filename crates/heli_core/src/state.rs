@@ -155,3 +155,40 @@ impl<const N: usize> OdeState for ClosedLoopState<N> {
         self.c.add_rk4(h, k.map(|s| &s.c));
     }
 }
+
+/// Parts of the closed-loop state, for the Dormand–Prince pair.
+pub const CLOSED_LOOP_PARTS: usize = 10;
+
+impl<const N: usize> crate::dp5::Flat<CLOSED_LOOP_PARTS> for ClosedLoopState<N> {
+    fn parts(&self) -> [&[f64]; CLOSED_LOOP_PARTS] {
+        let c = &self.c;
+        [
+            self.x.as_slice(),
+            c.x_hat.as_slice(),
+            std::slice::from_ref(&c.h_hat),
+            c.w_obs.as_slice(),
+            std::slice::from_ref(&c.zeta_hat),
+            c.w3.as_slice(),
+            c.alpha1_f.as_slice(),
+            std::slice::from_ref(&c.omega_f),
+            c.filt_y.as_slice(),
+            c.filt_phi.as_slice(),
+        ]
+    }
+
+    fn parts_mut(&mut self) -> [&mut [f64]; CLOSED_LOOP_PARTS] {
+        let c = &mut self.c;
+        [
+            self.x.as_mut_slice(),
+            c.x_hat.as_mut_slice(),
+            std::slice::from_mut(&mut c.h_hat),
+            c.w_obs.as_mut_slice(),
+            std::slice::from_mut(&mut c.zeta_hat),
+            c.w3.as_mut_slice(),
+            c.alpha1_f.as_mut_slice(),
+            std::slice::from_mut(&mut c.omega_f),
+            c.filt_y.as_mut_slice(),
+            c.filt_phi.as_mut_slice(),
+        ]
+    }
+}

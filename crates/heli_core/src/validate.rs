@@ -198,10 +198,13 @@ impl ControllerConfig {
 
 impl SimulationConfig {
     /// The step the recorder counts in: dt, or the sample period when sampled.
+    /// With the adaptive integrator, the record interval: a step of the
+    /// simulator (`advance`) then ends on each record.
     pub fn step(&self) -> f64 {
-        match self.mode {
-            Mode::Continuous => self.dt,
-            Mode::Sampled => 1.0 / self.sample_rate,
+        match (self.mode, self.integrator) {
+            (Mode::Continuous, Integrator::Rk4) => self.dt,
+            (Mode::Continuous, Integrator::Dp5) => self.record_dt,
+            (Mode::Sampled, _) => 1.0 / self.sample_rate,
         }
     }
 
@@ -218,6 +221,22 @@ impl SimulationConfig {
             positive("simulation.envelope.rate", self.envelope.rate)?;
         }
         each("simulation.x0", &self.x0, finite)?;
+        positive("simulation.rtol", self.rtol)?;
+        positive("simulation.atol", self.atol)?;
+        if self.integrator == Integrator::Dp5 && self.mode == Mode::Sampled {
+            return Err(ConfigError::new(
+                "simulation.integrator",
+                "\"dp5\"",
+                "applies to the continuous mode only (the sampled mode's plant sub-steps are RK4 on dt)",
+            ));
+        }
+        if self.integrator == Integrator::Dp5 && self.rtol < 1e-13 {
+            return Err(ConfigError::new(
+                "simulation.rtol",
+                self.rtol,
+                "must be >= 1e-13 (below, rounding sets the error)",
+            ));
+        }
         // The step budget, in f64 before any count becomes an integer.
         let steps = self.t_end / self.dt;
         if !(steps <= self.max_steps as f64) {

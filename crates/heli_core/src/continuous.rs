@@ -1,0 +1,226 @@
+//! The continuous mode's fixed-step engine: one RK4 over the whole closed
+//! loop (plant, observer, adaptive laws), each step wholly on one side of
+//! every event (`docs/model.md`, "Integration events"):
+//! - Tf: the step that starts at Tf is faulty in all its stages, and a Tf
+//!   inside a step splits it;
+//! - the corners of the saturation and the dead zone (8): the stages of a
+//!   step hold the actuator's pieces of its start ([`Trace`]); a step whose
+//!   end has left them is cut where the command crossed the corner (found on
+//!   the step's Hermite interpolant) and finished from there on the new pieces.
+
+use crate::actuator::TraceMode;
+use crate::controller::{ControlOutput, Controller};
+use crate::events::{crossing, MAX_CROSSINGS_PER_STEP};
+use crate::ode::Rk4;
+use crate::simulator::World;
+use crate::state::ClosedLoopState;
+use crate::{Vec2, Vec4};
+
+/// Width (s) of the final bracket of a located corner crossing.
+const CROSSING_TOL: f64 = 1e-12;
+
+/// The closed-loop evaluation at one instant: what a sample reports.
+#[derive(Debug, Clone, Copy)]
+pub struct Evaluation {
+    pub t: f64,
+    pub faulty: bool,
+    /// Whether the networks' diagnostics were computed.
+    pub diagnostics: bool,
+    pub out: ControlOutput,
+    pub u_applied: Vec2,
+    pub y_f: Vec2,
+}
+
+/// The closed-loop derivative at (t, s) with the fault on (`faulty`) or off,
+/// the actuator calls treated as `mode` says.
+#[inline]
+pub(crate) fn closed_loop_rhs<const N: usize>(
+    world: &World,
+    controller: &mut Controller<N>,
+    mode: TraceMode,
+    faulty: bool,
+    t: f64,
+    s: &ClosedLoopState<N>,
+    ds: &mut ClosedLoopState<N>,
+) -> (ControlOutput, Vec2, Vec2) {
+    controller.trace().begin(mode);
+    let inputs = world.inputs(faulty, &s.x);
+    let out = controller.evaluate(t, &s.c, &inputs, &mut ds.c);
+    let u_applied = controller.plant_input(&out.u);
+    ds.x = world.plant.derivative(&s.x, &u_applied);
+    (out, u_applied, inputs.y_f)
+}
+
+/// RK4 over the closed loop with its events.
+#[derive(Debug, Clone)]
+pub struct Continuous<const N: usize> {
+    pub controller: Controller<N>,
+    pub state: ClosedLoopState<N>,
+    rk: Rk4<ClosedLoopState<N>>,
+    /// Locate the actuator's corners (off when the sensor noise, redrawn
+    /// every step, makes the input jump at every step anyway).
+    locate: bool,
+    /// The evaluation at the current instant, its derivative in the first stage.
+    ready: Option<Evaluation>,
+    /// Interpolated state and its derivative, for the search of a crossing.
+    probe: Box<ClosedLoopState<N>>,
+    probe_rate: Box<ClosedLoopState<N>>,
+    /// Corner crossings located so far.
+    pub crossings: u64,
+    /// Peaks of |u|, |u_applied| over the evaluations since the last [`Self::take_peaks`].
+    peaks: [Vec2; 2],
+}
+
+impl<const N: usize> Continuous<N> {
+    pub fn new(controller: Controller<N>, state: ClosedLoopState<N>, locate: bool) -> Self {
+        let rk = Rk4::new(&state);
+        let probe = Box::new(state.clone());
+        let probe_rate = Box::new(state.clone());
+        Self { controller, state, rk, locate, ready: None, probe, probe_rate, crossings: 0, peaks: [Vec2::zeros(); 2] }
+    }
+
+    fn stage_mode(&self) -> TraceMode {
+        if self.locate {
+            TraceMode::Replay
+        } else {
+            TraceMode::Off
+        }
+    }
+
+    /// The evaluation at (t, state now), reused when the last step left it.
+    pub(crate) fn evaluate(&mut self, world: &World, t: f64, faulty: bool, diagnostics: bool) -> Evaluation {
+        if let Some(e) = self.ready {
+            if e.t == t && e.faulty == faulty && (e.diagnostics || !diagnostics) {
+                return e;
+            }
+        }
+        let mode = if self.locate { TraceMode::Record } else { TraceMode::Off };
+        self.controller.set_diagnostics(diagnostics);
+        let (out, u_applied, y_f) =
+            closed_loop_rhs(world, &mut self.controller, mode, faulty, t, &self.state, self.rk.k1_mut());
+        self.controller.set_diagnostics(false);
+        for j in 0..2 {
+            self.peaks[0][j] = self.peaks[0][j].max(out.u[j].abs());
+            self.peaks[1][j] = self.peaks[1][j].max(u_applied[j].abs());
+        }
+        let e = Evaluation { t, faulty, diagnostics, out, u_applied, y_f };
+        self.ready = Some(e);
+        e
+    }
+
+    /// The peaks of |u| and |u_applied| at the step starts since the last call
+    /// (the first faulty stage at Tf is not a sample).
+    pub fn take_peaks(&mut self) -> [Vec2; 2] {
+        std::mem::replace(&mut self.peaks, [Vec2::zeros(); 2])
+    }
+
+    pub fn x(&self) -> Vec4 {
+        self.state.x
+    }
+
+    /// One step from t to t1 (the evaluation at t made), split at Tf.
+    /// `diagnostics_at_t1`: the sample at t1 is on the record grid.
+    pub(crate) fn advance(&mut self, world: &World, t: f64, t1: f64, tf: f64, diagnostics_at_t1: bool) {
+        if t == tf {
+            self.ready = None;
+            self.segment(world, t, t1, true, diagnostics_at_t1);
+        } else if t < tf && tf < t1 {
+            self.segment(world, t, tf, false, false);
+            self.ready = None;
+            self.segment(world, tf, t1, true, diagnostics_at_t1);
+        } else {
+            self.segment(world, t, t1, t > tf, diagnostics_at_t1);
+        }
+    }
+
+    /// [t0, t1] on one side of Tf, its first stage ready if `ready` says so;
+    /// cut at each corner crossing.
+    fn segment(&mut self, world: &World, t0: f64, t1: f64, faulty: bool, diagnostics_at_t1: bool) {
+        if !self.ready.is_some_and(|e| e.t == t0 && e.faulty == faulty) {
+            self.evaluate(world, t0, faulty, false);
+        }
+        let mode = self.stage_mode();
+        let mut t = t0;
+        let mut crossings = 0;
+        loop {
+            let h = t1 - t;
+            let Self { controller, state, rk, .. } = self;
+            rk.step(
+                |ts, y, dy| {
+                    closed_loop_rhs(world, controller, mode, faulty, ts, y, dy);
+                },
+                t,
+                state,
+                h,
+                true,
+            );
+            if !self.locate {
+                self.ready = None;
+                return;
+            }
+            // The end of the step on the held pieces: the next step's first
+            // stage if no command has left them.
+            let Self { controller, state, rk, .. } = self;
+            controller.set_diagnostics(diagnostics_at_t1);
+            let (out, u_applied, y_f) =
+                closed_loop_rhs(world, controller, TraceMode::Replay, faulty, t1, state, rk.spare_mut());
+            controller.set_diagnostics(false);
+            let g1 = controller.trace().margin();
+            if g1 >= 0.0 {
+                rk.adopt_spare();
+                let diagnostics = diagnostics_at_t1;
+                self.ready = Some(Evaluation { t: t1, faulty, diagnostics, out, u_applied, y_f });
+                return;
+            }
+            let cut =
+                if crossings < MAX_CROSSINGS_PER_STEP { self.cut_at_crossing(world, t, h, faulty, g1) } else { None };
+            let Some(tc) = cut else {
+                // Not located (calls that cross together, a chattering
+                // corner): keep the step, record the pieces afresh at t1.
+                self.ready = None;
+                return;
+            };
+            t = tc;
+            crossings += 1;
+            self.crossings += 1;
+        }
+    }
+
+    /// The last step [t, t + h] left its pieces (margin g1 < 0 at its end):
+    /// find the crossing on the step's interpolant, move the state there,
+    /// hold the new pieces and evaluate the first stage of the rest. Returns
+    /// the crossing instant, or None (the state left at the step's end) if
+    /// the step did not begin on its pieces or they do not settle past it.
+    fn cut_at_crossing(&mut self, world: &World, t: f64, h: f64, faulty: bool, g1: f64) -> Option<f64> {
+        let Self { controller, state, rk, probe, probe_rate, .. } = self;
+        let mut margin_at = |theta: f64| {
+            rk.hermite(state, h, theta, probe);
+            closed_loop_rhs(world, controller, TraceMode::Replay, faulty, t + theta * h, probe, probe_rate);
+            controller.trace().margin()
+        };
+        let g0 = margin_at(0.0);
+        if g0 < 0.0 {
+            return None;
+        }
+        let theta = crossing(&mut margin_at, g0, g1, CROSSING_TOL / h);
+        margin_at(theta);
+        let tc = t + theta * h;
+        if theta <= 0.0 || theta >= 1.0 {
+            return None;
+        }
+        state.clone_from(probe);
+        self.ready = None;
+        // The pieces the calls are on just past the crossing; a call's
+        // argument depends on the calls before it, so repeat until they hold.
+        for _ in 0..4 {
+            controller.trace().adopt_seen();
+            closed_loop_rhs(world, controller, TraceMode::Replay, faulty, tc, state, rk.k1_mut());
+            if controller.trace().margin() >= 0.0 {
+                return Some(tc);
+            }
+        }
+        // Unsettled: go on from the crossing on the pieces recorded there.
+        closed_loop_rhs(world, controller, TraceMode::Record, faulty, tc, state, rk.k1_mut());
+        Some(tc)
+    }
+}
