@@ -19,6 +19,9 @@ use crate::{Vec2, Vec4};
 /// Width (s) of the final bracket of a located corner crossing.
 const CROSSING_TOL: f64 = 1e-12;
 
+/// A margin (V) this far below 0 at a step's start is rounding, not a crossing.
+const MARGIN_ROUNDING: f64 = 1e-9;
+
 /// The closed-loop evaluation at one instant: what a sample reports.
 #[derive(Debug, Clone, Copy)]
 pub struct Evaluation {
@@ -198,8 +201,10 @@ impl<const N: usize> Continuous<N> {
             closed_loop_rhs(world, controller, TraceMode::Replay, faulty, t + theta * h, probe, probe_rate);
             controller.trace().margin()
         };
+        // A step that starts on a corner (after a cut) starts at margin 0, to
+        // the rounding of the rebuilt start.
         let g0 = margin_at(0.0);
-        if g0 < 0.0 {
+        if g0 < -MARGIN_ROUNDING {
             return None;
         }
         let theta = crossing(&mut margin_at, g0, g1, CROSSING_TOL / h);
