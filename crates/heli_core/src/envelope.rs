@@ -1,10 +1,47 @@
 //! When a run has diverged: a non-finite value, the numerical bounds
 //! (`simulation.divergence_limit`, `simulation.command_limit`) and the
 //! physical envelope of the Aero 2 (`simulation.envelope`). A run that breaks
-//! one stops there with the reason, the value and the bound.
+//! one stops there with the reason, the value and the bound. The envelope is
+//! the `[simulation.envelope]` section.
 
-use crate::config::SimulationConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::timing::SimulationConfig;
+use crate::validate::{positive, Check};
 use crate::{Vec2, Vec4};
+
+/// The physical envelope of the Aero 2: a run that leaves it has diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Envelope {
+    /// Check the bounds below; when false, only the numerical ones apply.
+    pub enabled: bool,
+    /// Largest |theta| (rad): the Aero 2's pitch travel is about +-0.86 rad
+    /// (measured stop to stop on a real unit, `docs/realtime.md`).
+    pub pitch: f64,
+    /// Largest |psi - psi_d| (rad).
+    pub yaw_error: f64,
+    /// Largest |theta'|, |psi'| (rad/s).
+    pub rate: f64,
+}
+
+impl Default for Envelope {
+    fn default() -> Self {
+        Self { enabled: true, pitch: 0.86, yaw_error: std::f64::consts::PI, rate: 20.0 }
+    }
+}
+
+impl Envelope {
+    /// The section's rules (its bounds are checked only when enabled).
+    pub fn validate(&self) -> Check {
+        if self.enabled {
+            positive("simulation.envelope.pitch", self.pitch)?;
+            positive("simulation.envelope.yaw_error", self.yaw_error)?;
+            positive("simulation.envelope.rate", self.rate)?;
+        }
+        Ok(())
+    }
+}
 
 /// Which bound a diverged run broke.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -10,9 +10,66 @@
 //! model predicts in physical units. Filtering both sides by
 //! `F(s) = omega_f^2 / (s + omega_f)^2` gives the static regression
 //! `z = lam psi`, `z = F[s^2 + d s + k] y`, `psi = F[phi]`, which the law fits.
+//! The `[estimator]` section chooses between the two laws.
 
-use crate::config::EstimatorConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+use crate::validate::{non_negative, positive, Check};
 use crate::{Vec2, Vec4};
+
+/// Where the fault estimate h_hat comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FaultLaw {
+    /// The paper's law (33) (with `observer.h_law`, `r1`, `r2`).
+    Paper,
+    /// The filtered-regressor gradient estimator with projection of
+    /// `docs/measured-signals.md` §3: needs only y_f and the command.
+    Regressor,
+}
+
+/// The fault estimator: the paper's (33), or the measured-signal regressor law.
+/// The other fields are the regressor law's.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EstimatorConfig {
+    /// Where h_hat comes from.
+    pub law: FaultLaw,
+    /// Corner of the filter `F(s) = omega_f^2 / (s + omega_f)^2` (rad/s).
+    pub omega_f: f64,
+    /// Adaptation gain of the normalised gradient.
+    pub gamma: f64,
+    /// Normalisation `1 + kappa |psi|^2`.
+    pub kappa: f64,
+    /// Lower end of the projection interval [lam_min, lam_max] for lambda_hat.
+    pub lam_min: f64,
+    /// Upper end of the projection interval (with `law = "regressor"`, 1/h0
+    /// must lie in [lam_min, lam_max]).
+    pub lam_max: f64,
+    /// Largest |lambda_hat'| (1/s); 0 = no limit. The fault is a step in y_f,
+    /// which the filter turns into a transient of size `omega_f^2 |dy|`; the
+    /// unlimited law follows it at hundreds of 1/s (`docs/measured-signals.md` §5).
+    pub rate_limit: f64,
+    /// Time constant (s) that returns an integrated h_hat which stepped past
+    /// the projection bounds to them (anti-windup of a discrete step).
+    pub antiwindup_tau: f64,
+}
+
+impl Default for EstimatorConfig {
+    fn default() -> Self {
+        Self {
+            law: FaultLaw::Paper,
+            omega_f: 10.0,
+            gamma: 100.0,
+            kappa: 1.0,
+            lam_min: 0.2,
+            lam_max: 1.0,
+            rate_limit: 5.0,
+            antiwindup_tau: 0.01,
+        }
+    }
+}
 
 /// `[F v, s F v]` per channel as the state of `F(s)`; returns its derivative
 /// for the input `v` (`s^2 F v` is the derivative's second half).
@@ -23,6 +80,25 @@ fn filter_rate(w: f64, f: &Vec4, v: &Vec2) -> Vec4 {
 }
 
 impl EstimatorConfig {
+    /// The section's own rules (those that involve the observer's h0 or the
+    /// run's step are [`Scenario::validate`](crate::config::Scenario::validate)'s).
+    pub fn validate(&self) -> Check {
+        positive("estimator.omega_f", self.omega_f)?;
+        positive("estimator.gamma", self.gamma)?;
+        non_negative("estimator.kappa", self.kappa)?;
+        positive("estimator.lam_min", self.lam_min)?;
+        positive("estimator.lam_max", self.lam_max)?;
+        if self.lam_min >= self.lam_max {
+            return Err(ConfigError::new(
+                "estimator.lam_min",
+                self.lam_min,
+                &format!("must be < estimator.lam_max = {}", self.lam_max),
+            ));
+        }
+        non_negative("estimator.rate_limit", self.rate_limit)?;
+        positive("estimator.antiwindup_tau", self.antiwindup_tau)
+    }
+
     /// The h_hat the controller uses: the integrated state projected onto
     /// `[1 / lam_max, 1 / lam_min]` (a state that a discrete step carried past
     /// a bound is returned to it by `antiwindup_tau`, see [`Self::h_rate`]).

@@ -3,16 +3,19 @@
 //! fixed-size, allocation-free Rust. No Python here: the bindings live in
 //! `heli_py`.
 //!
-//! Modules, each named for what it holds:
-//! - [`config`]: the scenario, as plain data; [`validate`]: what is legal.
-//! - [`plant`] (1)-(7), [`actuator`] saturation and dead zone (8),
+//! Modules, each named for what it holds; each configuration section is
+//! declared, defaulted and validated beside the laws it parameterises:
+//! - [`config`]: the whole scenario, its JSON form and the cross-section rules
+//!   (it re-exports every section); [`validate`]: the rule helpers.
+//! - [`plant`] (1)-(7) and `[plant]`/`[model]`; [`actuator`] saturation and dead zone (8);
 //!   [`signals`] the fault (18), the sensor and the reference.
-//! - [`rbf`] (16), [`fastexp`] its vectorised exponential; [`observer`] (22)-(24), (33)-(35);
-//!   [`control_law`] (48), (53)-(57), (65)-(67); [`estimator`] the measured-signal
-//!   fault estimator; [`controller`] one evaluation; [`measured_form`] the
+//! - [`rbf`] (16) and `[rbf]`, [`fastexp`] its vectorised exponential; [`observer`] (22)-(24),
+//!   (33)-(35); [`control_law`] (48), (53)-(57), (65)-(67); [`estimator`] the measured-signal
+//!   fault estimator; [`controller`] one evaluation, step by step; [`measured_form`] the
 //!   scenario with only measured signals.
-//! - [`state`], [`ode`] (RK4), [`sampled`] (the real-time controller),
-//!   [`simulator`] (continuous and sampled closed loop), [`metrics`], [`envelope`]
+//! - [`state`], [`ode`] (RK4), [`timing`] the run's time grid (`[simulation]`),
+//!   [`sampled`] (the real-time controller), [`simulator`] (continuous and sampled
+//!   closed loop), [`record`] (what a run records), [`metrics`], [`envelope`]
 //!   (when a run has diverged).
 
 pub mod actuator;
@@ -29,13 +32,15 @@ pub mod observer;
 pub mod ode;
 pub mod plant;
 pub mod rbf;
+pub mod record;
 pub mod sampled;
 pub mod signals;
 pub mod simulator;
 pub mod state;
+pub mod timing;
 pub mod validate;
 
-pub use config::Scenario;
+pub use config::{Scenario, ValidScenario};
 pub use error::ConfigError;
 pub use simulator::{Record, Sample, Simulator};
 

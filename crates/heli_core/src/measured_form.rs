@@ -3,7 +3,10 @@
 //! fault law (33) by the regressor estimator. The one definition of the form:
 //! `heli.measured` (Python), the benches and the tests call it.
 
-use crate::config::*;
+use crate::config::{
+    DeadZoneSignal, FaultLaw, NetworkInput, ObserverVelocityError, PositionError, Scenario, VelocityError, YfRate,
+    Z1Source,
+};
 use crate::error::ConfigError;
 
 /// Default observer bandwidth (rad/s) of the measured form: the paper's
@@ -15,7 +18,10 @@ impl Scenario {
     /// This scenario in measured form. `[model_dead_zone]` is set to the
     /// plant's dead zone (its nominal parameters are taken as known, like
     /// Kpp..Kyy). `omega_o` sets the observer gains to `P1 = 2 omega_o`,
-    /// `P2 = omega_o^2`; `None` keeps the scenario's.
+    /// `P2 = omega_o^2`; `None` keeps the scenario's. The result is a new
+    /// scenario and is validated as one: the regressor law brings rules of its
+    /// own (1/h0 within its interval, its filters against the step), and the
+    /// gains from `omega_o` must be finite.
     pub fn measured_form(&self, omega_o: Option<f64>) -> Result<Scenario, ConfigError> {
         let mut sc = self.clone();
         sc.estimator.law = FaultLaw::Regressor;

@@ -1,7 +1,138 @@
-//! The 2-DOF helicopter, (1)-(7), with the corrected shape of A(x) (docs/errata.md, erratum 1).
+//! The 2-DOF helicopter, (1)-(7), with the corrected shape of A(x) (docs/errata.md, erratum 1):
+//! its parameters ([`PlantParams`], the `[plant]` and `[model]` sections) and its dynamics.
 
-use crate::config::PlantParams;
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+use crate::validate::{finite, non_negative, positive, Check};
 use crate::{Mat2, Vec2, Vec4};
+
+/// Parameters of the 2-DOF helicopter, (1)-(2). Channel 0 is pitch (theta),
+/// channel 1 yaw (psi); the inputs are the two rotors' voltages in that order.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PlantParams {
+    /// Mass of the body (kg), (1)-(2).
+    pub m: f64,
+    /// Gravitational acceleration G (m/s^2) of the term `-m G l cos(theta)` of (1).
+    #[serde(rename = "G")]
+    pub g: f64,
+    /// Distance from the pivot to the centre of mass (m), (1)-(2): the `m l^2`
+    /// of the inertia terms a12, a22 of (7).
+    pub l: f64,
+    /// Moment of inertia about the pitch axis (kg m^2), (1): `a12 = Jp + m l^2` (7).
+    #[serde(rename = "Jp")]
+    pub jp: f64,
+    /// Moment of inertia about the yaw axis (kg m^2), (2): `a22 = Jy + m l^2 cos^2(theta)` (7).
+    #[serde(rename = "Jy")]
+    pub jy: f64,
+    /// Pitch torque per volt of the pitch rotor (N m/V), (1); B(x) of (6) holds Kpp / a12.
+    #[serde(rename = "Kpp")]
+    pub kpp: f64,
+    /// Pitch torque per volt of the yaw rotor (N m/V), (1); B(x) of (6) holds Kpy / a12.
+    #[serde(rename = "Kpy")]
+    pub kpy: f64,
+    /// Yaw torque per volt of the pitch rotor (N m/V), (2); B(x) of (6) holds Kyp / a22.
+    #[serde(rename = "Kyp")]
+    pub kyp: f64,
+    /// Yaw torque per volt of the yaw rotor (N m/V), (2); B(x) of (6) holds Kyy / a22.
+    #[serde(rename = "Kyy")]
+    pub kyy: f64,
+    /// Viscous friction about the pitch axis (N m s/rad), the `-Dpp theta'` of (1).
+    #[serde(rename = "Dpp")]
+    pub dpp: f64,
+    /// Viscous friction about the yaw axis (N m s/rad), the `-Dyy psi'` of (2).
+    #[serde(rename = "Dyy")]
+    pub dyy: f64,
+    /// Pitch stiffness (N m/rad), `-Ksp theta` in a11; absent from (1), Quanser's
+    /// Aero 2 model has it.
+    #[serde(rename = "Ksp")]
+    pub ksp: f64,
+    /// Include the gravity term `-m G l cos(theta)` of (1) as printed.
+    pub gravity: bool,
+    /// Amplitude (rad/s^2, per channel) of the model uncertainty Delta A of (4)
+    /// (see [`PlantParams::uncertainty_term`]).
+    pub uncertainty: f64,
+}
+
+impl PlantParams {
+    /// Section IV of the paper. m, Jp, Jy, l are Aero 2 values; the thrust and
+    /// friction constants are the first-generation Aero's (docs/errata.md).
+    pub const fn paper() -> Self {
+        Self {
+            m: 1.0750,
+            g: 9.81,
+            l: 0.0025,
+            jp: 0.0232,
+            jy: 0.0238,
+            kpp: 0.0011,
+            kpy: 0.0021,
+            kyp: -0.0027,
+            kyy: 0.0022,
+            dpp: 0.0071,
+            dyy: 0.0220,
+            ksp: 0.0,
+            gravity: true,
+            uncertainty: 0.0,
+        }
+    }
+
+    /// Quanser's identified Aero 2 (`aero2_parameters.m`, `aero2_parameters_id.m`
+    /// of Quanser_Academic_Resources): Mb = 1.07 kg, Dm = 2.4 mm, Jp, Jy from CAD,
+    /// identified Kpp, Kyy, Kpy, Kyp, Dp, Dy and the pitch stiffness Ksp. Quanser's
+    /// model carries gravity in Ksp, so the cos(theta) term of (1) is off.
+    pub const fn aero2() -> Self {
+        Self {
+            m: 1.07,
+            g: 9.81,
+            l: 0.0024,
+            jp: 0.0232,
+            jy: 0.0238,
+            kpp: 0.00321,
+            kpy: 0.00137,
+            kyp: -0.00319,
+            kyy: 0.00610,
+            dpp: 0.00199,
+            dyy: 0.00192,
+            ksp: 0.00744,
+            gravity: false,
+            uncertainty: 0.0,
+        }
+    }
+
+    /// The section's rules; `at` names it in errors (`"plant"` or `"model"`).
+    pub fn validate(&self, at: &str) -> Check {
+        let f = |name: &str| format!("{at}.{name}");
+        positive(&f("m"), self.m)?;
+        non_negative(&f("G"), self.g)?;
+        non_negative(&f("l"), self.l)?;
+        positive(&f("Jp"), self.jp)?;
+        positive(&f("Jy"), self.jy)?;
+        for (name, v) in [("Kpp", self.kpp), ("Kpy", self.kpy), ("Kyp", self.kyp), ("Kyy", self.kyy)] {
+            finite(&f(name), v)?;
+        }
+        non_negative(&f("Dpp"), self.dpp)?;
+        non_negative(&f("Dyy"), self.dyy)?;
+        non_negative(&f("Ksp"), self.ksp)?;
+        non_negative(&f("uncertainty"), self.uncertainty)?;
+        // B(x) of (6) is invertible for every theta iff the thrust matrix is.
+        let det = self.kpp * self.kyy - self.kpy * self.kyp;
+        if det == 0.0 {
+            return Err(ConfigError::new(
+                format!("{at}.Kpp"),
+                self.kpp,
+                "with Kyy, Kpy, Kyp must give an invertible B(x) (Kpp*Kyy - Kpy*Kyp != 0)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl Default for PlantParams {
+    fn default() -> Self {
+        Self::paper()
+    }
+}
 
 /// A(x), B(x) and B(x)^-1 at one state, from one evaluation of sin/cos(theta).
 #[derive(Debug, Clone, Copy, PartialEq)]

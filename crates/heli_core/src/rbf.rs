@@ -10,12 +10,147 @@
 //! libm's exp: `rbf.exp` chooses the exponential of the direct path) and
 //! forms S(X) by outer products. It agrees with the direct formula to a few
 //! ulp (tests/rbf.rs checks both against (16)).
+//!
+//! The `[rbf]` section ([`RbfConfig`]) configures the two networks.
 
 use nalgebra::{SMatrix, SVector};
+use serde::{Deserialize, Serialize};
 
-use crate::config::{ExpKind, Layout, NetworkConfig};
+use crate::config::SUPPORTED_NODES;
 use crate::error::ConfigError;
 use crate::fastexp::exp_nonpositive;
+use crate::validate::{each, finite, positive, Check};
+
+/// How the centres of an RBF network are laid out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Layout {
+    /// The full tensor grid ([`grid_centres`]).
+    Grid,
+    /// N centres on the diagonal of the box ([`diagonal_centres`]).
+    Diagonal,
+    /// The rows of [`NetworkConfig::centres`].
+    Explicit,
+}
+
+/// One RBF network (16): centres and width.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkConfig {
+    /// How the centres c_i are laid out.
+    pub layout: Layout,
+    /// Per input, the half-width r_k of the box `[-r_k, r_k]` the centres span
+    /// (in the input's unit: rad for angles, rad/s for rates).
+    pub half_range: Vec<f64>,
+    /// b_w of (16), `S_i(X) = exp(-|X - c_i|^2 / b_w^2)` (in the inputs' units).
+    pub width: f64,
+    /// Only for `layout = "explicit"`: one row of `inputs` numbers per node.
+    #[serde(default)]
+    pub centres: Vec<Vec<f64>>,
+}
+
+impl NetworkConfig {
+    fn grid(half_range: Vec<f64>, width: f64) -> Self {
+        Self { layout: Layout::Grid, half_range, width, centres: Vec::new() }
+    }
+
+    /// The network's rules for `nodes` nodes on `inputs` inputs; `at` names it in errors.
+    pub fn validate(&self, at: &str, nodes: usize, inputs: usize) -> Check {
+        positive(&format!("{at}.width"), self.width)?;
+        if self.half_range.len() != inputs {
+            return Err(ConfigError::new(
+                format!("{at}.half_range"),
+                format!("{:?}", self.half_range),
+                &format!("must have {inputs} entries (one per input)"),
+            ));
+        }
+        each(&format!("{at}.half_range"), &self.half_range, positive)?;
+        match self.layout {
+            Layout::Grid => {
+                if grid_levels(nodes, inputs).pow(inputs as u32) != nodes {
+                    return Err(ConfigError::new(
+                        format!("{at}.layout"),
+                        "\"grid\"",
+                        &format!(
+                            "needs rbf.nodes to be a perfect {inputs}th power (rbf.nodes = {nodes}); use \"diagonal\" or \"explicit\""
+                        ),
+                    ));
+                }
+            }
+            Layout::Diagonal => {}
+            Layout::Explicit => {
+                if self.centres.len() != nodes || self.centres.iter().any(|row| row.len() != inputs) {
+                    let shape = format!("{} rows", self.centres.len());
+                    return Err(ConfigError::new(
+                        format!("{at}.centres"),
+                        shape,
+                        &format!("must be {nodes} rows of {inputs} numbers for layout \"explicit\""),
+                    ));
+                }
+                for (i, row) in self.centres.iter().enumerate() {
+                    each(&format!("{at}.centres[{i}]"), row, finite)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// How the Gaussians' exponentials are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExpKind {
+    /// The vectorised polynomial of `fastexp.rs` (a few ulp from `f64::exp`).
+    Fast,
+    /// The standard library's `f64::exp`.
+    Libm,
+}
+
+/// The two networks: the observer's (26), on x_hat, and the controller's (51), on X.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RbfConfig {
+    /// N, the nodes of each network: one of [`SUPPORTED_NODES`].
+    pub nodes: usize,
+    /// How the exponentials of the direct path are computed.
+    pub exp: ExpKind,
+    /// The observer's network (26), on the 4 inputs x_hat.
+    pub observer: NetworkConfig,
+    /// The controller's network (51), on the 8 inputs X.
+    pub controller: NetworkConfig,
+}
+
+impl Default for RbfConfig {
+    /// The paper states neither centres nor widths. These are chosen from the
+    /// envelope the inputs visit in the presets (x_d = 0.28 / 0.33 sin t:
+    /// angles within about 0.35 rad, rates within about 0.4 rad/s), so that
+    /// max_i S_i stays of order 0.1 to 1 along a run: the observer's 4^4 grid
+    /// on +-0.4 rad / +-0.5 rad/s with width 0.4, the controller's 2^8 grid on
+    /// +-0.2 rad / +-0.25 rad/s with width 0.7 (`docs/networks.md` gives the
+    /// activations measured in the presets).
+    fn default() -> Self {
+        let obs = vec![0.4, 0.4, 0.5, 0.5];
+        let half = [0.2, 0.2, 0.25, 0.25];
+        let ctrl = [half, half].concat();
+        Self {
+            nodes: 256,
+            exp: ExpKind::Fast,
+            observer: NetworkConfig::grid(obs, 0.4),
+            controller: NetworkConfig::grid(ctrl, 0.7),
+        }
+    }
+}
+
+impl RbfConfig {
+    /// The section's rules: a supported node count, and both networks.
+    pub fn validate(&self) -> Check {
+        if !SUPPORTED_NODES.contains(&self.nodes) {
+            return Err(ConfigError::new("rbf.nodes", self.nodes, &format!("must be one of {SUPPORTED_NODES:?}")));
+        }
+        self.observer.validate("rbf.observer", self.nodes, 4)?;
+        self.controller.validate("rbf.controller", self.nodes, 8)
+    }
+}
 
 /// Most grid levels per input the factorised path handles (more: direct path).
 pub const MAX_GRID_LEVELS: usize = 16;
@@ -48,6 +183,12 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
     /// Build from configuration; `at` names the section in errors.
     pub fn from_config(cfg: &NetworkConfig, exp: ExpKind, at: &str) -> Result<Self, ConfigError> {
         cfg.validate(at, N, I)?;
+        Ok(Self::from_valid_config(cfg, exp))
+    }
+
+    /// [`Self::from_config`] for a configuration that has passed
+    /// `cfg.validate(_, N, I)` (a valid scenario's, with `rbf.nodes = N`).
+    pub(crate) fn from_valid_config(cfg: &NetworkConfig, exp: ExpKind) -> Self {
         let mut centres = SMatrix::<f64, N, I>::zeros();
         match cfg.layout {
             Layout::Grid => grid_centres(&cfg.half_range, &mut centres),
@@ -73,7 +214,7 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
                 net.grid = Some(Grid { levels, values });
             }
         }
-        Ok(net)
+        net
     }
 
     /// The same network evaluated by the direct formula only (for checks).

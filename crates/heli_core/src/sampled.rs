@@ -3,7 +3,7 @@
 //! actually elapsed. The simulator's sampled mode uses this same type.
 
 use crate::actuator::Actuator;
-use crate::config::{Fault, Reference, Scenario, SimulationConfig};
+use crate::config::{Fault, Reference, Scenario, ScenarioRef, SimulationConfig};
 use crate::controller::{ControlOutput, Controller, Inputs};
 use crate::envelope::Divergence;
 use crate::error::ConfigError;
@@ -40,8 +40,15 @@ pub enum StepError {
 }
 
 impl<const N: usize> SampledController<N> {
-    pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
-        let controller = Controller::new(sc)?;
+    /// The real-time controller of a scenario for a build of N nodes; a plain
+    /// `&Scenario` is validated first, a `&ValidScenario` trusted ([`ScenarioRef`]).
+    pub fn new<'a>(sc: impl ScenarioRef<'a>) -> Result<Self, ConfigError> {
+        Self::build(sc.checked()?)
+    }
+
+    /// [`Self::new`] for a scenario that has passed [`Scenario::validate`].
+    pub(crate) fn build(sc: &Scenario) -> Result<Self, ConfigError> {
+        let controller = Controller::build(sc)?;
         Ok(Self {
             controller,
             fault: sc.fault,

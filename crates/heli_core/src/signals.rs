@@ -1,10 +1,79 @@
 //! The exogenous signals: the sensor fault (18), the sensors' quantisation
-//! and noise, and the reference x_d.
+//! and noise, and the reference x_d; the `[fault]`, `[sensor]` and
+//! `[reference]` sections.
 
-use crate::config::{Fault, Reference, SensorConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::validate::{each, finite, non_negative, positive, Check};
 use crate::{Vec2, Vec4};
 
+/// The sensor gain fault (18): `y_f = lam x1` for `t > Tf`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Fault {
+    /// The sensors' gain per channel once faulty (1 = healthy), (18).
+    pub lam: [f64; 2],
+    /// Onset Tf (s): the fault is on for `t > Tf`, (18).
+    #[serde(rename = "Tf")]
+    pub tf: f64,
+}
+
+impl Default for Fault {
+    /// Section IV: lam = 0.6 on both channels from Tf = 10 s.
+    fn default() -> Self {
+        Self { lam: [0.6; 2], tf: 10.0 }
+    }
+}
+
+/// What the position sensors add to the measurement: `y_f = gain (Q(x1) + n)`
+/// with Q a rounding to `resolution` and n white Gaussian noise, drawn once
+/// per integration step (continuous mode) or per sample (sampled mode).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SensorConfig {
+    /// Standard deviation of n per channel (rad); 0 = none.
+    pub noise: [f64; 2],
+    /// Quantisation step per channel (rad); 0 = none.
+    pub resolution: [f64; 2],
+    /// Seed of the noise generator ([`NoiseSource`]).
+    pub seed: u64,
+}
+
+impl Default for SensorConfig {
+    /// Ideal sensors, as in the paper's simulations.
+    fn default() -> Self {
+        Self { noise: [0.0; 2], resolution: [0.0; 2], seed: 0 }
+    }
+}
+
+/// `x_d = offset + amplitude sin(omega t + phase)`, per channel.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Reference {
+    /// Amplitude of the sine (rad).
+    pub amplitude: [f64; 2],
+    /// Angular frequency (rad/s).
+    pub omega: [f64; 2],
+    /// Phase at t = 0 (rad).
+    pub phase: [f64; 2],
+    /// Constant added (rad); a set-point is `amplitude = 0`.
+    pub offset: [f64; 2],
+}
+
+impl Default for Reference {
+    /// Section IV: x_d = [0.28 sin t, 0.33 sin t].
+    fn default() -> Self {
+        Self { amplitude: [0.28, 0.33], omega: [1.0; 2], phase: [0.0; 2], offset: [0.0; 2] }
+    }
+}
+
 impl Fault {
+    /// The section's rules.
+    pub fn validate(&self) -> Check {
+        each("fault.lam", &self.lam, positive)?;
+        non_negative("fault.Tf", self.tf)
+    }
+
     /// Whether the fault is on at time t: `t > Tf` (18).
     #[inline]
     pub fn active(&self, t: f64) -> bool {
@@ -87,6 +156,12 @@ impl NoiseSource {
 }
 
 impl SensorConfig {
+    /// The section's rules.
+    pub fn validate(&self) -> Check {
+        each("sensor.noise", &self.noise, non_negative)?;
+        each("sensor.resolution", &self.resolution, non_negative)
+    }
+
     /// What the encoders read: x1 rounded to `resolution` (where > 0), plus `noise`.
     #[inline]
     pub fn read(&self, x: &Vec4, noise: &Vec2) -> Vec2 {
@@ -107,6 +182,14 @@ pub struct RefSample {
 }
 
 impl Reference {
+    /// The section's rules.
+    pub fn validate(&self) -> Check {
+        for (name, v) in [("amplitude", self.amplitude), ("phase", self.phase), ("offset", self.offset)] {
+            each(&format!("reference.{name}"), &v, finite)?;
+        }
+        each("reference.omega", &self.omega, non_negative)
+    }
+
     /// `x_d = offset + amplitude sin(omega t + phase)` and its derivatives.
     #[inline]
     pub fn eval(&self, t: f64) -> RefSample {

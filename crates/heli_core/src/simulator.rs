@@ -3,7 +3,7 @@
 //! real-time controller with zero-order hold, plant by RK4 sub-steps).
 
 use crate::actuator::Actuator;
-use crate::config::{Fault, Mode, PlantParams, Reference, Scenario, SensorConfig, SimulationConfig};
+use crate::config::{Fault, Mode, PlantParams, Reference, ScenarioRef, SensorConfig, SimulationConfig};
 use crate::controller::{ControlOutput, Controller, Inputs};
 use crate::envelope::{Divergence, DivergenceReason};
 use crate::error::ConfigError;
@@ -14,60 +14,7 @@ use crate::signals::NoiseSource;
 use crate::state::{ClosedLoopState, ControllerState};
 use crate::{Vec2, Vec4};
 
-/// Everything recorded at one instant.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Sample {
-    pub t: f64,
-    pub x: Vec4,
-    pub x_hat: Vec4,
-    pub x_d: Vec2,
-    /// The command, before saturation and dead zone.
-    pub u: Vec2,
-    /// O(sat(u)), what reaches the plant.
-    pub u_applied: Vec2,
-    pub y_f: Vec2,
-    pub lambda_hat: f64,
-    pub zeta_hat: f64,
-    /// The controller's evaluation at this instant (z1, z2, alpha1, alpha1',
-    /// gamma and the networks' terms).
-    pub control: ControlOutput,
-}
-
-/// Caller-owned buffers for a rollout: row-major, `len()` rows.
-pub struct Record<'a> {
-    pub t: &'a mut [f64],
-    pub x: &'a mut [f64],
-    pub x_hat: &'a mut [f64],
-    pub x_d: &'a mut [f64],
-    pub u: &'a mut [f64],
-    pub u_applied: &'a mut [f64],
-    pub y_f: &'a mut [f64],
-    pub lambda_hat: &'a mut [f64],
-    pub zeta_hat: &'a mut [f64],
-}
-
-impl Record<'_> {
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-
-    #[inline]
-    fn write(&mut self, i: usize, s: &Sample) {
-        self.t[i] = s.t;
-        self.x[4 * i..4 * i + 4].copy_from_slice(s.x.as_slice());
-        self.x_hat[4 * i..4 * i + 4].copy_from_slice(s.x_hat.as_slice());
-        self.x_d[2 * i..2 * i + 2].copy_from_slice(s.x_d.as_slice());
-        self.u[2 * i..2 * i + 2].copy_from_slice(s.u.as_slice());
-        self.u_applied[2 * i..2 * i + 2].copy_from_slice(s.u_applied.as_slice());
-        self.y_f[2 * i..2 * i + 2].copy_from_slice(s.y_f.as_slice());
-        self.lambda_hat[i] = s.lambda_hat;
-        self.zeta_hat[i] = s.zeta_hat;
-    }
-}
+pub use crate::record::{Record, Sample};
 
 /// The environment the controller acts on.
 #[derive(Debug, Clone, Copy)]
@@ -147,7 +94,10 @@ fn rhs<'a, const N: usize>(
 }
 
 impl<const N: usize> Simulator<N> {
-    pub fn new(sc: &Scenario) -> Result<Self, ConfigError> {
+    /// The run of a scenario for a build of N nodes; a plain `&Scenario` is
+    /// validated first, a `&ValidScenario` trusted ([`ScenarioRef`]).
+    pub fn new<'a>(sc: impl ScenarioRef<'a>) -> Result<Self, ConfigError> {
+        let sc = sc.checked()?;
         let mut noise = NoiseSource::new(sc.sensor.seed);
         let world = World {
             plant: sc.plant,
@@ -160,7 +110,7 @@ impl<const N: usize> Simulator<N> {
         let x0 = Vec4::from(sc.simulation.x0);
         let engine = match sc.simulation.mode {
             Mode::Continuous => {
-                let controller = Controller::<N>::new(sc)?;
+                let controller = Controller::<N>::build(sc)?;
                 let y0 = world.inputs(sc.fault.active(0.0), &x0).y_f;
                 let c = controller.initial_state(0.0, &y0, &x0);
                 let state = ClosedLoopState { x: x0, c };
@@ -168,7 +118,7 @@ impl<const N: usize> Simulator<N> {
                 Engine::Continuous { controller, state, rk }
             }
             Mode::Sampled => Engine::Sampled {
-                controller: SampledController::new(sc)?,
+                controller: SampledController::build(sc)?,
                 x: x0,
                 rk: Rk4::new(&x0),
                 substeps: sc.simulation.substeps(),

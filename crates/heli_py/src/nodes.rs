@@ -2,7 +2,8 @@
 //! (`heli_core::config::SUPPORTED_NODES`), behind one enum each.
 
 /// `enum $name { N55(Box<$inner<55>>), N256(Box<$inner<256>>) }` with a
-/// constructor from a scenario; `Err(None)` when the node count is not built.
+/// constructor from a scenario that `Scenario::from_json` validated (the core
+/// does not check it again); `Err(None)` when the node count is not built.
 macro_rules! by_nodes {
     ($name:ident, $inner:ident) => {
         pub(crate) enum $name {
@@ -11,7 +12,7 @@ macro_rules! by_nodes {
         }
 
         impl $name {
-            pub(crate) fn new(sc: &heli_core::Scenario) -> Result<Self, Option<heli_core::ConfigError>> {
+            pub(crate) fn new(sc: &heli_core::ValidScenario) -> Result<Self, Option<heli_core::ConfigError>> {
                 Ok(match sc.rbf.nodes {
                     55 => Self::N55(Box::new($inner::new(sc)?)),
                     256 => Self::N256(Box::new($inner::new(sc)?)),

@@ -142,7 +142,7 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     _check("status_interval", status_interval)
     check_duration(duration, rate_hz)
     # The core checks the estimator against the simulation's step; here the
-    # step is the loop's period (the rule of validate.rs, sampled mode).
+    # step is the loop's period (the rule of config.rs, sampled mode).
     period = 1.0 / rate_hz
     scenario.with_({"simulation.mode": "sampled", "simulation.sample_rate": rate_hz,
                     "simulation.dt": period, "simulation.record_dt": period,

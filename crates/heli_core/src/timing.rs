@@ -1,0 +1,153 @@
+//! The run's time grid: the `[simulation]` section (length, integration step,
+//! mode, sample rate, record interval, initial state, bounds), its rules and
+//! the step counts derived from it.
+
+use serde::{Deserialize, Serialize};
+
+use crate::envelope::Envelope;
+use crate::error::ConfigError;
+use crate::validate::{each, finite, positive, Check};
+
+/// Largest number of records a run may produce (memory guard: ~3 GB of samples).
+pub const MAX_RECORDS: u64 = 20_000_000;
+
+/// How the closed loop is integrated (docs/model.md, "Integration").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mode {
+    /// RK4 over the whole closed-loop state, as the paper's continuous-time design.
+    Continuous,
+    /// Controller once per sample period, zero-order hold, plant by RK4 sub-steps.
+    Sampled,
+}
+
+/// The run's time grid and the bounds beyond which it has diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationConfig {
+    /// Length of the run (s), from t = 0.
+    pub t_end: f64,
+    /// Integration step (s): of the closed-loop RK4 (continuous mode) or of the
+    /// plant's RK4 sub-steps (sampled mode).
+    pub dt: f64,
+    /// Continuous or sampled closed loop.
+    pub mode: Mode,
+    /// The controller's sample rate (Hz) in sampled mode; `1 / sample_rate` is
+    /// a whole multiple of dt.
+    pub sample_rate: f64,
+    /// Interval between records (s), a whole multiple of [`Self::step`]; the
+    /// metrics' RMS and maxima are taken on this grid.
+    pub record_dt: f64,
+    /// Initial plant state x(0): [theta (rad), psi (rad), theta' (rad/s), psi' (rad/s)].
+    pub x0: [f64; 4],
+    /// Largest |x_i| and |controller state| before a run counts as diverged
+    /// (a numerical bound; the physical one is `envelope`).
+    pub divergence_limit: f64,
+    /// Largest |u| (V) of the command before saturation.
+    pub command_limit: f64,
+    /// The physical envelope of the Aero 2.
+    pub envelope: Envelope,
+    /// Largest number of RK4 steps of dt a run may take (t_end / dt): a
+    /// budget, so that a mistyped t_end or dt is an error, not hours of work.
+    pub max_steps: u64,
+}
+
+impl Default for SimulationConfig {
+    fn default() -> Self {
+        Self {
+            t_end: 30.0,
+            dt: 1e-4,
+            mode: Mode::Continuous,
+            sample_rate: 1000.0,
+            record_dt: 1e-3,
+            x0: [0.0; 4],
+            divergence_limit: 1e3,
+            command_limit: 1e6,
+            envelope: Envelope::default(),
+            max_steps: 100_000_000,
+        }
+    }
+}
+
+/// `a / b` is an integer (to a relative 1e-9), returned rounded.
+fn whole_ratio(a: f64, b: f64) -> Option<u64> {
+    let r = a / b;
+    let n = r.round();
+    ((r - n).abs() <= 1e-9 * r.max(1.0) && n >= 1.0).then_some(n as u64)
+}
+
+impl SimulationConfig {
+    /// The step the recorder counts in: dt, or the sample period when sampled.
+    pub fn step(&self) -> f64 {
+        match self.mode {
+            Mode::Continuous => self.dt,
+            Mode::Sampled => 1.0 / self.sample_rate,
+        }
+    }
+
+    /// The section's rules: positive times and bounds, the step budget, and a
+    /// grid on which the sample period and record_dt fall on whole steps.
+    pub fn validate(&self) -> Check {
+        positive("simulation.t_end", self.t_end)?;
+        positive("simulation.dt", self.dt)?;
+        positive("simulation.sample_rate", self.sample_rate)?;
+        positive("simulation.record_dt", self.record_dt)?;
+        positive("simulation.divergence_limit", self.divergence_limit)?;
+        positive("simulation.command_limit", self.command_limit)?;
+        self.envelope.validate()?;
+        each("simulation.x0", &self.x0, finite)?;
+        // The step budget, in f64 before any count becomes an integer.
+        let steps = self.t_end / self.dt;
+        if !(steps <= self.max_steps as f64) {
+            return Err(ConfigError::new(
+                "simulation.t_end",
+                self.t_end,
+                &format!(
+                    "needs {steps:.4e} steps of simulation.dt = {} s; simulation.max_steps = {} allows at most that many",
+                    self.dt, self.max_steps
+                ),
+            ));
+        }
+        if self.mode == Mode::Sampled && whole_ratio(1.0 / self.sample_rate, self.dt).is_none() {
+            return Err(ConfigError::new(
+                "simulation.sample_rate",
+                self.sample_rate,
+                &format!("must give a period that is a whole multiple of simulation.dt = {}", self.dt),
+            ));
+        }
+        if whole_ratio(self.record_dt, self.step()).is_none() {
+            return Err(ConfigError::new(
+                "simulation.record_dt",
+                self.record_dt,
+                &format!("must be a whole multiple of the step {} (dt, or 1/sample_rate when sampled)", self.step()),
+            ));
+        }
+        if self.record_dt > self.t_end {
+            return Err(ConfigError::new("simulation.record_dt", self.record_dt, "must be <= simulation.t_end"));
+        }
+        let records = (self.t_end / self.record_dt + 1e-9).floor() + 1.0;
+        if records > MAX_RECORDS as f64 {
+            return Err(ConfigError::new(
+                "simulation.record_dt",
+                self.record_dt,
+                &format!("gives {records:.0} records over t_end; at most {MAX_RECORDS} are allowed"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Integration (or control) steps between two records.
+    pub fn steps_per_record(&self) -> u64 {
+        whole_ratio(self.record_dt, self.step()).unwrap_or(1)
+    }
+
+    /// RK4 sub-steps per sample period in sampled mode.
+    pub fn substeps(&self) -> u64 {
+        whole_ratio(1.0 / self.sample_rate, self.dt).unwrap_or(1)
+    }
+
+    /// Records every record_dt over `span` seconds, both ends included.
+    pub fn records_over(&self, span: f64) -> usize {
+        (span.max(0.0) / self.record_dt + 1e-9).floor() as usize + 1
+    }
+}
