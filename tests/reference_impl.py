@@ -948,7 +948,8 @@ _DEFAULTS = {
                    "command_limit": 1e6,
                    "envelope": {"enabled": True, "pitch": 0.86, "yaw_error": math.pi,
                                 "rate": 20.0},
-                   "max_steps": 100_000_000},
+                   "max_steps": 100_000_000, "corner_events": True,
+                   "integrator": "rk4", "rtol": 1e-6, "atol": 1e-9},
 }
 
 

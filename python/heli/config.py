@@ -383,6 +383,14 @@ class Simulation(_Section):
     command_limit: float = 1e6
     envelope: Envelope = field(default_factory=Envelope)
     max_steps: int = 100_000_000
+    #: RK4: end steps where the command crosses a corner of the saturation or
+    #: the dead zone (8) (docs/model.md, "Integration events").
+    corner_events: bool = True
+    #: The continuous mode's integrator: fixed-step "rk4" on dt, or "dp5"
+    #: (Dormand-Prince 5(4), error control at rtol / atol, dt its first step).
+    integrator: Literal["rk4", "dp5"] = "rk4"
+    rtol: float = 1e-6
+    atol: float = 1e-9
 
 
 @dataclass(frozen=True)
