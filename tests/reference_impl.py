@@ -843,6 +843,11 @@ def simulate_reference(cfg: dict) -> dict:
             and math.isclose(stride * dt, record_dt, rel_tol=1e-9)
             and stride >= 1 and n_steps % stride == 0):
         raise ValueError("t_end and record_dt must be multiples of dt, t_end of record_dt")
+    if sim.get("corner_events", True) and sim["mode"] == "continuous" and sim.get("integrator", "rk4") == "rk4":
+        raise ValueError("the reference integrates across the actuator's corners: "
+                         "run it with simulation.corner_events = false")
+    if sim.get("integrator", "rk4") != "rk4":
+        raise ValueError("the reference implements simulation.integrator = \"rk4\" only")
     if n_steps > int(sim["max_steps"]):
         raise ValueError(f"t_end / dt = {n_steps} steps > simulation.max_steps")
     n_rec = int(round(t_end / record_dt)) + 1

@@ -343,7 +343,13 @@ def _scenario(heli, case):
         horizon = {"simulation.t_end": T_END_VARIANT}
         if overrides.get("fault.Tf") == FAULT["fault.Tf"]:
             overrides = {**overrides, "fault.Tf": 0.3}
-    return heli.preset(preset).with_({**horizon, **overrides})
+    # The reference is the plain fixed-step RK4 of docs/model.md, across the
+    # actuator's corners; their location is checked by the core's own order
+    # tests (crates/heli_core/tests/events.rs).
+    return heli.preset(preset).with_({**horizon, **ACROSS_CORNERS, **overrides})
+
+
+ACROSS_CORNERS = {"simulation.corner_events": False}
 
 
 def _relative_errors(actual, expected) -> np.ndarray:
@@ -435,7 +441,7 @@ def test_rust_matches_reference_divergence(heli, case):
     """Both stop at the same sample, for the same bound and value, with the
     same records before it."""
     overrides, reason = DIVERGENCE_CASES[case]
-    scenario = heli.preset("case_b_proposed").with_(overrides)
+    scenario = heli.preset("case_b_proposed").with_({**ACROSS_CORNERS, **overrides})
     result = heli.simulate(scenario)
     ref = simulate_reference(scenario.to_dict())
 
@@ -532,13 +538,13 @@ def test_reference_matches_documented_defaults(heli):
 # --------------------------------------------------------------------------
 def test_reference_sampled_mode_not_implemented():
     with pytest.raises(NotImplementedError):
-        simulate_reference(default_scenario(**{"simulation.mode": "sampled",
+        simulate_reference(default_scenario(**{**ACROSS_CORNERS, "simulation.mode": "sampled",
                                                "simulation.t_end": 0.01}))
 
 
 def test_reference_smoke():
     """0.2 s of case_b_proposed: finite, shaped as documented, and tracking."""
-    out = simulate_reference(default_scenario(**{"simulation.t_end": 0.2}))
+    out = simulate_reference(default_scenario(**{**ACROSS_CORNERS, "simulation.t_end": 0.2}))
     n = 201
     shapes = {"t": (n,), "x": (n, 4), "x_hat": (n, 4), "x_d": (n, 2), "u": (n, 2),
               "u_applied": (n, 2), "y_f": (n, 2), "lambda_hat": (n,), "zeta_hat": (n,)}
@@ -563,7 +569,7 @@ def test_reference_smoke():
 def test_reference_fault_record():
     """y_f switches to lam x1 strictly after Tf (18); lambda_hat = 1/h_hat."""
     Tf = 0.05
-    out = simulate_reference(default_scenario(**{"simulation.t_end": 0.1, "fault.Tf": Tf}))
+    out = simulate_reference(default_scenario(**{**ACROSS_CORNERS, "simulation.t_end": 0.1, "fault.Tf": Tf}))
     after = out["t"] > Tf + 1e-12
     np.testing.assert_array_equal(out["y_f"][~after], out["x"][~after, :2])
     np.testing.assert_allclose(out["y_f"][after], 0.6 * out["x"][after, :2], rtol=1e-15)
@@ -607,13 +613,13 @@ def test_reference_splitmix64_and_box_muller():
 def test_reference_sensor_record():
     """y_f = lam (Q(x1) + n): rounding to the resolution, noise of the given size."""
     q = [1e-3, 2e-3]
-    out = simulate_reference(default_scenario(**{"simulation.t_end": 0.05,
+    out = simulate_reference(default_scenario(**{**ACROSS_CORNERS, "simulation.t_end": 0.05,
                                                  "sensor.resolution": q}))
     k = np.round(out["y_f"] / q)
     np.testing.assert_allclose(out["y_f"], k * q, rtol=0, atol=1e-15)
     assert np.all(np.abs(out["y_f"] - out["x"][:, :2]) <= 0.5 * np.array(q) + 1e-15)
     sigma = np.array([1e-3, 2e-3])
-    out = simulate_reference(default_scenario(**{"simulation.t_end": 0.05,
+    out = simulate_reference(default_scenario(**{**ACROSS_CORNERS, "simulation.t_end": 0.05,
                                                  "sensor.noise": sigma.tolist()}))
     n = (out["y_f"] - out["x"][:, :2]) / sigma
     assert np.all(np.abs(n) < 6.0) and np.all(np.std(n, axis=0) > 0.5)

@@ -5,6 +5,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::validate::{each, non_negative, non_positive, positive, Check};
+use std::sync::atomic::{AtomicU32, AtomicU64, AtomicU8, AtomicUsize, Ordering};
+
 use crate::Vec2;
 
 /// The asymmetric dead zone (8), per channel (pitch, yaw):
@@ -222,38 +224,77 @@ pub const TRACE_CAPACITY: usize = 64;
 
 /// How a [`Trace`] treats the actuator calls of an evaluation.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
 pub enum TraceMode {
     /// Plain (8) and saturation, nothing kept (the sampled mode, the
     /// real-time controller).
-    Off,
+    Off = 0,
     /// Plain, and each call's pieces kept in order.
-    Record,
+    Record = 1,
     /// Each call on the pieces kept by the last `Record`, in the same order;
     /// the least margin and the pieces the calls would have taken are kept.
-    Replay,
+    Replay = 2,
 }
 
 /// The pieces of every actuator call of one closed-loop evaluation, so that
 /// the RK4 stages of a step (and the interpolated states of an event search)
 /// see one smooth vector field (`docs/model.md`, "Integration events").
-/// Interior mutability: the controller's evaluation takes `&self`.
-#[derive(Debug, Clone)]
+/// Interior mutability (the controller's evaluation takes `&self`) through
+/// relaxed atomics, which compile to plain loads and stores: the trace is
+/// never shared between threads, but the bindings' classes must be `Sync`.
+#[derive(Debug)]
 pub struct Trace {
-    mode: std::cell::Cell<TraceMode>,
-    next: std::cell::Cell<usize>,
-    held: [std::cell::Cell<Branch>; TRACE_CAPACITY],
-    seen: [std::cell::Cell<Branch>; TRACE_CAPACITY],
-    margin: std::cell::Cell<f64>,
+    mode: AtomicU8,
+    next: AtomicUsize,
+    held: [AtomicU32; TRACE_CAPACITY],
+    seen: [AtomicU32; TRACE_CAPACITY],
+    margin: AtomicU64,
 }
+
+impl Branch {
+    fn pack(&self) -> u32 {
+        u32::from_le_bytes([self.sat[0] as u8, self.sat[1] as u8, self.dz[0] as u8, self.dz[1] as u8])
+    }
+
+    fn unpack(v: u32) -> Self {
+        let b = v.to_le_bytes();
+        Self { sat: [b[0] as i8, b[1] as i8], dz: [b[2] as i8, b[3] as i8] }
+    }
+}
+
+impl TraceMode {
+    fn from_u8(v: u8) -> Self {
+        match v {
+            1 => Self::Record,
+            2 => Self::Replay,
+            _ => Self::Off,
+        }
+    }
+}
+
+const R: Ordering = Ordering::Relaxed;
 
 impl Default for Trace {
     fn default() -> Self {
         Self {
-            mode: TraceMode::Off.into(),
-            next: 0.into(),
-            held: std::array::from_fn(|_| Branch::default().into()),
-            seen: std::array::from_fn(|_| Branch::default().into()),
-            margin: f64::INFINITY.into(),
+            mode: AtomicU8::new(TraceMode::Off as u8),
+            next: AtomicUsize::new(0),
+            held: std::array::from_fn(|_| AtomicU32::new(0)),
+            seen: std::array::from_fn(|_| AtomicU32::new(0)),
+            margin: AtomicU64::new(f64::INFINITY.to_bits()),
+        }
+    }
+}
+
+impl Clone for Trace {
+    fn clone(&self) -> Self {
+        let copy = |a: &[AtomicU32; TRACE_CAPACITY]| std::array::from_fn(|i| AtomicU32::new(a[i].load(R)));
+        Self {
+            mode: AtomicU8::new(self.mode.load(R)),
+            next: AtomicUsize::new(self.next.load(R)),
+            held: copy(&self.held),
+            seen: copy(&self.seen),
+            margin: AtomicU64::new(self.margin.load(R)),
         }
     }
 }
@@ -262,28 +303,29 @@ impl Trace {
     /// Start an evaluation in `mode`.
     #[inline]
     pub fn begin(&self, mode: TraceMode) {
-        self.mode.set(mode);
-        self.next.set(0);
-        self.margin.set(f64::INFINITY);
+        self.mode.store(mode as u8, R);
+        self.next.store(0, R);
+        self.margin.store(f64::INFINITY.to_bits(), R);
     }
 
     /// O(sat(u)) through `a`, as the mode says.
     #[inline]
     pub fn apply(&self, a: &Actuator, u: &Vec2) -> Vec2 {
-        let mode = self.mode.get();
-        let i = self.next.get();
+        let mode = TraceMode::from_u8(self.mode.load(R));
+        let i = self.next.load(R);
         if mode == TraceMode::Off || i >= TRACE_CAPACITY {
             return a.apply(u);
         }
-        self.next.set(i + 1);
+        self.next.store(i + 1, R);
         let now = a.branch(u);
-        self.seen[i].set(now);
+        self.seen[i].store(now.pack(), R);
         if mode == TraceMode::Record {
-            self.held[i].set(now);
+            self.held[i].store(now.pack(), R);
             return a.apply(u);
         }
-        let held = self.held[i].get();
-        self.margin.set(self.margin.get().min(a.margin(u, &held)));
+        let held = Branch::unpack(self.held[i].load(R));
+        let m = self.margin().min(a.margin(u, &held));
+        self.margin.store(m.to_bits(), R);
         a.apply_on(u, &held)
     }
 
@@ -291,13 +333,13 @@ impl Trace {
     /// side, negative once some command has left its piece).
     #[inline]
     pub fn margin(&self) -> f64 {
-        self.margin.get()
+        f64::from_bits(self.margin.load(R))
     }
 
     /// Hold from now on the pieces the last evaluation's calls were on.
     pub fn adopt_seen(&self) {
         for (h, s) in self.held.iter().zip(&self.seen) {
-            h.set(s.get());
+            h.store(s.load(R), R);
         }
     }
 }
