@@ -12,6 +12,7 @@ use crate::continuous::{closed_loop_rhs, Evaluation};
 use crate::controller::Controller;
 use crate::dp5::{next_step, retry_step, Dp5, Tolerance};
 use crate::envelope::{Divergence, DivergenceReason};
+use crate::metrics::raise_peaks;
 use crate::simulator::World;
 use crate::state::{ClosedLoopState, CLOSED_LOOP_PARTS};
 use crate::Vec2;
@@ -20,15 +21,6 @@ type State<const N: usize> = ClosedLoopState<N>;
 
 /// The smallest step, relative to max(1, t), before a run counts as diverged.
 const MIN_STEP: f64 = 1e-13;
-
-/// Where the next step's first stage is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum FirstStage {
-    /// Not evaluated yet (the start, after Tf).
-    Missing,
-    /// The last accepted step's last stage (FSAL).
-    LastStage,
-}
 
 /// Counters of the adaptive run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -48,7 +40,8 @@ pub struct Adaptive<const N: usize> {
     t_old: f64,
     y_old: Box<State<N>>,
     dp: Dp5<State<N>, CLOSED_LOOP_PARTS>,
-    first: FirstStage,
+    /// The last accepted step's last stage is f(t, y) (FSAL); false at the start.
+    fsal: bool,
     /// Whether the first stage at t was evaluated with the fault on.
     first_faulty: bool,
     /// The state at the current record instant, its time, and scratch.
@@ -73,7 +66,7 @@ impl<const N: usize> Adaptive<N> {
             t_old: 0.0,
             y_old: b(),
             dp: Dp5::new(&state),
-            first: FirstStage::Missing,
+            fsal: false,
             first_faulty: false,
             at: b(),
             at_t: 0.0,
@@ -102,23 +95,16 @@ impl<const N: usize> Adaptive<N> {
 
     /// f(t, y) into the first stage, its pieces recorded, for a step faulty or not.
     fn first_stage(&mut self, world: &World, faulty: bool) {
-        let ready = match self.first {
-            FirstStage::Missing => false,
-            FirstStage::LastStage => {
-                self.dp.reuse_last_stage();
-                true
-            }
-        };
-        if !ready || self.first_faulty != faulty {
+        if self.fsal {
+            self.dp.reuse_last_stage();
+        }
+        if !self.fsal || self.first_faulty != faulty {
             let Self { controller, y, dp, .. } = self;
             let (out, u_applied, _) =
                 closed_loop_rhs(world, controller, TraceMode::Off, faulty, self.t, y, dp.k1_mut());
-            for j in 0..2 {
-                self.peaks[0][j] = self.peaks[0][j].max(out.u[j].abs());
-                self.peaks[1][j] = self.peaks[1][j].max(u_applied[j].abs());
-            }
+            raise_peaks(&mut self.peaks, &out.u, &u_applied);
         }
-        self.first = FirstStage::Missing;
+        self.fsal = false;
         self.first_faulty = faulty;
     }
 
@@ -179,10 +165,7 @@ impl<const N: usize> Adaptive<N> {
             let err = dp.attempt(
                 |ts, ys, dy| {
                     let (out, u_applied, _) = closed_loop_rhs(world, controller, mode, faulty, ts, ys, dy);
-                    for j in 0..2 {
-                        peaks[0][j] = peaks[0][j].max(out.u[j].abs());
-                        peaks[1][j] = peaks[1][j].max(u_applied[j].abs());
-                    }
+                    raise_peaks(&mut peaks, &out.u, &u_applied);
                 },
                 t,
                 y,
@@ -202,7 +185,7 @@ impl<const N: usize> Adaptive<N> {
                 // Keep the step control's proposal when the step was cut short
                 // by an event, unless it was the one that set the pace.
                 self.h = if hits_end { proposal.max(self.h) } else { proposal };
-                self.first = FirstStage::LastStage;
+                self.fsal = true;
                 return Ok(());
             }
             self.stats.rejected += 1;

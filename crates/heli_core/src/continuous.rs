@@ -11,6 +11,7 @@
 use crate::actuator::TraceMode;
 use crate::controller::{ControlOutput, Controller};
 use crate::events::{crossing, MAX_CROSSINGS_PER_STEP};
+use crate::metrics::raise_peaks;
 use crate::ode::Rk4;
 use crate::simulator::World;
 use crate::state::ClosedLoopState;
@@ -102,10 +103,7 @@ impl<const N: usize> Continuous<N> {
         let (out, u_applied, y_f) =
             closed_loop_rhs(world, &mut self.controller, mode, faulty, t, &self.state, self.rk.k1_mut());
         self.controller.set_diagnostics(false);
-        for j in 0..2 {
-            self.peaks[0][j] = self.peaks[0][j].max(out.u[j].abs());
-            self.peaks[1][j] = self.peaks[1][j].max(u_applied[j].abs());
-        }
+        raise_peaks(&mut self.peaks, &out.u, &u_applied);
         let e = Evaluation { t, faulty, diagnostics, out, u_applied, y_f };
         self.ready = Some(e);
         e
@@ -139,9 +137,7 @@ impl<const N: usize> Continuous<N> {
     /// [t0, t1] on one side of Tf, its first stage ready if `ready` says so;
     /// cut at each corner crossing.
     fn segment(&mut self, world: &World, t0: f64, t1: f64, faulty: bool, diagnostics_at_t1: bool) {
-        if !self.ready.is_some_and(|e| e.t == t0 && e.faulty == faulty) {
-            self.evaluate(world, t0, faulty, false);
-        }
+        self.evaluate(world, t0, faulty, false);
         let mode = self.stage_mode();
         let mut t = t0;
         let mut crossings = 0;

@@ -98,19 +98,9 @@ impl<S: Flat<P>, const P: usize> Dp5<S, P> {
         &mut self.k[0]
     }
 
-    /// The last stage, f(t + h, y_new) (FSAL).
-    pub fn last_stage(&self) -> &S {
-        &self.k[6]
-    }
-
     /// Make the last stage the next step's first (FSAL), a pointer swap.
     pub fn reuse_last_stage(&mut self) {
         self.k.swap(0, 6);
-    }
-
-    /// The proposed new point of the last attempt.
-    pub fn y_new(&self) -> &S {
-        &self.y_new
     }
 
     /// Swap the accepted new point into `y` (the old point goes to scratch).
@@ -133,9 +123,7 @@ impl<S: Flat<P>, const P: usize> Dp5<S, P> {
             let ks: [&S; 6] = std::array::from_fn(|j| &*self.k[j]);
             lincomb(&mut *self.y_new, y, h, A[6], ks);
         }
-        let (done, last) = self.k.split_at_mut(6);
-        f(t + h, &self.y_new, &mut last[0]);
-        let _ = done;
+        f(t + h, &self.y_new, &mut self.k[6]);
         self.error(y, h, tol)
     }
 

@@ -95,6 +95,15 @@ impl NetworkSums {
     }
 }
 
+/// Raise the peaks `[|u|, |u_applied|]` per channel to this evaluation's.
+#[inline]
+pub fn raise_peaks(peaks: &mut [Vec2; 2], u: &Vec2, u_applied: &Vec2) {
+    for j in 0..2 {
+        peaks[0][j] = peaks[0][j].max(u[j].abs());
+        peaks[1][j] = peaks[1][j].max(u_applied[j].abs());
+    }
+}
+
 /// Running sums behind [`Metrics`].
 #[derive(Debug, Clone, Copy)]
 pub struct MetricsAccumulator {
