@@ -64,8 +64,11 @@ pub struct SimulationConfig {
     /// Continuous mode with RK4: end integration steps where the command
     /// crosses a corner of the saturation or of the dead zone (8), so that
     /// the integrator keeps its order (`docs/model.md`, "Integration
-    /// events"). `false` integrates across the corners. (With dp5 the error
-    /// control shortens the steps at a corner instead.)
+    /// events"). Off by default: it gives fourth order before the fault,
+    /// but after it (a command that sweeps the dead band within a step, and
+    /// back) the order check of `heli reproduce` is worse with it (24 of 84
+    /// metrics below 3.5 against 12). `false` integrates across the corners.
+    /// (With dp5 the error control shortens the steps at a corner instead.)
     pub corner_events: bool,
     /// The continuous mode's integrator; the sampled mode's plant sub-steps
     /// are always RK4 on dt.
@@ -90,7 +93,7 @@ impl Default for SimulationConfig {
             command_limit: 1e6,
             envelope: Envelope::default(),
             max_steps: 100_000_000,
-            corner_events: true,
+            corner_events: false,
             integrator: Integrator::Rk4,
             rtol: 1e-6,
             atol: 1e-9,

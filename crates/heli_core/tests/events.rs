@@ -65,6 +65,7 @@ fn case_b_state(dt: f64, t_end: f64, limit: Option<f64>) -> (Vec<f64>, u64) {
     sc.simulation.dt = dt;
     sc.simulation.record_dt = 1e-2;
     sc.fault.tf = 100.0; // no fault: its spike is a fast transient, not a corner
+    sc.simulation.corner_events = true;
     if let Some(l) = limit {
         sc.saturation.enabled = true;
         sc.saturation.limit = [l; 2];
