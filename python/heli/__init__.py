@@ -27,6 +27,7 @@ from .config import (
 )
 from .errors import (
     ConfigError, DivergedError, FileError, HardwareError, HeliError, HeliWarning, InertNetworkWarning,
+    MissingDependencyError, SuspiciousSettingWarning,
 )
 from .measured_form import measured
 from .presets import preset, presets
@@ -44,9 +45,9 @@ __all__ = [
     "simulate", "simulator", "open_loop", "Result", "load_result",
     "Controller", "controller", "load_log", "sweep",
     # errors
-    "HeliError", "ConfigError", "FileError", "DivergedError", "HardwareError",
+    "HeliError", "ConfigError", "FileError", "DivergedError", "HardwareError", "MissingDependencyError",
     # warnings
-    "HeliWarning", "InertNetworkWarning",
+    "HeliWarning", "InertNetworkWarning", "SuspiciousSettingWarning",
 ]
 
 

@@ -1,11 +1,23 @@
-"""Type stubs of the native module (kept by hand, as the bindings are)."""
+"""Type stubs of the native module (kept by hand, as the bindings are).
 
-from typing import Any
+Checked against the compiled module by ``python -m mypy.stubtest heli._core``
+(tests/test_typing.py): after a change to crates/heli_py, rebuild, update
+this file and rerun it. pyo3 classes are final and take their arguments in
+``__new__``."""
+
+from typing import Any, Self, final
 
 import numpy as np
 
+__all__ = [
+    "run_batch", "Controller", "cancel_batches", "PlantSim", "metrics_of", "open_loop", "Simulator",
+    "validate_scenario", "oracle_signals", "measured_form", "MEASURED_OMEGA_O", "SUPPORTED_NODES",
+    "__version__",
+]
+
 __version__: str
-SUPPORTED_NODES: tuple[int, int]
+#: The RBF node counts the core supports (a list at runtime).
+SUPPORTED_NODES: list[int]
 MEASURED_OMEGA_O: float
 
 def validate_scenario(json: str) -> None: ...
@@ -13,8 +25,9 @@ def oracle_signals(json: str) -> list[tuple[str, bool]]: ...
 def measured_form(json: str, omega_o: float | None = None) -> str: ...
 def open_loop(plant_json: str, x0: tuple[float, float, float, float], u: np.ndarray, dt: float) -> np.ndarray: ...
 
+@final
 class Simulator:
-    def __init__(self, json: str) -> None: ...
+    def __new__(cls, json: str) -> Self: ...
     @property
     def time(self) -> float: ...
     @property
@@ -25,8 +38,9 @@ class Simulator:
     def rollout(self, n: int | None = None) -> dict[str, np.ndarray]: ...
     def metrics(self) -> dict[str, Any]: ...
 
+@final
 class Controller:
-    def __init__(self, json: str) -> None: ...
+    def __new__(cls, json: str) -> Self: ...
     @property
     def needs_truth(self) -> bool: ...
     def step(
@@ -44,8 +58,9 @@ class Controller:
     def reset(self) -> None: ...
     def state(self) -> dict[str, Any]: ...
 
+@final
 class PlantSim:
-    def __init__(self, json: str) -> None: ...
+    def __new__(cls, json: str) -> Self: ...
     state: tuple[float, float, float, float]
     def actuate(self, u: tuple[float, float]) -> tuple[float, float]: ...
     def advance(self, u: tuple[float, float], duration: float) -> None: ...

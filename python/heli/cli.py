@@ -1,17 +1,21 @@
 """The ``heli`` command line: the paper (``reproduce``), presets (``scenarios``,
-``simulate``), the real-time loop (``run``) and sweeps (``sweep``, ``plot-sweep``)."""
+``simulate``), the real-time loop and its logs (``run``, ``log export``) and
+sweeps (``sweep``, ``plot-sweep``); ``-v`` shows progress on stderr."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import logging
 import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import HeliError
 
-__all__ = ["main"]
+__all__ = ["main", "configure_logging", "headless_matplotlib"]
 
 
 def _scenario(spec: str):
@@ -62,6 +66,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         with atomic_open(inside(out, f"{name}.metrics.json"), "w") as f:
             f.write(json.dumps(m, indent=2))
         if args.plot:
+            headless_matplotlib()
             from .plotting import plot_result
 
             plot_result(result, inside(out, f"{name}.png"))
@@ -91,6 +96,53 @@ _SUBCOMMANDS = (
 )
 
 
+def headless_matplotlib() -> None:
+    """The command line draws into files only: matplotlib's Agg backend,
+    selected before pyplot is imported. Only the command line calls this
+    (the library never selects a backend); a process that has imported
+    pyplot already (a notebook calling :func:`main`) keeps its backend."""
+    if "matplotlib.pyplot" in sys.modules:
+        return
+    import matplotlib
+
+    matplotlib.use("Agg")
+
+
+class _Stderr(logging.StreamHandler):
+    """A handler writing to whatever ``sys.stderr`` is when a record comes
+    (so a captured or replaced stderr is followed, never a stale one)."""
+
+    def __init__(self) -> None:
+        super().__init__(sys.stderr)
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value) -> None:
+        pass
+
+
+@contextmanager
+def configure_logging(verbosity: int) -> Iterator[None]:
+    """While the command runs, show the records of the ``heli`` logger on
+    stderr: warnings and errors by default, ``-v`` info (progress), ``-vv``
+    debug. The library itself never configures handlers; the command line's
+    is removed, and the level restored, when the command ends."""
+    logger = logging.getLogger("heli")
+    level = logger.level
+    handler = _Stderr()
+    handler.setFormatter(logging.Formatter("heli: %(levelname)s: %(name)s: %(message)s"))
+    logger.setLevel({0: logging.WARNING, 1: logging.INFO}.get(verbosity, logging.DEBUG))
+    logger.addHandler(handler)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+        logger.setLevel(level)
+
+
 def _parser() -> argparse.ArgumentParser:
     from importlib import import_module
 
@@ -98,20 +150,26 @@ def _parser() -> argparse.ArgumentParser:
 
     p = argparse.ArgumentParser(prog="heli", description=__doc__)
     p.add_argument("--version", action="version", version=f"heli {__version__}")
+    p.add_argument("-v", "--verbose", action="count", default=0,
+                   help="show progress (-v) and diagnostics (-vv) on stderr")
     sub = p.add_subparsers(dest="command", required=True)
     for entry in _SUBCOMMANDS:
         module, function = entry.split(":")
         getattr(import_module(module), function)(sub)
+    for command in sub.choices.values():  # -v after the command too: heli simulate X -v
+        command.add_argument("-v", "--verbose", action="count", default=argparse.SUPPRESS,
+                             help="show progress (-v) and diagnostics (-vv) on stderr")
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    try:
-        return args.func(args)
-    except HeliError as e:
-        print(f"heli: error: {e}", file=sys.stderr)
-        return 2
+    with configure_logging(args.verbose):
+        try:
+            return args.func(args)
+        except HeliError as e:
+            print(f"heli: error: {e}", file=sys.stderr)
+            return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

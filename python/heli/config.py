@@ -26,6 +26,7 @@ from .atomic import atomic_open
 from .errors import ConfigError
 from .loading import read_toml, reading
 from .paths import NAME_RULE, is_safe_name
+from .suggestions import did_you_mean
 
 __all__ = [
     "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
@@ -106,7 +107,7 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
                     raise
                 except ConfigError:
                     pass
-    elif is_dataclass(tp):
+    elif isinstance(tp, type) and is_dataclass(tp):
         if isinstance(value, tp):
             return value
         if isinstance(value, Mapping):
@@ -123,7 +124,7 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
 
 
 @cache
-def _hints(cls: type) -> dict[str, Any]:
+def _hints(cls: Any) -> dict[str, Any]:
     """Field name -> resolved annotation, in declaration order."""
     hints = get_type_hints(cls, include_extras=True)
     return {f.name: hints[f.name] for f in fields(cls)}
@@ -135,7 +136,7 @@ def _build(cls: type, data: Mapping, path: str) -> Any:
     for key, value in data.items():
         at = f"{path}.{key}" if path else str(key)
         if key not in hints:
-            raise ConfigError(at, value, f"unknown key '{at}'")
+            raise ConfigError(at, value, f"unknown key '{at}'" + did_you_mean(key, hints, at[: -len(str(key))]))
         kwargs[key] = _convert(hints[key], value, at)
     return cls(**kwargs)
 
@@ -153,7 +154,8 @@ class _Section:
     """Generic behaviour of every section: coercion on construction, dict I/O."""
 
     def __post_init__(self) -> None:
-        for name, tp in _hints(type(self)).items():
+        cls: Any = type(self)
+        for name, tp in _hints(cls).items():
             object.__setattr__(self, name, _convert(tp, getattr(self, name), name))
 
     @classmethod
@@ -436,7 +438,8 @@ class Scenario(_Section):
             for key in parents:
                 node = node.get(key) if isinstance(node, dict) else None
             if not isinstance(node, dict) or leaf not in node:
-                raise ConfigError(path, value, f"unknown key '{path}'")
+                hint = did_you_mean(leaf, node, path[: -len(leaf)]) if isinstance(node, dict) else ""
+                raise ConfigError(path, value, f"unknown key '{path}'{hint}")
             node[leaf] = _plain(value)
         return type(self).from_dict(data)
 

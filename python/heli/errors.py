@@ -4,7 +4,8 @@ from __future__ import annotations
 
 __all__ = [
     "HeliError", "ConfigError", "FileError", "DivergedError", "HardwareError", "SafeStopError",
-    "HeliWarning", "InertNetworkWarning",
+    "MissingDependencyError",
+    "HeliWarning", "InertNetworkWarning", "SuspiciousSettingWarning",
 ]
 
 
@@ -61,6 +62,23 @@ class SafeStopError(HardwareError):
         self.stop, self.run_error = stop, run_error
 
 
+class MissingDependencyError(HeliError, ImportError):
+    """A feature needs an optional dependency that is not installed:
+    ``module`` is the missing module, ``extra`` the heli extra that installs
+    it; ``str()`` says both (``"heli.sweep needs pandas, which is not
+    installed: pip install 'heli[sweep]'"``). Raised before any work is done
+    (:mod:`heli.extras`). It is an ImportError too."""
+
+    def __init__(self, module: str, extra: str, message: str) -> None:
+        super().__init__(module, extra, message)  # args kept so the error pickles
+        self.module = module
+        self.extra = extra
+        self.message = message
+
+    def __str__(self) -> str:
+        return self.message
+
+
 class HeliWarning(UserWarning):
     """Base class of the warnings heli issues about suspicious settings."""
 
@@ -68,3 +86,9 @@ class HeliWarning(UserWarning):
 class InertNetworkWarning(HeliWarning):
     """An RBF network of a run has a share below 1 % in what it enters
     (:mod:`heli.networks`): it does nothing that matters."""
+
+
+class SuspiciousSettingWarning(HeliWarning):
+    """A run's settings make it say less than it seems to (:mod:`heli.diagnostics`):
+    it ends before the fault time ``fault.Tf`` (the fault never happens), or
+    the voltage saturation clamps the command for most of the run."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -13,9 +14,15 @@ import numpy as np
 from .atomic import atomic_open
 from .config import Scenario
 from .errors import FileError
+from .extras import require
 from .loading import reading
+from .units import SIGNAL_UNITS, STATE_UNITS, signal_attrs
 
-__all__ = ["Result", "load_result", "describe_divergence", "SIGNALS", "METRIC_NAMES", "METRIC_WIDTHS"]
+__all__ = ["Result", "load_result", "describe_divergence", "SIGNALS", "CHANNELS", "METRIC_NAMES",
+           "METRIC_WIDTHS"]
+
+#: The two channels (rotors) of the per-channel signals and metrics.
+CHANNELS = ("pitch", "yaw")
 
 #: The trajectories of a result, with their column names.
 SIGNALS: dict[str, tuple[str, ...]] = {
@@ -111,6 +118,16 @@ class Result:
         """x - x_hat, (n, 4): e1..e4 of (27)."""
         return self.x - self.x_hat
 
+    def plot(self, ax=None, signals: str | Sequence[str] | None = None):
+        """Draw the run (:func:`heli.plotting.plot`): the panels ``signals``
+        (default: theta, psi, observer error, lambda_hat, the command and the
+        applied voltage; names in :data:`heli.plotting.PANELS`) on a new
+        Figure, which is returned, or on the Axes ``ax`` (one per panel),
+        which are returned. The matplotlib backend is left as it is."""
+        from .plotting import DEFAULT_SIGNALS, plot
+
+        return plot(self, ax=ax, signals=DEFAULT_SIGNALS if signals is None else signals)
+
     def arrays(self) -> dict[str, np.ndarray]:
         return {name: getattr(self, name) for name in SIGNALS}
 
@@ -119,23 +136,67 @@ class Result:
         from . import __version__
 
         meta = {"scenario": self.scenario.to_dict(), "metrics": self.metrics, "version": __version__}
+        arrays: dict[str, Any] = {**self.arrays(), "meta": np.array(json.dumps(meta))}
         with atomic_open(path, "wb") as f:
-            np.savez_compressed(f, **self.arrays(), meta=np.array(json.dumps(meta)))
+            np.savez_compressed(f, **arrays)
 
     def to_xarray(self):
-        """An ``xarray.Dataset`` with dimensions time, state and channel."""
-        try:
-            import xarray as xr
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("Result.to_xarray needs xarray: pip install 'heli[data]'") from e
-        coords = {"time": self.t, "state": list(SIGNALS["x"]), "channel": ["pitch", "yaw"]}
+        """An ``xarray.Dataset`` with dimensions time, state (theta, psi,
+        theta_dot, psi_dot) and channel (pitch, yaw); every variable and
+        coordinate has CF ``units`` and ``long_name`` attributes
+        (:mod:`heli.units`). Needs the ``[data]`` extra."""
+        (xr,) = require("Result.to_xarray", "data", "xarray")
+        coords = {
+            "time": ("time", self.t, signal_attrs("time")),
+            "state": ("state", list(SIGNALS["x"]), signal_attrs("state")),
+            "state_units": ("state", list(STATE_UNITS), signal_attrs("state_units")),
+            "channel": ("channel", list(CHANNELS), signal_attrs("channel")),
+        }
         dims = {4: ("time", "state"), 2: ("time", "channel")}
         data = {
-            name: (dims[a.shape[1]] if a.ndim == 2 else ("time",), a)
+            name: (dims[a.shape[1]] if a.ndim == 2 else ("time",), a, signal_attrs(name))
             for name, a in self.arrays().items() if name != "t"
         }
         attrs = {"scenario": json.dumps(self.scenario.to_dict()), "metrics": json.dumps(self.metrics)}
         return xr.Dataset(data, coords=coords, attrs=attrs)
+
+    def to_pandas(self):
+        """The time series as a tidy (long) ``pandas.DataFrame``, one row per
+        sample of each column of each signal: ``time`` (s), ``signal`` (``x``,
+        ``u_applied``, ...), ``channel`` (pitch / yaw for the per-channel
+        signals; theta, psi, theta_dot, psi_dot for ``x`` and ``x_hat``;
+        empty for ``lambda_hat`` and ``zeta_hat``), ``value`` and ``unit``.
+        ``attrs`` hold the scenario and metrics as JSON text. Needs the
+        ``[data]`` extra."""
+        (pd,) = require("Result.to_pandas", "data", "pandas")
+        n = len(self.t)
+        series = [(name, channel, unit, column)
+                  for name, a in self.arrays().items() if name != "t"
+                  for channel, unit, column in zip(_columns_of(name), _units_of(name), a.reshape(n, -1).T)]
+        names, channels, units, columns = zip(*series)
+
+        def category(labels: tuple[str, ...]):
+            """One label per sample, as a categorical in order of appearance."""
+            return pd.Categorical(np.repeat(labels, n), categories=list(dict.fromkeys(labels)))
+
+        frame = pd.DataFrame({"time": np.tile(self.t, len(series)), "signal": category(names),
+                              "channel": category(channels), "value": np.concatenate(columns),
+                              "unit": category(units)})
+        frame.attrs = {"scenario": json.dumps(self.scenario.to_dict()), "metrics": json.dumps(self.metrics)}
+        return frame
+
+
+def _columns_of(name: str) -> tuple[str, ...]:
+    """The column names of a signal as the tables name them: pitch / yaw for
+    the per-channel signals, the state's for x and x_hat, "" for a scalar."""
+    columns = SIGNALS[name]
+    return CHANNELS if len(columns) == 2 else columns or ("",)
+
+
+def _units_of(name: str) -> tuple[str, ...]:
+    """The unit of each column of a signal (:func:`_columns_of`)."""
+    columns = _columns_of(name)
+    return STATE_UNITS if len(columns) == 4 else (SIGNAL_UNITS[name][1],) * len(columns)
 
 
 def _problem(z: dict[str, np.ndarray]) -> str | None:
@@ -174,7 +235,8 @@ def load_result(path: str | os.PathLike) -> Result:
         with open(path, "rb") as f:  # closed whatever np.load raises
             z = np.load(f, allow_pickle=False)
             if not isinstance(z, np.lib.npyio.NpzFile):
-                contents, problem = {}, "it is one .npy array, not an .npz archive"
+                contents: dict[str, np.ndarray] = {}
+                problem: str | None = "it is one .npy array, not an .npz archive"
             else:
                 with z:
                     contents = {name: z[name] for name in ("meta", *SIGNALS) if name in z.files}

@@ -3,16 +3,21 @@
 from __future__ import annotations
 
 import json
+import logging
+import time
 
 import numpy as np
 
 from . import _core
 from .config import PlantParams, Scenario
+from .diagnostics import warn_if_fault_never_happens, warn_if_saturated
 from .errors import ConfigError, DivergedError
 from .networks import warn_if_inert
 from .result import METRIC_NAMES, Result
 
 __all__ = ["simulate", "simulator", "open_loop"]
+
+logger = logging.getLogger(__name__)
 
 
 def simulator(scenario: Scenario) -> _core.Simulator:
@@ -35,16 +40,25 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
     says ``status == "diverged"`` and holds the trajectory up to then; with
     ``"raise"`` a :class:`heli.DivergedError` is raised instead. An RBF
     network that does nothing in the run gives an
-    :class:`heli.errors.InertNetworkWarning` (:mod:`heli.networks`)."""
+    :class:`heli.errors.InertNetworkWarning` (:mod:`heli.networks`); a run
+    that ends before the fault, or whose saturation clamps the command most
+    of the time, a :class:`heli.errors.SuspiciousSettingWarning`
+    (:mod:`heli.diagnostics`)."""
     if on_divergence not in ("return", "raise"):
         raise ConfigError("on_divergence", on_divergence,
                           f"on_divergence must be 'return' or 'raise', got {on_divergence!r}")
+    what = scenario.name or "scenario"
+    warn_if_fault_never_happens(scenario, what)
     sim = simulator(scenario)
+    start = time.perf_counter()
     arrays = sim.rollout()
     result = Result(scenario=scenario, metrics=_metrics(sim.metrics()), **arrays)
+    logger.info("simulated %s: %g s of %s in %.3g s wall, %s", what, scenario.simulation.t_end,
+                scenario.simulation.mode, time.perf_counter() - start, result.divergence or "ok")
     if result.diverged and on_divergence == "raise":
-        raise DivergedError(f"{scenario.name or 'scenario'} {result.divergence}")
-    warn_if_inert(result.metrics, scenario.name or "scenario")
+        raise DivergedError(f"{what} {result.divergence}")
+    warn_if_inert(result.metrics, what)
+    warn_if_saturated(scenario, result.u, what, result.diverged)
     return result
 
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 import array
 import math
 import time
+from typing import Any
 
 from ..errors import HardwareError
 from .base import (
@@ -103,8 +104,8 @@ class QuanserAero2(Backend):
         self.buffer_s = float(buffer_s)
         self.overflow = overflow or ("wait" if "tcpip" in self.board_id else "overwrite")
         self.signs = (int(signs[0]), int(signs[1]))
-        self._card = None
-        self._task = None
+        self._card: Any = None  # quanser.hardware.HIL, untyped
+        self._task: Any = None
         self._watchdog = False
         # Buffers of the types the HIL API takes (t_double[], t_int32[], t_boolean[]).
         self._ai = array.array("d", [0.0] * len(ANALOG_IN))

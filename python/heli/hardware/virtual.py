@@ -27,6 +27,7 @@ import json
 import math
 import time
 from collections.abc import Callable
+from typing import cast
 
 import numpy as np
 
@@ -137,11 +138,15 @@ class VirtualAero2(Backend):
             theta, psi = theta + self._rng.normal(0.0, noise_p[0]), psi + self._rng.normal(0.0, noise_p[1])
         theta = round(theta / _RAD_PER_COUNT[0]) * _RAD_PER_COUNT[0]
         psi = round(psi / _RAD_PER_COUNT[1]) * _RAD_PER_COUNT[1]
+        assert self._t_open is not None  # _now_open checked it
         t = now - self._t_open
         if self.rates == "difference":
             prev, self._previous = self._previous, (t, theta, psi)
-            dt = t - prev[0] if prev else 0.0
-            theta_dot, psi_dot = ((theta - prev[1]) / dt, (psi - prev[2]) / dt) if dt > 0 else (0.0, 0.0)
+            if prev is not None and t > prev[0]:
+                dt = t - prev[0]
+                theta_dot, psi_dot = (theta - prev[1]) / dt, (psi - prev[2]) / dt
+            else:
+                theta_dot, psi_dot = 0.0, 0.0
         if noise_r != (0.0, 0.0):
             theta_dot += self._rng.normal(0.0, noise_r[0])
             psi_dot += self._rng.normal(0.0, noise_r[1])
@@ -199,7 +204,7 @@ class VirtualAero2(Backend):
 
     @state.setter
     def state(self, x: tuple[float, float, float, float]) -> None:
-        self._plant.state = tuple(x)
+        self._plant.state = cast(tuple[float, float, float, float], tuple(x))
 
     @property
     def watchdog_expired(self) -> bool:

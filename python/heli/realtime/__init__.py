@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+from .export import export_log
 from .log import RealtimeResult, load_log, read_log
 from .loop import RunReport, Status, oracle_signals, run
 from .metrics import run_metrics, timing_stats
@@ -14,4 +15,5 @@ from .safety import SafetyError, SafetyLimits
 __all__ = [
     "run", "RunReport", "Status", "SafetyLimits", "SafetyError",
     "load_log", "read_log", "RealtimeResult", "run_metrics", "timing_stats", "oracle_signals",
+    "export_log",
 ]

@@ -1,5 +1,6 @@
 """``heli run``: the real-time loop from the command line, with a live status
-line (stderr) and a summary at the end (stdout) read back from the log."""
+line (stderr) and a summary at the end (stdout) read back from the log; and
+``heli log export LOG --to parquet|csv|mat`` (:mod:`heli.realtime.export`)."""
 
 from __future__ import annotations
 
@@ -139,8 +140,31 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return {"interrupted": EXIT_INTERRUPTED, "terminated": EXIT_TERMINATED}.get(reason, 0)
 
 
+def _cmd_log_export(args: argparse.Namespace) -> int:
+    from .export import export_log
+
+    print(f"wrote {export_log(args.log, args.to, args.out)}")  # a torn log: a warning on stderr
+    return 0
+
+
+def _register_log(sub) -> None:
+    from .export import FORMATS
+
+    s = sub.add_parser("log", help="work with run logs (.helilog): export",
+                       description="Run logs written by `heli run` (docs/realtime.md, \"The log\").")
+    actions = s.add_subparsers(dest="log_command", required=True)
+    e = actions.add_parser("export", help="write a log's rows as Parquet, CSV or MATLAB .mat",
+                           description="Write every row of a run log, one column per logged "
+                           "signal, to Parquet (with units and the log's header), CSV or a "
+                           "MATLAB .mat file (needs heli[mat]).")
+    e.add_argument("log", help="the .helilog file")
+    e.add_argument("--to", required=True, choices=tuple(FORMATS), help="output format")
+    e.add_argument("--out", help="output file (default: the log's path with the format's suffix)")
+    e.set_defaults(func=_cmd_log_export)
+
+
 def register(sub) -> None:
-    """Add ``heli run`` to the ``heli`` command's subparsers."""
+    """Add ``heli run`` and ``heli log export`` to the ``heli`` command's subparsers."""
     s = sub.add_parser("run", help="run the controller in real time on an Aero 2 or the virtual one",
                        description="Run a preset or scenario file in real time (docs/realtime.md).")
     s.add_argument("scenario", help="preset name or scenario .toml")
@@ -169,3 +193,4 @@ def register(sub) -> None:
                    help="run the loop under SCHED_FIFO at priority N (1-99; Linux, needs root or CAP_SYS_NICE)")
     s.add_argument("--quiet", action="store_true", help="no live status line")
     s.set_defaults(func=_cmd_run)
+    _register_log(sub)

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import logging
 import math
 import os
 import time
@@ -36,6 +37,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..config import Scenario
+from ..diagnostics import warn_if_fault_never_happens
 from ..errors import ConfigError, DivergedError, SafeStopError
 from ..hardware.base import LED_RUNNING, Backend
 from .budget import check_duration
@@ -48,6 +50,8 @@ from .safety import (
 )
 
 __all__ = ["run", "RunReport", "Status", "oracle_signals"]
+
+logger = logging.getLogger(__name__)
 
 #: A gap between samples longer than this many periods is crossed in
 #: sub-steps (``substep_gaps``).
@@ -148,6 +152,9 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
                     "simulation.dt": period, "simulation.record_dt": period,
                     "simulation.t_end": period})
     limits = safety or SafetyLimits.for_scenario(scenario)
+    warn_if_fault_never_happens(scenario, scenario.name or "run", duration)
+    logger.info("run %s on %s: %g s at %g Hz, log %s", scenario.name or "scenario",
+                type(backend).__name__, duration, rate_hz, log_path)
     ctl = heli.controller(scenario)
     # O(sat(u)) of (8), the core's actuator, when the loop injects it in software
     inject = ctl.actuate if inject_dead_zone else None
@@ -280,7 +287,8 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
             try:
                 stopped = safe_stop(backend)
             finally:
-                stats = timing_stats(*timing[:i].T, rate_hz)
+                start_error, compute, work, overrun, missed = timing[:i].T
+                stats = timing_stats(start_error, compute, work, overrun, missed, rate_hz)
                 final = ctl.state()
                 if log is not None:
                     log.close({"reason": reason, "t_diverged": t_diverged, "periods": i, "t_last": t,
@@ -293,6 +301,7 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                "the outputs may still be live: switch the amplifier off")
         raise SafeStopError(f"{what} but the safe stop failed ({'; '.join(stopped.errors)}); {cut}",
                             stopped, error) from error
+    logger.info("run ended (%s) after %d periods, t = %.4g s; %d overruns", reason, i, t, overruns)
     if stopped.interrupt is not None:
         raise stopped.interrupt
     if error is not None:

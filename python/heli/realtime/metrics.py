@@ -22,8 +22,10 @@ def run_metrics(t: np.ndarray, x: np.ndarray, x_hat: np.ndarray, x_d: np.ndarray
     scalar lambda_hat estimates (mean of ``fault.lam``), ``step`` the nominal
     sample period, ``t_diverged`` the time of the step that failed (its sample
     is not among the ``t``)."""
-    arrays = [np.ascontiguousarray(a, dtype=float) for a in (t, x, x_hat, x_d, u, u_applied, lambda_hat)]
-    return _core.metrics_of(*arrays, float(tf), float(lam), float(step), t_diverged)
+    t, x, x_hat, x_d, u, u_applied, lambda_hat = (np.ascontiguousarray(a, dtype=float)
+                                                  for a in (t, x, x_hat, x_d, u, u_applied, lambda_hat))
+    return _core.metrics_of(t, x, x_hat, x_d, u, u_applied, lambda_hat, float(tf), float(lam), float(step),
+                            t_diverged)
 
 
 def _spread(v: np.ndarray) -> dict[str, float | None]:

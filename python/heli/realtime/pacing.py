@@ -120,6 +120,8 @@ class HardwarePacer:
         return self._start
 
     def finished(self, now: float) -> bool:
+        if self._anchor is None:  # no sample yet
+            return False
         return now > self._anchor + (self._k + 1) * self.period
 
 

@@ -14,6 +14,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 from ..config import Scenario
 from ..errors import ConfigError, HeliError
@@ -244,7 +245,7 @@ class StopSignals:
         self.enabled = enabled
         self.signum: int | None = None
         self.shutting_down = False
-        self._previous: dict[int, object] = {}
+        self._previous: dict[int, Any] = {}
 
     @property
     def requested(self) -> bool:

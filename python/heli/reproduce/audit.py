@@ -6,7 +6,7 @@ report. The claims themselves are in :mod:`.claims`."""
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from ..config import Scenario
@@ -104,7 +104,7 @@ class Finding:
     verdict: str
     summary: str
     headers: tuple[str, ...] = ()
-    rows: list[tuple[str, ...]] = field(default_factory=list)
+    rows: Sequence[tuple[str, ...]] = field(default_factory=list)
     claim: Claim | None = None
     section: str = "IV"
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 from collections.abc import Callable
+from typing import Any
 
 from .audit import (CaseMap, Claim, Entry, Finding, Lookup, case_label, distinct, fmt,
                     normalised, num, pair, setting_label, shown)
@@ -138,7 +139,8 @@ def _proposed_better(get: Lookup, m: CaseMap) -> Finding:
     p, c = (get(k) for k in m.b_pair)
     rows, met = [], []
     for window in ("pre", "post"):
-        a, b = p.metrics.get(f"tracking_rms_{window}"), c.metrics.get(f"tracking_rms_{window}")
+        a: Any = p.metrics.get(f"tracking_rms_{window}")  # None only for a diverged run
+        b: Any = c.metrics.get(f"tracking_rms_{window}")
         for j, ch in enumerate(("theta", "psi")):
             if p.diverged:
                 ok, d = False, None

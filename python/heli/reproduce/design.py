@@ -207,8 +207,10 @@ def point_of(variant: Variant) -> Point:
 def judge(lookup: Callable[[str], Lookup], available: Callable[[str, str], bool],
           variants: list[Variant]) -> dict[str, dict[str, Finding]]:
     """Design point -> claim -> finding, for every claim whose cases the point ran."""
-    return {v.name: audit(lookup(v.name), SECTION_IV_MAP, lambda c, n=v.name: available(n, c))
-            for v in variants}
+    def ran_in(name: str) -> Callable[[str], bool]:
+        return lambda case: available(name, case)
+
+    return {v.name: audit(lookup(v.name), SECTION_IV_MAP, ran_in(v.name)) for v in variants}
 
 
 @dataclass

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..atomic import save_figure
 from ..paths import inside
+from ..plotting import FAULT_STYLE, TIME_LABEL
 from ..result import Result
 from .audit import case_label
 from .measures import ACCURATE_FRACTION, RAIL_V
@@ -117,13 +118,13 @@ def _envelope(t: np.ndarray, y: np.ndarray, buckets: int = _BUCKETS):
     if n <= 2 * buckets:
         return t, y
     edges = np.linspace(0, n, buckets + 1).astype(int)
-    idx = []
+    idx: list[int] = []
     for a, b in zip(edges[:-1], edges[1:]):
         seg = y[a:b]
         i, j = a + int(np.argmin(seg)), a + int(np.argmax(seg))
         idx.extend(sorted((i, j)))
-    idx = np.asarray(idx)
-    return t[idx], y[idx]
+    keep = np.asarray(idx)
+    return t[keep], y[keep]
 
 
 def _setting_label(result: Result, case: str) -> str:
@@ -167,9 +168,9 @@ def _panel_pair(axes, lines: list[Line], signal: Signal, ylabel: str, relative: 
             zoom.plot(tz, ref[m], "k:", lw=1.0, label="desired", zorder=5)
     tfs = sorted({r.scenario.fault.Tf for _, r in lines})
     for tf in tfs:
-        whole.axvline(tf, color="r", ls=":", lw=1.0)
-    zoom.axvline(0.0 if relative else tfs[0], color="r", ls=":", lw=1.0,
-                 label="fault instant Tf" if len(tfs) == 1 else "fault instant")
+        whole.axvline(tf, **FAULT_STYLE)
+    zoom.axvline(0.0 if relative else tfs[0], **FAULT_STYLE,
+                 label=r"fault instant $T_f$" if len(tfs) == 1 else "fault instant")
     if band is not None:
         for ax in (whole, zoom):
             ax.axhspan(band * (1 - 0.02), band * (1 + 0.02), color="0.85", zorder=0)
@@ -177,7 +178,8 @@ def _panel_pair(axes, lines: list[Line], signal: Signal, ylabel: str, relative: 
         whole.set_yscale("log")
         whole.set_ylim(bottom=LOG_FLOOR)
         name, unit = ylabel.rsplit(" (", 1)
-        whole.set_ylabel(f"|{name.split(' =')[0]}| ({unit.rstrip(')')}, log axis)")
+        symbol = name.split(" =")[0].strip("$")  # "$e_1 = ...$" -> e_1
+        whole.set_ylabel(f"$|{symbol}|$ ({unit.rstrip(')')}, log axis)")
         if accurate is not None:
             whole.axhline(accurate, color="k", lw=0.7, alpha=0.7)
             whole.annotate("accurate band", (1.0, accurate), xycoords=("axes fraction", "data"),
@@ -229,32 +231,32 @@ def _rows(spec: FigureSpec, lines: list[Line]) -> list[tuple]:
     if spec.kind == "observer":
         lam = lines[0][1].scenario.fault.lam[0]
         amp = lines[0][1].scenario.reference.amplitude
-        return [(_err(0), "e1 = theta - theta_hat (rad)",
+        return [(_err(0), r"$e_1 = \theta - \hat\theta$ (rad)",
                  {"log_whole": True, "accurate": ACCURATE_FRACTION * amp[0]}),
-                (_err(1), "e2 = psi - psi_hat (rad)",
+                (_err(1), r"$e_2 = \psi - \hat\psi$ (rad)",
                  {"log_whole": True, "accurate": ACCURATE_FRACTION * amp[1]}),
-                (_lam, "lambda_hat (-)", {"band": lam})]
-    u_rows = [(_u(0), "u1, pitch command (V)", {"symlog": True}),
-              (_u(1), "u2, yaw command (V)", {"symlog": True})]
-    tracking = [(_x(0), "theta (rad)", {"reference": _xd(0)}),
-                (_x(1), "psi (rad)", {"reference": _xd(1)})]
-    errors = [(_trk(0), "z11 = theta - theta_d (rad)", {}),
-              (_trk(1), "z12 = psi - psi_d (rad)", {})]
+                (_lam, r"$\hat\lambda$ (-)", {"band": lam})]
+    u_rows = [(_u(0), r"$u_1$, pitch command (V)", {"symlog": True}),
+              (_u(1), r"$u_2$, yaw command (V)", {"symlog": True})]
+    tracking = [(_x(0), r"pitch $\theta$ (rad)", {"reference": _xd(0)}),
+                (_x(1), r"yaw $\psi$ (rad)", {"reference": _xd(1)})]
+    errors: list[tuple] = [(_trk(0), r"$z_{11} = \theta - \theta_d$ (rad)", {}),
+              (_trk(1), r"$z_{12} = \psi - \psi_d$ (rad)", {})]
     if spec.kind == "tracking_b":
         return tracking + errors + u_rows
     if spec.kind == "tracking_c":
         return tracking + u_rows
-    applied = [(_u_applied(0), "u1 applied, O(sat(u1)) (V)", {"symlog": True}),
-               (_u_applied(1), "u2 applied, O(sat(u2)) (V)", {"symlog": True})]
+    applied = [(_u_applied(0), r"$u_1$ applied, $O(\mathrm{sat}(u_1))$ (V)", {"symlog": True}),
+               (_u_applied(1), r"$u_2$ applied, $O(\mathrm{sat}(u_2))$ (V)", {"symlog": True})]
     if spec.kind == "signals":
         lam = lines[0][1].scenario.fault.lam[0]
-        return [(_lam, "lambda_hat (-)", {"band": lam})] + errors + u_rows
+        return [(_lam, r"$\hat\lambda$ (-)", {"band": lam})] + errors + u_rows
     return errors + u_rows + applied  # variants
 
 
 def _caption(spec: FigureSpec) -> str:
     parts = [f"Left: the whole run; right: zoom from Tf - {spec.zoom[0]:g} s to Tf + {spec.zoom[1]:g} s. "
-             "Red dotted line: the fault instant Tf."]
+             "Grey dash-dot-dot line: the fault instant Tf."]
     if spec.kind == "observer":
         parts.append(f"Left e1, e2 panels: |e| on a log axis clipped below {LOG_FLOOR:g} rad "
                      f"(right: signed, linear); thin black line: the accurate band. "
@@ -298,8 +300,8 @@ def draw(spec: FigureSpec, results: dict[str, Result], out_dir: str | os.PathLik
     axes = fig.subplots(len(rows), 2, gridspec_kw={"width_ratios": (1.6, 1.0)}, squeeze=False)
     for k, (signal, ylabel, options) in enumerate(rows):
         _panel_pair(axes[k], lines, signal, ylabel, relative, spec.zoom, **options)
-    axes[-1, 0].set_xlabel("t (s)")
-    axes[-1, 1].set_xlabel("t - Tf (s)" if relative else "t (s)")
+    axes[-1, 0].set_xlabel(TIME_LABEL)
+    axes[-1, 1].set_xlabel(r"time after the fault $t - T_f$ (s)" if relative else TIME_LABEL)
     axes[0, 0].set_title("whole run", fontsize=10)
     axes[0, 1].set_title("zoom on the fault instant", fontsize=10)
     heading = f"Beyond {spec.paper}" if spec.kind in ("variants", "signals") else f"{spec.paper} counterpart"

@@ -4,6 +4,7 @@ report into one directory."""
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -24,6 +25,8 @@ from .runfile import RunFile, load_runfile, write_runfile
 from .runner import progress, run_all
 
 __all__ = ["Store", "Outcome", "reproduce", "regenerate_figure", "figure_inputs", "FILES"]
+
+logger = logging.getLogger(__name__)
 
 #: Files every run writes besides the figures.
 FILES = ("REPORT.md", "metrics.csv", "metrics.md", "networks.md", "run.toml")
@@ -121,9 +124,12 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
                 drawing.append(painter.submit(
                     timed_draw, FIGURES[name], {k: store.results[r] for k, r in inputs.items()}))
 
+    logger.info("reproduce%s: %d runs, %d figures, into %s", " --quick" if quick else "", len(p.runs),
+                len(FIGURES), out)
     with ThreadPoolExecutor(max_workers=1) as painter:
         run_all(p.runs.values(), keep, workers, show_progress, first=needed)
         phases = {"simulation": time.perf_counter() - start}
+        logger.info("reproduce: simulations done in %.1f s; drawing the figures", phases["simulation"])
         paths: list[Path] = []
         with progress(len(drawing), "figures", "fig", show_progress) as update:
             for future in drawing:
@@ -155,6 +161,7 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
     outcome.wall_s = time.perf_counter() - start
     outcome.cpu_s = time.process_time() - cpu0
     write_report(out / "REPORT.md", outcome)
+    logger.info("reproduce: wrote %s in %.1f s wall", out / "REPORT.md", outcome.wall_s)
     return outcome
 
 

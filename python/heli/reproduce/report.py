@@ -198,8 +198,8 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "same rules, with Section V's cases (Case 4: r2 sweep; Case 5: r1 sweep; named best "
         "r1 = 0.15, r2 = 1e-4). These are not the paper's hardware data.", "",
         *markdown_table(("claim", "verdict", "measured", "inert networks (share < 1 %)"),
-                [(f.text, f.verdict, f.summary, _inert(o, "section_v", f.claim.id, SECTION_V_MAP))
-                 for f in o.findings_v.values()]), "",
+                [(f.text, f.verdict, f.summary, _inert(o, "section_v", claim_id, SECTION_V_MAP))
+                 for claim_id, f in o.findings_v.items()]), "",
         *_claim_sections(o, o.findings_v, False),
         "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",
         "## Design space of the unstated options", "", *design_section(o), "",

@@ -6,17 +6,21 @@ longest runs start first."""
 from __future__ import annotations
 
 import json
+import logging
 import os
 import sys
 import time
 from collections.abc import Callable, Collection, Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
+from typing import Any
 
 from ..result import Result
 from .cases import Run
 
 __all__ = ["run_all", "progress", "to_result"]
+
+logger = logging.getLogger(__name__)
 
 
 def to_result(run: Run, raw: dict) -> Result:
@@ -36,17 +40,21 @@ def progress(total: int, desc: str, unit: str, enabled: bool | None = None
     when None, when stderr is a terminal (and tqdm is installed)."""
     if enabled is None:
         enabled = sys.stderr.isatty()
-    tqdm = None
-    if enabled:
-        try:
-            from tqdm.auto import tqdm
-        except ImportError:  # pragma: no cover - tqdm is in the sweep extra
-            tqdm = None
+    tqdm = _tqdm() if enabled else None
     if tqdm is None:
         yield lambda k: None
         return
     with tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=False) as bar:
         yield bar.update
+
+
+def _tqdm() -> Any:
+    """tqdm's bar class, or None without tqdm."""
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return None
+    return tqdm
 
 
 def _one(run: Run) -> tuple[dict, float]:
@@ -73,6 +81,7 @@ def run_all(runs: Iterable[Run], on_result: Callable[[Run, Result, float], None]
             for future in as_completed(futures):
                 run = futures[future]
                 raw, seconds = future.result()
+                logger.debug("simulated %s in %.3g s", run.id, seconds)
                 on_result(run, to_result(run, raw), seconds)
                 update(1)
         finally:

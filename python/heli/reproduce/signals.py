@@ -93,7 +93,8 @@ def _distinct(o: Outcome, set_name: str, cases) -> list[str]:
 
 def _converged(o: Outcome, set_name: str) -> tuple[list[str], list[str]]:
     """Cases of a set (with an estimator) whose lambda_hat settles, and those that do not."""
-    yes, no = [], []
+    yes: list[str] = []
+    no: list[str] = []
     for c in o.store.plan.cases(set_name):
         e = o.store.entry(set_name, c)
         if e.scenario.controller.kind == "no_fault_compensation":
@@ -112,7 +113,7 @@ def _sweep(o: Outcome) -> list[str]:
     for lam in lams:
         rows = {k: [f"{lam:g}"] for k in grid}
         for tf in tfs:
-            cells = {k: [] for k in grid}
+            cells: dict[str, list[str]] = {k: [] for k in grid}
             for form in ("oracle", "measured"):
                 key = (f"sweep_{form}", sweep_label(lam, tf))
                 if key not in p.index:

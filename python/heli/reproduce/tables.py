@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import os
 from collections.abc import Iterable
+from typing import Any
 
 from ..atomic import atomic_open
 from ..result import describe_divergence
@@ -32,7 +33,7 @@ _LEAD = ("run", "set", "cases", "status", "t_end", "wall_s")
 def row_of(run_id: str, members: list[tuple[str, str]], metrics: dict, t_end: float,
            seconds: float) -> dict:
     sets = sorted({s for s, _ in members})
-    row = {"run": run_id, "set": " ".join(sets),
+    row: dict[str, Any] = {"run": run_id, "set": " ".join(sets),
            "cases": " ".join(sorted({c for _, c in members})),
            "status": "diverged" if metrics.get("diverged") else "ok",
            "t_end": t_end, "wall_s": round(seconds, 2)}

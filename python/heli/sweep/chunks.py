@@ -71,6 +71,7 @@ def run_chunk(jsons: list[str], trajectories: bool = False, workers: int | None 
         metrics = _metrics(raw["metrics"])  # a diverged run's numbers are None (heli.simulate)
         field, message = "", ""
         if status == "diverged":  # the bound it broke, and when
-            field, message = raw["metrics"].get("diverged_reason") or "", describe_divergence(raw["metrics"])
+            field = raw["metrics"].get("diverged_reason") or ""
+            message = describe_divergence(raw["metrics"]) or ""
         outcomes.append(outcome(status, metrics, field, message, raw.get("trajectory")))
     return outcomes

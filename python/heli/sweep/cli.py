@@ -12,6 +12,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import HeliError
+from ..extras import require
 
 __all__ = ["register"]
 
@@ -25,14 +26,16 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from .checkpoint import checkpoint_dir, discard
     from .runner import sweep
     from .spec import load_spec
-    from .storage import format_of, save
+    from .storage import require_format, save
     from .table import frame_of
 
     spec = load_spec(args.spec)
     out = Path(args.out)
     wanted = "parquet" if spec.keep == "metrics" else "netcdf or zarr"
-    if (format_of(out) == "parquet") != (spec.keep == "metrics"):
+    if (require_format(out) == "parquet") != (spec.keep == "metrics"):  # its modules, before running
         raise HeliError(f"keep = {spec.keep!r} writes {wanted}; --out {out} does not")
+    if args.scheduler is not None:
+        require("heli sweep --scheduler", "sweep", "dask.distributed")
     out.parent.mkdir(parents=True, exist_ok=True)
     parts = checkpoint_dir(out)
     resumed = parts.exists()
@@ -40,10 +43,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.scheduler is None:
         result = sweep(**spec.kwargs(), **options)
     else:
-        try:
-            from dask.distributed import Client
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise HeliError("--scheduler needs dask.distributed: pip install 'heli[sweep]'") from e
+        from dask.distributed import Client
+
         with Client(args.scheduler) as client:
             result = sweep(**spec.kwargs(), executor=client.get_executor(), **options)
     save(result, out)
@@ -55,6 +56,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
+    from ..cli import headless_matplotlib
+
+    headless_matplotlib()  # before plots imports pyplot
     from ..paths import inside
     from .plots import plot_sweep
     from .storage import load

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..config import Scenario
 from ..errors import ConfigError
+from ..suggestions import did_you_mean
 from .distributions import LAWS, Distribution, Grid, is_law_table, parse
 
 __all__ = ["Run", "flatten_paths", "normalise", "plan", "run_seed", "configure", "column_value"]
@@ -75,7 +76,8 @@ def _locate(data: dict, path: str, value: Any) -> tuple[dict, str, int | None]:
                               f"a list of values or one of {', '.join(LAWS)}")
         node = node.get(key) if isinstance(node, dict) else None
     if not isinstance(node, dict) or leaf not in node:
-        raise ConfigError(path, value, f"vary: unknown key '{match['path']}'")
+        hint = did_you_mean(leaf, node, match["path"][: -len(leaf)]) if isinstance(node, dict) else ""
+        raise ConfigError(path, value, f"vary: unknown key '{match['path']}'{hint}")
     index = None if match["index"] is None else int(match["index"])
     if index is not None:
         current = node[leaf]

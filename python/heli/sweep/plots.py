@@ -1,5 +1,9 @@
-"""Figures of sweep results (matplotlib, imported only here, Agg backend): a
-heat map of a metric over two swept parameters and a histogram of a metric."""
+"""Figures of sweep results: a heat map of a metric over two swept parameters
+and a histogram of a metric. By matplotlib's convention, each draws on the
+Axes it is given or on a new Figure and returns what it drew on; none
+selects a backend (only the command line does). matplotlib is imported only
+when drawing. Axis labels carry the unit of the parameter or metric
+(:mod:`heli.units`)."""
 
 from __future__ import annotations
 
@@ -9,6 +13,8 @@ import numpy as np
 
 from ..atomic import save_figure
 from ..errors import ConfigError
+from ..plotting import unit_label
+from ..units import metric_attrs, parameter_attrs
 
 __all__ = ["heatmap", "histogram", "plot_sweep"]
 
@@ -33,6 +39,13 @@ def _metric(frame, name: str, what: str = "metric") -> np.ndarray:
     return values.to_numpy(dtype=float)
 
 
+def axis_label(name: str) -> str:
+    """A column's axis label with its unit: a metric's (``tracking_rms_post_0
+    (rad)``), a swept scenario path's (``fault.Tf (s)``), else a number's."""
+    attrs = metric_attrs(name) or (parameter_attrs(name) if "." in name else {"units": "1"})
+    return unit_label(name, attrs["units"])
+
+
 def _levels(values) -> tuple[np.ndarray, list[str]]:
     """Per row, the index of its cell along one axis, and the cells' labels."""
     uniques = sorted(set(values.tolist()), key=lambda v: (isinstance(v, str), v))
@@ -51,12 +64,8 @@ def _levels(values) -> tuple[np.ndarray, list[str]]:
 
 def heatmap(frame, x: str, y: str, metric: str, ax=None):
     """Mean of ``metric`` per (x, y) cell, NaN runs (diverged, invalid, never
-    settled) left out; a cell with no finite value is blank. Returns the axes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    settled) left out; a cell with no finite value is blank. Draws on ``ax``
+    (default: a new Figure's) and returns the Axes."""
     z = _metric(frame, metric)
     ix, xlabels = _levels(_column(frame, x, "--x"))
     iy, ylabels = _levels(_column(frame, y, "--y"))
@@ -67,13 +76,15 @@ def heatmap(frame, x: str, y: str, metric: str, ax=None):
     with np.errstate(invalid="ignore", divide="ignore"):
         grid = np.where(count > 0, total / count, np.nan)
     if ax is None:
-        _, ax = plt.subplots(figsize=(7, 5.5), constrained_layout=True)
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(7, 5.5), layout="constrained")
     image = ax.imshow(np.ma.masked_invalid(grid), origin="lower", aspect="auto", cmap="viridis")
-    ax.figure.colorbar(image, ax=ax, label=metric)
+    ax.figure.colorbar(image, ax=ax, label=axis_label(metric))
     ax.set_xticks(range(len(xlabels)), xlabels, rotation=45, ha="right")
     ax.set_yticks(range(len(ylabels)), ylabels)
-    ax.set_xlabel(x)
-    ax.set_ylabel(y)
+    ax.set_xlabel(axis_label(x))
+    ax.set_ylabel(axis_label(y))
     if grid.size <= ANNOTATE * ANNOTATE:
         for (r, c), value in np.ndenumerate(grid):
             if np.isfinite(value):
@@ -88,41 +99,38 @@ def heatmap(frame, x: str, y: str, metric: str, ax=None):
 
 def histogram(frame, metric: str, ax=None):
     """Histogram of the finite values of ``metric``; the title counts the
-    runs by status. Returns the axes."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    runs by status. Draws on ``ax`` (default: a new Figure's) and returns the
+    Axes."""
     z = _metric(frame, metric, "--hist")
     finite = z[np.isfinite(z)]
     if ax is None:
-        _, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
     ax.hist(finite, bins=min(40, max(5, int(np.sqrt(max(len(finite), 1))) * 2)), color="C0")
-    ax.set_xlabel(metric)
-    ax.set_ylabel("runs")
+    ax.set_xlabel(axis_label(metric))
+    ax.set_ylabel("runs (count)")
     counts = frame["status"].value_counts().to_dict() if "status" in frame.columns else {}
     status = ", ".join(f"{counts[s]} {s}" for s in ("ok", "diverged", "invalid") if counts.get(s))
     ax.set_title(f"{metric}: {len(finite)} of {len(z)} runs with a value ({status})", fontsize=10)
     return ax
 
 
-def plot_sweep(frame, path: str | os.PathLike, x: str | None = None, y: str | None = None,
-               metric: str | None = None, hist: str | None = None) -> None:
-    """Write a figure to ``path``: the heat map (``x``, ``y``, ``metric``) and/or
-    the histogram (``hist``), side by side when both are asked."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def plot_sweep(frame, path: str | os.PathLike | None = None, x: str | None = None,
+               y: str | None = None, metric: str | None = None, hist: str | None = None):
+    """The heat map (``x``, ``y``, ``metric``) and/or the histogram
+    (``hist``), side by side when both are asked, on a new Figure, which is
+    returned; with ``path``, the figure is also written there (atomically)
+    and released from pyplot."""
     heat = (x, y, metric)
     if any(heat) and not all(heat):
         raise ConfigError("--metric", metric, "a heat map needs --x, --y and --metric together")
     if not all(heat) and hist is None:
         raise ConfigError("--hist", None, "nothing to plot: give --x/--y/--metric or --hist")
+    import matplotlib.pyplot as plt
+
     panels = int(all(heat)) + int(hist is not None)
-    fig, axes = plt.subplots(1, panels, figsize=(7 * panels, 5.5), constrained_layout=True, squeeze=False)
+    fig, axes = plt.subplots(1, panels, figsize=(7 * panels, 5.5), layout="constrained", squeeze=False)
     try:
         k = 0
         if all(heat):
@@ -130,6 +138,11 @@ def plot_sweep(frame, path: str | os.PathLike, x: str | None = None, y: str | No
             k += 1
         if hist is not None:
             histogram(frame, hist, axes[0, k])
-        save_figure(fig, path, dpi=120)
-    finally:
+        if path is not None:
+            save_figure(fig, path, dpi=120)
+    except BaseException:
         plt.close(fig)
+        raise
+    if path is not None:
+        plt.close(fig)
+    return fig

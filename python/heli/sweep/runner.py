@@ -5,15 +5,21 @@ one row per run."""
 from __future__ import annotations
 
 import json
+import logging
 import os
 import sys
+import time
+import warnings
+from collections import Counter
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from contextlib import contextmanager
-from typing import Any
+from typing import Any, cast
 
 from ..config import Scenario
-from ..errors import ConfigError
+from ..diagnostics import fault_never_happens
+from ..errors import ConfigError, SuspiciousSettingWarning
+from ..extras import require
 from .checkpoint import Checkpoint
 from .chunks import invalid, run_chunk
 from .plan import Run, configure, normalise, plan
@@ -25,6 +31,8 @@ __all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
 #: rayon pool of a chunk busy and the per-call overhead small, small enough
 #: for a smooth progress bar and balanced executors.
 DEFAULT_CHUNK_SIZE = 8
+
+logger = logging.getLogger(__name__)
 
 # Chunks in flight per executor, at most: bounds the memory held by
 # submitted JSON and returned rows while keeping every worker fed.
@@ -55,23 +63,29 @@ def _progress(total: int, enabled: bool | None) -> Iterator[Callable[[int], None
 
 
 def _chunks(base: Scenario, runs: list[Run], size: int, outcomes: list,
-            update: Callable[[int], None]) -> Iterator[tuple[list[int], list[str]]]:
+            update: Callable[[int], None], no_fault: list[int]) -> Iterator[tuple[list[int], list[str]]]:
     """(run positions, JSON scenarios) of each chunk, configured lazily so that
     only the chunks in flight are held; a configuration the scenario rules
     refuse is recorded in ``outcomes`` as an invalid run and not sent; runs
-    whose outcome is already known are skipped."""
+    whose outcome is already known are skipped. The runs that end before
+    their fault are added to ``no_fault``."""
     for start in range(0, len(runs), size):
         positions, jsons = [], []
         for k in range(start, min(start + size, len(runs))):
             if outcomes[k] is not None:  # restored from a checkpoint
                 continue
             try:
-                jsons.append(json.dumps(configure(base, runs[k].values).to_dict()))
-                positions.append(k)
+                scenario = configure(base, runs[k].values)
             except ConfigError as e:
                 outcomes[k] = invalid(e.field, e.message)
                 update(1)
+                continue
+            if fault_never_happens(scenario):
+                no_fault.append(k)
+            jsons.append(json.dumps(scenario.to_dict()))
+            positions.append(k)
         if jsons:
+            logger.debug("sweep: chunk of runs %d..%d configured", positions[0], positions[-1])
             yield positions, jsons
 
 
@@ -153,9 +167,13 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
         raise ConfigError("base", base, f"base must be a heli.Scenario, got {type(base).__name__}")
     if keep not in ("metrics", "trajectories"):
         raise ConfigError("keep", keep, f"keep must be 'metrics' or 'trajectories', got {keep!r}")
-    chunk_size = _positive("chunk_size", chunk_size)
-    if chunk_size is None:
+    # the tables the results go into, before anything runs
+    require("heli.sweep", "sweep", "pandas", *(("xarray",) if keep == "trajectories" else ()),
+            *(("pyarrow",) if checkpoint is not None else ()))  # a checkpoint's parts are Parquet
+    size = _positive("chunk_size", chunk_size)
+    if size is None:
         raise ConfigError("chunk_size", None, "chunk_size must be an integer >= 1, got None")
+    chunk_size = size
     workers = _positive("workers", workers)
     if executor is not None and not isinstance(executor, Executor):
         raise ConfigError("executor", executor,
@@ -177,9 +195,22 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
                            resume)
         for k, outcome in store.restore().items():
             outcomes[k] = outcome
+    restored = sum(o is not None for o in outcomes)
+    logger.info("sweep: %d runs of %s in chunks of %d%s%s", len(runs), base.name or "the base",
+                chunk_size, "" if executor is None else f" on {type(executor).__name__}",
+                f", {restored} restored from {checkpoint}" if restored else "")
+    no_fault: list[int] = []
+    start = time.perf_counter()
     with _progress(len(runs), progress) as update:
-        update(sum(o is not None for o in outcomes))
-        chunks = _chunks(base, runs, chunk_size, outcomes, update)
+        update(restored)
+        chunks = _chunks(base, runs, chunk_size, outcomes, update, no_fault)
         _gather(chunks, executor, trajectories, workers, outcomes, update, store)
+    statuses = Counter(o["status"] for o in outcomes if o is not None)
+    logger.info("sweep: done in %.3g s wall: %s", time.perf_counter() - start,
+                ", ".join(f"{statuses.get(k, 0)} {k}" for k in ("ok", "diverged", "invalid")))
+    if no_fault:
+        warnings.warn(f"sweep: {len(no_fault)} of {len(runs)} runs end at or before their fault.Tf "
+                      f"(the first: run {no_fault[0]}): their fault never happens",
+                      SuspiciousSettingWarning, stacklevel=2)
     build = to_dataset if trajectories else to_frame
-    return build(runs, outcomes, list(specs), info)
+    return build(runs, cast(list[dict], outcomes), list(specs), info)  # every run has its outcome now

@@ -26,6 +26,7 @@ from typing import Any
 from ..config import Scenario
 from ..errors import ConfigError
 from ..loading import read_toml, reading
+from ..suggestions import did_you_mean
 from .plan import flatten_paths, configure, normalise
 from .runner import DEFAULT_CHUNK_SIZE
 
@@ -71,7 +72,8 @@ def parse_spec(data: Mapping[str, Any], root: str | os.PathLike = ".") -> Spec:
     """A :class:`Spec` from a spec's plain data; relative paths from ``root``."""
     for key in data:
         if key not in _KEYS:
-            raise ConfigError(str(key), data[key], f"unknown key '{key}' in the sweep spec; "
+            hint = did_you_mean(key, _KEYS)
+            raise ConfigError(str(key), data[key], f"unknown key '{key}' in the sweep spec{hint}; "
                               f"expected {', '.join(_KEYS)}")
     if "vary" not in data:
         raise ConfigError("vary", None, "the sweep spec needs a [vary] table")

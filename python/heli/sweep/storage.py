@@ -1,11 +1,12 @@
 """Saving and loading sweep results: a DataFrame as Parquet, a Dataset as
 NetCDF (``.nc``) or Zarr (``.zarr``), chosen by the path's suffix.
 
-NetCDF is written with the first engine installed of h5netcdf, netCDF4
-(NetCDF-4) and scipy (NetCDF-3, which has no 64-bit integers: the ``seed``
-variable is stored there as decimal text and restored on load). Zarr is
-written without consolidated metadata, which the Zarr 3 format does not
-define. Every file is written whole or not at all (:mod:`heli.atomic`).
+NetCDF is NetCDF-4, written and read with h5netcdf; Zarr is written without
+consolidated metadata, which the Zarr 3 format does not define. Every
+module a format needs is in the ``[sweep]`` extra; a missing one is a
+:class:`heli.errors.MissingDependencyError` naming it
+(:func:`require_format`, which ``heli sweep`` calls before running). Every
+file is written whole or not at all (:mod:`heli.atomic`).
 
 Parquet has no checksum of its own by default, so a flipped bit could load
 as a different number. heli writes page checksums (which the reader
@@ -19,18 +20,22 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from importlib.util import find_spec
 from pathlib import Path
 
 import numpy as np
 
 from ..atomic import atomic_path
 from ..errors import ConfigError
+from ..extras import require
 from ..loading import reading
 
-__all__ = ["save", "load", "format_of"]
+__all__ = ["save", "load", "format_of", "require_format", "NETCDF_ENGINE"]
 
-_AS_TEXT = "heli_int64_as_text"  # attribute marking an int64 variable stored as text
+#: The engine of every NetCDF file (NetCDF-4, which has 64-bit integers).
+NETCDF_ENGINE = "h5netcdf"
+#: The modules reading or writing each format needs (all in the [sweep] extra).
+_MODULES = {"parquet": ("pandas", "pyarrow"), "netcdf": ("pandas", "xarray", NETCDF_ENGINE, "h5py"),
+            "zarr": ("pandas", "xarray", "zarr")}
 #: Parquet metadata keys: the table's digest, and where pandas keeps DataFrame.attrs.
 _DIGEST = b"heli.sha256"
 _ATTRS = b"PANDAS_ATTRS"
@@ -81,20 +86,22 @@ def format_of(path: Path) -> str:
     return kinds[suffix]
 
 
-def _netcdf_engine() -> str:
-    for engine in ("h5netcdf", "netCDF4", "scipy"):
-        if find_spec(engine) is not None:
-            return engine
-    raise ImportError("writing NetCDF needs h5netcdf, netCDF4 or scipy; or save to .zarr")
+def require_format(path: str | os.PathLike) -> str:
+    """The format of ``path`` (:func:`format_of`), once the modules that read
+    and write it are imported; a missing one is a MissingDependencyError
+    naming it and the ``[sweep]`` extra."""
+    kind = format_of(Path(path))
+    require(f"sweep results as {kind}", "sweep", *_MODULES[kind])
+    return kind
 
 
 def save(result, path: str | os.PathLike) -> None:
     """Write sweep results: a DataFrame to ``.parquet``, a Dataset to ``.nc``
     or ``.zarr`` (replaced if it exists); :func:`load` gives them back equal."""
+    path = Path(path)
+    kind = require_format(path)
     import pandas as pd
 
-    path = Path(path)
-    kind = format_of(path)
     if isinstance(result, pd.DataFrame):
         if kind != "parquet":
             raise ConfigError("path", str(path), f"a DataFrame of results is saved as .parquet, got {str(path)!r}")
@@ -108,15 +115,8 @@ def save(result, path: str | os.PathLike) -> None:
         with atomic_path(path, directory=True) as tmp:
             result.to_zarr(tmp, mode="w", consolidated=False)
         return
-    engine = _netcdf_engine()
-    if engine == "scipy":
-        result = result.copy()
-        for name, var in result.data_vars.items():
-            if var.dtype == np.int64:
-                result[name] = var.astype(str).assign_attrs({**var.attrs, _AS_TEXT: 1})
-        result = result.assign_coords(run=result["run"].astype(np.int32))
     with atomic_path(path) as tmp:
-        result.to_netcdf(tmp, engine=engine)
+        result.to_netcdf(tmp, engine=NETCDF_ENGINE)
 
 
 def load(path: str | os.PathLike):
@@ -124,7 +124,7 @@ def load(path: str | os.PathLike):
     (fully loaded into memory) from NetCDF or Zarr; a missing, damaged or
     foreign file is a :class:`heli.FileError` naming it."""
     path = Path(path)
-    kind = format_of(path)
+    kind = require_format(path)
     with reading(path, "results file"):
         if not path.exists():
             raise FileNotFoundError(path)
@@ -139,11 +139,5 @@ def _load(path: Path, kind: str):
     if kind == "zarr":
         with xr.open_zarr(path, consolidated=False) as ds:
             return ds.load()
-    with xr.open_dataset(path, engine=_netcdf_engine()) as ds:
-        ds = ds.load()
-    for name in list(ds.data_vars):
-        if ds[name].attrs.get(_AS_TEXT):
-            restored = ds[name].astype(np.int64)
-            restored.attrs = {k: v for k, v in ds[name].attrs.items() if k != _AS_TEXT}
-            ds[name] = restored
-    return ds.assign_coords(run=ds["run"].astype(np.int64))
+    with xr.open_dataset(path, engine=NETCDF_ENGINE) as ds:
+        return ds.load()

@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from ..result import SIGNALS
+from ..result import CHANNELS, SIGNALS
+from ..units import STATE_UNITS, attrs_of, metric_attrs, parameter_attrs, signal_attrs
 from .distributions import Grid
 from .plan import Run, column_value
 
@@ -100,27 +101,47 @@ def _time(outcomes: list[dict]) -> np.ndarray:
     return t
 
 
+def _variable_attrs(name: str, paths: list[str]) -> dict[str, str]:
+    """CF attributes of a per-run variable of the Dataset (:mod:`heli.units`)."""
+    if name in paths:
+        return parameter_attrs(name)
+    if name in _TEXT:
+        return attrs_of(_TEXT[name], "1")
+    return metric_attrs(name) or attrs_of(name.replace("_", " "), "1")
+
+
+#: The per-run variables that are not parameters or metrics.
+_TEXT = {"seed": "seed the run's draws come from (heli.sweep.plan.run_seed)",
+         "status": "outcome of the run: ok, diverged or invalid",
+         "field": "offending scenario path of a run that is not ok",
+         "message": "why the run is not ok"}
+
+
 def to_dataset(runs: list[Run], outcomes: list[dict], paths: list[str], info: str):
     """The xarray Dataset of a sweep: the trajectories (run, time[, state |
     channel]) NaN-padded after a run's last sample, and every column of
-    :func:`to_frame` as a variable along ``run``."""
+    :func:`to_frame` as a variable along ``run``; every variable and
+    coordinate has CF ``units`` and ``long_name`` attributes."""
     import xarray as xr
 
     t = _time(outcomes)
-    coords = {"run": np.array([r.index for r in runs], dtype=np.int64), "time": t,
-              # object (variable-length) strings: Zarr 3 has a specification for
-              # those, not for fixed-width unicode
-              "state": np.array(SIGNALS["x"], dtype=object),
-              "channel": np.array(["pitch", "yaw"], dtype=object)}
+    # object (variable-length) strings: Zarr 3 has a specification for those,
+    # not for fixed-width unicode
+    coords = {"run": ("run", np.array([r.index for r in runs], dtype=np.int64), signal_attrs("run")),
+              "time": ("time", t, signal_attrs("time")),
+              "state": ("state", np.array(SIGNALS["x"], dtype=object), signal_attrs("state")),
+              "state_units": ("state", np.array(STATE_UNITS, dtype=object), signal_attrs("state_units")),
+              "channel": ("channel", np.array(CHANNELS, dtype=object), signal_attrs("channel"))}
     dims = {0: ("run", "time"), 4: ("run", "time", "state"), 2: ("run", "time", "channel")}
     data: dict[str, Any] = {}
     for name, value in _columns(runs, outcomes, paths).items():
         if name != "run":
             data[name] = ("run", np.asarray(value, dtype=object) if isinstance(value, list)
-                          and any(isinstance(v, str) for v in value) else np.asarray(value))
+                          and any(isinstance(v, str) for v in value) else np.asarray(value),
+                          _variable_attrs(name, paths))
     for name, cols in SIGNALS.items():
         if name != "t":
-            data[name] = (dims[len(cols)], _padded(outcomes, name, len(t)))
+            data[name] = (dims[len(cols)], _padded(outcomes, name, len(t)), signal_attrs(name))
     return xr.Dataset(data, coords=coords, attrs={ATTR: info})
 
 

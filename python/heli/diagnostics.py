@@ -1,0 +1,78 @@
+"""Settings that make a run say less than it seems to, raised as a
+:class:`~heli.errors.SuspiciousSettingWarning` (an inert RBF network has its
+own warning, :mod:`heli.networks`):
+
+- the run ends at or before the fault time ``fault.Tf`` (with a fault gain
+  other than 1): the fault never happens, so the run says nothing about the
+  fault-tolerant part of the scheme;
+- the voltage saturation (``[saturation]``) clamps the command on a channel
+  for more than :data:`SATURATED_SHARE` of the samples of a run that did
+  not diverge: the controller is then mostly not the one in (55), its
+  command being cut to the limit (the core's metrics have no saturation
+  share, so it is counted here from ``Result.u``).
+
+Silence one with ``warnings.filterwarnings("ignore",
+category=heli.errors.SuspiciousSettingWarning)``."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .config import Scenario
+from .errors import SuspiciousSettingWarning
+
+__all__ = ["SATURATED_SHARE", "fault_never_happens", "saturated_share", "warn_if_fault_never_happens",
+           "warn_if_saturated"]
+
+#: Above this share of the samples clamped, on either channel, a run is
+#: "mostly saturated".
+SATURATED_SHARE = 0.5
+
+
+def fault_never_happens(scenario: Scenario, duration: float | None = None) -> bool:
+    """Whether a run of ``duration`` s (default: ``simulation.t_end``) ends at
+    or before ``fault.Tf`` while the fault is one (a gain other than 1)."""
+    end = scenario.simulation.t_end if duration is None else duration
+    return end <= scenario.fault.Tf and any(lam != 1.0 for lam in scenario.fault.lam)
+
+
+def warn_if_fault_never_happens(scenario: Scenario, what: str, duration: float | None = None,
+                                stacklevel: int = 2) -> None:
+    """A SuspiciousSettingWarning when :func:`fault_never_happens`; ``what``
+    names the run, ``stacklevel`` as for ``warnings.warn`` from the caller."""
+    if not fault_never_happens(scenario, duration):
+        return
+    end = scenario.simulation.t_end if duration is None else duration
+    length = "simulation.t_end" if duration is None else "the duration"
+    warnings.warn(f"{what}: {length} = {end:g} s ends at or before fault.Tf = {scenario.fault.Tf:g} s: "
+                  "the fault never happens", SuspiciousSettingWarning, stacklevel=stacklevel + 1)
+
+
+def saturated_share(scenario: Scenario, u: np.ndarray) -> tuple[float, float] | None:
+    """Per channel, the share of the commands ``u`` (n, 2) at or beyond the
+    saturation limit; None when the saturation is off or there are no samples."""
+    sat = scenario.saturation
+    if not sat.enabled or len(u) == 0:
+        return None
+    clamped = np.abs(np.asarray(u, dtype=float)) >= np.asarray(sat.limit)
+    pitch, yaw = clamped.mean(axis=0)
+    return float(pitch), float(yaw)
+
+
+def warn_if_saturated(scenario: Scenario, u: np.ndarray, what: str, diverged: bool = False,
+                      stacklevel: int = 2) -> None:
+    """A SuspiciousSettingWarning when the saturation clamps the command of
+    a channel for more than :data:`SATURATED_SHARE` of the samples of a run
+    that did not diverge (a diverged run's status says enough)."""
+    if diverged:
+        return
+    share = saturated_share(scenario, u)
+    if share is None or max(share) <= SATURATED_SHARE:
+        return
+    limit = scenario.saturation.limit
+    warnings.warn(f"{what}: the saturation clamps the command for {share[0]:.0%} / {share[1]:.0%} "
+                  f"of the run (pitch / yaw, limit {limit[0]:g} / {limit[1]:g} V): the controller "
+                  "is mostly not acting as designed", SuspiciousSettingWarning,
+                  stacklevel=stacklevel + 1)

@@ -1,0 +1,140 @@
+"""Names and units of heli's signals, metrics, parameters and log columns,
+for the attributes of xarray data (CF conventions: ``units`` in UDUNITS
+spelling, ``"1"`` for a pure number, and a ``long_name``), the tidy frame of
+:meth:`heli.Result.to_pandas`, the axes of figures and exported logs.
+
+Channel 0 is pitch (theta), channel 1 yaw (psi); the state is
+(theta, psi, theta_dot, psi_dot) in rad, rad, rad/s, rad/s."""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["STATE_UNITS", "SIGNAL_UNITS", "COORDINATES", "signal_attrs", "metric_attrs",
+           "parameter_attrs", "column_unit", "attrs_of"]
+
+#: Units of the state's components (the ``state`` coordinate).
+STATE_UNITS = ("rad", "rad", "rad/s", "rad/s")
+_STATE_UNITS_TEXT = "rad (theta, psi), rad/s (theta_dot, psi_dot)"
+
+#: signal -> (long name, units); ``x`` and ``x_hat`` mix angles and rates,
+#: whose units the ``state_units`` coordinate gives per state.
+SIGNAL_UNITS: dict[str, tuple[str, str]] = {
+    "t": ("time", "s"),
+    "x": ("plant state", _STATE_UNITS_TEXT),
+    "x_hat": ("observer's state estimate", _STATE_UNITS_TEXT),
+    "x_d": ("desired angles", "rad"),
+    "u": ("commanded voltage", "V"),
+    "u_applied": ("voltage applied to the plant, O(sat(u))", "V"),
+    "y_f": ("measured (faulty) angles", "rad"),
+    "lambda_hat": ("estimated sensor gain lambda_hat", "1"),
+    "zeta_hat": ("controller's adaptive parameter zeta_hat", "1"),
+}
+
+#: coordinate -> (long name, units).
+COORDINATES: dict[str, tuple[str, str]] = {
+    "time": ("time", "s"),
+    "state": ("state component", "1"),
+    "state_units": ("units of each state component", "1"),
+    "channel": ("channel (pitch, yaw)", "1"),
+    "run": ("run index of the sweep", "1"),
+}
+
+
+def attrs_of(long_name: str, units: str) -> dict[str, str]:
+    """The CF attributes ``{"long_name": ..., "units": ...}``."""
+    return {"long_name": long_name, "units": units}
+
+
+def signal_attrs(name: str) -> dict[str, str]:
+    """CF attributes of a signal of :data:`heli.result.SIGNALS` or a coordinate."""
+    long_name, units = SIGNAL_UNITS.get(name) or COORDINATES[name]
+    return attrs_of(long_name, units)
+
+
+#: metric (without its channel / state suffix) -> (long name, units).
+#: The core defines the metrics (docs/networks.md, README "metrics").
+_METRICS: dict[str, tuple[str, str]] = {
+    "tracking_rms_pre": ("RMS of x1 - x_d before Tf", "rad"),
+    "tracking_rms_post": ("RMS of x1 - x_d after Tf", "rad"),
+    "tracking_max_pre": ("largest |x1 - x_d| before Tf", "rad"),
+    "tracking_max_post": ("largest |x1 - x_d| after Tf", "rad"),
+    "observer_rms_pre": ("RMS of x - x_hat before Tf", _STATE_UNITS_TEXT),
+    "observer_rms_post": ("RMS of x - x_hat after Tf", _STATE_UNITS_TEXT),
+    "lambda_settle_time": ("time after Tf for lambda_hat to settle within 2 %", "s"),
+    "lambda_hat_final": ("final lambda_hat", "1"),
+    "peak_u": ("largest |u|, the command", "V"),
+    "peak_u_applied": ("largest |O(sat(u))|, the applied voltage", "V"),
+    "controller_network_share": ("share of the controller network in u", "1"),
+    "observer_network_share": ("share of the observer network in x_hat2'", "1"),
+    "controller_activation_peak": ("peak of max_i S_i(X)", "1"),
+    "controller_activation_mean": ("mean of max_i S_i(X)", "1"),
+    "observer_activation_peak": ("peak of max_i S_i(x_hat)", "1"),
+    "observer_activation_mean": ("mean of max_i S_i(x_hat)", "1"),
+    "t_diverged": ("time the run diverged", "s"),
+    "diverged_value": ("value that broke the divergence bound", "1"),
+    "diverged_bound": ("divergence bound it broke", "1"),
+    "t_last": ("time of the last sample", "s"),
+}
+
+_SUFFIX = re.compile(r"^(?P<name>.+?)_(?P<k>\d)$")
+
+
+def metric_attrs(column: str) -> dict[str, str] | None:
+    """CF attributes of a metric column (``tracking_rms_post_0``: pitch,
+    ``observer_rms_pre_2``: theta_dot, ...), or None for an unknown one."""
+    if column in _METRICS:
+        return attrs_of(*_METRICS[column])
+    m = _SUFFIX.match(column)
+    if m is None or m["name"] not in _METRICS:
+        return None
+    long_name, units = _METRICS[m["name"]]
+    k = int(m["k"])
+    if units == _STATE_UNITS_TEXT:
+        names = ("theta", "psi", "theta_dot", "psi_dot")
+        return attrs_of(f"{long_name}, {names[k]}", STATE_UNITS[k]) if k < 4 else None
+    return attrs_of(f"{long_name}, {('pitch', 'yaw')[k]}", units) if k < 2 else None
+
+
+#: Scenario keys (the last part of a dotted path) with a physical unit, as
+#: docs/scenario.md gives them; every other key is a pure number or a gain
+#: in the paper's units.
+_PARAMETER_UNITS: dict[str, str] = {
+    "plant.m": "kg", "plant.G": "m/s^2", "plant.l": "m", "plant.Jp": "kg m^2", "plant.Jy": "kg m^2",
+    "plant.Kpp": "N m/V", "plant.Kpy": "N m/V", "plant.Kyp": "N m/V", "plant.Kyy": "N m/V",
+    "dead_zone.hr": "V", "dead_zone.hl": "V", "saturation.limit": "V",
+    "fault.Tf": "s",
+    "controller.filter_tau": "s",
+    "estimator.omega_f": "rad/s", "estimator.rate_limit": "1/s", "estimator.antiwindup_tau": "s",
+    "sensor.noise": "rad", "sensor.resolution": "rad",
+    "reference.amplitude": "rad", "reference.omega": "rad/s", "reference.phase": "rad",
+    "reference.offset": "rad",
+    "simulation.t_end": "s", "simulation.dt": "s", "simulation.sample_rate": "Hz",
+    "simulation.record_dt": "s", "simulation.command_limit": "V",
+    "simulation.envelope.pitch": "rad", "simulation.envelope.yaw_error": "rad",
+    "simulation.envelope.rate": "rad/s",
+}
+
+
+def parameter_attrs(path: str) -> dict[str, str]:
+    """CF attributes of a swept scenario path (``fault.Tf``, ``fault.lam[0]``,
+    ``model.Kpp``): its unit from docs/scenario.md, ``"1"`` for the rest."""
+    plain = re.sub(r"\[\d+\]$", "", path)
+    key = re.sub(r"^model\.", "plant.", re.sub(r"^model_dead_zone\.", "dead_zone.", plain))
+    return attrs_of(f"scenario parameter {path} (docs/scenario.md)", _PARAMETER_UNITS.get(key, "1"))
+
+
+#: Units of the columns of a real-time log (heli.realtime.log.COLUMNS).
+_LOG_UNITS: dict[str, str] = {
+    "t": "s", "theta": "rad", "psi": "rad", "theta_dot": "rad/s", "psi_dot": "rad/s",
+    "y_f_theta": "rad", "y_f_psi": "rad", "x_hat_theta": "rad", "x_hat_psi": "rad",
+    "x_hat_theta_dot": "rad/s", "x_hat_psi_dot": "rad/s", "x_d_theta": "rad", "x_d_psi": "rad",
+    "u_pitch": "V", "u_yaw": "V", "u_applied_pitch": "V", "u_applied_yaw": "V",
+    "lambda_hat": "1", "zeta_hat": "1", "current_0": "A", "current_1": "A",
+    "start_error": "s", "compute_time": "s", "work_time": "s", "overrun": "1", "missed": "1",
+}
+
+
+def column_unit(column: str) -> str:
+    """The unit of a real-time log column (``"1"`` for one heli does not know)."""
+    return _LOG_UNITS.get(column, "1")

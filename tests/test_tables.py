@@ -1,0 +1,72 @@
+"""Data conventions of the tables: every xarray variable and coordinate has
+CF ``units`` and ``long_name``, channels read pitch / yaw, and
+``Result.to_pandas`` is a tidy (long) frame of the time series."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import heli
+from heli.result import SIGNALS
+from heli.sweep import load, save
+
+BASE = heli.preset("case_b_proposed").with_({"simulation.t_end": 0.3, "fault.Tf": 0.1})
+
+
+@pytest.fixture(scope="module")
+def result() -> heli.Result:
+    return heli.simulate(BASE)
+
+
+def assert_cf(ds) -> None:
+    for name in [*ds.data_vars, *ds.coords]:
+        attrs = ds[name].attrs
+        assert attrs.get("long_name") and attrs.get("units"), (name, attrs)
+
+
+def test_result_dataset_has_units_and_channels(result) -> None:
+    ds = result.to_xarray()
+    assert_cf(ds)
+    assert list(ds["channel"].values) == ["pitch", "yaw"]
+    assert list(ds["state"].values) == ["theta", "psi", "theta_dot", "psi_dot"]
+    assert list(ds["state_units"].values) == ["rad", "rad", "rad/s", "rad/s"]
+    units = {name: ds[name].attrs["units"] for name in ds.data_vars}
+    assert units["u"] == units["u_applied"] == "V" and units["x_d"] == units["y_f"] == "rad"
+    assert units["lambda_hat"] == "1" and ds["time"].attrs["units"] == "s"
+
+
+def test_sweep_dataset_has_units_through_its_files(tmp_path) -> None:
+    ds = heli.sweep(BASE, {"fault.Tf": [0.1, 0.2]}, keep="trajectories", progress=False)
+    assert_cf(ds)
+    assert list(ds["channel"].values) == ["pitch", "yaw"]
+    assert ds["fault.Tf"].attrs["units"] == "s" and ds["tracking_rms_post_0"].attrs["units"] == "rad"
+    assert ds["observer_rms_post_2"].attrs["units"] == "rad/s"  # theta_dot
+    assert ds["peak_u_1"].attrs == {"long_name": "largest |u|, the command, yaw", "units": "V"}
+    for name in ("r.nc", "r.zarr"):  # NetCDF-4 through h5netcdf: int64 as int64, attrs kept
+        save(ds, tmp_path / name)
+        back = load(tmp_path / name)
+        assert back["seed"].dtype == np.int64 and back["run"].dtype == np.int64
+        assert_cf(back)
+        assert back["u"].attrs == ds["u"].attrs
+
+
+def test_to_pandas_is_a_tidy_frame_of_every_signal(result) -> None:
+    df = result.to_pandas()
+    assert list(df.columns) == ["time", "signal", "channel", "value", "unit"]
+    n = len(result.t)
+    width = sum(max(1, len(c)) for name, c in SIGNALS.items() if name != "t")
+    assert len(df) == n * width
+    u_yaw = df[(df.signal == "u_applied") & (df.channel == "yaw")]
+    np.testing.assert_array_equal(u_yaw["value"], result.u_applied[:, 1])
+    np.testing.assert_array_equal(u_yaw["time"], result.t)
+    assert set(u_yaw["unit"]) == {"V"}
+    rates = df[(df.signal == "x") & (df.channel == "theta_dot")]
+    assert set(rates["unit"]) == {"rad/s"}
+    np.testing.assert_array_equal(rates["value"], result.x[:, 2])
+    lam = df[df.signal == "lambda_hat"]
+    assert set(lam["channel"]) == {""} and set(lam["unit"]) == {"1"}
+    assert set(df[df.signal == "y_f"]["channel"]) == {"pitch", "yaw"}
+    # wide again, the way a tidy frame is used
+    wide = df[df.signal == "u"].pivot(index="time", columns="channel", values="value")
+    np.testing.assert_array_equal(wide[["pitch", "yaw"]].to_numpy(), result.u)
