@@ -396,7 +396,7 @@ def test_python_metrics_match_the_core(tf) -> None:
                          "simulation.sample_rate": rate, "simulation.record_dt": 1 / rate})
     res = heli.simulate(s)
     mine = run_metrics(res.t, res.x, res.x_hat, res.x_d, res.u, res.u_applied, res.lambda_hat,
-                       tf=tf, lam=0.7, step=1 / rate)
+                       tf=tf, lam=0.7)
     assert list(mine) == list(res.metrics)
 
     def same(a, b) -> bool:  # None where the core has no samples; else equal to summation order

@@ -7,7 +7,7 @@ libraries are imported only when used."""
 
 from __future__ import annotations
 
-from ._core import SUPPORTED_NODES, Controller, __version__
+from ._core import SUPPORTED_NODES, Controller, __version__, build_info
 from .config import (
     Controller as ControllerConfig,
     DeadZone,
@@ -36,6 +36,7 @@ from .simulate import open_loop, simulate, simulator
 
 __all__ = [
     "__version__",
+    "build_info",
     "SUPPORTED_NODES",
     # configuration
     "Scenario", "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",

@@ -12,7 +12,7 @@ import numpy as np
 __all__ = [
     "run_batch", "Controller", "cancel_batches", "PlantSim", "metrics_of", "open_loop", "Simulator",
     "validate_scenario", "oracle_signals", "measured_form", "MEASURED_OMEGA_O", "SUPPORTED_NODES",
-    "__version__",
+    "build_info", "__version__",
 ]
 
 __version__: str
@@ -71,8 +71,10 @@ def run_batch(
 
 def cancel_batches() -> None: ...
 
+def build_info() -> dict[str, str]: ...
+
 def metrics_of(
     t: np.ndarray, x: np.ndarray, x_hat: np.ndarray, x_d: np.ndarray, u: np.ndarray,
-    u_applied: np.ndarray, lambda_hat: np.ndarray, tf: float, lam: float, step: float,
+    u_applied: np.ndarray, lambda_hat: np.ndarray, tf: float, lam: float,
     t_diverged: float | None = None,
 ) -> dict[str, Any]: ...

@@ -19,6 +19,16 @@ use crate::Vec2;
 
 type State<const N: usize> = ClosedLoopState<N>;
 
+/// [|u1|, |u2|, |u_applied1|, |u_applied2|].
+#[inline]
+fn abs4(u: &Vec2, u_applied: &Vec2) -> [f64; 4] {
+    [u[0].abs(), u[1].abs(), u_applied[0].abs(), u_applied[1].abs()]
+}
+
+/// Interior instants of an accepted step at which the dense output is
+/// searched for a peak of |u| (`Adaptive::peaks_between_stages`).
+const PEAK_SAMPLES: usize = 8;
+
 /// The smallest step, relative to max(1, t), before a run counts as diverged.
 const MIN_STEP: f64 = 1e-13;
 
@@ -53,6 +63,8 @@ pub struct Adaptive<const N: usize> {
     tol: Tolerance,
     /// Peaks of |u|, |u_applied| over the step starts since the last [`Self::take_peaks`].
     peaks: [Vec2; 2],
+    /// [|u1|, |u2|, |u_applied1|, |u_applied2|] at the current step start.
+    start_abs: [f64; 4],
     pub stats: StepStats,
 }
 
@@ -75,6 +87,7 @@ impl<const N: usize> Adaptive<N> {
             err_prev: 1.0,
             tol,
             peaks: [Vec2::zeros(); 2],
+            start_abs: [0.0; 4],
             stats: StepStats::default(),
         }
     }
@@ -103,6 +116,7 @@ impl<const N: usize> Adaptive<N> {
             let (out, u_applied, _) =
                 closed_loop_rhs(world, controller, TraceMode::Off, faulty, self.t, y, dp.k1_mut());
             raise_peaks(&mut self.peaks, &out.u, &u_applied);
+            self.start_abs = abs4(&out.u, &u_applied);
         }
         self.fsal = false;
         self.first_faulty = faulty;
@@ -120,6 +134,8 @@ impl<const N: usize> Adaptive<N> {
         t_stop: f64,
         stop_at_target: bool,
     ) -> Result<(), Divergence> {
+        // A record instant past t_end by rounding is t_end's.
+        let t_target = t_target.min(t_stop);
         while self.t < t_target {
             // The step that starts at Tf is the first faulty one.
             let faulty = self.t >= tf;
@@ -130,7 +146,12 @@ impl<const N: usize> Adaptive<N> {
             if stop_at_target {
                 end = end.min(t_target);
             }
+            let before = self.t;
             self.step(world, end, faulty)?;
+            if !(self.t > before) {
+                // No progress (an interval of zero length): a bound, never a spin.
+                return Err(Divergence { reason: DivergenceReason::StepSize, value: self.t - before, bound: 0.0 });
+            }
         }
         if self.t == t_target {
             self.at.clone_from(&self.y);
@@ -140,6 +161,41 @@ impl<const N: usize> Adaptive<N> {
         }
         self.at_t = t_target;
         Ok(())
+    }
+
+    /// The peaks of |u| inside an accepted step with a local maximum that
+    /// may raise them: the
+    /// command on the dense output at `PEAK_SAMPLES` interior instants, then
+    /// at the vertex of the parabola through the largest sample and its
+    /// neighbours, per channel and signal. The spike after Tf is narrower
+    /// than the stages' spacing at loose tolerances; this finds its top to
+    /// the dense output's accuracy. Steps that raise no peak (all but a few
+    /// of a run) cost nothing more.
+    fn peaks_between_stages(&mut self, world: &World, faulty: bool, t0: f64, h: f64) {
+        let mut samples = [[0.0; 4]; PEAK_SAMPLES + 2];
+        let at = |me: &mut Self, theta: f64| -> [f64; 4] {
+            me.dp.dense(&me.y_old, h, theta, &mut me.at);
+            let (out, u_applied, _) =
+                closed_loop_rhs(world, &mut me.controller, TraceMode::Off, faulty, t0 + theta * h, &me.at, &mut me.rate);
+            raise_peaks(&mut me.peaks, &out.u, &u_applied);
+            abs4(&out.u, &u_applied)
+        };
+        let theta = |i: usize| i as f64 / (PEAK_SAMPLES + 1) as f64;
+        for (i, sample) in samples.iter_mut().enumerate().skip(1).take(PEAK_SAMPLES) {
+            *sample = at(self, theta(i));
+        }
+        for q in 0..4 {
+            let best = (1..=PEAK_SAMPLES).max_by(|&a, &b| samples[a][q].total_cmp(&samples[b][q])).unwrap_or(1);
+            if best == 1 || best == PEAK_SAMPLES {
+                continue; // at an end: the stages there already bound it
+            }
+            let (l, c, r) = (samples[best - 1][q], samples[best][q], samples[best + 1][q]);
+            let curvature = l - 2.0 * c + r;
+            if curvature < 0.0 {
+                let offset = 0.5 * (l - r) / curvature;
+                at(self, theta(best) + offset.clamp(-1.0, 1.0) / (PEAK_SAMPLES + 1) as f64);
+            }
+        }
     }
 
     /// One accepted step from t toward `end` (not beyond it).
@@ -162,10 +218,14 @@ impl<const N: usize> Adaptive<N> {
             // The peaks of an accepted step include its stages (the command
             // between step starts; the stages are the pair's own samples).
             let mut peaks = self.peaks;
+            // |u|, |u_applied| per stage: stages 2-5 inside the step, 6-7 at its end.
+            let (mut stage_abs, mut call) = ([[0.0; 4]; 6], 0);
             let err = dp.attempt(
                 |ts, ys, dy| {
                     let (out, u_applied, _) = closed_loop_rhs(world, controller, mode, faulty, ts, ys, dy);
                     raise_peaks(&mut peaks, &out.u, &u_applied);
+                    stage_abs[call.min(5)] = abs4(&out.u, &u_applied);
+                    call += 1;
                 },
                 t,
                 y,
@@ -173,12 +233,24 @@ impl<const N: usize> Adaptive<N> {
                 self.tol,
             );
             if err <= 1.0 {
+                // A peak inside the step: an inner stage above both ends and
+                // at least the peak so far (the ends are exact samples already).
+                let old = [self.peaks[0][0], self.peaks[0][1], self.peaks[1][0], self.peaks[1][1]];
+                let end_abs = stage_abs[5];
+                let inside = (0..4).any(|q| {
+                    let inner = stage_abs[..4].iter().map(|v| v[q]).fold(0.0, f64::max);
+                    inner > self.start_abs[q].max(end_abs[q]) && inner >= old[q]
+                });
+                self.start_abs = end_abs;
                 self.peaks = peaks;
                 let hits_end = t + h == end || (end - (t + h)).abs() <= floor;
                 std::mem::swap(&mut self.y_old, &mut self.y);
                 self.dp.take_y_new(&mut self.y);
                 self.t_old = t;
                 self.t = if hits_end { end } else { t + h };
+                if inside {
+                    self.peaks_between_stages(world, faulty, t, h);
+                }
                 self.stats.accepted += 1;
                 let proposal = next_step(h, err, self.err_prev, rejected);
                 self.err_prev = err;

@@ -5,6 +5,7 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
+use crate::kernels;
 use crate::validate::{each, finite, non_negative, positive, Check};
 use crate::{Mat2, Vec2};
 
@@ -241,13 +242,9 @@ impl ControllerConfig {
         w3: &SMatrix<f64, N, 2>,
         dw3: &mut SMatrix<f64, N, 2>,
     ) {
-        let columns = w3.as_slice().chunks_exact(N).zip(dw3.as_mut_slice().chunks_exact_mut(N));
-        for (j, (wj, dwj)) in columns.enumerate() {
-            let z = z2[j];
-            for ((d, &wi), &si) in dwj.iter_mut().zip(wj).zip(s.as_slice()) {
-                *d = self.lambda4 * (si * z - self.sigma4 * wi);
-            }
-        }
+        let s: &[f64; N] = s.as_slice().try_into().expect("N nodes");
+        let (gain, leak) = ([self.lambda4; 2], [self.sigma4; 2]);
+        kernels::leaky_gradient(s, [z2[0], z2[1]], gain, leak, w3.as_slice(), dw3.as_mut_slice());
     }
 
     /// `tanh(z2 / d1)`, the smooth sign of (66)-(67).

@@ -59,14 +59,7 @@ pub fn lincomb<S: Flat<P>, const P: usize, const K: usize>(y: &mut S, base: &S, 
     let kp: [[&[f64]; P]; K] = k.map(|s| s.parts());
     let bp = base.parts();
     for (p, y) in y.parts_mut().into_iter().enumerate() {
-        let b = bp[p];
-        for (i, y) in y.iter_mut().enumerate() {
-            let mut acc = 0.0;
-            for j in 0..K {
-                acc += c[j] * kp[j][p][i];
-            }
-            *y = b[i] + h * acc;
-        }
+        crate::kernels::lincomb(y, bp[p], h, c, kp.map(|parts| parts[p]));
     }
 }
 

@@ -9,7 +9,7 @@
 //!   (it re-exports every section); [`validate`]: the rule helpers.
 //! - [`plant`] (1)-(7) and `[plant]`/`[model]`; [`actuator`] saturation and dead zone (8);
 //!   [`signals`] the fault (18), the sensor and the reference.
-//! - [`rbf`] (16) and `[rbf]`, [`fastexp`] its vectorised exponential; [`observer`] (22)-(24),
+//! - [`rbf`] (16) and `[rbf]`, [`fastexp`] its vectorised exponential, [`kernels`] the hot loops per instruction set; [`observer`] (22)-(24),
 //!   (33)-(35); [`control_law`] (48), (53)-(57), (65)-(67); [`estimator`] the measured-signal
 //!   fault estimator; [`controller`] one evaluation, step by step; [`measured_form`] the
 //!   scenario with only measured signals.
@@ -30,6 +30,7 @@ pub mod error;
 pub mod estimator;
 pub mod events;
 pub mod fastexp;
+pub mod kernels;
 pub mod measured_form;
 pub mod metrics;
 pub mod observer;

@@ -23,7 +23,10 @@ pub struct Metrics {
     pub observer_rms_pre: [f64; 4],
     pub observer_rms_post: [f64; 4],
     /// Time after Tf from which lambda_hat stays within 2 % of lambda; NaN if
-    /// it is outside the band at the end of the run.
+    /// it is outside the band at the end of the run. The last entry into the
+    /// band is located by linear interpolation between the samples on either
+    /// side of it, so it converges with the step (to O(h^2)) rather than
+    /// sitting on the sample grid.
     pub lambda_settle_time: f64,
     /// Final lambda_hat.
     pub lambda_hat_final: f64,
@@ -109,12 +112,15 @@ pub fn raise_peaks(peaks: &mut [Vec2; 2], u: &Vec2, u_applied: &Vec2) {
 pub struct MetricsAccumulator {
     tf: f64,
     lambda: f64,
-    step: f64,
     n: [u64; 2],
     sq_track: [[f64; 2]; 2],
     max_track: [[f64; 2]; 2],
     sq_obs: [[f64; 4]; 2],
-    last_outside: Option<f64>,
+    /// The last entry into the band after Tf (interpolated).
+    last_entry: Option<f64>,
+    /// The previous post-fault sample: its time and its distance outside
+    /// the band, `|lambda_hat - lambda| - band lambda` (> 0 outside).
+    previous: Option<(f64, f64)>,
     outside_at_end: bool,
     any_post: bool,
     lambda_hat: f64,
@@ -126,17 +132,16 @@ pub struct MetricsAccumulator {
 }
 
 impl MetricsAccumulator {
-    /// `step` is the time between samples (for the settle time's resolution).
-    pub fn new(tf: f64, lambda: f64, step: f64) -> Self {
+    pub fn new(tf: f64, lambda: f64) -> Self {
         Self {
             tf,
             lambda,
-            step,
             n: [0; 2],
             sq_track: [[0.0; 2]; 2],
             max_track: [[0.0; 2]; 2],
             sq_obs: [[0.0; 4]; 2],
-            last_outside: None,
+            last_entry: None,
+            previous: None,
             outside_at_end: false,
             any_post: false,
             lambda_hat: f64::NAN,
@@ -183,10 +188,14 @@ impl MetricsAccumulator {
         }
         if phase == 1 {
             self.any_post = true;
-            let outside = !((lambda_hat - self.lambda).abs() <= SETTLE_BAND * self.lambda);
-            if outside {
-                self.last_outside = Some(t);
+            let distance = (lambda_hat - self.lambda).abs() - SETTLE_BAND * self.lambda;
+            let outside = !(distance <= 0.0); // a NaN lambda_hat is outside
+            if let Some((t0, d0)) = self.previous.filter(|&(_, d0)| d0 > 0.0 && !outside) {
+                // Entered the band between t0 and t: where the distance's chord is 0.
+                let frac = if d0.is_finite() { d0 / (d0 - distance) } else { 1.0 };
+                self.last_entry = Some(t0 + (t - t0) * frac);
             }
+            self.previous = Some((t, if distance.is_nan() { f64::INFINITY } else { distance }));
             self.outside_at_end = outside;
         }
         self.lambda_hat = lambda_hat;
@@ -226,7 +235,7 @@ impl MetricsAccumulator {
         let settle = if !self.any_post || self.outside_at_end {
             f64::NAN
         } else {
-            self.last_outside.map_or(0.0, |t| t + self.step - self.tf).max(0.0)
+            self.last_entry.map_or(0.0, |t| t - self.tf).max(0.0)
         };
         Metrics {
             tracking_rms_pre: std::array::from_fn(|j| rms(self.sq_track[0][j], self.n[0])),
@@ -249,6 +258,41 @@ impl MetricsAccumulator {
             t_diverged: self.diverged_at.map_or(f64::NAN, |(t, _)| t),
             divergence: self.diverged_at.map(|(_, why)| why),
             t_last: self.t_last,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The settle time of `lambda_hat = lambda (1 + a e^{-(t - Tf)/tau})`,
+    /// sampled every h: the band is entered at `tau ln(a / band)` after Tf.
+    fn settle(h: f64) -> f64 {
+        let (tf, lambda, a, tau) = (1.0, 0.6, 0.1, 0.3);
+        let mut acc = MetricsAccumulator::new(tf, lambda);
+        let zero = Vec2::zeros();
+        for k in 0..=(3.0 / h).round() as u64 {
+            let t = k as f64 * h;
+            let lambda_hat = if t > tf { lambda * (1.0 + a * (-(t - tf) / tau).exp()) } else { 1.0 };
+            acc.add(t, true, &zero, &Vec4::zeros(), lambda_hat, &zero, &zero);
+        }
+        acc.finish().lambda_settle_time - tau * (a / SETTLE_BAND).ln()
+    }
+
+    /// The interpolated band entry is within the chord's error bound,
+    /// `h^2/8 |g''/g'|` (= `h^2 / (8 tau)` for this exponential), at every
+    /// spacing: second order, far inside one sample (the entry used to sit
+    /// on the grid, up to h late).
+    #[test]
+    fn settle_time_is_within_the_chord_bound() {
+        // Margin over the leading-order bound for the curvature's change
+        // across one interval (tau / h >= 30 here).
+        const MARGIN: f64 = 1.1;
+        for h in [1e-2, 5e-3, 2e-3, 1e-3] {
+            let bound = h * h / (8.0 * 0.3);
+            let e = settle(h).abs();
+            assert!(e <= MARGIN * bound, "error {e} at h = {h}, bound {bound}");
         }
     }
 }

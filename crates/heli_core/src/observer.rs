@@ -4,6 +4,7 @@
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 
+use crate::kernels;
 use crate::validate::{each, finite, non_negative, positive, Check};
 use crate::{Vec2, Vec4};
 
@@ -183,13 +184,8 @@ impl ObserverConfig {
         w: &SMatrix<f64, N, 2>,
         dw: &mut SMatrix<f64, N, 2>,
     ) {
-        let gains = [(self.big_lambda1, self.lambda1), (self.big_lambda2, self.lambda2)];
-        let columns = w.as_slice().chunks_exact(N).zip(dw.as_mut_slice().chunks_exact_mut(N));
-        for (j, (wj, dwj)) in columns.enumerate() {
-            let (big, small, e) = (gains[j].0, gains[j].1, e_vel[j]);
-            for ((d, &wi), &si) in dwj.iter_mut().zip(wj).zip(s.as_slice()) {
-                *d = big * (si * e - small * wi);
-            }
-        }
+        let s: &[f64; N] = s.as_slice().try_into().expect("N nodes");
+        let (gain, leak) = ([self.big_lambda1, self.big_lambda2], [self.lambda1, self.lambda2]);
+        kernels::leaky_gradient(s, [e_vel[0], e_vel[1]], gain, leak, w.as_slice(), dw.as_mut_slice());
     }
 }

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::SUPPORTED_NODES;
 use crate::error::ConfigError;
-use crate::fastexp::exp_nonpositive;
+use crate::kernels;
 use crate::validate::{each, finite, positive, Check};
 
 /// How the centres of an RBF network are laid out.
@@ -242,19 +242,8 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
         let c = self.centres.as_slice();
         let cols: [&[f64; N]; I] = std::array::from_fn(|k| c[k * N..(k + 1) * N].try_into().expect("N rows"));
         let out: &mut [f64; N] = out.as_mut_slice().try_into().expect("N nodes");
-        let scale = -self.inv_width2;
-        match self.exp {
-            ExpKind::Fast => {
-                for i in 0..N {
-                    out[i] = exp_nonpositive(squared_distance(x, &cols, i) * scale);
-                }
-            }
-            ExpKind::Libm => {
-                for i in 0..N {
-                    out[i] = (squared_distance(x, &cols, i) * scale).exp();
-                }
-            }
-        }
+        let x: &[f64; I] = x.as_slice().try_into().expect("I inputs");
+        kernels::gaussians(x, &cols, -self.inv_width2, self.exp == ExpKind::Fast, out);
     }
 }
 
@@ -279,11 +268,7 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
         let (mut first, mut second) = ([0.0; N], [0.0; N]);
         let n1 = outer_product(&factors[..half], levels, &mut first);
         let n2 = outer_product(&factors[half..], levels, &mut second);
-        for (a, row) in first[..n1].iter().zip(out.as_mut_slice().chunks_exact_mut(n2)) {
-            for (o, b) in row.iter_mut().zip(&second[..n2]) {
-                *o = a * b;
-            }
-        }
+        kernels::outer_rows(&first[..n1], &second[..n2], out.as_mut_slice());
     }
 }
 
@@ -308,17 +293,6 @@ fn outer_product(factors: &[[f64; MAX_GRID_LEVELS]], levels: usize, out: &mut [f
 /// Levels per input of an N-node grid on I inputs.
 fn grid_levels(nodes: usize, inputs: usize) -> usize {
     (nodes as f64).powf(1.0 / inputs as f64).round() as usize
-}
-
-/// `|x - c_i|^2` with the centres given as I coordinate arrays.
-#[inline(always)]
-fn squared_distance<const N: usize, const I: usize>(x: &SVector<f64, I>, cols: &[&[f64; N]; I], i: usize) -> f64 {
-    let mut d2 = 0.0;
-    for k in 0..I {
-        let d = x[k] - cols[k][i];
-        d2 += d * d;
-    }
-    d2
 }
 
 /// The full tensor grid: `L = N^(1/I)` levels `linspace(-r_k, r_k, L)` per input,

@@ -125,7 +125,7 @@ impl<const N: usize> Simulator<N> {
             step_index: 0,
             noise,
             current: None,
-            metrics: MetricsAccumulator::new(sc.fault.tf, sc.fault.lambda_target(), step),
+            metrics: MetricsAccumulator::new(sc.fault.tf, sc.fault.lambda_target()),
         })
     }
 

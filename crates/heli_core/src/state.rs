@@ -3,34 +3,26 @@
 
 use nalgebra::SMatrix;
 
+use crate::kernels;
 use crate::ode::OdeState;
 use crate::{Vec2, Vec4};
 
 /// `y = a + h k`, element-wise over a weight matrix.
 #[inline]
 fn set_axpy<const N: usize>(y: &mut SMatrix<f64, N, 2>, a: &SMatrix<f64, N, 2>, h: f64, k: &SMatrix<f64, N, 2>) {
-    for ((y, a), k) in y.as_mut_slice().iter_mut().zip(a.as_slice()).zip(k.as_slice()) {
-        *y = a + h * k;
-    }
+    kernels::set_axpy(y.as_mut_slice(), a.as_slice(), h, k.as_slice());
 }
 
 /// `y += h k`, element-wise over a weight matrix.
 #[inline]
 fn add_scaled<const N: usize>(y: &mut SMatrix<f64, N, 2>, h: f64, k: &SMatrix<f64, N, 2>) {
-    for (y, k) in y.as_mut_slice().iter_mut().zip(k.as_slice()) {
-        *y += h * k;
-    }
+    kernels::add_scaled(y.as_mut_slice(), h, k.as_slice());
 }
 
 /// The RK4 update of a weight matrix in one pass.
 #[inline]
 fn add_rk4<const N: usize>(y: &mut SMatrix<f64, N, 2>, h: f64, k: [&SMatrix<f64, N, 2>; 4]) {
-    let (a, b) = (h / 6.0, h / 3.0);
-    let [k0, k1, k2, k3] = k.map(|m| m.as_slice());
-    let ks = k0.iter().zip(k1).zip(k2).zip(k3);
-    for (y, (((k0, k1), k2), k3)) in y.as_mut_slice().iter_mut().zip(ks) {
-        *y += a * (k0 + k3) + b * (k1 + k2);
-    }
+    kernels::add_rk4(y.as_mut_slice(), h, k.map(|m| m.as_slice()));
 }
 
 /// Observer and adaptive states of one controller, N nodes per network.

@@ -105,6 +105,26 @@ fn continuous_step_and_rollout_do_not_allocate() {
     check_simulator::<55>(Mode::Continuous);
 }
 
+/// The adaptive pair (dp5), and fixed-step RK4 with the corners located:
+/// their stage buffers, dense output and event search are allocated once.
+#[test]
+fn adaptive_and_event_steps_do_not_allocate() {
+    use heli_core::timing::Integrator;
+    for nodes in [256, 55] {
+        let mut sc = scenario(Mode::Continuous, nodes);
+        sc.simulation.integrator = Integrator::Dp5;
+        let mut events = scenario(Mode::Continuous, nodes);
+        events.simulation.corner_events = true;
+        for sc in [sc.clone(), measured(sc), events] {
+            if nodes == 256 {
+                check_scenario::<256>(sc);
+            } else {
+                check_scenario::<55>(sc);
+            }
+        }
+    }
+}
+
 #[test]
 fn sampled_step_and_rollout_do_not_allocate() {
     check_simulator::<256>(Mode::Sampled);

@@ -54,6 +54,20 @@ mod _core {
     #[pymodule_export]
     const MEASURED_OMEGA_O: f64 = heli_core::measured_form::OMEGA_O;
 
+    /// How this build runs here: its version, the CPU architecture it was
+    /// built for and the instruction set its hot loops selected at run time
+    /// ("avx512", "avx2" or "baseline"; `heli_core::kernels`).
+    #[pyfunction]
+    fn build_info() -> std::collections::BTreeMap<&'static str, &'static str> {
+        [
+            ("version", env!("CARGO_PKG_VERSION")),
+            ("arch", std::env::consts::ARCH),
+            ("kernels", heli_core::kernels::selected_path()),
+        ]
+        .into_iter()
+        .collect()
+    }
+
     /// Node counts this build supports.
     #[pymodule_export]
     const SUPPORTED_NODES: [usize; 2] = heli_core::config::SUPPORTED_NODES;

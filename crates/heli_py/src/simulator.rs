@@ -261,10 +261,10 @@ pub fn open_loop<'py>(
 
 /// The metrics of recorded samples (a hardware log), by the same accumulator
 /// the simulator uses: `t` (n,), `x`, `x_hat` (n, 4), `x_d`, `u`, `u_applied`
-/// (n, 2), `lambda_hat` (n,); `tf`, `lam` (the scalar target), `step` (the
-/// sample period) and the time of divergence, if any.
+/// (n, 2), `lambda_hat` (n,); `tf`, `lam` (the scalar target) and the time of
+/// divergence, if any.
 #[pyfunction]
-#[pyo3(signature = (t, x, x_hat, x_d, u, u_applied, lambda_hat, tf, lam, step, t_diverged=None))]
+#[pyo3(signature = (t, x, x_hat, x_d, u, u_applied, lambda_hat, tf, lam, t_diverged=None))]
 pub fn metrics_of<'py>(
     py: Python<'py>,
     t: numpy::PyReadonlyArray1<'py, f64>,
@@ -276,7 +276,6 @@ pub fn metrics_of<'py>(
     lambda_hat: numpy::PyReadonlyArray1<'py, f64>,
     tf: f64,
     lam: f64,
-    step: f64,
     t_diverged: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (t, lambda_hat) = (t.as_array(), lambda_hat.as_array());
@@ -289,7 +288,7 @@ pub fn metrics_of<'py>(
             "metrics_of: arrays must have {n} rows of 4 (x, x_hat) or 2 (x_d, u, u_applied)"
         )));
     }
-    let mut acc = heli_core::metrics::MetricsAccumulator::new(tf, lam, step);
+    let mut acc = heli_core::metrics::MetricsAccumulator::new(tf, lam);
     let v2 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| heli_core::Vec2::new(a[[i, 0]], a[[i, 1]]);
     let v4 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| Vec4::new(a[[i, 0]], a[[i, 1]], a[[i, 2]], a[[i, 3]]);
     for i in 0..n {

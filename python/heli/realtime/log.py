@@ -259,7 +259,7 @@ def load_log(path: str | os.PathLike) -> RealtimeResult:
     lam = 0.5 * (scenario.fault.lam[0] + scenario.fault.lam[1])
     metrics = run_metrics(arrays["t"], arrays["x"], arrays["x_hat"], arrays["x_d"], arrays["u"],
                           arrays["u_applied"], arrays["lambda_hat"], tf=scenario.fault.Tf, lam=lam,
-                          step=1.0 / rate, t_diverged=(end or {}).get("t_diverged"))
+                          t_diverged=(end or {}).get("t_diverged"))
     timing = timing_stats(col["start_error"], col["compute_time"], col["work_time"], col["overrun"],
                           col["missed"], rate)
     return RealtimeResult(scenario=scenario, metrics=null_if_diverged(metrics), timing=timing,

@@ -15,17 +15,15 @@ __all__ = ["run_metrics", "null_if_diverged", "timing_stats"]
 
 
 def run_metrics(t: np.ndarray, x: np.ndarray, x_hat: np.ndarray, x_d: np.ndarray, u: np.ndarray,
-                u_applied: np.ndarray, lambda_hat: np.ndarray, *, tf: float, lam: float, step: float,
+                u_applied: np.ndarray, lambda_hat: np.ndarray, *, tf: float, lam: float,
                 t_diverged: float | None = None) -> dict[str, Any]:
     """The metrics of ``heli.Simulator.metrics()`` for samples ``t`` (n,), with
     the same definitions (computed by the same Rust code): ``lam`` is the
-    scalar lambda_hat estimates (mean of ``fault.lam``), ``step`` the nominal
-    sample period, ``t_diverged`` the time of the step that failed (its sample
-    is not among the ``t``)."""
+    scalar lambda_hat estimates (mean of ``fault.lam``), ``t_diverged`` the
+    time of the step that failed (its sample is not among the ``t``)."""
     t, x, x_hat, x_d, u, u_applied, lambda_hat = (np.ascontiguousarray(a, dtype=float)
                                                   for a in (t, x, x_hat, x_d, u, u_applied, lambda_hat))
-    return _core.metrics_of(t, x, x_hat, x_d, u, u_applied, lambda_hat, float(tf), float(lam), float(step),
-                            t_diverged)
+    return _core.metrics_of(t, x, x_hat, x_d, u, u_applied, lambda_hat, float(tf), float(lam), t_diverged)
 
 
 def _spread(v: np.ndarray) -> dict[str, float | None]:

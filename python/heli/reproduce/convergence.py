@@ -2,7 +2,7 @@
 of :data:`.cases.ORDER_STEPS` (2e-4, 1e-4, 5e-5 s), metric by metric, and the
 observed order p = log2(|m(2e-4) - m(1e-4)| / |m(1e-4) - m(5e-5)|). RK4 is
 fourth order; :data:`.rules.MIN_ORDER` is the least p accepted of a metric
-that is not set by a spike or by the step grid (those are shown, excluded)."""
+that is not set by a spike or located on a chord (those are shown, excluded)."""
 
 from __future__ import annotations
 
@@ -41,8 +41,8 @@ EXCLUDED = {
              f"samples by more than {SPIKE_RATIO - 1:.0%}, so it is a spike narrower than the "
              "record interval, resolved only by the step itself (an observed order says nothing "
              "about the integration elsewhere)",
-    "step grid": "a crossing time read on the step grid (the last step outside the band, plus "
-                 "one step): its resolution is the step, so it changes by whole steps",
+    "chord": "a crossing time, located by linear interpolation between the steps on either "
+             "side of it: second order in dt (the chord's error), whatever the integrator's order",
 }
 _PASS = {"order", "exact", "round-off", "undefined", *EXCLUDED}
 
@@ -116,9 +116,9 @@ def compare(case: str, runs: list[Entry]) -> list[OrderRow]:
                 if name.startswith("peak_u") and (note := _spike(runs, name, j)):
                     status = "spike"
                 elif name == "lambda_settle_time":
-                    status = "step grid"
+                    status = "chord"
                     steps = [abs(v[k] - v[k + 1]) / runs[k + 1].scenario.simulation.dt for k in range(2)]
-                    note = "changes by " + ", then ".join(f"{s:.3g}" for s in steps) + " steps"
+                    note = "changes by " + ", then ".join(f"{s:.2g}" for s in steps) + " of a step"
                 rows.append(OrderRow(case, label, unit, v, p, status, note))
     return _diagnose(rows)
 

@@ -66,7 +66,7 @@ impl<const N: usize> Controller<N> {
                     }
                 };
                 self.net_ctrl.eval(&x_net, &mut self.s_ctrl);
-                let net = Vec2::new(c.w3.column(0).dot(&self.s_ctrl), c.w3.column(1).dot(&self.s_ctrl));
+                let net = crate::kernels::weights_times(&c.w3, &self.s_ctrl);
                 (base + net, net)
             }
         }

@@ -39,7 +39,7 @@ impl<const N: usize> Controller<N> {
             ObserverVelocityError::Innovation => nu,
         };
         self.net_obs.eval(&c.x_hat, &mut self.s_obs);
-        let delta_a_hat = Vec2::new(c.w_obs.column(0).dot(&self.s_obs), c.w_obs.column(1).dot(&self.s_obs));
+        let delta_a_hat = crate::kernels::weights_times(&c.w_obs, &self.s_obs);
         let model = self.model.terms(&c.x_hat);
         let acc_free = model.a + obs.p2().component_mul(&nu) + delta_a_hat;
         ObserverTerms { h_hat, nu, e_pos, e_vel, delta_a_hat, model, acc_free }
