@@ -7,7 +7,7 @@ mode). For each: the CPU time of ``heli.simulate`` (median of ``--repeats``)
 and the largest relative error of any metric component against two converged
 references: RK4 at dt = 2.5e-5 (the issue's) and the pair at rtol = 1e-12,
 atol = 1e-13 (converged: within 1e-5 of rtol = 1e-11, atol = 1e-12, on the
-peaks). Where they differ, the first reference's own error shows: RK4's
+comparison controller's peaks). Where they differ, the first reference's own error shows: RK4's
 stages miss the top of the spike after Tf, by 0.45 % for the comparison
 controller at dt = 2.5e-5 and still 0.02 % at 6.25e-6.
 
