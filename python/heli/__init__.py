@@ -55,9 +55,7 @@ __all__ = [
 def controller(scenario: Scenario) -> Controller:
     """The scenario's observer and controller for a real-time loop:
     ``step(t, y_measured, truth=None) -> (u1, u2)``."""
-    import json
-
-    return Controller(json.dumps(scenario.to_dict()))
+    return Controller(scenario.to_json())
 
 
 def __getattr__(name: str):

@@ -12,7 +12,7 @@ import numpy as np
 __all__ = [
     "run_batch", "Controller", "cancel_batches", "PlantSim", "metrics_of", "open_loop", "Simulator",
     "validate_scenario", "oracle_signals", "measured_form", "MEASURED_OMEGA_O", "SUPPORTED_NODES",
-    "build_info", "__version__",
+    "build_info", "default_scenario", "lambda_target", "metric_table", "SETTLE_BAND", "__version__",
 ]
 
 __version__: str
@@ -72,6 +72,15 @@ def run_batch(
 def cancel_batches() -> None: ...
 
 def build_info() -> dict[str, str]: ...
+
+def default_scenario() -> str: ...
+
+def lambda_target(fault_json: str) -> float: ...
+
+def metric_table() -> list[dict[str, Any]]: ...
+
+#: The band around lambda within which lambda_hat counts as settled.
+SETTLE_BAND: float
 
 def metrics_of(
     t: np.ndarray, x: np.ndarray, x_hat: np.ndarray, x_d: np.ndarray, u: np.ndarray,

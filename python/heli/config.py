@@ -22,6 +22,7 @@ from typing import Annotated, Any, Literal, get_args, get_origin, get_type_hints
 
 import tomli_w
 
+from . import _core
 from .atomic import atomic_open
 from .errors import ConfigError
 from .loading import read_toml, reading
@@ -169,6 +170,10 @@ class _Section:
         """Every key, arrays as lists; the inverse of :meth:`from_dict`."""
         return _plain(self)
 
+    def to_json(self) -> str:
+        """:meth:`to_dict` as JSON, the form the core reads."""
+        return json.dumps(self.to_dict())
+
 
 @dataclass(frozen=True)
 class PlantParams(_Section):
@@ -232,6 +237,11 @@ class Fault(_Section):
 
     lam: _PerChannel = (0.6, 0.6)
     Tf: float = 10.0
+
+    def lambda_target(self) -> float:
+        """The scalar lambda that lambda_hat estimates, by the core's rule
+        (the mean of the channels' gains)."""
+        return _core.lambda_target(self.to_json())
 
 
 @dataclass(frozen=True)
@@ -427,9 +437,7 @@ class Scenario(_Section):
     def oracle_signals(self) -> list[str]:
         """The options that select a signal no sensor gives, as the core
         decides (options the run does not use are left out)."""
-        from heli import _core
-
-        return [name for name, _ in _core.oracle_signals(json.dumps(self.to_dict()))]
+        return [name for name, _ in _core.oracle_signals(self.to_json())]
 
     @property
     def signals(self) -> str:
@@ -459,9 +467,7 @@ class Scenario(_Section):
 
 def _validate(scenario: Scenario) -> None:
     """Range and cross-field rules, in the Rust core (raises ConfigError)."""
-    from heli import _core
-
-    _core.validate_scenario(json.dumps(scenario.to_dict()))
+    _core.validate_scenario(scenario.to_json())
 
 
 def load_scenario(path: str | os.PathLike) -> Scenario:

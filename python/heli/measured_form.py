@@ -44,7 +44,7 @@ def measured(scenario: Scenario, omega_o: float | None = OMEGA_O) -> Scenario:
     """``scenario`` in measured form (the core's ``Scenario::measured_form``).
     ``omega_o`` sets the observer gains to ``P1 = 2 omega_o``,
     ``P2 = omega_o**2``; ``None`` keeps the scenario's."""
-    data = json.loads(_core.measured_form(json.dumps(scenario.to_dict()), omega_o))
+    data = json.loads(_core.measured_form(scenario.to_json(), omega_o))
     data["name"] = f"{scenario.name}_measured" if scenario.name else ""
     data["description"] = (f"{scenario.description} Measured-signal form "
                            "(docs/measured-signals.md).").strip()

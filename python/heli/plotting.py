@@ -70,7 +70,7 @@ def _measured(ax, r: Result) -> str:
 
 def _lambda_hat(ax, r: Result) -> str:
     fault = r.scenario.fault
-    lam = 0.5 * (fault.lam[0] + fault.lam[1])  # what lambda_hat estimates
+    lam = fault.lambda_target()  # what lambda_hat estimates
     ax.plot(r.t, np.where(r.t > fault.Tf, lam, 1.0), label=r"$\lambda$ (true)", **REFERENCE_STYLE)
     ax.plot(r.t, r.lambda_hat, color="C0", lw=1.2, label=r"$\hat\lambda$")
     return unit_label(r"sensor gain $\hat\lambda$", "1")

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from . import _core
 from .atomic import atomic_open
 from .config import Scenario
 from .errors import FileError
@@ -37,22 +38,17 @@ SIGNALS: dict[str, tuple[str, ...]] = {
     "zeta_hat": (),
 }
 
-#: The core's metrics (besides the flag "diverged") and their widths: 0 for a
-#: number, 2 per channel (pitch, yaw), 4 per state.
-METRIC_WIDTHS: dict[str, int] = {
-    "tracking_rms_pre": 2, "tracking_rms_post": 2,
-    "tracking_max_pre": 2, "tracking_max_post": 2,
-    "observer_rms_pre": 4, "observer_rms_post": 4,
-    "lambda_settle_time": 0, "lambda_hat_final": 0,
-    "peak_u": 2, "peak_u_applied": 2,
-    "controller_network_share": 2, "observer_network_share": 2,
-    "controller_activation_peak": 0, "controller_activation_mean": 0,
-    "observer_activation_peak": 0, "observer_activation_mean": 0,
-    "t_diverged": 0, "diverged_value": 0, "diverged_bound": 0, "t_last": 0,
-}
+#: The core's metric table (``_core.metric_table()``, metrics.rs): per metric
+#: its name, component labels, units, long name and kind.
+METRIC_TABLE: tuple[dict[str, Any], ...] = tuple(_core.metric_table())
+
+#: The core's numeric metrics and their widths: 0 for a number, 2 per channel
+#: (pitch, yaw), 4 per state (the flag "diverged" and the reason are not numbers).
+METRIC_WIDTHS: dict[str, int] = {e["name"]: len(e["components"]) for e in METRIC_TABLE
+                                 if e["kind"] in ("number", "outcome")}
 
 #: Metrics that describe how a run diverged, or when it ended.
-_OUTCOME = ("t_diverged", "diverged_value", "diverged_bound", "t_last")
+_OUTCOME = tuple(e["name"] for e in METRIC_TABLE if e["kind"] == "outcome")
 
 #: Metrics that are numbers (or lists of numbers) for a run that did not
 #: diverge, and None for one that did.
@@ -157,7 +153,7 @@ class Result:
             name: (dims[a.shape[1]] if a.ndim == 2 else ("time",), a, signal_attrs(name))
             for name, a in self.arrays().items() if name != "t"
         }
-        attrs = {"scenario": json.dumps(self.scenario.to_dict()), "metrics": json.dumps(self.metrics)}
+        attrs = {"scenario": self.scenario.to_json(), "metrics": json.dumps(self.metrics)}
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
     def to_pandas(self):
@@ -182,7 +178,7 @@ class Result:
         frame = pd.DataFrame({"time": np.tile(self.t, len(series)), "signal": category(names),
                               "channel": category(channels), "value": np.concatenate(columns),
                               "unit": category(units)})
-        frame.attrs = {"scenario": json.dumps(self.scenario.to_dict()), "metrics": json.dumps(self.metrics)}
+        frame.attrs = {"scenario": self.scenario.to_json(), "metrics": json.dumps(self.metrics)}
         return frame
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import logging
 import time
 
@@ -22,7 +21,7 @@ logger = logging.getLogger(__name__)
 
 def simulator(scenario: Scenario) -> _core.Simulator:
     """A stepping simulator (``step()``, ``rollout(n)``, ``metrics()``) for a scenario."""
-    return _core.Simulator(json.dumps(scenario.to_dict()))
+    return _core.Simulator(scenario.to_json())
 
 
 def _metrics(raw: dict) -> dict:
@@ -72,4 +71,4 @@ def open_loop(plant: PlantParams, x0, u, dt: float) -> np.ndarray:
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (4,):
         raise ConfigError("x0", x0.tolist(), f"x0 must have 4 entries, got {x0.tolist()}")
-    return _core.open_loop(json.dumps(plant.to_dict()), tuple(x0), u, float(dt))
+    return _core.open_loop(plant.to_json(), tuple(x0), u, float(dt))

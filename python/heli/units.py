@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import re
 
+from . import _core
+
 __all__ = ["STATE_UNITS", "SIGNAL_UNITS", "COORDINATES", "signal_attrs", "metric_attrs",
            "parameter_attrs", "column_unit", "attrs_of"]
 
@@ -52,29 +54,10 @@ def signal_attrs(name: str) -> dict[str, str]:
     return attrs_of(long_name, units)
 
 
-#: metric (without its channel / state suffix) -> (long name, units).
-#: The core defines the metrics (docs/networks.md, README "metrics").
-_METRICS: dict[str, tuple[str, str]] = {
-    "tracking_rms_pre": ("RMS of x1 - x_d before Tf", "rad"),
-    "tracking_rms_post": ("RMS of x1 - x_d after Tf", "rad"),
-    "tracking_max_pre": ("largest |x1 - x_d| before Tf", "rad"),
-    "tracking_max_post": ("largest |x1 - x_d| after Tf", "rad"),
-    "observer_rms_pre": ("RMS of x - x_hat before Tf", _STATE_UNITS_TEXT),
-    "observer_rms_post": ("RMS of x - x_hat after Tf", _STATE_UNITS_TEXT),
-    "lambda_settle_time": ("time after Tf for lambda_hat to settle within 2 %", "s"),
-    "lambda_hat_final": ("final lambda_hat", "1"),
-    "peak_u": ("largest |u|, the command", "V"),
-    "peak_u_applied": ("largest |O(sat(u))|, the applied voltage", "V"),
-    "controller_network_share": ("share of the controller network in u", "1"),
-    "observer_network_share": ("share of the observer network in x_hat2'", "1"),
-    "controller_activation_peak": ("peak of max_i S_i(X)", "1"),
-    "controller_activation_mean": ("mean of max_i S_i(X)", "1"),
-    "observer_activation_peak": ("peak of max_i S_i(x_hat)", "1"),
-    "observer_activation_mean": ("mean of max_i S_i(x_hat)", "1"),
-    "t_diverged": ("time the run diverged", "s"),
-    "diverged_value": ("value that broke the divergence bound", "1"),
-    "diverged_bound": ("divergence bound it broke", "1"),
-    "t_last": ("time of the last sample", "s"),
+#: metric (without its channel / state suffix) -> (long name, units of each
+#: component), from the core's metric table (metrics.rs METRIC_TABLE).
+_METRICS: dict[str, tuple[str, tuple[str, ...]]] = {
+    e["name"]: (e["long_name"], tuple(e["units"])) for e in _core.metric_table() if e["kind"] != "text"
 }
 
 _SUFFIX = re.compile(r"^(?P<name>.+?)_(?P<k>\d)$")
@@ -84,16 +67,18 @@ def metric_attrs(column: str) -> dict[str, str] | None:
     """CF attributes of a metric column (``tracking_rms_post_0``: pitch,
     ``observer_rms_pre_2``: theta_dot, ...), or None for an unknown one."""
     if column in _METRICS:
-        return attrs_of(*_METRICS[column])
+        long_name, units = _METRICS[column]
+        text = _STATE_UNITS_TEXT if units == STATE_UNITS else ", ".join(dict.fromkeys(units))
+        return attrs_of(long_name, text)
     m = _SUFFIX.match(column)
     if m is None or m["name"] not in _METRICS:
         return None
     long_name, units = _METRICS[m["name"]]
     k = int(m["k"])
-    if units == _STATE_UNITS_TEXT:
-        names = ("theta", "psi", "theta_dot", "psi_dot")
-        return attrs_of(f"{long_name}, {names[k]}", STATE_UNITS[k]) if k < 4 else None
-    return attrs_of(f"{long_name}, {('pitch', 'yaw')[k]}", units) if k < 2 else None
+    if k >= len(units) or len(units) == 1:
+        return None
+    names = ("theta", "psi", "theta_dot", "psi_dot") if len(units) == 4 else ("pitch", "yaw")
+    return attrs_of(f"{long_name}, {names[k]}", units[k])
 
 
 #: Scenario keys (the last part of a dotted path) with a physical unit, as

@@ -26,7 +26,7 @@ mod _core {
     #[pymodule_export]
     use crate::plant::PlantSim;
     #[pymodule_export]
-    use crate::simulator::{metrics_of, open_loop, Simulator};
+    use crate::simulator::{metric_table, metrics_of, open_loop, Simulator};
 
     /// Raise `heli.errors.ConfigError` unless the JSON scenario is legal.
     #[pyfunction]
@@ -50,6 +50,13 @@ mod _core {
         Ok(sc.measured_form(omega_o).map_err(errors::config_error)?.to_json())
     }
 
+    /// The core's default scenario as JSON: the only source of the defaults,
+    /// which heli.config's dataclasses are tested against field by field.
+    #[pyfunction]
+    fn default_scenario() -> String {
+        heli_core::Scenario::default().to_json()
+    }
+
     /// The measured form's default observer bandwidth, rad/s.
     #[pymodule_export]
     const MEASURED_OMEGA_O: f64 = heli_core::measured_form::OMEGA_O;
@@ -66,6 +73,20 @@ mod _core {
         ]
         .into_iter()
         .collect()
+    }
+
+    /// The band around lambda within which lambda_hat counts as settled
+    /// (`lambda_settle_time`): 2 %.
+    #[pymodule_export]
+    const SETTLE_BAND: f64 = heli_core::metrics::SETTLE_BAND;
+
+    /// The scalar lambda that h_hat estimates for a `[fault]` section given
+    /// as JSON: the mean of the channels' gains (`Fault::lambda_target`).
+    #[pyfunction]
+    fn lambda_target(fault_json: &str) -> PyResult<f64> {
+        let fault: heli_core::config::Fault = serde_json::from_str(fault_json)
+            .map_err(|e| errors::config_error(heli_core::ConfigError::new("fault", fault_json, &e.to_string())))?;
+        Ok(fault.lambda_target())
     }
 
     /// Node counts this build supports.

@@ -129,33 +129,48 @@ fn opt(v: f64) -> Option<f64> {
     (!v.is_nan()).then_some(v)
 }
 
+/// The run's metrics as a dict, in the order of the core's metric table
+/// (`heli_core::metrics::METRIC_TABLE`): lists per component, a number for
+/// a single one, None where there is none (NaN in the core).
 pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let list = |v: &[f64]| v.iter().map(|&x| opt(x)).collect::<Vec<_>>();
-    d.set_item("tracking_rms_pre", list(&m.tracking_rms_pre))?;
-    d.set_item("tracking_rms_post", list(&m.tracking_rms_post))?;
-    d.set_item("tracking_max_pre", list(&m.tracking_max_pre))?;
-    d.set_item("tracking_max_post", list(&m.tracking_max_post))?;
-    d.set_item("observer_rms_pre", list(&m.observer_rms_pre))?;
-    d.set_item("observer_rms_post", list(&m.observer_rms_post))?;
-    d.set_item("lambda_settle_time", opt(m.lambda_settle_time))?;
-    d.set_item("lambda_hat_final", opt(m.lambda_hat_final))?;
-    d.set_item("peak_u", list(&m.peak_u))?;
-    d.set_item("peak_u_applied", list(&m.peak_u_applied))?;
-    d.set_item("controller_network_share", list(&m.controller_network_share))?;
-    d.set_item("observer_network_share", list(&m.observer_network_share))?;
-    d.set_item("controller_activation_peak", opt(m.controller_activation_peak))?;
-    d.set_item("controller_activation_mean", opt(m.controller_activation_mean))?;
-    d.set_item("observer_activation_peak", opt(m.observer_activation_peak))?;
-    d.set_item("observer_activation_mean", opt(m.observer_activation_mean))?;
-    d.set_item("diverged", m.diverged)?;
-    d.set_item("t_diverged", opt(m.t_diverged))?;
     let why = m.divergence;
-    d.set_item("diverged_reason", why.map(|w| w.reason.field()))?;
-    d.set_item("diverged_value", why.and_then(|w| Some(w.value).filter(|v| v.is_finite())))?;
-    d.set_item("diverged_bound", why.and_then(|w| Some(w.bound).filter(|v| v.is_finite())))?;
-    d.set_item("t_last", m.t_last)?;
+    for e in heli_core::metrics::METRIC_TABLE {
+        match (e.name, m.values(e.name)) {
+            (name, Some(v)) if e.components.is_empty() => d.set_item(name, opt(v[0]))?,
+            (name, Some(v)) => d.set_item(name, v.iter().map(|&x| opt(x)).collect::<Vec<_>>())?,
+            ("diverged", None) => d.set_item("diverged", m.diverged)?,
+            ("t_diverged", None) => d.set_item("t_diverged", opt(m.t_diverged))?,
+            ("diverged_reason", None) => d.set_item("diverged_reason", why.map(|w| w.reason.field()))?,
+            ("diverged_value", None) => {
+                d.set_item("diverged_value", why.and_then(|w| Some(w.value).filter(|v| v.is_finite())))?
+            }
+            ("diverged_bound", None) => {
+                d.set_item("diverged_bound", why.and_then(|w| Some(w.bound).filter(|v| v.is_finite())))?
+            }
+            ("t_last", None) => d.set_item("t_last", m.t_last)?,
+            (name, None) => return Err(heli_error(format!("metric {name:?} has no value in the bindings"))),
+        }
+    }
     Ok(d)
+}
+
+/// The core's metric table: per metric its name, component labels, units,
+/// long name and kind (`heli_core::metrics::MetricInfo`).
+#[pyfunction]
+pub fn metric_table<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    heli_core::metrics::METRIC_TABLE
+        .iter()
+        .map(|e| {
+            let d = PyDict::new(py);
+            d.set_item("name", e.name)?;
+            d.set_item("components", e.components.to_vec())?;
+            d.set_item("units", e.units.to_vec())?;
+            d.set_item("long_name", e.long_name)?;
+            d.set_item("kind", e.kind)?;
+            Ok(d)
+        })
+        .collect()
 }
 
 /// A closed-loop simulation built from a validated JSON scenario.

@@ -89,7 +89,7 @@ class VirtualAero2(Backend):
         machine = scenario.with_({
             "saturation.enabled": True, "saturation.limit": self.voltage_limit,
             "dead_zone.enabled": bool(dead_zone and scenario.dead_zone.enabled)})
-        self._json = json.dumps(machine.to_dict())
+        self._json = machine.to_json()
         self._plant = _core.PlantSim(self._json)
         self._clock = clock
         self._rng = np.random.default_rng(seed)

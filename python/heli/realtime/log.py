@@ -256,7 +256,7 @@ def load_log(path: str | os.PathLike) -> RealtimeResult:
         "u_applied": stack("u_applied_pitch", "u_applied_yaw"), "y_f": stack("y_f_theta", "y_f_psi"),
         "lambda_hat": col["lambda_hat"], "zeta_hat": col["zeta_hat"],
     }
-    lam = 0.5 * (scenario.fault.lam[0] + scenario.fault.lam[1])
+    lam = scenario.fault.lambda_target()
     metrics = run_metrics(arrays["t"], arrays["x"], arrays["x_hat"], arrays["x_d"], arrays["u"],
                           arrays["u_applied"], arrays["lambda_hat"], tf=scenario.fault.Tf, lam=lam,
                           t_diverged=(end or {}).get("t_diverged"))

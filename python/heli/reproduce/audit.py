@@ -43,7 +43,7 @@ class Entry:
 
     @property
     def lam(self) -> float:
-        return sum(self.scenario.fault.lam) / 2
+        return self.scenario.fault.lambda_target()
 
 
 @dataclass(frozen=True)

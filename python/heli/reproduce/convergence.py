@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ..result import METRIC_TABLE
 from .audit import Entry, fmt
 from .cases import CONVERGENCE_CASES, HALF_STEP, ORDER_STEPS, dt_label
 from .rules import MIN_ORDER, ROUND_OFF, ROUND_OFF_ABS, SPIKE_RATIO
@@ -20,17 +21,15 @@ if TYPE_CHECKING:
 
 __all__ = ["COMPARED", "OrderRow", "compare", "order_rows", "convergence_section", "EXCLUDED"]
 
-#: (metric, component names, unit of each component)
-COMPARED: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = (
-    ("tracking_rms_pre", ("theta", "psi"), ("rad", "rad")),
-    ("tracking_rms_post", ("theta", "psi"), ("rad", "rad")),
-    ("tracking_max_post", ("theta", "psi"), ("rad", "rad")),
-    ("observer_rms_pre", ("e1", "e2", "e3", "e4"), ("rad", "rad", "rad/s", "rad/s")),
-    ("observer_rms_post", ("e1", "e2", "e3", "e4"), ("rad", "rad", "rad/s", "rad/s")),
-    ("lambda_settle_time", ("",), ("s",)),
-    ("lambda_hat_final", ("",), ("",)),
-    ("peak_u", ("u1", "u2"), ("V", "V")),
-    ("peak_u_applied", ("u1", "u2"), ("V", "V")),
+#: The metrics whose order is checked.
+_CHECKED = ("tracking_rms_pre", "tracking_rms_post", "tracking_max_post", "observer_rms_pre",
+            "observer_rms_post", "lambda_settle_time", "lambda_hat_final", "peak_u", "peak_u_applied")
+
+#: (metric, component names, unit of each component), from the core's metric
+#: table ("" for a scalar's name and for a pure number's unit).
+COMPARED: tuple[tuple[str, tuple[str, ...], tuple[str, ...]], ...] = tuple(
+    (e["name"], tuple(e["components"]) or ("",), tuple("" if u == "1" else u for u in e["units"]))
+    for name in _CHECKED for e in METRIC_TABLE if e["name"] == name
 )
 #: The RMS metrics also recomputed on the recorded samples (Measures.grid_rms).
 _GRID = ("tracking_rms_pre", "tracking_rms_post", "observer_rms_pre", "observer_rms_post")

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._core import SETTLE_BAND
 from ..atomic import save_figure
 from ..paths import inside
 from ..plotting import FAULT_STYLE, TIME_LABEL
@@ -173,7 +174,7 @@ def _panel_pair(axes, lines: list[Line], signal: Signal, ylabel: str, relative: 
                  label=r"fault instant $T_f$" if len(tfs) == 1 else "fault instant")
     if band is not None:
         for ax in (whole, zoom):
-            ax.axhspan(band * (1 - 0.02), band * (1 + 0.02), color="0.85", zorder=0)
+            ax.axhspan(band * (1 - SETTLE_BAND), band * (1 + SETTLE_BAND), color="0.85", zorder=0)
     if log_whole:
         whole.set_yscale("log")
         whole.set_ylim(bottom=LOG_FLOOR)

@@ -5,7 +5,6 @@ longest runs start first."""
 
 from __future__ import annotations
 
-import json
 import logging
 import os
 import sys
@@ -61,7 +60,7 @@ def _one(run: Run) -> tuple[dict, float]:
     from .._core import run_batch
 
     start = time.perf_counter()
-    raw = run_batch([json.dumps(run.scenario.to_dict())], trajectories=True, workers=1)[0]
+    raw = run_batch([run.scenario.to_json()], trajectories=True, workers=1)[0]
     return raw, time.perf_counter() - start
 
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+from .. import _core
 from ..result import describe_divergence
 from .audit import NO_NUMBER, case_label, fmt
 from .cases import SWEEP_CASE, SWEEP_LAM, SWEEP_TF, sweep_label
@@ -18,7 +19,7 @@ if TYPE_CHECKING:
 __all__ = ["signals_section", "summary_line", "PAIRS", "FAILURES"]
 
 #: The core's settle band (metrics.rs SETTLE_BAND), for the text.
-SETTLE_BAND = 0.02
+SETTLE_BAND = _core.SETTLE_BAND
 
 #: (oracle set, measured set, what differs), compared case by case.
 PAIRS = (

@@ -10,23 +10,13 @@ from collections.abc import Iterable
 from typing import Any
 
 from ..atomic import atomic_open
-from ..result import describe_divergence
+from ..result import METRIC_TABLE, describe_divergence
 
 __all__ = ["COLUMNS", "row_of", "write_csv", "write_markdown"]
 
-#: metric -> names of its components ("" for a scalar), in the core's order.
-COLUMNS: dict[str, tuple[str, ...]] = {
-    "tracking_rms_pre": ("theta", "psi"), "tracking_rms_post": ("theta", "psi"),
-    "tracking_max_pre": ("theta", "psi"), "tracking_max_post": ("theta", "psi"),
-    "observer_rms_pre": ("e1", "e2", "e3", "e4"), "observer_rms_post": ("e1", "e2", "e3", "e4"),
-    "lambda_settle_time": ("",), "lambda_hat_final": ("",),
-    "peak_u": ("u1", "u2"), "peak_u_applied": ("u1", "u2"),
-    "controller_network_share": ("pitch", "yaw"), "observer_network_share": ("pitch", "yaw"),
-    "controller_activation_peak": ("",), "controller_activation_mean": ("",),
-    "observer_activation_peak": ("",), "observer_activation_mean": ("",),
-    "diverged": ("",), "t_diverged": ("",), "diverged_reason": ("",), "diverged_value": ("",),
-    "diverged_bound": ("",), "t_last": ("",),
-}
+#: metric -> names of its components ("" for a scalar), in the core's order
+#: (its metric table, metrics.rs).
+COLUMNS: dict[str, tuple[str, ...]] = {e["name"]: tuple(e["components"]) or ("",) for e in METRIC_TABLE}
 _LEAD = ("run", "set", "cases", "status", "t_end", "wall_s")
 
 

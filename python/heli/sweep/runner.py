@@ -82,7 +82,7 @@ def _chunks(base: Scenario, runs: list[Run], size: int, outcomes: list,
                 continue
             if fault_never_happens(scenario):
                 no_fault.append(k)
-            jsons.append(json.dumps(scenario.to_dict()))
+            jsons.append(scenario.to_json())
             positions.append(k)
         if jsons:
             logger.debug("sweep: chunk of runs %d..%d configured", positions[0], positions[-1])
