@@ -11,6 +11,7 @@ Rust core (``heli._core.validate_scenario``), run on every :class:`Scenario`.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import numbers
@@ -29,7 +30,7 @@ from .paths import NAME_RULE, is_safe_name
 from .suggestions import did_you_mean
 
 __all__ = [
-    "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
+    "PlantParams", "Rotor", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
     "Observer", "Controller", "Estimator", "Sensor", "Reference", "Envelope", "Simulation",
     "Scenario",
     "load_scenario",
@@ -171,6 +172,27 @@ class _Section:
 
 
 @dataclass(frozen=True)
+class Rotor(_Section):
+    """The rotors between the actuator and (1)-(2), ``[plant.rotor]``
+    (docs/twin.md; the Rust ``RotorConfig`` is the source of truth). Off by
+    default; "lag": a first-order lag of ``tau`` on O(sat(u)); "motor": the
+    Aero 2's DC motor (manual: Rm, kt, km, Lm, Jm, i_peak), propeller and
+    amplifier lag (fitted to the measured 8 V step: J_prop, b, amp_tau)."""
+
+    model: Literal["off", "lag", "motor"] = "off"
+    tau: float = 0.177
+    Rm: float = 8.4
+    kt: float = 0.042
+    km: float = 0.042
+    Lm: float = 1.16e-3
+    Jm: float = 4.0e-6
+    J_prop: float = 3.66e-5
+    b: float = 3.03e-5
+    amp_tau: float = 0.0081
+    i_peak: float = 2.0
+
+
+@dataclass(frozen=True)
 class PlantParams(_Section):
     """Helicopter parameters of (1)-(7); used for the true plant and the model."""
 
@@ -188,6 +210,7 @@ class PlantParams(_Section):
     Ksp: float = 0.0
     gravity: bool = True
     uncertainty: float = 0.0
+    rotor: Rotor = field(default_factory=Rotor)
 
     @classmethod
     def paper(cls) -> PlantParams:
@@ -205,6 +228,12 @@ class PlantParams(_Section):
         return cls(m=1.07, G=9.81, l=0.0024, Jp=0.0232, Jy=0.0238, Kpp=0.00321,
                    Kpy=0.00137, Kyp=-0.00319, Kyy=0.00610, Dpp=0.00199,
                    Dyy=0.00192, Ksp=0.00744, gravity=False)
+
+    @classmethod
+    def aero2_twin(cls) -> PlantParams:
+        """:meth:`aero2` with its rotors modelled (``rotor.model = "motor"``,
+        docs/twin.md): the virtual Aero 2 that behaves like the machine."""
+        return dataclasses.replace(cls.aero2(), rotor=Rotor(model="motor"))
 
 
 @dataclass(frozen=True)

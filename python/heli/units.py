@@ -131,6 +131,7 @@ _LOG_UNITS: dict[str, str] = {
     "x_hat_theta_dot": "rad/s", "x_hat_psi_dot": "rad/s", "x_d_theta": "rad", "x_d_psi": "rad",
     "u_pitch": "V", "u_yaw": "V", "u_applied_pitch": "V", "u_applied_yaw": "V",
     "lambda_hat": "1", "zeta_hat": "1", "current_0": "A", "current_1": "A",
+    "rotor_speed_0": "rad/s", "rotor_speed_1": "rad/s",
     "start_error": "s", "compute_time": "s", "work_time": "s", "overrun": "1", "missed": "1",
 }
 

@@ -21,6 +21,7 @@ pub use crate::estimator::{EstimatorConfig, FaultLaw};
 pub use crate::observer::{DeadZoneSignal, HLaw, ObserverConfig, ObserverVelocityError, PositionError};
 pub use crate::plant::PlantParams;
 pub use crate::rbf::{ExpKind, Layout, NetworkConfig, RbfConfig};
+pub use crate::rotor::{RotorConfig, RotorModel};
 pub use crate::signals::{Fault, Reference, SensorConfig};
 pub use crate::timing::{Integrator, Mode, SimulationConfig};
 
@@ -93,6 +94,13 @@ impl Scenario {
     pub fn validate(&self) -> Check {
         self.plant.validate("plant")?;
         self.model.validate("model")?;
+        if self.model.rotor.is_on() {
+            return Err(ConfigError::new(
+                "model.rotor.model",
+                self.model.rotor.model.name(),
+                "must be \"off\": the controller's model has no rotor states (the rotors are the plant's, [plant.rotor])",
+            ));
+        }
         self.dead_zone.validate("dead_zone")?;
         self.model_dead_zone.validate("model_dead_zone")?;
         self.saturation.validate()?;

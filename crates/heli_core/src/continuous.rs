@@ -51,7 +51,10 @@ pub(crate) fn closed_loop_rhs<const N: usize>(
     let inputs = world.inputs(faulty, &s.x);
     let out = controller.evaluate(t, &s.c, &inputs, &mut ds.c);
     let u_applied = controller.plant_input(&out.u);
-    ds.x = world.plant.derivative(&s.x, &u_applied);
+    // The rotors between O(sat(u)) and (1)-(2) ([plant.rotor]; o itself when off).
+    let rotor = &world.plant.rotor;
+    ds.x = world.plant.derivative(&s.x, &rotor.output(&s.r, &u_applied));
+    ds.r = rotor.derivative(&s.r, &u_applied);
     (out, u_applied, inputs.y_f)
 }
 

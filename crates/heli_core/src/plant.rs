@@ -4,6 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::ConfigError;
+use crate::rotor::RotorConfig;
 use crate::validate::{finite, non_negative, positive, Check};
 use crate::{Mat2, Vec2, Vec4};
 
@@ -53,6 +54,9 @@ pub struct PlantParams {
     /// Amplitude (rad/s^2, per channel) of the model uncertainty Delta A of (4)
     /// (see [`PlantParams::uncertainty_term`]).
     pub uncertainty: f64,
+    /// The rotors between the actuator and (1)-(2), `[plant.rotor]` (off: the
+    /// inputs of (1)-(2) are O(sat(u)) at once; `docs/twin.md`).
+    pub rotor: RotorConfig,
 }
 
 impl PlantParams {
@@ -74,6 +78,7 @@ impl PlantParams {
             ksp: 0.0,
             gravity: true,
             uncertainty: 0.0,
+            rotor: RotorConfig::off(),
         }
     }
 
@@ -97,7 +102,14 @@ impl PlantParams {
             ksp: 0.00744,
             gravity: false,
             uncertainty: 0.0,
+            rotor: RotorConfig::off(),
         }
+    }
+
+    /// The virtual Aero 2 that behaves like the machine: [`Self::aero2`] with
+    /// its rotors modelled (motor, amplifier, propeller; `docs/twin.md`).
+    pub const fn aero2_twin() -> Self {
+        Self { rotor: RotorConfig::aero2_twin(), ..Self::aero2() }
     }
 
     /// The section's rules; `at` names it in errors (`"plant"` or `"model"`).
@@ -115,6 +127,7 @@ impl PlantParams {
         non_negative(&f("Dyy"), self.dyy)?;
         non_negative(&f("Ksp"), self.ksp)?;
         non_negative(&f("uncertainty"), self.uncertainty)?;
+        self.rotor.validate(at)?;
         // B(x) of (6) is invertible for every theta iff the thrust matrix is.
         let det = self.kpp * self.kyy - self.kpy * self.kyp;
         if det == 0.0 {

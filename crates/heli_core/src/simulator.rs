@@ -12,6 +12,7 @@ use crate::envelope::{Divergence, DivergenceReason};
 use crate::error::ConfigError;
 use crate::metrics::{Metrics, MetricsAccumulator};
 use crate::ode::Rk4;
+use crate::rotor::PlantState;
 use crate::sampled::SampledController;
 use crate::signals::NoiseSource;
 use crate::state::{ClosedLoopState, ControllerState};
@@ -49,7 +50,7 @@ impl World {
 enum Engine<const N: usize> {
     Continuous(Box<Continuous<N>>),
     Adaptive(Box<Adaptive<N>>),
-    Sampled { controller: SampledController<N>, x: Vec4, rk: Rk4<Vec4>, substeps: u64 },
+    Sampled { controller: SampledController<N>, p: PlantState, rk: Rk4<PlantState>, substeps: u64 },
 }
 
 /// A closed-loop run with N nodes per network.
@@ -87,7 +88,7 @@ impl<const N: usize> Simulator<N> {
                 let controller = Controller::<N>::build(sc)?;
                 let y0 = world.inputs(sc.fault.active(0.0), &x0).y_f;
                 let c = controller.initial_state(0.0, &y0, &x0);
-                let state = ClosedLoopState { x: x0, c };
+                let state = ClosedLoopState { x: x0, c, r: Vec4::zeros() };
                 // Sensor noise redrawn every step makes the input jump at
                 // every step: the corners are then not located.
                 let quiet = sc.sensor.noise.iter().all(|&n| n == 0.0);
@@ -105,8 +106,8 @@ impl<const N: usize> Simulator<N> {
             }
             Mode::Sampled => Engine::Sampled {
                 controller: SampledController::build(sc)?,
-                x: x0,
-                rk: Rk4::new(&x0),
+                p: PlantState::at_rest(x0),
+                rk: Rk4::new(&PlantState::at_rest(x0)),
                 substeps: sc.simulation.substeps(),
             },
         };
@@ -176,7 +177,16 @@ impl<const N: usize> Simulator<N> {
         match &self.engine {
             Engine::Continuous(e) => e.x(),
             Engine::Adaptive(e) => e.at.x,
-            Engine::Sampled { x, .. } => *x,
+            Engine::Sampled { p, .. } => p.x,
+        }
+    }
+
+    /// The rotor states of `[plant.rotor]` now (`crate::rotor`; zeros when off).
+    pub fn rotor_state(&self) -> Vec4 {
+        match &self.engine {
+            Engine::Continuous(e) => e.state.r,
+            Engine::Adaptive(e) => e.at.r,
+            Engine::Sampled { p, .. } => p.r,
         }
     }
 
@@ -212,7 +222,8 @@ impl<const N: usize> Simulator<N> {
                 let ev = e.evaluate(&world, faulty, record);
                 (e.at.x, ev.out, ev.u_applied, ev.y_f)
             }
-            Engine::Sampled { controller, x, .. } => {
+            Engine::Sampled { controller, p, .. } => {
+                let x = &p.x;
                 let y_f = world.inputs(faulty, x).y_f;
                 controller.set_diagnostics(record);
                 let step = controller.step(t, &y_f, x);
@@ -293,13 +304,14 @@ impl<const N: usize> Simulator<N> {
                     return false;
                 }
             }
-            Engine::Sampled { x, rk, substeps, .. } => {
-                // Zero-order hold on u over the period; the plant is autonomous given u.
+            Engine::Sampled { p, rk, substeps, .. } => {
+                // Zero-order hold on u over the period; the plant (with its
+                // rotors, [plant.rotor]) is autonomous given u.
                 for _ in 0..*substeps {
                     rk.step(
-                        |_, y: &Vec4, dy: &mut Vec4| *dy = world.plant.derivative(y, &s.u_applied),
+                        |_, y: &PlantState, dy: &mut PlantState| *dy = y.derivative(&world.plant, &s.u_applied),
                         0.0,
-                        x,
+                        p,
                         h,
                         false,
                     );
@@ -380,18 +392,26 @@ pub const CHECK_EVERY: u64 = 4096;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Cancelled;
 
-/// The plant alone under a voltage sequence applied directly (no actuator):
+/// The plant alone (with its rotors, `[plant.rotor]`) under a voltage
+/// sequence applied directly (no actuator):
 /// `u` holds n rows of 2, each held over one RK4 step of `dt`; `out` receives
 /// n + 1 rows of 4, starting with `x0`.
 pub fn open_loop(plant: &PlantParams, x0: &Vec4, u: &[f64], dt: f64, out: &mut [f64]) {
     let n = u.len() / 2;
     assert_eq!(out.len(), 4 * (n + 1), "open_loop: out must hold n + 1 rows of 4");
-    let mut x = *x0;
-    let mut rk = Rk4::new(&x);
-    out[..4].copy_from_slice(x.as_slice());
+    // The rotors of [plant.rotor] start at rest (constant when off).
+    let mut p = PlantState::at_rest(*x0);
+    let mut rk = Rk4::new(&p);
+    out[..4].copy_from_slice(p.x.as_slice());
     for i in 0..n {
         let o = Vec2::new(u[2 * i], u[2 * i + 1]);
-        rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), i as f64 * dt, &mut x, dt, false);
-        out[4 * (i + 1)..4 * (i + 2)].copy_from_slice(x.as_slice());
+        rk.step(
+            |_, y: &PlantState, dy: &mut PlantState| *dy = y.derivative(plant, &o),
+            i as f64 * dt,
+            &mut p,
+            dt,
+            false,
+        );
+        out[4 * (i + 1)..4 * (i + 2)].copy_from_slice(p.x.as_slice());
     }
 }

@@ -133,6 +133,8 @@ impl<const N: usize> OdeState for ControllerState<N> {
 pub struct ClosedLoopState<const N: usize> {
     pub x: Vec4,
     pub c: ControllerState<N>,
+    /// The rotor states of `[plant.rotor]` (`crate::rotor`; constant 0 when off).
+    pub r: Vec4,
 }
 
 impl<const N: usize> OdeState for ClosedLoopState<N> {
@@ -140,12 +142,14 @@ impl<const N: usize> OdeState for ClosedLoopState<N> {
     fn set_axpy(&mut self, base: &Self, h: f64, k: &Self) {
         self.x = base.x + k.x * h;
         self.c.set_axpy(&base.c, h, &k.c);
+        self.r = base.r + k.r * h;
     }
 
     #[inline]
     fn add_scaled(&mut self, h: f64, k: &Self) {
         self.x += k.x * h;
         self.c.add_scaled(h, &k.c);
+        self.r += k.r * h;
     }
 
     #[inline]
@@ -153,11 +157,12 @@ impl<const N: usize> OdeState for ClosedLoopState<N> {
         let (a, b) = (h / 6.0, h / 3.0);
         self.x += (k[0].x + k[3].x) * a + (k[1].x + k[2].x) * b;
         self.c.add_rk4(h, k.map(|s| &s.c));
+        self.r += (k[0].r + k[3].r) * a + (k[1].r + k[2].r) * b;
     }
 }
 
 /// Parts of the closed-loop state, for the Dormand–Prince pair.
-pub const CLOSED_LOOP_PARTS: usize = 10;
+pub const CLOSED_LOOP_PARTS: usize = 11;
 
 impl<const N: usize> crate::dp5::Flat<CLOSED_LOOP_PARTS> for ClosedLoopState<N> {
     fn parts(&self) -> [&[f64]; CLOSED_LOOP_PARTS] {
@@ -173,6 +178,7 @@ impl<const N: usize> crate::dp5::Flat<CLOSED_LOOP_PARTS> for ClosedLoopState<N> 
             std::slice::from_ref(&c.omega_f),
             c.filt_y.as_slice(),
             c.filt_phi.as_slice(),
+            self.r.as_slice(),
         ]
     }
 
@@ -189,6 +195,7 @@ impl<const N: usize> crate::dp5::Flat<CLOSED_LOOP_PARTS> for ClosedLoopState<N> 
             std::slice::from_mut(&mut c.omega_f),
             c.filt_y.as_mut_slice(),
             c.filt_phi.as_mut_slice(),
+            self.r.as_mut_slice(),
         ]
     }
 }

@@ -4,6 +4,7 @@
 use heli_core::actuator::Actuator;
 use heli_core::config::PlantParams;
 use heli_core::ode::Rk4;
+use heli_core::rotor::PlantState;
 use heli_core::{Scenario, Vec2, Vec4};
 use pyo3::prelude::*;
 
@@ -14,8 +15,11 @@ pub struct PlantSim {
     plant: PlantParams,
     actuator: Actuator,
     dt: f64,
-    x: Vec4,
-    rk: Rk4<Vec4>,
+    /// The plant's and the rotors' states ([plant.rotor]; rotors at rest at first).
+    p: PlantState,
+    rk: Rk4<PlantState>,
+    /// The actuator output last held, for the rotor speeds of a plant without rotors.
+    o: Vec2,
 }
 
 #[pymethods]
@@ -25,20 +29,22 @@ impl PlantSim {
     #[new]
     fn new(json: &str) -> PyResult<Self> {
         let sc = Scenario::from_json(json).map_err(config_error)?;
-        let x = Vec4::from(sc.simulation.x0);
+        let p = PlantState::at_rest(Vec4::from(sc.simulation.x0));
         Ok(Self {
             plant: sc.plant,
             actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
             dt: sc.simulation.dt,
-            x,
-            rk: Rk4::new(&x),
+            p,
+            rk: Rk4::new(&p),
+            o: Vec2::zeros(),
         })
     }
 
     /// (theta, psi, theta_dot, psi_dot).
     #[getter]
     fn state(&self) -> (f64, f64, f64, f64) {
-        (self.x[0], self.x[1], self.x[2], self.x[3])
+        let x = &self.p.x;
+        (x[0], x[1], x[2], x[3])
     }
 
     #[setter]
@@ -46,8 +52,34 @@ impl PlantSim {
         if x.iter().any(|v| !v.is_finite()) {
             return Err(heli_error(format!("PlantSim.state must be finite, got {x:?}")));
         }
-        self.x = Vec4::from(x);
+        self.p.x = Vec4::from(x);
         Ok(())
+    }
+
+    /// Whether `[plant.rotor]` models the rotors (else they follow the command at once).
+    #[getter]
+    fn rotor_modelled(&self) -> bool {
+        self.plant.rotor.is_on()
+    }
+
+    /// The rotor speeds (rad/s, pitch-side rotor first): the motor model's, or
+    /// the steady-state speed of what the plant receives (`docs/twin.md`).
+    #[getter]
+    fn rotor_speeds(&self) -> (f64, f64) {
+        let r = &self.plant.rotor;
+        let w = r.speed(&self.p.r, &r.output(&self.p.r, &self.o));
+        (w[0], w[1])
+    }
+
+    /// The motor model's armature currents (A), limited to `i_peak`; None
+    /// without it.
+    #[getter]
+    fn currents(&self) -> Option<(f64, f64)> {
+        if self.plant.rotor.model != heli_core::rotor::RotorModel::Motor {
+            return None;
+        }
+        let i = self.plant.rotor.current(&self.p.r);
+        Some((i[0], i[1]))
     }
 
     /// What reaches the rotors for the command `u`: the dead zone of the saturated u.
@@ -68,11 +100,18 @@ impl PlantSim {
             return Ok(());
         }
         let o = self.actuator.apply(&Vec2::new(u.0, u.1));
+        self.o = o;
         let n = (duration / self.dt).ceil().max(1.0) as usize;
         let h = duration / n as f64;
         let plant = self.plant;
         for _ in 0..n {
-            self.rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), 0.0, &mut self.x, h, false);
+            self.rk.step(
+                |_, y: &PlantState, dy: &mut PlantState| *dy = y.derivative(&plant, &o),
+                0.0,
+                &mut self.p,
+                h,
+                false,
+            );
         }
         Ok(())
     }

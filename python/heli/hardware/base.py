@@ -2,7 +2,7 @@
 rotor voltages written back, motor enable, the LED, a watchdog.
 
 A backend is the machine as the loop sees it, in SI units: angles in rad,
-rates in rad/s, voltages in V, currents in A. Channel maps, encoder
+rates in rad/s, voltages in V, currents in A, rotor speeds in rad/s. Channel maps, encoder
 resolutions and hardware libraries stay inside the implementations
 (:mod:`heli.hardware.virtual`, :mod:`heli.hardware.quanser`)."""
 
@@ -50,7 +50,8 @@ class Reading(NamedTuple):
     ``theta``, ``psi`` pitch and yaw in rad; ``theta_dot``, ``psi_dot`` their
     rates in rad/s; ``currents`` the two motor currents in A; ``hardware_paced``
     is True when the read blocked until a hardware-timed sample (the read
-    itself paces the loop)."""
+    itself paces the loop); ``rotor_speeds`` the two rotors' speeds in rad/s
+    (the tachometers 14000/14001; NaN where a backend has none)."""
 
     t: float
     theta: float
@@ -59,6 +60,7 @@ class Reading(NamedTuple):
     psi_dot: float
     currents: tuple[float, float]
     hardware_paced: bool
+    rotor_speeds: tuple[float, float] = (math.nan, math.nan)
 
 
 class Backend(abc.ABC):

@@ -14,6 +14,7 @@ motor currents          analog in 0, 1         A
 pitch theta             encoder 2              2 pi / 2880 rad per count
 yaw psi                 encoder 3              2 pi / 4096 rad per count
 pitch, yaw rates        other in 14002, 14003  counts/s, same factors
+rotor speeds            other in 14000, 14001  counts/s, 2 pi / 2048 rad per count
 ======================  =====================  ============================
 
 Timing: a reader task on ``HARDWARE_CLOCK_0`` at the loop rate; each
@@ -57,8 +58,12 @@ DIGITAL_OUT = (0, 1)
 LED_OUT = (11000, 11001, 11002)
 ANALOG_IN = (0, 1)
 ENCODER_IN = (2, 3)
-TACHOMETER_IN = (14002, 14003)
+#: Pitch and yaw tachometers, then the two rotors' (docs/twin.md).
+TACHOMETER_IN = (14002, 14003, 14000, 14001)
+#: Rotor encoders: 2048 counts/rev in 4X quadrature (IO facts, "Channels").
+ROTOR_COUNTS_PER_REV = 2048
 _SCALE = (counts_to_rad(PITCH_COUNTS_PER_REV), counts_to_rad(YAW_COUNTS_PER_REV))
+_ROTOR_SCALE = counts_to_rad(ROTOR_COUNTS_PER_REV)
 #: With outputs not confirmed safe, ``close`` waits this many watchdog
 #: timeouts for the expiry before it gives up.
 EXPIRY_WAIT = 5.0
@@ -167,7 +172,8 @@ class QuanserAero2(Backend):
         sp, sy = self.signs
         return Reading(t, sp * self._enc[0] * _SCALE[0], sy * self._enc[1] * _SCALE[1],
                        sp * self._other[0] * _SCALE[0], sy * self._other[1] * _SCALE[1],
-                       (self._ai[0], self._ai[1]), True)
+                       (self._ai[0], self._ai[1]), True,
+                       (self._other[2] * _ROTOR_SCALE, self._other[3] * _ROTOR_SCALE))
 
     def write(self, u1: float, u2: float) -> None:
         card = self._require("write")

@@ -14,8 +14,12 @@ What it models:
 - seeded Gaussian measurement noise on angles and rates;
 - an input delay: a write takes effect ``input_delay`` s after it is made;
 - motor enable and a watchdog: disabled or expired means 0 V at the rotors;
-- motor currents as the applied voltage over ``motor_resistance`` (a stand-in:
-  no motor electrics are modelled).
+- the rotors of the scenario's ``[plant.rotor]`` (docs/twin.md): with
+  ``model = "motor"`` (``PlantParams.aero2_twin``) the DC motors, the
+  amplifier's lag and 2 A current limit and the propellers, whose armature
+  currents and speeds are reported; otherwise the currents are the applied
+  voltage over ``motor_resistance`` (a stand-in) and the speeds the
+  steady-state ones of what the plant receives (the tachometers 14000/14001).
 
 Every ``write``, ``enable`` and ``led`` call is recorded with its time, so a
 test can check the last thing the machine was told."""
@@ -150,9 +154,11 @@ class VirtualAero2(Backend):
         if noise_r != (0.0, 0.0):
             theta_dot += self._rng.normal(0.0, noise_r[0])
             psi_dot += self._rng.normal(0.0, noise_r[1])
-        applied = self._plant.actuate(self._effective())
-        currents = (applied[0] / self.motor_resistance, applied[1] / self.motor_resistance)
-        return Reading(t, theta, psi, theta_dot, psi_dot, currents, False)
+        currents = self._plant.currents
+        if currents is None:
+            applied = self._plant.actuate(self._effective())
+            currents = (applied[0] / self.motor_resistance, applied[1] / self.motor_resistance)
+        return Reading(t, theta, psi, theta_dot, psi_dot, currents, False, self._plant.rotor_speeds)
 
     def write(self, u1: float, u2: float) -> None:
         u1, u2 = float(u1), float(u2)

@@ -79,7 +79,7 @@ def _stamp(path: str) -> tuple[int, int, int] | None:
     return st.st_ino, st.st_size, st.st_mtime_ns
 
 
-def _backend(args: argparse.Namespace, scenario):
+def _backend(args: argparse.Namespace, scenario, clock=None):
     if args.backend == "quanser":
         from ..hardware.quanser import QuanserAero2
 
@@ -87,9 +87,24 @@ def _backend(args: argparse.Namespace, scenario):
     from ..hardware.virtual import VirtualAero2
 
     # With a software dead zone the virtual machine has none of its own: O(u) acts once.
+    extra = {} if clock is None else {"clock": clock.now}
     return VirtualAero2(scenario, position_noise=args.position_noise, rate_noise=args.rate_noise,
                         seed=args.seed, input_delay=args.input_delay,
-                        dead_zone=not args.inject_dead_zone, history=1000)
+                        dead_zone=not args.inject_dead_zone, history=1000, **extra)
+
+
+def _clock(args: argparse.Namespace):
+    """The simulated clock of ``--clock simulated`` (None: the host's)."""
+    from ..errors import ConfigError
+    from .simclock import SimulatedClock, parse_latency, parse_stalls
+
+    if args.clock == "host":
+        if args.jitter is not None or args.stalls is not None:
+            raise ConfigError("jitter", args.jitter or args.stalls, "--jitter and --stalls need --clock simulated")
+        return None
+    if args.backend != "virtual":
+        raise ConfigError("clock", args.clock, "--clock simulated needs --backend virtual")
+    return SimulatedClock(parse_latency(args.jitter), parse_stalls(args.stalls), seed=args.seed)
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -115,7 +130,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.no_overrun_budget:
         overrides["overrun_budget"] = None
     safety = SafetyLimits.for_scenario(scenario, **overrides)
-    backend = _backend(args, scenario)
+    clock = _clock(args)
+    backend = _backend(args, scenario, clock)
     status = None if args.quiet else _status_printer(sys.stderr)
     print(f"{name}: {args.backend} backend, {args.rate:g} Hz for {duration:g} s, log {log_path}",
           flush=True)
@@ -123,7 +139,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     try:
         report = run(scenario, backend, duration, args.rate, log_path, safety=safety,
                      inject_dead_zone=args.inject_dead_zone, status=status,
-                     realtime_priority=args.rt_priority, overwrite_log=args.force)
+                     realtime_priority=args.rt_priority, overwrite_log=args.force, clock=clock)
         reason = report.reason
     except HeliError as e:
         failure, reason = e, "error"
@@ -188,7 +204,15 @@ def register(sub) -> None:
     s.add_argument("--position-noise", type=float, default=0.0, help="virtual: angle noise std, rad")
     s.add_argument("--rate-noise", type=float, default=0.0, help="virtual: rate noise std, rad/s")
     s.add_argument("--input-delay", type=float, default=0.0, help="virtual: input delay, s")
-    s.add_argument("--seed", type=int, default=0, help="virtual: noise seed")
+    s.add_argument("--seed", type=int, default=0, help="virtual: noise seed (and the simulated clock's jitter)")
+    s.add_argument("--clock", choices=("host", "simulated"), default="host",
+                   help="host: real time (default); simulated: the same loop on a simulated clock, "
+                   "as fast as the CPU allows (virtual backend only; docs/realtime.md)")
+    s.add_argument("--jitter", metavar="DIST",
+                   help="simulated clock: each wake-up late by a seeded draw, 'exponential:MEAN_S' or "
+                   "'uniform:MAX_S'")
+    s.add_argument("--stalls", metavar="P:S",
+                   help="simulated clock: each wake-up stalls with probability P for S more seconds")
     s.add_argument("--rt-priority", type=int, metavar="N",
                    help="run the loop under SCHED_FIFO at priority N (1-99; Linux, needs root or CAP_SYS_NICE)")
     s.add_argument("--quiet", action="store_true", help="no live status line")

@@ -53,7 +53,7 @@ COLUMNS = (
     "t", "theta", "psi", "theta_dot", "psi_dot", "y_f_theta", "y_f_psi",
     "x_hat_theta", "x_hat_psi", "x_hat_theta_dot", "x_hat_psi_dot", "x_d_theta", "x_d_psi",
     "u_pitch", "u_yaw", "u_applied_pitch", "u_applied_yaw", "lambda_hat", "zeta_hat",
-    "current_0", "current_1", "start_error", "compute_time", "work_time", "overrun", "missed",
+    "current_0", "current_1", "rotor_speed_0", "rotor_speed_1", "start_error", "compute_time", "work_time", "overrun", "missed",
 )
 #: Default time span of buffered rows before they are written out, s.
 FLUSH_INTERVAL = 0.1
@@ -131,7 +131,7 @@ class LogWriter:
 
 
 #: The columns :func:`load_log` reads, which a header must list.
-_NEEDED = frozenset(COLUMNS)
+_NEEDED = frozenset(COLUMNS) - {"rotor_speed_0", "rotor_speed_1"}  # logs before them lack them
 
 
 def _header(path: str, payload: bytes) -> dict:

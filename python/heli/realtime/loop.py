@@ -48,6 +48,7 @@ from .safety import (
     OverrunBudget, SafetyError, SafetyLimits, StopRecord, StopSignals, guard_command, guard_reading,
     safe_stop,
 )
+from .simclock import SimulatedClock
 
 __all__ = ["run", "RunReport", "Status", "oracle_signals"]
 
@@ -114,7 +115,8 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
         inject_dead_zone: bool = False, spin_s: float = SPIN_S,
         status: Callable[[Status], None] | None = None, status_interval: float = 0.25,
         handle_signals: bool = True, realtime_priority: int | None = None,
-        substep_gaps: bool = True, overwrite_log: bool = False) -> RunReport:
+        substep_gaps: bool = True, overwrite_log: bool = False,
+        clock: SimulatedClock | None = None) -> RunReport:
     """Run the scenario's controller on ``backend`` for ``duration`` s at
     ``rate_hz`` (module docstring). Every exit (the end, an exception anywhere,
     Ctrl-C, SIGTERM) writes 0 V, disables the motors, sets the LED red, closes
@@ -136,7 +138,10 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     the paper (P11 = 450 needs steps under 2 / 450 s = 4.4 ms). The log is
     opened once every start-up check has passed; an existing file is a
     FileError unless ``overwrite_log``. A duration whose per-period buffers
-    exceed :data:`heli.realtime.budget.MEMORY_BUDGET` is a ConfigError."""
+    exceed :data:`heli.realtime.budget.MEMORY_BUDGET` is a ConfigError.
+    ``clock``: a :class:`~heli.realtime.simclock.SimulatedClock` for a
+    rehearsal faster than real time (the backend must read the same clock);
+    the loop paces on it and its sleeps are skipped."""
     import heli
 
     duration, rate_hz = _check("duration", duration), _check("rate_hz", rate_hz)
@@ -144,6 +149,9 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
         raise ConfigError("rate_hz", rate_hz, f"rate_hz must be <= {MAX_RATE_HZ:g} Hz (the fastest rate the "
                           f"loop holds, docs/realtime.md), got {rate_hz:g}")
     _check("status_interval", status_interval)
+    if clock is not None and backend.has_hardware_clock:
+        raise ConfigError("clock", "simulated", "a simulated clock needs a backend without a hardware "
+                          f"clock (the virtual Aero 2), not {backend.name!r}")
     check_duration(duration, rate_hz)
     # The core checks the estimator against the simulation's step; here the
     # step is the loop's period (the rule of config.rs, sampled mode).
@@ -164,11 +172,12 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     with scope:
         return _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, spin_s,
                     status, status_interval, handle_signals, realtime_priority, substep_gaps,
-                    overwrite_log)
+                    overwrite_log, clock)
 
 
 def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, spin_s, status,
-         status_interval, handle_signals, realtime_priority, substep_gaps, overwrite_log) -> RunReport:
+         status_interval, handle_signals, realtime_priority, substep_gaps, overwrite_log,
+         sim_clock=None) -> RunReport:
     """The body of :func:`run`, its arguments checked."""
     import heli
 
@@ -185,15 +194,21 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
         "fault_injection": "software: y_f = lam * y for t > Tf (18)",
         "dead_zone_injection": inject is not None, "safety": limits.to_dict(),
         "realtime_priority": realtime_priority, "substep_gaps": substep_gaps,
+        "clock": {"kind": "host"} if sim_clock is None else sim_clock.describe(),
     }, rate_hz, overwrite=overwrite_log)
-    pacer = HardwarePacer(rate_hz) if backend.has_hardware_clock else SoftwarePacer(rate_hz, spin_s)
+    clock = time.perf_counter if sim_clock is None else sim_clock.now
+    if backend.has_hardware_clock:
+        pacer: HardwarePacer | SoftwarePacer = HardwarePacer(rate_hz, clock=clock)
+    elif sim_clock is None:
+        pacer = SoftwarePacer(rate_hz, spin_s)
+    else:  # no spinning: a skipped sleep lands past its deadline
+        pacer = SoftwarePacer(rate_hz, 0.0, clock=sim_clock.now, sleep=sim_clock.sleep)
     # start_error, compute, work, overrun, missed per period: float32 keeps a
     # long run's in-memory timing small (20 B/period) at 0.1 us resolution
     timing = np.zeros((n_total, 5), dtype=np.float32)
     i, t, overruns = 0, 0.0, 0
     budget = OverrunBudget(limits, rate_hz)
     reason, error, t_diverged = "completed", None, None
-    clock = time.perf_counter
     gc_was_enabled = gc.isenabled()
     with StopSignals(handle_signals) as stop:
         try:
@@ -263,7 +278,8 @@ def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, sp
                 if log is not None:
                     log.append((t, r.theta, r.psi, r.theta_dot, r.psi_dot, y_f[0], y_f[1],
                                 xh[0], xh[1], xh[2], xh[3], xd1, xd2, u1, u2, v1, v2, lh,
-                                s["zeta_hat"], r.currents[0], r.currents[1], start_error, compute,
+                                s["zeta_hat"], r.currents[0], r.currents[1], r.rotor_speeds[0],
+                                r.rotor_speeds[1], start_error, compute,
                                 work, float(overran), float(missed)))
                 if status is not None and t >= next_status:
                     next_status = t + status_interval

@@ -30,7 +30,7 @@ COUNTS_PER_REV = {0: 2048, 1: 2048, 2: 2880, 3: 4096}  # rotor 0/1, pitch, yaw (
 ANALOG_OUT, DIGITAL_OUT, OTHER_OUT = {0, 1}, {0, 1}, {11000, 11001, 11002}
 ANALOG_IN, ENCODER_IN = {0, 1}, {0, 1, 2, 3}
 OTHER_IN = {3000, 3001, 3002, 4000, 4001, 4002, 14000, 14001, 14002, 14003}
-MOTOR_RESISTANCE = 8.4  # ohm: currents = applied volts / R (no motor electrics)
+MOTOR_RESISTANCE = 8.4  # ohm: currents = applied volts / R without a rotor model ([plant.rotor])
 
 _installed = None
 
@@ -136,9 +136,12 @@ class Aero2Device:
         """Values of one sample for the channel lists."""
         x = self.plant.state
         applied = self.plant.actuate(self.voltages())
-        ai = [applied[c] / MOTOR_RESISTANCE for c in analog]
+        modelled = self.plant.currents  # the rotor model's, if the plant has one
+        ai = [modelled[c] if modelled else applied[c] / MOTOR_RESISTANCE for c in analog]
         enc = [self._raw_count(c) + self.offsets[c] for c in encoder]
-        rates = {14002: x[2] * COUNTS_PER_REV[2] / (2 * math.pi), 14003: x[3] * COUNTS_PER_REV[3] / (2 * math.pi)}
+        w = self.plant.rotor_speeds  # rad/s
+        rates = {14002: x[2] * COUNTS_PER_REV[2] / (2 * math.pi), 14003: x[3] * COUNTS_PER_REV[3] / (2 * math.pi),
+                 14000: w[0] * COUNTS_PER_REV[0] / (2 * math.pi), 14001: w[1] * COUNTS_PER_REV[1] / (2 * math.pi)}
         return ai, enc, [rates.get(c, 0.0) for c in other]
 
     def create_reader(self, samples_in_buffer, analog, encoder, digital, other):

@@ -1,0 +1,100 @@
+"""A simulated clock for rehearsals faster than real time (``heli run
+--backend virtual --clock simulated``, docs/realtime.md, "Rehearsal on a
+simulated clock").
+
+The loop code is unchanged: the same pacer, safety layer, gap crossing and
+log. Only the clock it reads and the sleep it calls are replaced: the
+simulated time is the host's ``perf_counter`` plus every sleep the loop asked
+for, which is skipped. So the loop's own work (the controller's step, the
+plant's advance, the log) takes its real time, and the waits between periods
+take none: a run goes as fast as the CPU allows.
+
+Timing jitter can be injected, seeded, into each wake-up:
+
+- ``latency``: each sleep wakes late by a draw from ``"exponential:MEAN"``
+  (mean MEAN s, a long tail like a kernel's wake-up latency) or
+  ``"uniform:MAX"`` (uniform on [0, MAX] s);
+- ``stalls``: ``"P:DURATION"``, each sleep stalls with probability P for a
+  further DURATION s (a preempted or paged-out process), which the loop
+  crosses under the held command as it would on the machine."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["SimulatedClock", "parse_latency", "parse_stalls"]
+
+_LATENCY_KINDS = ("exponential", "uniform")
+
+
+def _number(name: str, text: str, value: str) -> float:
+    try:
+        v = float(value)
+    except ValueError:
+        v = math.nan
+    if not (math.isfinite(v) and v >= 0):
+        raise ConfigError(name, text, f"{name} {text!r}: {value!r} must be a number >= 0")
+    return v
+
+
+def parse_latency(text: str | None) -> tuple[str, float] | None:
+    """``"exponential:MEAN"`` or ``"uniform:MAX"`` (seconds) as (kind, value)."""
+    if text is None:
+        return None
+    kind, _, value = text.partition(":")
+    if kind not in _LATENCY_KINDS or not value:
+        raise ConfigError("jitter", text, f"jitter {text!r} must be 'exponential:MEAN_S' or 'uniform:MAX_S'")
+    return kind, _number("jitter", text, value)
+
+
+def parse_stalls(text: str | None) -> tuple[float, float] | None:
+    """``"P:DURATION"`` as (probability per sleep, duration in s)."""
+    if text is None:
+        return None
+    p, _, d = text.partition(":")
+    prob, duration = _number("stalls", text, p), _number("stalls", text, d) if d else math.nan
+    if not (prob <= 1 and math.isfinite(duration)):
+        raise ConfigError("stalls", text, f"stalls {text!r} must be 'P:DURATION_S' with P in [0, 1]")
+    return prob, duration
+
+
+@dataclass
+class SimulatedClock:
+    """The clock and sleep of a rehearsal (module docstring). ``now`` is
+    monotonic; ``slept`` is the simulated time the sleeps added."""
+
+    latency: tuple[str, float] | None = None
+    stalls: tuple[float, float] | None = None
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        self._rng = np.random.default_rng(self.seed)
+        self.slept = 0.0
+        self.stall_count = 0
+
+    def now(self) -> float:
+        return time.perf_counter() + self.slept
+
+    def sleep(self, seconds: float) -> None:
+        """Skip ``seconds`` (and the injected lateness) of simulated time."""
+        if not seconds > 0:
+            return
+        late = 0.0
+        if self.latency is not None:
+            kind, v = self.latency
+            late = self._rng.exponential(v) if kind == "exponential" else self._rng.uniform(0.0, v)
+        if self.stalls is not None and self._rng.random() < self.stalls[0]:
+            late += self.stalls[1]
+            self.stall_count += 1
+        self.slept += seconds + late
+
+    def describe(self) -> dict:
+        """What the log's header records."""
+        return {"kind": "simulated", "latency": self.latency, "stalls": self.stalls, "seed": self.seed,
+                "note": "simulated time = host perf_counter + skipped sleeps; work takes its real time"}

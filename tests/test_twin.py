@@ -1,0 +1,134 @@
+"""The virtual Aero 2 that behaves like the machine (docs/twin.md): the rotor
+model against the measured 8 V step through the bindings, the fit that gave
+its defaults, the virtual and Quanser backends' rotor speeds and currents, the
+log, and the rehearsal on a simulated clock."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import heli
+from heli import _core
+from heli.config import PlantParams, Rotor
+from heli.hardware import VirtualAero2
+from heli.realtime import run
+from heli.realtime.log import load_log
+from heli.rotor_step import FRACTIONS, crossing_times, fit, read_step
+
+#: The issue's tolerance on the step's crossing times and final current.
+STEP_TOL = 0.15
+#: The defaults are the fit rounded to three significant figures.
+ROUNDED = 5e-3
+DOUBLE = Path(__file__).parent / "quanser_double"
+
+
+def twin(**overrides) -> heli.Scenario:
+    return heli.preset("exp_b_proposed").with_({"plant": PlantParams.aero2_twin(), **overrides})
+
+
+def held_step(scenario: heli.Scenario, volts: float, secs: float, dt: float = 1e-3):
+    """(t, speeds of rotor 0, currents of rotor 0) of PlantSim under a held command."""
+    p = _core.PlantSim(json.dumps(scenario.to_dict()))
+    t, w, i = [0.0], [p.rotor_speeds[0]], [p.currents[0] if p.currents else math.nan]
+    for k in range(round(secs / dt)):
+        p.advance((volts, 0.0), dt)
+        t.append((k + 1) * dt)
+        w.append(p.rotor_speeds[0])
+        i.append(p.currents[0] if p.currents else math.nan)
+    return np.array(t), np.array(w), np.array(i)
+
+
+def test_plant_sim_reproduces_the_measured_step() -> None:
+    step = read_step()
+    measured = crossing_times(step.t, step.speed / step.final_speed)
+    t, w, i = held_step(twin(**{"dead_zone.enabled": False}), step.volts, 2.0)
+    model = crossing_times(t, w / w[t >= 1.5].mean())
+    for f, m, d in zip(FRACTIONS, model, measured):
+        assert abs(m / d - 1) <= STEP_TOL, f"{f}: model {m:.4f} s, measured {d:.4f} s"
+    assert abs(i[t >= 1.5].mean() / step.final_current - 1) <= STEP_TOL
+
+
+def test_the_defaults_are_the_fit() -> None:
+    f, d = fit(), Rotor()
+    for name in ("J_prop", "b", "amp_tau"):
+        assert getattr(f, name) == pytest.approx(getattr(d, name), rel=ROUNDED), name
+    assert f.tau_first_order == pytest.approx(d.tau, rel=ROUNDED)
+    assert f.rms < 0.01  # the normalised speed within 1 % RMS
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.now = 10.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_the_virtual_aero2_uses_the_rotor_model() -> None:
+    s = twin(**{"dead_zone.enabled": False})
+    r = s.plant.rotor
+    w_per_volt = r.kt / (r.Rm * r.b + r.kt * r.km)
+    readings = {}
+    for name, scenario in (("twin", s), ("bare", s.with_({"plant.rotor.model": "off"}))):
+        clock = FakeClock()
+        v = VirtualAero2(scenario, clock=clock)
+        v.open(500.0, 10.0)
+        v.enable(True)
+        v.write(8.0, 0.0)
+        clock.now += 0.18  # the measured step's 63 % time
+        readings[name] = v.read()
+    twin_r, bare_r = readings["twin"], readings["bare"]
+    # On the twin the rotor is near 63 % of its final speed; without rotors the
+    # plant receives 8 V at once (the steady-state speed).
+    assert twin_r.rotor_speeds[0] / (8.0 * w_per_volt) == pytest.approx(0.63, abs=0.05)
+    assert bare_r.rotor_speeds[0] == pytest.approx(8.0 * w_per_volt, rel=1e-12)
+    # The motor's current (V - km w) / Rm, not the stand-in V / Rm.
+    i = (8.0 - r.km * twin_r.rotor_speeds[0]) / r.Rm
+    assert twin_r.currents[0] == pytest.approx(i, rel=0.02)  # the amplifier's voltage lags ~8 ms
+    assert bare_r.currents[0] == pytest.approx(8.0 / 8.4, rel=1e-12)
+
+
+def test_the_current_limit_holds_through_the_bindings() -> None:
+    _, _, i = held_step(twin(**{"dead_zone.enabled": False}), 24.0, 0.2, dt=1e-4)
+    assert np.abs(i).max() == pytest.approx(2.0, rel=1e-12)
+
+
+@pytest.fixture
+def double(monkeypatch):
+    monkeypatch.syspath_prepend(str(DOUBLE))
+    from quanser.hardware import _device
+
+    yield _device.install(twin())
+    for name in [m for m in sys.modules if m == "quanser" or m.startswith("quanser.")]:
+        del sys.modules[name]
+
+
+def test_the_quanser_backend_reads_the_rotor_tachometers(double) -> None:
+    from heli.hardware.quanser import QuanserAero2
+
+    b = QuanserAero2("0")
+    b.open(500.0, 1.0)
+    b.enable(True)
+    b.write(10.0, -6.0)
+    for _ in range(25):  # 50 ms of hardware samples: the rotors spin up
+        r = b.read()
+    w, i = double.plant.rotor_speeds, double.plant.currents
+    b.close()
+    # counts/s of the 2048-count rotor encoders, back to rad/s
+    assert r.rotor_speeds[0] > 10.0 and r.rotor_speeds[1] < -5.0
+    assert r.rotor_speeds == pytest.approx(w, rel=1e-12)
+    assert r.currents == pytest.approx(i, rel=1e-12)  # analog in 0, 1: the motor model's
+
+
+def test_the_log_keeps_the_rotor_speeds(tmp_path) -> None:
+    s = twin()
+    run(s, VirtualAero2(s), 0.3, 500.0, tmp_path / "r.helilog", handle_signals=False)
+    sig = load_log(tmp_path / "r.helilog").signals
+    w = np.stack([sig["rotor_speed_0"], sig["rotor_speed_1"]], axis=1)
+    assert np.isfinite(w).all() and np.abs(w).max() > 1.0
