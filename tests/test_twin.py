@@ -132,3 +132,63 @@ def test_the_log_keeps_the_rotor_speeds(tmp_path) -> None:
     sig = load_log(tmp_path / "r.helilog").signals
     w = np.stack([sig["rotor_speed_0"], sig["rotor_speed_1"]], axis=1)
     assert np.isfinite(w).all() and np.abs(w).max() > 1.0
+
+
+def rehearse(tmp_path, name, duration, scenario=None, **clock):
+    """A rehearsal of the Section V controller (on the plant without rotors unless
+    ``scenario`` says otherwise) on a simulated clock."""
+    from heli.realtime.simclock import SimulatedClock
+
+    s = scenario or heli.preset("exp_b_proposed")
+    sim = SimulatedClock(**clock)
+    v = VirtualAero2(s, clock=sim.now, position_noise=1e-4, seed=3)
+    report = run(s, v, duration, 500.0, tmp_path / name, clock=sim, handle_signals=False)
+    return report, load_log(tmp_path / name), sim
+
+
+def test_a_rehearsal_on_a_simulated_clock_is_a_run_with_the_same_log(tmp_path) -> None:
+    from heli.realtime.log import COLUMNS
+
+    report, log, sim = rehearse(tmp_path, "r.helilog", 30.0)
+    # The loop's work takes its real time, so a hiccup of the host can still
+    # make a period late and skip some, as on the machine.
+    assert report.reason == "completed"
+    assert report.periods + report.timing["missed_periods"] == pytest.approx(15000, abs=1)
+    assert sim.slept > 25.0  # the waits were skipped, not slept
+    assert list(log.meta["columns"]) == list(COLUMNS) and log.meta["clock"]["kind"] == "simulated"
+    # Paced on the simulated clock: a sample per period (to the real time of a read).
+    assert np.median(np.diff(log.t)) == pytest.approx(1 / 500.0, abs=1e-4)
+    assert log.metrics["lambda_hat_final"] == pytest.approx(0.7, abs=0.05)
+
+
+def test_injected_stalls_are_crossed_under_the_held_command(tmp_path) -> None:
+    report, log, sim = rehearse(tmp_path, "s.helilog", 4.0, latency=("exponential", 5e-5),
+                                stalls=(0.01, 0.02), seed=5)
+    gaps = np.diff(log.t)
+    assert sim.stall_count > 5  # about 0.01 * 2000
+    assert (gaps >= 0.02).sum() == sim.stall_count  # each stall is a gap in the log
+    assert report.timing["missed_periods"] >= 9 * sim.stall_count
+    assert log.meta["substep_gaps"] is True and report.reason == "completed"
+    assert np.abs(log.observer_error[:, :2]).max() < 0.05  # crossed in sub-steps, not one Euler step
+
+
+def test_the_simulated_clock_is_checked() -> None:
+    from heli.errors import ConfigError
+    from heli.realtime.simclock import parse_latency, parse_stalls
+
+    assert parse_latency("uniform:1e-4") == ("uniform", 1e-4)
+    assert parse_stalls("0.5:0.01") == (0.5, 0.01)
+    for bad in ("normal:1", "exponential:-1", "exponential:"):
+        with pytest.raises(ConfigError, match="jitter"):
+            parse_latency(bad)
+    for bad in ("2:0.1", "0.1", "0.1:x"):
+        with pytest.raises(ConfigError, match="stalls"):
+            parse_stalls(bad)
+
+
+def test_a_rehearsal_on_the_twin_shows_the_section_v_gains_fail(tmp_path) -> None:
+    from heli.realtime import SafetyError
+
+    with pytest.raises(SafetyError, match="envelope.pitch"):
+        rehearse(tmp_path, "t.helilog", 10.0, twin())
+    assert load_log(tmp_path / "t.helilog").reason == "diverged"
