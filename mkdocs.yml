@@ -23,6 +23,7 @@ nav:
   - heli reproduce: reproduce.md
   - Sweeps: sweeps.md
   - The real-time loop: realtime.md
+  - The virtual Aero 2 (twin): twin.md
   - API reference: api.md
 
 markdown_extensions:

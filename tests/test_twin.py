@@ -192,3 +192,10 @@ def test_a_rehearsal_on_the_twin_shows_the_section_v_gains_fail(tmp_path) -> Non
     with pytest.raises(SafetyError, match="envelope.pitch"):
         rehearse(tmp_path, "t.helilog", 10.0, twin())
     assert load_log(tmp_path / "t.helilog").reason == "diverged"
+
+
+def test_the_docs_table_is_current() -> None:
+    from heli.rotor_step import step_table
+
+    table = Path(__file__).parents[1] / "docs" / "twin" / "step-fit.md"
+    assert table.read_text() == step_table(), "rerun python tools/twin_step.py"

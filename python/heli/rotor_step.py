@@ -139,3 +139,70 @@ def fit(step: Step | None = None) -> Fit:
     return Fit(J_prop=float(j0 - jm), b=float(b), amp_tau=float(a0),
                tau_m=float(j0 / (kt * km / rm + b)), rms=math.sqrt(cost(j0, a0)),
                tau_first_order=float(tau1))
+
+
+def model_step(volts: float, secs: float = 2.0, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, speed rad/s, current A) of the Rust rotor model of the ``aero2_twin``
+    set (``heli._core.PlantSim``, no dead zone) under a held ``volts`` on rotor 0."""
+    import json
+
+    from . import _core
+    from .config import PlantParams, Scenario
+
+    sc = Scenario().with_({"plant": PlantParams.aero2_twin(), "dead_zone.enabled": False})
+    p = _core.PlantSim(json.dumps(sc.to_dict()))
+    n = round(secs / dt)
+    t, w, i = np.arange(n + 1) * dt, np.zeros(n + 1), np.zeros(n + 1)
+    for k in range(n + 1):
+        if k:
+            p.advance((volts, 0.0), dt)
+        w[k] = p.rotor_speeds[0]
+        i[k] = (p.currents or (math.nan, math.nan))[0]
+    return t, w, i
+
+
+def step_table(step: Step | None = None) -> str:
+    """The Markdown table of docs/twin.md: the measured step against the model."""
+    s = step or read_step()
+    f = fit(s)
+    t, w, i = model_step(s.volts)
+    settled = t >= SETTLED_FROM
+    measured = crossing_times(s.t, s.speed / s.final_speed)
+    model = crossing_times(t, w / w[settled].mean())
+    rows = ["| quantity | measured | model | model / measured - 1 |", "|---|---|---|---|"]
+    for frac, m, d in zip(FRACTIONS, model, measured):
+        rows.append(f"| time to {frac * 100:g} % of the final speed (s) | {d:.4f} | {m:.4f} | {m / d - 1:+.1%} |")
+    for name, d, m in (("final current (A)", s.final_current, float(i[settled].mean())),
+                       ("peak current (A)", float(s.current.max()), float(i.max()))):
+        rows.append(f"| {name} | {d:.3f} | {m:.3f} | {m / d - 1:+.1%} |")
+    rows.append(f"| final speed (rad/s) | {s.final_speed:.1f} (unit not documented) | "
+                f"{float(w[settled].mean()):.1f} | |")
+    rows += ["", "| fitted | value |", "|---|---|",
+             f"| J_prop (kg m^2) | {f.J_prop:.3e} |", f"| b (N m s/rad) | {f.b:.3e} |",
+             f"| amp_tau (s) | {f.amp_tau:.4f} |", f"| mechanical time constant (s) | {f.tau_m:.4f} |",
+             f"| RMS error of the normalised speed | {f.rms:.4f} |",
+             f"| first-order fit tau (s), the lag model's default | {f.tau_first_order:.4f} |"]
+    return "\n".join(rows) + "\n"
+
+
+def step_figure(path: str | Path, step: Step | None = None) -> None:
+    """The figure of docs/twin.md: normalised speed and current, measured and modelled."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s = step or read_step()
+    t, w, i = model_step(s.volts)
+    fig, (a, b) = plt.subplots(2, 1, figsize=(6.4, 5.2), sharex=True)
+    a.plot(s.t, s.speed / s.final_speed, ".", ms=3, label="measured (Aero 2)")
+    a.plot(t, w / w[t >= SETTLED_FROM].mean(), label="model (aero2_twin)")
+    a.set_ylabel("speed / final speed")
+    a.legend()
+    b.plot(s.t, s.current, ".", ms=3, label="measured")
+    b.plot(t, i, label="model")
+    b.set_ylabel("current (A)")
+    b.set_xlabel("t (s) after the 8 V step")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
