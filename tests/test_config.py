@@ -16,6 +16,8 @@ NAMES = [
     "case_4_1", "case_4_2", "case_4_3", "case_5_1", "case_5_2", "case_5_3",
     "case_6_1", "case_6_2", "exp_b_proposed", "exp_b_comparison",
     "exp_c_proposed", "exp_c_no_compensation",
+    "exp_b_proposed_twin", "exp_b_comparison_twin", "exp_c_proposed_twin",
+    "exp_c_no_compensation_twin",
 ]
 
 # The string options and their allowed values, as docs/scenario.md lists them.
@@ -34,6 +36,7 @@ ENUMS = {
     "rbf.observer.layout": ["grid", "diagonal", "explicit"],
     "rbf.controller.layout": ["grid", "diagonal", "explicit"],
     "simulation.mode": ["continuous", "sampled"],
+    "plant.rotor.model": ["off", "lag", "motor"],
 }
 
 

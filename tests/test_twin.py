@@ -166,8 +166,9 @@ def test_injected_stalls_are_crossed_under_the_held_command(tmp_path) -> None:
                                 stalls=(0.01, 0.02), seed=5)
     gaps = np.diff(log.t)
     assert sim.stall_count > 5  # about 0.01 * 2000
-    assert (gaps >= 0.02).sum() == sim.stall_count  # each stall is a gap in the log
-    assert report.timing["missed_periods"] >= 9 * sim.stall_count
+    # each stall is a gap in the log, but for one at the run's very end
+    assert sim.stall_count - 1 <= (gaps >= 0.02).sum() <= sim.stall_count
+    assert report.timing["missed_periods"] >= 9 * (sim.stall_count - 1)  # 10 periods per stall
     assert log.meta["substep_gaps"] is True and report.reason == "completed"
     assert np.abs(log.observer_error[:, :2]).max() < 0.05  # crossed in sub-steps, not one Euler step
 
@@ -199,3 +200,57 @@ def test_the_docs_table_is_current() -> None:
 
     table = Path(__file__).parents[1] / "docs" / "twin" / "step-fit.md"
     assert table.read_text() == step_table(), "rerun python tools/twin_step.py"
+
+
+def test_the_twin_presets_are_stable_on_the_twin() -> None:
+    names = ("exp_b_proposed_twin", "exp_b_comparison_twin", "exp_c_no_compensation_twin")
+    scenarios = [heli.preset(n).with_({"simulation.t_end": 16.0}) for n in names]
+    for n, s in zip(names, scenarios):
+        assert s.plant.rotor.model == "motor" and s.simulation.mode == "sampled", n
+    out = _core.run_batch([json.dumps(s.to_dict()) for s in scenarios], trajectories=False, workers=2)
+    for n, o in zip(names, out):
+        assert not o["metrics"]["diverged"], n
+    # ... where the V.B gains are not
+    vb = heli.preset("exp_b_proposed_twin").with_({"controller.c1": 18.0, "controller.c2": 19.0,
+                                                   "simulation.t_end": 3.0})
+    assert _core.run_batch([json.dumps(vb.to_dict())])[0]["metrics"]["diverged"]
+
+
+def _fake_outcome(metrics_of):
+    """A quick plan's twin sets with synthetic metrics from ``metrics_of(set, label)``."""
+    from heli.reproduce.cases import plan
+    from heli.reproduce.pipeline import Outcome, Store
+
+    p = plan(True)
+    store = Store(p)
+    for rid, run in p.runs.items():  # a run shared by sets (deduped) is judged as its first
+        store.metrics[rid] = metrics_of(*run.members[0])
+    return Outcome(out=Path("."), store=store, findings={}, findings_v={}, convergence=[], figures=[])
+
+
+def _m(rms=None, t=None):
+    if t is not None:
+        return {"diverged": True, "t_diverged": t, "tracking_rms_post": [None, None]}
+    return {"diverged": False, "tracking_rms_post": list(rms)}
+
+
+def test_the_twin_section_judges_its_runs() -> None:
+    from heli.reproduce.twin import CLAIM, twin_section
+
+    def metrics_of(s, label):
+        if s == "twin_lag":  # tracks at 0, stable only at 20 ms, diverged at 0.16 s
+            tau = float(label.split("tau=")[1])
+            return _m((0.01, 0.01)) if tau == 0 else _m((0.05, 0.05)) if tau < 0.1 else _m(t=1.0)
+        if s == "twin_gains":  # only c1 = 1, c2 = 0.5 is stable, and does not track
+            return _m((0.05, 0.02)) if "c1=1,c2=0.5" in label else _m(t=2.0)
+        if s == "twin":
+            return _m((0.01, 0.01)) if "proposed" in label else _m(t=0.85)
+        return _m(t=0.5) if s == "twin_measured" else _m((0.0, 0.0))
+
+    text = "\n".join(twin_section(_fake_outcome(metrics_of)))
+    assert f"| {CLAIM} |" in text and "**holds in part** | 1 of 6 controllers" in text
+    assert "| proposed | 10.0 / 10.0 mrad | 50.0 / 50.0 mrad | diverged at 1.00 s | 0.02 s | 0 s |" in text
+    # The quick grid's (18, 19, 1) point is the twin set's run: the proposed one tracks there.
+    assert "| proposed | 2 of 4 | 1 of 4 | c1 = 18, c2 = 19, P x 1 | 10.0 / 10.0 mrad | 3.6% |" in text
+    assert "| comparison | 1 of 4 | 0 of 4 | c1 = 1, c2 = 0.5, P x 1 | 50.0 / 20.0 mrad | 17.9% |" in text
+    assert "**No setting of the sweep makes comparison, no compensation, proposed (measured form) track" in text

@@ -5,6 +5,7 @@ Every case also exists in measured-signal form, ``<name>_measured``
 
 from __future__ import annotations
 
+import math
 from functools import cache
 from typing import Any
 
@@ -12,7 +13,7 @@ from .config import PlantParams, Scenario
 from .errors import ConfigError
 from .measured_form import measured
 
-__all__ = ["presets", "preset"]
+__all__ = ["presets", "preset", "TWIN"]
 
 
 def _at(section: str, **values: Any) -> dict[str, Any]:
@@ -57,8 +58,32 @@ _SECTION_V: dict[str, Any] = {
           lambda4=10.0, sigma4=0.6, epsilon=0.25, lambda5=10.0, sigma5=0.6),
 }
 
+# The twin (docs/twin.md): the Section V settings on a virtual Aero 2 with its
+# rotors modelled, sampled at 500 Hz (heli run's default rate), the Aero 2's
+# encoders, white sensor noise of 0.1 mrad per sample; applied on Section V.
+TWIN: dict[str, Any] = {
+    "plant": PlantParams.aero2_twin(), "simulation.mode": "sampled",
+    "simulation.sample_rate": 500.0, "simulation.record_dt": 2e-3,
+    "sensor.resolution": (2 * math.pi / 2880, 2 * math.pi / 4096),
+    "sensor.noise": 1e-4, "sensor.seed": 7,
+}
+
+
+def _twin_gains(c1: float, c2: float, p: float) -> dict[str, Any]:
+    """c1, c2 and the Section V observer's P scaled by p (heli reproduce's twin_gains sweep)."""
+    return {"controller.c1": c1, "controller.c2": c2,
+            **_at("observer", P11=450.0 * p, P12=450.0 * p, P21=1.0 * p, P22=1.0 * p)}
+
+
+_TWIN_NOTE = (" Gains: the least-cost stable setting of heli reproduce's twin_gains sweep on the "
+              "twin (docs/twin.md); they keep the loop stable but do not track within 10 % of the "
+              "amplitude: a starting point for a hardware run, not a result.")
+
 _NOTE = {
     "IV": "Section IV simulation parameters.",
+    "twin": ("Section V settings on the twin (PlantParams.aero2_twin: Quanser's Aero 2 with its "
+             "rotors' measured lag, docs/twin.md), sampled at 500 Hz, Aero 2 encoders, 0.1 mrad "
+             "sensor noise."),
     "V": ("Section V experiment, simulated: plant = Quanser's identified Aero 2 "
           "(PlantParams.aero2), model = the Section IV set the paper says it "
           "used, 55 diagonal RBF nodes, 24 V saturation, lambda = 0.7; the "
@@ -112,6 +137,17 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
     "exp_c_no_compensation": ("V", "Experiment (Fig. 13): the proposed controller without "
                               "fault compensation (h_hat held at 1).",
                               {"controller.kind": "no_fault_compensation"}),
+    "exp_b_proposed_twin": ("twin", "Experiment (Fig. 12) on the twin: the proposed controller."
+                            + _TWIN_NOTE, _twin_gains(1.0, 0.5, 1.0)),
+    "exp_b_comparison_twin": ("twin", "Experiment (Fig. 12) on the twin: the comparison "
+                              "controller of [40]." + _TWIN_NOTE,
+                              {"controller.kind": "comparison", **_twin_gains(1.0, 0.1, 0.3)}),
+    "exp_c_proposed_twin": ("twin", "Experiment (Fig. 13) on the twin: the proposed controller, "
+                            "with fault compensation." + _TWIN_NOTE, _twin_gains(1.0, 0.5, 1.0)),
+    "exp_c_no_compensation_twin": ("twin", "Experiment (Fig. 13) on the twin: the proposed "
+                                   "controller without fault compensation." + _TWIN_NOTE,
+                                   {"controller.kind": "no_fault_compensation",
+                                    **_twin_gains(0.5, 0.1, 1.0)}),
 }
 
 
@@ -120,6 +156,8 @@ def _base(section: str) -> Scenario:
     """The validated Section IV or Section V base scenario."""
     if section == "IV":
         return Scenario().with_(_SECTION_IV)
+    if section == "twin":
+        return _base("V").with_(TWIN)
     return _base("IV").with_(_SECTION_V)
 
 

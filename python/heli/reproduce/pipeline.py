@@ -89,6 +89,7 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
               command: str = "heli reproduce") -> Outcome:
     """Run every case and variant and write every output into ``out``."""
     from .design_report import draw_design_figure
+    from .twin import draw_twin_figure
     from .inert import write_networks
     from .report import write_report
     from .tables import row_of, write_csv, write_markdown
@@ -157,6 +158,7 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
                       summarise(design, variants) if variants else {}, variants, phases=phases)
     if variants:
         outcome.figures += draw_design_figure(outcome, out)
+    outcome.figures += draw_twin_figure(outcome, out)
     write_networks(out / "networks.md", outcome)
     outcome.wall_s = time.perf_counter() - start
     outcome.cpu_s = time.process_time() - cpu0

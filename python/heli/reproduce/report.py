@@ -17,6 +17,7 @@ from .figures import FIGURES
 from .inert import claim_flags
 from .signals import signals_section
 from .tables import markdown_table
+from .twin import FIGURE as TWIN_FIGURE, twin_section
 from .rules import ACCURATE_FRACTION, THRESHOLDS
 
 if TYPE_CHECKING:
@@ -202,6 +203,8 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
                  for claim_id, f in o.findings_v.items()]), "",
         *_claim_sections(o, o.findings_v, False),
         "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",
+        "## The twin: Section V on an Aero 2 with its rotor lag (beyond the paper)", "",
+        *twin_section(o), "",
         "## Design space of the unstated options", "", *design_section(o), "",
         "## Convergence: the order check", "", *convergence_section(o), "",
         "## Runs and time", "", *_timing(o), "",
@@ -220,6 +223,8 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "- `metrics.csv`, `metrics.md`: every metric of every run",
         "- `networks.md`: each RBF network's share and activation in every run of `main` and "
         "`section_v`",
+        f"- `{TWIN_FIGURE}.png`, `{TWIN_FIGURE}.svg`: the twin's rotor-lag sweep, tracking "
+        "after Tf against the lag per controller",
         f"- `{DESIGN_FIGURE}.png`, `{DESIGN_FIGURE}.svg`: the design space, proposed / comparison "
         "tracking RMS after Tf over the controller network's range x width",
         "- `run.toml`: every run's scenario, the package version, the runs of each figure",
