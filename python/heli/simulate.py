@@ -65,7 +65,8 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
 def open_loop(plant: PlantParams, x0, u, dt: float) -> np.ndarray:
     """The plant (1)-(2) alone under voltages ``u`` (n, 2) applied directly (no
     dead zone or saturation), each held over one RK4 step ``dt``; returns x of
-    shape (n + 1, 4) with x[0] = x0."""
+    shape (n + 1, 4) with x[0] = x0. The rotors of ``plant.rotor``
+    (docs/twin.md) start at rest and lag the voltages when modelled."""
     u = np.ascontiguousarray(u, dtype=float)
     if u.ndim != 2 or u.shape[1] != 2:
         raise ConfigError("u", u.shape, f"u must have shape (n, 2), got {u.shape}")

@@ -302,8 +302,8 @@ def draw_twin_figure(o: Outcome, out_dir: str | os.PathLike) -> list[Path]:
         return []
     fig = Figure(figsize=(7.5, 4.4), dpi=100)
     ax = fig.subplots()
-    top = 1.0
-    for case, form in LAG_CASES:
+    for k, (case, form) in enumerate(LAG_CASES):
+        top = 1.0 * 1.25 ** k  # the diverged runs' row, one per controller
         rows = _taus(o, case, form)
         amp = o.store.plan.run_of("twin", case).scenario.reference.amplitude
         ts = [t for t, m, _ in rows if not m.get("diverged")]
@@ -317,8 +317,9 @@ def draw_twin_figure(o: Outcome, out_dir: str | os.PathLike) -> list[Path]:
     ax.set_yscale("log")
     ax.set_xlabel("rotor lag tau (s); dotted: the measured step's first-order fit")
     ax.set_ylabel("tracking RMS after Tf / amplitude (larger channel)")
-    ax.set_title("Section V controllers on the twin with a first-order rotor lag "
-                 "(x at the top: diverged; dashed: tracking fails above)", fontsize=9)
+    ax.set_title("Section V controllers on the twin with a first-order rotor lag\n"
+                 "x at the top: diverged; dashed: tracking fails above (10 % of the amplitude)",
+                 fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     paths = [inside(out_dir, f"{FIGURE}.png"), inside(out_dir, f"{FIGURE}.svg")]
