@@ -168,6 +168,8 @@ class PlantModel:
 
     @classmethod
     def from_dict(cls, d: dict) -> "PlantModel":
+        if d.get("rotor", {}).get("model", "off") != "off":
+            raise NotImplementedError("the reference models no rotors (plant.rotor.model = \"off\")")
         return cls(
             m=float(d["m"]), G=float(d["G"]), l=float(d["l"]),
             Jp=float(d["Jp"]), Jy=float(d["Jy"]),
@@ -904,6 +906,9 @@ _PAPER_PLANT = {
     "m": 1.075, "G": 9.81, "l": 0.0025, "Jp": 0.0232, "Jy": 0.0238,
     "Kpp": 0.0011, "Kpy": 0.0021, "Kyp": -0.0027, "Kyy": 0.0022,
     "Dpp": 0.0071, "Dyy": 0.0220, "Ksp": 0.0, "gravity": True, "uncertainty": 0.0,
+    # [plant.rotor] (docs/twin.md): off; the Aero 2's motor and the fit to the measured step
+    "rotor": {"model": "off", "tau": 0.177, "Rm": 8.4, "kt": 0.042, "km": 0.042, "Lm": 1.16e-3,
+              "Jm": 4.0e-6, "J_prop": 3.66e-5, "b": 3.03e-5, "amp_tau": 0.0081, "i_peak": 2.0},
 }
 
 _DEFAULTS = {
