@@ -133,8 +133,7 @@ fn the_lag_model_is_a_first_order_lag() {
 }
 
 fn twin_scenario(mode: Mode, model: RotorModel) -> Scenario {
-    let mut sc = Scenario::default();
-    sc.plant = PlantParams::aero2();
+    let mut sc = Scenario { plant: PlantParams::aero2(), ..Scenario::default() };
     sc.plant.rotor.model = model;
     sc.saturation.enabled = true;
     sc.simulation.t_end = 2.0;
