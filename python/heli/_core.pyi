@@ -64,6 +64,9 @@ class PlantSim:
     state: tuple[float, float, float, float]
     def actuate(self, u: tuple[float, float]) -> tuple[float, float]: ...
     def advance(self, u: tuple[float, float], duration: float) -> None: ...
+    def derivative(
+        self, x: tuple[float, float, float, float], o: tuple[float, float]
+    ) -> tuple[float, float, float, float]: ...
 
 def run_batch(
     scenarios: list[str], trajectories: bool = False, workers: int | None = None

@@ -30,7 +30,7 @@ from .suggestions import did_you_mean
 
 __all__ = [
     "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "Controller", "Estimator", "Sensor", "Reference", "Envelope", "Simulation",
+    "Observer", "Controller", "Estimator", "Baseline", "Sensor", "Reference", "Envelope", "Simulation",
     "Scenario",
     "load_scenario",
 ]
@@ -291,7 +291,8 @@ class Observer(_Section):
 class Controller(_Section):
     """Backstepping controller (43)-(57); comparison controller (65)-(67)."""
 
-    kind: Literal["proposed", "comparison", "no_fault_compensation"] = "proposed"
+    #: "lqr" and "pid": the baselines of ``[baseline]`` (docs/baselines.md).
+    kind: Literal["proposed", "comparison", "no_fault_compensation", "lqr", "pid"] = "proposed"
     c1: _PerChannel = (40.0, 40.0)
     c2: _PerChannel = (50.0, 50.0)
     lambda3: float = 0.0018
@@ -334,6 +335,35 @@ class Estimator(_Section):
     #: largest |lambda_hat'| in 1/s; 0 = no limit
     rate_limit: float = 5.0
     antiwindup_tau: float = 0.01
+
+
+_Gain6 = tuple[float, float, float, float, float, float]
+
+
+@dataclass(frozen=True)
+class Baseline(_Section):
+    """The baselines ``controller.kind = "lqr"`` / ``"pid"`` (docs/baselines.md):
+    ``u = u_ff - K xi``, ``xi = [y_f - x_d, r - x_d', I]``, ``I' = y_f - x_d``
+    (+ back-calculation). The default gains are :mod:`heli.baselines`' designs
+    for the Section IV scenario; a run needs no python-control."""
+
+    #: The rates r: "dirty_derivative" of y_f (time constant ``rate_tau``, s),
+    #: or x_hat2 of the observer (22)-(23) with h = 1 and no network ("observer").
+    rate: Literal["dirty_derivative", "observer"] = "dirty_derivative"
+    rate_tau: float = 0.01
+    #: u_ff: the model inverted along the reference ("model"), the hover
+    #: voltages ("hover"), or none.
+    feedforward: Literal["model", "hover", "none"] = "model"
+    #: LQR gain K: rows = (pitch, yaw) rotor voltage, columns = theta, psi
+    #: (V/rad), theta', psi' (V s/rad), I_theta, I_psi (V/(rad s)).
+    lqr_k: tuple[_Gain6, _Gain6] = ((0.0,) * 6, (0.0,) * 6)
+    kp: _PerChannel = (0.0, 0.0)
+    ki: _PerChannel = (0.0, 0.0)
+    kd: _PerChannel = (0.0, 0.0)
+    #: PID decoupler D = B(0)^-1 diag(B(0)) from the model's input matrix.
+    decoupler: bool = True
+    #: Back-calculation rate (1/s) of the anti-windup on the known saturation; 0 = off.
+    antiwindup: float = 10.0
 
 
 @dataclass(frozen=True)
@@ -412,6 +442,7 @@ class Scenario(_Section):
     observer: Observer = field(default_factory=Observer)
     controller: Controller = field(default_factory=Controller)
     estimator: Estimator = field(default_factory=Estimator)
+    baseline: Baseline = field(default_factory=Baseline)
     sensor: Sensor = field(default_factory=Sensor)
     reference: Reference = field(default_factory=Reference)
     simulation: Simulation = field(default_factory=Simulation)

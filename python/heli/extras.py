@@ -19,6 +19,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "data": ("xarray", "pandas"),
     "sweep": ("pandas", "pyarrow", "xarray", "zarr", "h5netcdf", "h5py", "dask"),
     "mat": ("scipy",),
+    "control": ("control", "scipy"),
 }
 
 

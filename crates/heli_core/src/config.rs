@@ -13,6 +13,7 @@
 use serde::{Deserialize, Serialize};
 
 pub use crate::actuator::{DeadZone, Saturation};
+pub use crate::baseline::{BaselineConfig, FeedForward, RateSource};
 pub use crate::control_law::{
     Alpha1Dot, C2Sign, ControllerConfig, ControllerKind, NetworkInput, VelocityError, YfRate, Z1Dot, Z1Source,
 };
@@ -59,6 +60,8 @@ pub struct Scenario {
     pub controller: ControllerConfig,
     /// Where h_hat comes from: (33) or the regressor estimator.
     pub estimator: EstimatorConfig,
+    /// The baselines' options and gains (`controller.kind = "lqr"`, `"pid"`).
+    pub baseline: BaselineConfig,
     /// The position sensors' rounding and noise.
     pub sensor: SensorConfig,
     /// The reference x_d.
@@ -101,6 +104,8 @@ impl Scenario {
         self.observer.validate()?;
         self.controller.validate()?;
         self.estimator.validate()?;
+        self.baseline.validate(self.simulation.step())?;
+        self.baseline.validate_for(self.controller.kind, &self.model)?;
         self.sensor.validate()?;
         self.validate_regressor()?;
         self.reference.validate()?;

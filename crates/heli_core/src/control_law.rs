@@ -18,6 +18,19 @@ pub enum ControllerKind {
     Comparison,
     /// (43)-(57) with h_hat frozen at h0: the fault is not estimated.
     NoFaultCompensation,
+    /// LQR state feedback with integral action on y_f (`[baseline]`, `docs/baselines.md`).
+    Lqr,
+    /// A PID per axis with a derivative filter, anti-windup and a decoupler
+    /// (`[baseline]`, `docs/baselines.md`).
+    Pid,
+}
+
+impl ControllerKind {
+    /// One of the baselines of `[baseline]`, which use no observer network,
+    /// fault estimate or backstepping.
+    pub fn is_baseline(self) -> bool {
+        matches!(self, Self::Lqr | Self::Pid)
+    }
 }
 
 /// Sign of `c2 z2` in gamma (53), (66) (docs/errata.md, erratum 5).

@@ -7,9 +7,12 @@
 //! - `backstepping.rs`: z1, alpha1, z2 (43)-(48) (steps 5-6), gamma (51),
 //!   (53)/(66) (steps 7, 11), alpha1' and the control (55)/(65) (steps 10-12)
 //!   and the controller's laws (56)-(57), (67) of step 13;
-//! - `diagnostics.rs`: the networks' terms for `docs/networks.md`.
+//! - `diagnostics.rs`: the networks' terms for `docs/networks.md`;
+//! - `baselines.rs`: the whole evaluation of the baselines `lqr` and `pid`
+//!   (`docs/baselines.md`).
 
 mod backstepping;
+mod baselines;
 mod diagnostics;
 mod observer_side;
 
@@ -18,6 +21,7 @@ use nalgebra::{SVector, Vector4};
 pub use diagnostics::NetworkTerms;
 
 use crate::actuator::{Actuator, Trace};
+use crate::baseline::{BaselineConfig, Gain};
 use crate::config::{
     Alpha1Dot, ControllerConfig, ControllerKind, DeadZoneSignal, EstimatorConfig, FaultLaw, NetworkInput,
     ObserverConfig, ObserverVelocityError, PlantParams, PositionError, Reference, Scenario, ScenarioRef, VelocityError,
@@ -27,7 +31,7 @@ use crate::error::ConfigError;
 use crate::plant::PlantTerms;
 use crate::rbf::Rbf;
 use crate::state::ControllerState;
-use crate::{Vec2, Vec4};
+use crate::{Mat2, Vec2, Vec4};
 
 /// The observer, the controller of `controller.kind` and their networks.
 #[derive(Debug, Clone)]
@@ -42,6 +46,10 @@ pub struct Controller<const N: usize> {
     estimator: EstimatorConfig,
     ctrl: ControllerConfig,
     reference: Reference,
+    /// The baselines' options, their gain K and anti-windup map `k_b K_I^-1`.
+    baseline: BaselineConfig,
+    gain: Gain,
+    antiwindup: Mat2,
     net_obs: Rbf<N, 4>,
     net_ctrl: Rbf<N, 8>,
     /// S(x_hat) of (26) and S(X) of (51): scratch, overwritten each evaluation.
@@ -85,26 +93,31 @@ pub struct ControlOutput {
 /// each with whether it reads the true state (the dead zone's true output
 /// needs only u, but its parameters are unknown to the paper's designer).
 /// Options the run does not use are left out. A scenario is in measured form
-/// when this is empty (`docs/measured-signals.md` §1).
+/// when this is empty (`docs/measured-signals.md` §1). The baselines read
+/// none, but for the observer's dead-zone signal with `baseline.rate = "observer"`.
 pub fn oracle_signals(
     o: &ObserverConfig,
     c: &ControllerConfig,
     e: &EstimatorConfig,
+    b: &BaselineConfig,
 ) -> impl Iterator<Item = (&'static str, bool)> {
-    let paper_law = e.law == FaultLaw::Paper && c.kind != ControllerKind::NoFaultCompensation;
-    let reads_yf_rate = c.alpha1_dot == Alpha1Dot::Analytic
+    let ours = !c.kind.is_baseline();
+    let observer = ours || b.rate == crate::baseline::RateSource::Observer;
+    let paper_law = ours && e.law == FaultLaw::Paper && c.kind != ControllerKind::NoFaultCompensation;
+    let reads_yf_rate = ours
+        && c.alpha1_dot == Alpha1Dot::Analytic
         && c.z1_dot == Z1Dot::Consistent
         && c.z1 == Z1Source::HhatYf
         && c.yf_dot == YfRate::Truth;
     [
         ("observer.e_pos", paper_law && o.e_pos == PositionError::Truth, true),
-        ("observer.e_vel", o.e_vel == ObserverVelocityError::Truth, true),
-        ("observer.dead_zone_signal", o.dead_zone_signal == DeadZoneSignal::Truth, false),
-        ("controller.z1", c.z1 == Z1Source::Truth, true),
-        ("controller.e5", c.e5 == VelocityError::Truth, true),
+        ("observer.e_vel", ours && o.e_vel == ObserverVelocityError::Truth, true),
+        ("observer.dead_zone_signal", observer && o.dead_zone_signal == DeadZoneSignal::Truth, false),
+        ("controller.z1", ours && c.z1 == Z1Source::Truth, true),
+        ("controller.e5", ours && c.e5 == VelocityError::Truth, true),
         (
             "controller.network_input",
-            c.network_input == NetworkInput::Truth && c.kind != ControllerKind::Comparison,
+            ours && c.network_input == NetworkInput::Truth && c.kind != ControllerKind::Comparison,
             true,
         ),
         ("controller.yf_dot", reads_yf_rate, true),
@@ -163,6 +176,7 @@ impl<const N: usize> Controller<N> {
         if sc.rbf.nodes != N {
             return Err(ConfigError::new("rbf.nodes", sc.rbf.nodes, &format!("must be {N} for this build")));
         }
+        let gain = sc.baseline.gain(sc.controller.kind, &sc.model);
         // Valid for rbf.nodes = N nodes on 4 and 8 inputs, as checked.
         Ok(Self {
             model: sc.model,
@@ -173,6 +187,9 @@ impl<const N: usize> Controller<N> {
             estimator: sc.estimator,
             ctrl: sc.controller,
             reference: sc.reference,
+            baseline: sc.baseline,
+            gain,
+            antiwindup: sc.baseline.antiwindup_map(&gain),
             net_obs: Rbf::from_valid_config(&sc.rbf.observer, sc.rbf.exp),
             net_ctrl: Rbf::from_valid_config(&sc.rbf.controller, sc.rbf.exp),
             s_obs: SVector::zeros(),
@@ -207,7 +224,7 @@ impl<const N: usize> Controller<N> {
 
     /// See [`oracle_signals`].
     pub fn oracle_signals(&self) -> impl Iterator<Item = (&'static str, bool)> {
-        oracle_signals(&self.obs, &self.ctrl, &self.estimator)
+        oracle_signals(&self.obs, &self.ctrl, &self.estimator, &self.baseline)
     }
 
     /// lambda_hat = 1 / h_hat as the controller uses it.
@@ -230,6 +247,7 @@ impl<const N: usize> Controller<N> {
         c.omega_f = self.ctrl.omega0;
         (c.filt_y, c.filt_phi) = self.estimator.initial_filters(y_f, &self.linear.1, self.obs.h0);
         c.alpha1_f = self.virtual_control(&self.reference.eval(t0), &c, y_f, truth).alpha1;
+        self.baseline_initial(y_f, &mut c);
         c
     }
 
@@ -257,6 +275,9 @@ impl<const N: usize> Controller<N> {
         held: Option<&Vec2>,
         dc: &mut ControllerState<N>,
     ) -> ControlOutput {
+        if self.ctrl.kind.is_baseline() {
+            return self.evaluate_baseline(t, c, inp, held, dc);
+        }
         // The numbered steps of docs/model.md, "One evaluation of the controller".
         let xd = self.reference.eval(t); // 1
         let ot = self.observer_terms(c, inp); // 2-4

@@ -11,8 +11,8 @@
 //!   [`signals`] the fault (18), the sensor and the reference.
 //! - [`rbf`] (16) and `[rbf]`, [`fastexp`] its vectorised exponential; [`observer`] (22)-(24),
 //!   (33)-(35); [`control_law`] (48), (53)-(57), (65)-(67); [`estimator`] the measured-signal
-//!   fault estimator; [`controller`] one evaluation, step by step; [`measured_form`] the
-//!   scenario with only measured signals.
+//!   fault estimator; [`baseline`] the LQR and PID baselines (`[baseline]`); [`controller`]
+//!   one evaluation, step by step; [`measured_form`] the scenario with only measured signals.
 //! - [`state`], [`ode`] (RK4), [`timing`] the run's time grid (`[simulation]`),
 //!   [`sampled`] (the real-time controller), [`simulator`] (continuous and sampled
 //!   closed loop), [`record`] (what a run records), [`metrics`], [`envelope`]
@@ -20,6 +20,7 @@
 
 pub mod actuator;
 pub mod adaptive;
+pub mod baseline;
 pub mod config;
 pub mod continuous;
 pub mod control_law;

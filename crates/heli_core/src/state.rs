@@ -55,6 +55,10 @@ pub struct ControllerState<const N: usize> {
     pub filt_y: Vec4,
     /// Its filter of the regressor phi: `[F phi, s F phi]` per channel.
     pub filt_phi: Vec4,
+    /// The baselines' integral `I` of `y_f - x_d` (rad s; `docs/baselines.md`).
+    pub integral: Vec2,
+    /// The baselines' dirty-derivative filter state s of y_f (rad).
+    pub rate_filter: Vec2,
 }
 
 impl<const N: usize> ControllerState<N> {
@@ -69,6 +73,8 @@ impl<const N: usize> ControllerState<N> {
             omega_f: 0.0,
             filt_y: Vec4::zeros(),
             filt_phi: Vec4::zeros(),
+            integral: Vec2::zeros(),
+            rate_filter: Vec2::zeros(),
         }
     }
 
@@ -82,6 +88,7 @@ impl<const N: usize> ControllerState<N> {
             && self.omega_f.is_finite()
             && self.alpha1_f.iter().all(|v| v.is_finite())
             && self.filt_y.iter().chain(self.filt_phi.iter()).all(|v| v.is_finite())
+            && self.integral.iter().chain(self.rate_filter.iter()).all(|&v| ok(v))
     }
 }
 
@@ -97,6 +104,8 @@ impl<const N: usize> OdeState for ControllerState<N> {
         self.omega_f = base.omega_f + h * k.omega_f;
         self.filt_y = base.filt_y + k.filt_y * h;
         self.filt_phi = base.filt_phi + k.filt_phi * h;
+        self.integral = base.integral + k.integral * h;
+        self.rate_filter = base.rate_filter + k.rate_filter * h;
     }
 
     #[inline]
@@ -110,6 +119,8 @@ impl<const N: usize> OdeState for ControllerState<N> {
         self.omega_f += h * k.omega_f;
         self.filt_y += k.filt_y * h;
         self.filt_phi += k.filt_phi * h;
+        self.integral += k.integral * h;
+        self.rate_filter += k.rate_filter * h;
     }
 
     #[inline]
@@ -123,6 +134,8 @@ impl<const N: usize> OdeState for ControllerState<N> {
         self.alpha1_f += (k[0].alpha1_f + k[3].alpha1_f) * a + (k[1].alpha1_f + k[2].alpha1_f) * b;
         self.filt_y += (k[0].filt_y + k[3].filt_y) * a + (k[1].filt_y + k[2].filt_y) * b;
         self.filt_phi += (k[0].filt_phi + k[3].filt_phi) * a + (k[1].filt_phi + k[2].filt_phi) * b;
+        self.integral += (k[0].integral + k[3].integral) * a + (k[1].integral + k[2].integral) * b;
+        self.rate_filter += (k[0].rate_filter + k[3].rate_filter) * a + (k[1].rate_filter + k[2].rate_filter) * b;
         add_rk4(&mut self.w_obs, h, [&k[0].w_obs, &k[1].w_obs, &k[2].w_obs, &k[3].w_obs]);
         add_rk4(&mut self.w3, h, [&k[0].w3, &k[1].w3, &k[2].w3, &k[3].w3]);
     }
@@ -157,7 +170,7 @@ impl<const N: usize> OdeState for ClosedLoopState<N> {
 }
 
 /// Parts of the closed-loop state, for the Dormand–Prince pair.
-pub const CLOSED_LOOP_PARTS: usize = 10;
+pub const CLOSED_LOOP_PARTS: usize = 12;
 
 impl<const N: usize> crate::dp5::Flat<CLOSED_LOOP_PARTS> for ClosedLoopState<N> {
     fn parts(&self) -> [&[f64]; CLOSED_LOOP_PARTS] {
@@ -173,6 +186,8 @@ impl<const N: usize> crate::dp5::Flat<CLOSED_LOOP_PARTS> for ClosedLoopState<N> 
             std::slice::from_ref(&c.omega_f),
             c.filt_y.as_slice(),
             c.filt_phi.as_slice(),
+            c.integral.as_slice(),
+            c.rate_filter.as_slice(),
         ]
     }
 
@@ -189,6 +204,8 @@ impl<const N: usize> crate::dp5::Flat<CLOSED_LOOP_PARTS> for ClosedLoopState<N> 
             std::slice::from_mut(&mut c.omega_f),
             c.filt_y.as_mut_slice(),
             c.filt_phi.as_mut_slice(),
+            c.integral.as_mut_slice(),
+            c.rate_filter.as_mut_slice(),
         ]
     }
 }

@@ -39,7 +39,7 @@ mod _core {
     #[pyfunction]
     fn oracle_signals(json: &str) -> PyResult<Vec<(&'static str, bool)>> {
         let sc = heli_core::Scenario::from_json(json).map_err(errors::config_error)?;
-        Ok(heli_core::controller::oracle_signals(&sc.observer, &sc.controller, &sc.estimator).collect())
+        Ok(heli_core::controller::oracle_signals(&sc.observer, &sc.controller, &sc.estimator, &sc.baseline).collect())
     }
 
     /// The JSON scenario in measured-signal form (`Scenario::measured_form`).

@@ -56,6 +56,13 @@ impl PlantSim {
         (o[0], o[1])
     }
 
+    /// The plant's state derivative (1)-(2) at `x` under the rotor voltages
+    /// `o` (after the actuator): `[x2, A(x) + B(x) o + Delta A(x)]` (3)-(4).
+    fn derivative(&self, x: [f64; 4], o: (f64, f64)) -> (f64, f64, f64, f64) {
+        let d = self.plant.derivative(&Vec4::from(x), &Vec2::new(o.0, o.1));
+        (d[0], d[1], d[2], d[3])
+    }
+
     /// Hold the command `u` (through saturation and dead zone) for `duration`
     /// seconds, in equal RK4 sub-steps no longer than `simulation.dt`.
     fn advance(&mut self, u: (f64, f64), duration: f64) -> PyResult<()> {

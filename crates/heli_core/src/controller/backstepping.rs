@@ -53,7 +53,7 @@ impl<const N: usize> Controller<N> {
                 let net = Vec2::repeat(f64::NAN);
                 (base + ot.delta_a_hat + ctrl.smooth_sign(&vc.z2) * c.omega_f, net)
             }
-            ControllerKind::Proposed | ControllerKind::NoFaultCompensation => {
+            _ => {
                 let x = &c.x_hat;
                 let x_net = match ctrl.network_input {
                     NetworkInput::Truth => {
