@@ -356,10 +356,12 @@ class Baseline(_Section):
     feedforward: Literal["model", "hover", "none"] = "model"
     #: LQR gain K: rows = (pitch, yaw) rotor voltage, columns = theta, psi
     #: (V/rad), theta', psi' (V s/rad), I_theta, I_psi (V/(rad s)).
-    lqr_k: tuple[_Gain6, _Gain6] = ((0.0,) * 6, (0.0,) * 6)
-    kp: _PerChannel = (0.0, 0.0)
-    ki: _PerChannel = (0.0, 0.0)
-    kd: _PerChannel = (0.0, 0.0)
+    lqr_k: tuple[_Gain6, _Gain6] = ((2130.98, -2582.19, 187.929, -209.97, 9549.61, -12079.6),
+                                    (3072.48, 1672.65, 258.093, 129.008, 14236.7, 8102.7))
+    #: PID gains per axis: V/rad, V/(rad s), V s/rad.
+    kp: _PerChannel = (6329.11, 3246.37)
+    ki: _PerChannel = (21097.0, 10821.2)
+    kd: _PerChannel = (626.456, 314.637)
     #: PID decoupler D = B(0)^-1 diag(B(0)) from the model's input matrix.
     decoupler: bool = True
     #: Back-calculation rate (1/s) of the anti-windup on the known saturation; 0 = off.

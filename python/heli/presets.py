@@ -112,6 +112,14 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
     "exp_c_no_compensation": ("V", "Experiment (Fig. 13): the proposed controller without "
                               "fault compensation (h_hat held at 1).",
                               {"controller.kind": "no_fault_compensation"}),
+    **{f"{case}_{kind}": (section, f"{what} settings with the {label} baseline instead of the "
+                          "paper's controllers (gains of heli.baselines, docs/baselines.md).",
+                          {"controller.kind": kind})
+       for case, section, what in (("case_b", "IV", "Case B (Fig. 6)"), ("case_c", "IV", "Case C (Fig. 7)"),
+                                   ("exp_b", "V", "Experiment (Fig. 12)"),
+                                   ("exp_c", "V", "Experiment (Fig. 13)"))
+       for kind, label in (("lqr", "LQR (state feedback with integral action)"),
+                           ("pid", "decoupled PID"))},
 }
 
 

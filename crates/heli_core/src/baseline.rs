@@ -83,16 +83,21 @@ pub struct BaselineConfig {
 
 impl Default for BaselineConfig {
     /// The designs for the Section IV scenario (`heli.baselines.design_lqr`,
-    /// `design_pid` with their defaults; tests/test_baselines.py re-designs them).
+    /// `design_pid` with their defaults, to 6 significant digits;
+    /// tests/test_baselines.py re-designs them). Section V's model is the
+    /// same parameter set, so they are its designs too.
     fn default() -> Self {
         Self {
             rate: RateSource::DirtyDerivative,
             rate_tau: 0.01,
             feedforward: FeedForward::Model,
-            lqr_k: [[0.0; 6]; 2],
-            kp: [0.0; 2],
-            ki: [0.0; 2],
-            kd: [0.0; 2],
+            lqr_k: [
+                [2130.98, -2582.19, 187.929, -209.97, 9549.61, -12079.6],
+                [3072.48, 1672.65, 258.093, 129.008, 14236.7, 8102.7],
+            ],
+            kp: [6329.11, 3246.37],
+            ki: [21097.0, 10821.2],
+            kd: [626.456, 314.637],
             decoupler: true,
             antiwindup: 10.0,
         }

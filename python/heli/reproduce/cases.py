@@ -274,6 +274,7 @@ def _add_set(out: Plan, keys: dict[str, str], variant: Variant, quick: bool) -> 
 def plan(quick: bool = False) -> Plan:
     """Every run of ``heli reproduce`` (``--quick``: fewer variants, 3 s, a
     coarser design space)."""
+    from .baselines import baseline_variants
     from .design import design_variants
 
     out = Plan(quick=quick)
@@ -292,6 +293,8 @@ def plan(quick: bool = False) -> Plan:
         for factor in ORDER_STEPS:
             dt = base.simulation.dt * factor
             out.add(HALF_STEP.name, dt_label(case, dt), base.with_({"simulation.dt": dt}), keys)
+    for variant in baseline_variants():  # the LQR and PID baselines (baselines.py)
+        _add_set(out, keys, variant, quick)
     for variant in design_variants(quick):  # the design space (design.py), a set per point
         _add_set(out, keys, variant, quick)
     return out

@@ -93,6 +93,11 @@ FIGURES: dict[str, FigureSpec] = {f.name: f for f in (
     FigureSpec("fig13_exp_c_sim", "Fig. 13", "Experiment C settings: with / without fault "
                "compensation", "section_v", ("exp_c_proposed", "exp_c_no_compensation"),
                "tracking_c", _SIM_V),
+    FigureSpec("fig6_baselines", "Fig. 6", "Case B settings: proposed vs the LQR and PID baselines",
+               "baselines", ("case_b_proposed", "case_b_lqr", "case_b_pid"), "tracking_b"),
+    FigureSpec("fig12_baselines_sim", "Fig. 12", "Experiment settings, sampled at 500 Hz: proposed "
+               "vs the LQR and PID baselines", "baselines_v", ("exp_b_proposed", "exp_b_lqr", "exp_b_pid"),
+               "tracking_b", _SIM_V),
     FigureSpec("hw_case_b_proposed", "Fig. 6", "Case B, proposed controller: hardware-faithful "
                "variants", "main", ("case_b_proposed",), "variants",
                sets=("main", "sat24", "sampled_1000", "sampled_500")),

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 from .. import __version__
 from ..atomic import atomic_open
 from .audit import SECTION_IV_MAP, SECTION_V_MAP, CaseMap, Finding
+from .baselines import baselines_section
 from .claims import CLAIMS
 from .cases import SHORT_AFTER_TF
 from .convergence import convergence_section
@@ -201,6 +202,8 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
                 [(f.text, f.verdict, f.summary, _inert(o, "section_v", claim_id, SECTION_V_MAP))
                  for claim_id, f in o.findings_v.items()]), "",
         *_claim_sections(o, o.findings_v, False),
+        "## Baselines: LQR and PID under the same fault and dead zone (beyond the paper)", "",
+        *baselines_section(o), "",
         "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",
         "## Design space of the unstated options", "", *design_section(o), "",
         "## Convergence: the order check", "", *convergence_section(o), "",
@@ -215,7 +218,7 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "## Files", "",
         *(f"- `{name}.png`, `{name}.svg`: "
           f"{'beyond' if spec.kind in ('variants', 'signals') else 'counterpart of'} {spec.paper}, {spec.title}"
-          + (" (simulation of the experiment's settings)" if spec.run_set == "section_v" else "")
+          + (" (simulation of the experiment's settings)" if spec.run_set in ("section_v", "baselines_v") else "")
           for name, spec in FIGURES.items()),
         "- `metrics.csv`, `metrics.md`: every metric of every run",
         "- `networks.md`: each RBF network's share and activation in every run of `main` and "
