@@ -1,10 +1,11 @@
 //! A step and a rollout never touch the heap: a counting global allocator
-//! proves it for both modes, both network sizes and the real-time controller.
+//! proves it for both modes, both network sizes and the real-time controller,
+//! for the paper's controllers and the baselines.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use heli_core::config::{Layout as Centres, Mode, Scenario};
+use heli_core::config::{ControllerKind, Layout as Centres, Mode, RateSource, Scenario};
 use heli_core::sampled::SampledController;
 use heli_core::{Record, Simulator, Vec2, Vec4};
 
@@ -77,9 +78,29 @@ fn measured(sc: Scenario) -> Scenario {
     sc
 }
 
+/// The baselines (`docs/baselines.md`) with each rate source, saturated so
+/// that the anti-windup acts.
+fn baselines(sc: Scenario) -> impl Iterator<Item = Scenario> {
+    [ControllerKind::Lqr, ControllerKind::Pid].into_iter().flat_map(move |kind| {
+        [RateSource::DirtyDerivative, RateSource::Observer].into_iter().map({
+            let sc = sc.clone();
+            move |rate| {
+                let mut sc = sc.clone();
+                sc.controller.kind = kind;
+                sc.baseline.rate = rate;
+                sc.saturation.enabled = true;
+                sc
+            }
+        })
+    })
+}
+
 fn check_simulator<const N: usize>(mode: Mode) {
     check_scenario::<N>(scenario(mode, N));
     check_scenario::<N>(measured(scenario(mode, N)));
+    for sc in baselines(scenario(mode, N)) {
+        check_scenario::<N>(sc);
+    }
 }
 
 fn check_scenario<const N: usize>(sc: Scenario) {
@@ -113,7 +134,8 @@ fn sampled_step_and_rollout_do_not_allocate() {
 
 #[test]
 fn realtime_controller_step_does_not_allocate() {
-    for sc in [scenario(Mode::Sampled, 256), measured(scenario(Mode::Sampled, 256))] {
+    let all = [scenario(Mode::Sampled, 256), measured(scenario(Mode::Sampled, 256))];
+    for sc in all.into_iter().chain(baselines(scenario(Mode::Sampled, 256))) {
         let mut ctl = Box::new(SampledController::<256>::new(&sc).unwrap());
         let n = allocations_during(|| {
             for k in 0..100 {
