@@ -16,6 +16,8 @@ NAMES = [
     "case_4_1", "case_4_2", "case_4_3", "case_5_1", "case_5_2", "case_5_3",
     "case_6_1", "case_6_2", "exp_b_proposed", "exp_b_comparison",
     "exp_c_proposed", "exp_c_no_compensation",
+    "case_b_lqr", "case_b_pid", "case_c_lqr", "case_c_pid", "exp_b_lqr", "exp_b_pid",
+    "exp_c_lqr", "exp_c_pid",
 ]
 
 # The string options and their allowed values, as docs/scenario.md lists them.
@@ -24,7 +26,9 @@ ENUMS = {
     "observer.e_pos": ["truth", "innovation"],
     "observer.e_vel": ["truth", "zero"],
     "observer.dead_zone_signal": ["truth", "command"],
-    "controller.kind": ["proposed", "comparison", "no_fault_compensation"],
+    "controller.kind": ["proposed", "comparison", "no_fault_compensation", "lqr", "pid"],
+    "baseline.rate": ["dirty_derivative", "observer"],
+    "baseline.feedforward": ["model", "hover", "none"],
     "controller.c2_sign": ["lyapunov", "printed"],
     "controller.alpha1_dot": ["analytic", "filter"],
     "controller.z1": ["hhat_yf", "truth"],
@@ -97,7 +101,7 @@ def test_defaults_and_to_dict_keys():
     d = s.to_dict()
     assert list(d) == ["name", "description", "plant", "model", "dead_zone", "model_dead_zone",
                        "saturation", "fault", "rbf", "observer", "controller", "estimator",
-                       "sensor", "reference", "simulation"]
+                       "baseline", "sensor", "reference", "simulation"]
     assert d["rbf"]["observer"]["centres"] == [] and d["fault"]["lam"] == [0.6, 0.6]
     assert d["simulation"]["dt"] == 1e-4 and d["controller"]["alpha1_iterations"] == 3
     json.dumps(d)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from ._core import SUPPORTED_NODES, Controller, __version__
 from .config import (
+    Baseline,
     Controller as ControllerConfig,
     DeadZone,
     Envelope,
@@ -29,6 +30,7 @@ from .errors import (
     ConfigError, DivergedError, FileError, HardwareError, HeliError, HeliWarning, InertNetworkWarning,
     MissingDependencyError, SuspiciousSettingWarning,
 )
+from .control_system import to_control
 from .measured_form import measured
 from .presets import preset, presets
 from .result import Result, load_result
@@ -39,10 +41,10 @@ __all__ = [
     "SUPPORTED_NODES",
     # configuration
     "Scenario", "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "ControllerConfig", "Estimator", "Sensor", "Reference", "Envelope", "Simulation",
+    "Observer", "ControllerConfig", "Estimator", "Baseline", "Sensor", "Reference", "Envelope", "Simulation",
     "load_scenario", "preset", "presets", "measured",
     # running
-    "simulate", "simulator", "open_loop", "Result", "load_result",
+    "simulate", "simulator", "open_loop", "to_control", "Result", "load_result",
     "Controller", "controller", "load_log", "sweep",
     # errors
     "HeliError", "ConfigError", "FileError", "DivergedError", "HardwareError", "MissingDependencyError",

@@ -105,17 +105,9 @@ impl Default for BaselineConfig {
 }
 
 impl BaselineConfig {
-    /// The section's rules; the rate filter must be resolved by the run's
-    /// step (forward Euler over a sample period in sampled mode).
-    pub fn validate(&self, step: f64) -> Check {
+    /// The section's rules.
+    pub fn validate(&self) -> Check {
         positive("baseline.rate_tau", self.rate_tau)?;
-        if self.rate == RateSource::DirtyDerivative && self.rate_tau < step {
-            return Err(ConfigError::new(
-                "baseline.rate_tau",
-                self.rate_tau,
-                &format!("must be >= the step {step} s (dt, or 1/sample_rate when sampled)"),
-            ));
-        }
         for (i, row) in self.lqr_k.iter().enumerate() {
             each(&format!("baseline.lqr_k[{i}]"), row, finite)?;
         }
@@ -125,10 +117,22 @@ impl BaselineConfig {
         non_negative("baseline.antiwindup", self.antiwindup)
     }
 
-    /// The rules that need the kind and the model: with anti-windup, the
-    /// integral block K_I of the gain must be invertible.
-    pub fn validate_for(&self, kind: ControllerKind, model: &PlantParams) -> Check {
-        if !kind.is_baseline() || self.antiwindup == 0.0 {
+    /// The rules for a run of a baseline (`kind`), with the model and the
+    /// run's step: the rate filter resolved by the step (forward Euler over a
+    /// sample period in sampled mode), and, with anti-windup, an invertible
+    /// integral block K_I of the gain.
+    pub fn validate_for(&self, kind: ControllerKind, model: &PlantParams, step: f64) -> Check {
+        if !kind.is_baseline() {
+            return Ok(());
+        }
+        if self.rate == RateSource::DirtyDerivative && self.rate_tau < step {
+            return Err(ConfigError::new(
+                "baseline.rate_tau",
+                self.rate_tau,
+                &format!("must be >= the step {step} s (dt, or 1/sample_rate when sampled)"),
+            ));
+        }
+        if self.antiwindup == 0.0 {
             return Ok(());
         }
         if integral_block(&self.gain(kind, model)).try_inverse().is_none() {

@@ -104,8 +104,8 @@ impl Scenario {
         self.observer.validate()?;
         self.controller.validate()?;
         self.estimator.validate()?;
-        self.baseline.validate(self.simulation.step())?;
-        self.baseline.validate_for(self.controller.kind, &self.model)?;
+        self.baseline.validate()?;
+        self.baseline.validate_for(self.controller.kind, &self.model, self.simulation.step())?;
         self.sensor.validate()?;
         self.validate_regressor()?;
         self.reference.validate()?;

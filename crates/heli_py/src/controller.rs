@@ -128,7 +128,8 @@ impl Controller {
         with_ctl!(&mut self.inner, c => c.reset())
     }
 
-    /// The observer and adaptive estimates now.
+    /// The observer and adaptive estimates now, and the baselines' integral
+    /// and rate-filter states (docs/baselines.md).
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         with_ctl!(&self.inner, c => {
@@ -138,6 +139,8 @@ impl Controller {
             d.set_item("lambda_hat", c.lambda_hat())?;
             d.set_item("zeta_hat", s.zeta_hat)?;
             d.set_item("omega_f", s.omega_f)?;
+            d.set_item("integral", s.integral.as_slice().to_vec())?;
+            d.set_item("rate_filter", s.rate_filter.as_slice().to_vec())?;
         });
         Ok(d)
     }
