@@ -163,3 +163,17 @@ def test_verdict_table_has_a_design_space_column(quick) -> None:
     for claim in CLAIMS:
         assert f"| {claim.id} |" in section, claim.id
     assert "not a finding about the paper" in section
+
+
+def test_the_baselines_claim_is_judged_from_this_runs_numbers(quick) -> None:
+    from heli.reproduce.baselines import CLAIM, RULE, SETS
+
+    report = (quick / "REPORT.md").read_text()
+    section = report.split("## Baselines", 1)[1].split("\n## ", 1)[0]
+    assert RULE in section
+    rows = [line for line in section.splitlines() if line.startswith(f"| {CLAIM}")]
+    assert len(rows) == len(SETS)
+    # the quick horizons already show it: the baselines track x_d / lambda
+    assert all(f"| **{HOLDS}** |" in row for row in rows)
+    for name in SETS:
+        assert f"`{name}` (3 s):" in section
