@@ -148,6 +148,14 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
                                    "controller without fault compensation." + _TWIN_NOTE,
                                    {"controller.kind": "no_fault_compensation",
                                     **_twin_gains(0.5, 0.1, 1.0)}),
+    **{f"{case}_{kind}": (section, f"{what} settings with the {label} baseline instead of the "
+                          "paper's controllers (gains of heli.baselines, docs/baselines.md).",
+                          {"controller.kind": kind})
+       for case, section, what in (("case_b", "IV", "Case B (Fig. 6)"), ("case_c", "IV", "Case C (Fig. 7)"),
+                                   ("exp_b", "V", "Experiment (Fig. 12)"),
+                                   ("exp_c", "V", "Experiment (Fig. 13)"))
+       for kind, label in (("lqr", "LQR (state feedback with integral action)"),
+                           ("pid", "decoupled PID"))},
 }
 
 
