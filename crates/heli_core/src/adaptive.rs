@@ -93,6 +93,11 @@ impl<const N: usize> Adaptive<N> {
         std::mem::replace(&mut self.peaks, [Vec2::zeros(); 2])
     }
 
+    /// Do not reuse the last stage (it was made under a wind that has changed).
+    pub(crate) fn forget_last_stage(&mut self) {
+        self.fsal = false;
+    }
+
     /// f(t, y) into the first stage, its pieces recorded, for a step faulty or not.
     fn first_stage(&mut self, world: &World, faulty: bool) {
         if self.fsal {

@@ -16,6 +16,7 @@ pub use crate::actuator::{DeadZone, Saturation};
 pub use crate::control_law::{
     Alpha1Dot, C2Sign, ControllerConfig, ControllerKind, NetworkInput, VelocityError, YfRate, Z1Dot, Z1Source,
 };
+pub use crate::disturbance::{DisturbanceConfig, DisturbanceKind};
 pub use crate::envelope::Envelope;
 pub use crate::estimator::{EstimatorConfig, FaultLaw};
 pub use crate::observer::{DeadZoneSignal, HLaw, ObserverConfig, ObserverVelocityError, PositionError};
@@ -61,6 +62,8 @@ pub struct Scenario {
     pub estimator: EstimatorConfig,
     /// The position sensors' rounding and noise.
     pub sensor: SensorConfig,
+    /// The wind: a torque added to (1)-(2) (`docs/wind.md`).
+    pub disturbance: DisturbanceConfig,
     /// The reference x_d.
     pub reference: Reference,
     /// The run's time grid and divergence bounds.
@@ -102,9 +105,19 @@ impl Scenario {
         self.controller.validate()?;
         self.estimator.validate()?;
         self.sensor.validate()?;
+        self.disturbance.validate()?;
         self.validate_regressor()?;
         self.reference.validate()?;
-        self.simulation.validate()
+        self.simulation.validate()?;
+        self.validate_wind_grid()
+    }
+
+    /// The wind's grid points fall on the simulator's steps (`docs/wind.md`).
+    fn validate_wind_grid(&self) -> Check {
+        if self.disturbance.active() {
+            self.disturbance.validate_grid(self.simulation.step())?;
+        }
+        Ok(())
     }
 
     /// The regressor law's rules that involve other sections: 1/h0 within its

@@ -51,7 +51,7 @@ pub(crate) fn closed_loop_rhs<const N: usize>(
     let inputs = world.inputs(faulty, &s.x);
     let out = controller.evaluate(t, &s.c, &inputs, &mut ds.c);
     let u_applied = controller.plant_input(&out.u);
-    ds.x = world.plant.derivative(&s.x, &u_applied);
+    ds.x = world.plant_rate(&s.x, &u_applied);
     (out, u_applied, inputs.y_f)
 }
 
@@ -107,6 +107,12 @@ impl<const N: usize> Continuous<N> {
         let e = Evaluation { t, faulty, diagnostics, out, u_applied, y_f };
         self.ready = Some(e);
         e
+    }
+
+    /// Drop the evaluation made for the next step (the plant's input changed:
+    /// a new wind interval).
+    pub(crate) fn forget_evaluation(&mut self) {
+        self.ready = None;
     }
 
     /// The peaks of |u| and |u_applied| at the step starts since the last call

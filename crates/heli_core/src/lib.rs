@@ -8,7 +8,8 @@
 //! - [`config`]: the whole scenario, its JSON form and the cross-section rules
 //!   (it re-exports every section); [`validate`]: the rule helpers.
 //! - [`plant`] (1)-(7) and `[plant]`/`[model]`; [`actuator`] saturation and dead zone (8);
-//!   [`signals`] the fault (18), the sensor and the reference.
+//!   [`signals`] the fault (18), the sensor and the reference; [`disturbance`] the wind
+//!   torque added to (1)-(2) (`[disturbance]`).
 //! - [`rbf`] (16) and `[rbf]`, [`fastexp`] its vectorised exponential; [`observer`] (22)-(24),
 //!   (33)-(35); [`control_law`] (48), (53)-(57), (65)-(67); [`estimator`] the measured-signal
 //!   fault estimator; [`controller`] one evaluation, step by step; [`measured_form`] the
@@ -23,6 +24,7 @@ pub mod adaptive;
 pub mod config;
 pub mod continuous;
 pub mod control_law;
+pub mod disturbance;
 pub mod controller;
 pub mod dp5;
 pub mod envelope;

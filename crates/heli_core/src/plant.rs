@@ -206,9 +206,22 @@ impl PlantParams {
     /// actuator output `o = O(u)`.
     #[inline]
     pub fn derivative(&self, x: &Vec4, o: &Vec2) -> Vec4 {
+        self.disturbed_derivative(x, o, &Vec2::zeros())
+    }
+
+    /// [`Self::derivative`] with an external torque `tau` (N m, pitch and yaw:
+    /// the wind of `docs/wind.md`) added to (1)-(2), so divided by a12, a22 of
+    /// (7) as the rotors' torques are. A zero torque adds nothing (not even
+    /// +0.0), so a run without wind is bit-identical to one before it existed.
+    #[inline]
+    pub fn disturbed_derivative(&self, x: &Vec4, o: &Vec2, tau: &Vec2) -> Vec4 {
         let (s, c) = x[0].sin_cos();
         let (b, _) = self.input_matrices(c);
-        let acc = self.drift_sc(x, s, c) + b * o + self.uncertainty_term(x);
+        let mut acc = self.drift_sc(x, s, c) + b * o + self.uncertainty_term(x);
+        if *tau != Vec2::zeros() {
+            let (a12, a22) = self.inertia(c);
+            acc += Vec2::new(tau[0] / a12, tau[1] / a22);
+        }
         Vec4::new(x[2], x[3], acc[0], acc[1])
     }
 }

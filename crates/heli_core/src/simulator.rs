@@ -7,6 +7,7 @@ use crate::adaptive::{Adaptive, StepStats};
 use crate::config::{Fault, Integrator, Mode, PlantParams, Reference, ScenarioRef, SensorConfig, SimulationConfig};
 use crate::continuous::Continuous;
 use crate::controller::{Controller, Inputs};
+use crate::disturbance::Wind;
 use crate::dp5::Tolerance;
 use crate::envelope::{Divergence, DivergenceReason};
 use crate::error::ConfigError;
@@ -30,6 +31,8 @@ pub(crate) struct World {
     /// The sensor noise held over the current step.
     pub(crate) noise: Vec2,
     pub(crate) reference: Reference,
+    /// The wind torque (N m) held over the current grid interval (`docs/wind.md`).
+    pub(crate) wind: Vec2,
 }
 
 impl World {
@@ -43,6 +46,12 @@ impl World {
             y_f_rate: gain.component_mul(&Vec2::new(x[2], x[3])),
             truth: *x,
         }
+    }
+
+    /// The true plant's x' under the actuator output `o` and the held wind, (1)-(4).
+    #[inline]
+    pub(crate) fn plant_rate(&self, x: &Vec4, o: &Vec2) -> Vec4 {
+        self.plant.disturbed_derivative(x, o, &self.wind)
     }
 }
 
@@ -62,6 +71,9 @@ pub struct Simulator<const N: usize> {
     engine: Engine<N>,
     step_index: u64,
     noise: NoiseSource,
+    /// The wind's generator, and the steps per interval of its grid.
+    wind: Wind,
+    wind_every: u64,
     /// The evaluation at the current instant, if already made.
     current: Option<Sample>,
     metrics: MetricsAccumulator,
@@ -73,6 +85,7 @@ impl<const N: usize> Simulator<N> {
     pub fn new<'a>(sc: impl ScenarioRef<'a>) -> Result<Self, ConfigError> {
         let sc = sc.checked()?;
         let mut noise = NoiseSource::new(sc.sensor.seed);
+        let wind = Wind::new(&sc.disturbance);
         let world = World {
             plant: sc.plant,
             actuator: Actuator { saturation: sc.saturation, dead_zone: sc.dead_zone },
@@ -80,6 +93,7 @@ impl<const N: usize> Simulator<N> {
             sensor: sc.sensor,
             noise: noise.draw(&sc.sensor),
             reference: sc.reference,
+            wind: wind.torque(),
         };
         let x0 = Vec4::from(sc.simulation.x0);
         let engine = match sc.simulation.mode {
@@ -117,6 +131,7 @@ impl<const N: usize> Simulator<N> {
         let rk4 = sc.simulation.integrator == Integrator::Rk4;
         let on_grid = sc.simulation.mode == Mode::Continuous && rk4 && (k * step - sc.fault.tf).abs() <= 1e-9 * step;
         let tf = if on_grid { k * step } else { sc.fault.tf };
+        let wind_every = if wind.active() { sc.disturbance.validate_grid(step)? } else { 1 };
         Ok(Self {
             world,
             sim: sc.simulation,
@@ -124,6 +139,8 @@ impl<const N: usize> Simulator<N> {
             engine,
             step_index: 0,
             noise,
+            wind,
+            wind_every,
             current: None,
             metrics: MetricsAccumulator::new(sc.fault.tf, sc.fault.lambda_target(), step),
         })
@@ -286,7 +303,14 @@ impl<const N: usize> Simulator<N> {
             Engine::Adaptive(e) => {
                 let t1 = (self.step_index + 1) as f64 * self.sim.step();
                 let noisy = world.sensor.noise.iter().any(|&n| n != 0.0);
-                let done = e.advance(&world, t1, self.tf, self.sim.t_end, noisy);
+                // No step crosses the wind's next grid point.
+                let stop = if self.wind.active() {
+                    let next = (self.step_index / self.wind_every + 1) * self.wind_every;
+                    self.sim.t_end.min(next as f64 * self.sim.step())
+                } else {
+                    self.sim.t_end
+                };
+                let done = e.advance(&world, t1, self.tf, stop, noisy);
                 self.metrics.add_peaks(&e.take_peaks());
                 if let Err(why) = done {
                     self.metrics.mark_diverged(t, why);
@@ -297,7 +321,7 @@ impl<const N: usize> Simulator<N> {
                 // Zero-order hold on u over the period; the plant is autonomous given u.
                 for _ in 0..*substeps {
                     rk.step(
-                        |_, y: &Vec4, dy: &mut Vec4| *dy = world.plant.derivative(y, &s.u_applied),
+                        |_, y: &Vec4, dy: &mut Vec4| *dy = world.plant_rate(y, &s.u_applied),
                         0.0,
                         x,
                         h,
@@ -308,8 +332,23 @@ impl<const N: usize> Simulator<N> {
         }
         self.step_index += 1;
         self.world.noise = self.noise.draw(&self.world.sensor);
+        if self.wind.active() && self.step_index % self.wind_every == 0 {
+            self.next_wind();
+        }
         self.current = None;
         true
+    }
+
+    /// The wind's next grid interval: a new held torque, so no stage made
+    /// under the last one is reused (`docs/wind.md`).
+    fn next_wind(&mut self) {
+        self.wind.next();
+        self.world.wind = self.wind.torque();
+        match &mut self.engine {
+            Engine::Continuous(e) => e.forget_evaluation(),
+            Engine::Adaptive(e) => e.forget_last_stage(),
+            Engine::Sampled { .. } => {}
+        }
     }
 
     /// Run to t_end without recording (the metrics still see every step).

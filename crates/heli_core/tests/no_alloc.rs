@@ -68,12 +68,13 @@ impl Buffers {
     }
 }
 
-/// The measured-signal form, with sensor noise and rounding: the regressor
-/// estimator and the noise source.
+/// The measured-signal form, with sensor noise and rounding and the wind's
+/// gusts: the regressor estimator, the noise source and the wind's generator.
 fn measured(sc: Scenario) -> Scenario {
     let mut sc = sc.measured_form(Some(heli_core::measured_form::OMEGA_O)).unwrap();
     sc.sensor.noise = [1e-3; 2];
     sc.sensor.resolution = [2e-3; 2];
+    sc.disturbance.kind = heli_core::config::DisturbanceKind::Gusts;
     sc
 }
 

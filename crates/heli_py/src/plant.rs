@@ -1,8 +1,10 @@
 //! `PlantSim`: the true plant and actuator of a scenario, advanced on demand
-//! (the virtual Aero 2 advances it in wall-clock time).
+//! (the virtual Aero 2 advances it in wall-clock time), with the scenario's
+//! wind from the core (`heli_core::disturbance`, `docs/wind.md`).
 
 use heli_core::actuator::Actuator;
 use heli_core::config::PlantParams;
+use heli_core::disturbance::Wind;
 use heli_core::ode::Rk4;
 use heli_core::{Scenario, Vec2, Vec4};
 use pyo3::prelude::*;
@@ -16,6 +18,9 @@ pub struct PlantSim {
     dt: f64,
     x: Vec4,
     rk: Rk4<Vec4>,
+    /// The wind, and the time since construction (s) on its grid.
+    wind: Wind,
+    t: f64,
 }
 
 #[pymethods]
@@ -32,6 +37,8 @@ impl PlantSim {
             dt: sc.simulation.dt,
             x,
             rk: Rk4::new(&x),
+            wind: Wind::new(&sc.disturbance),
+            t: 0.0,
         })
     }
 
@@ -57,7 +64,8 @@ impl PlantSim {
     }
 
     /// Hold the command `u` (through saturation and dead zone) for `duration`
-    /// seconds, in equal RK4 sub-steps no longer than `simulation.dt`.
+    /// seconds, in equal RK4 sub-steps no longer than `simulation.dt` (within
+    /// each interval of the wind's grid, when there is a wind).
     fn advance(&mut self, u: (f64, f64), duration: f64) -> PyResult<()> {
         if !(duration >= 0.0 && duration.is_finite()) || !u.0.is_finite() || !u.1.is_finite() {
             return Err(heli_error(format!(
@@ -68,12 +76,8 @@ impl PlantSim {
             return Ok(());
         }
         let o = self.actuator.apply(&Vec2::new(u.0, u.1));
-        let n = (duration / self.dt).ceil().max(1.0) as usize;
-        let h = duration / n as f64;
-        let plant = self.plant;
-        for _ in 0..n {
-            self.rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), 0.0, &mut self.x, h, false);
-        }
+        self.wind.hold(&self.plant, &mut self.x, &mut self.rk, &o, self.t, duration, self.dt);
+        self.t += duration;
         Ok(())
     }
 }

@@ -1,0 +1,440 @@
+//! The wind of Section V ("an industrial fan ... to generate wind
+//! disturbances"): a torque added to (1)-(2) per channel, the `[disturbance]`
+//! section, and its seeded generator ([`Wind`]). `docs/wind.md` gives the model,
+//! the reasons for the defaults and how the noise grid meets the integrators.
+//!
+//! The gust is a first-order (Dryden-like) filtered white noise, an
+//! Ornstein-Uhlenbeck process g with corner frequency f_c and stationary
+//! standard deviation sigma (the amplitude), discretised exactly on its own
+//! grid of step Δ (`sample_dt`):
+//!
+//! `g_{k+1} = a g_k + sqrt(1 - a^2) sigma w_k`, `a = exp(-2 pi f_c Δ)`, w_k ~ N(0, 1),
+//!
+//! with g_0 drawn from the stationary law N(0, sigma^2). The torque
+//! `tau = mean + g_k` is held over `[k Δ, (k + 1) Δ)`: piecewise constant, its
+//! jumps on the grid, which the simulator makes step boundaries.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ConfigError;
+use crate::ode::Rk4;
+use crate::plant::PlantParams;
+use crate::signals::NoiseSource;
+use crate::validate::{each, finite, non_negative, positive, Check};
+use crate::{Vec2, Vec4};
+
+/// The largest `bandwidth * sample_dt`: ten grid steps per 1/f_c at least, so
+/// that the held samples' spectrum is the first-order one up to f_c and
+/// beyond (the hold's sinc^2 is within 1 - (pi 0.1)^2 / 3 = 0.97 at f_c = 1 / (10 Δ)).
+pub const MAX_BANDWIDTH_STEP: f64 = 0.1;
+
+/// XORed into the seed before the generator starts, so that a wind and a
+/// sensor noise with the same seed draw different numbers.
+const WIND_STREAM: u64 = 0x5749_4E44_5F47_5553; // "WIND_GUS"
+
+/// What kind of wind acts on the body.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DisturbanceKind {
+    /// No external torque: (1)-(2) as printed.
+    None,
+    /// Gusts: `mean` plus the first-order filtered noise of the module docs.
+    Gusts,
+}
+
+/// The `[disturbance]` section: an external torque added to (1) (pitch) and
+/// (2) (yaw), divided by the inertias a12, a22 of (7) as the rotors' torques are.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DisturbanceConfig {
+    /// `"none"` (default) or `"gusts"`.
+    pub kind: DisturbanceKind,
+    /// Stationary standard deviation of the gust torque per channel (N m):
+    /// about 13 % (pitch) and 7 % (yaw) of the torque of 24 V on Quanser's
+    /// identified Aero 2 (`docs/wind.md`).
+    pub amplitude: [f64; 2],
+    /// Corner frequency f_c of the first-order gust spectrum (Hz): a fan's
+    /// jet, V / (2 pi L) with V about 3 m/s and L about 0.5 m (`docs/wind.md`).
+    pub bandwidth: f64,
+    /// Steady torque per channel (N m) added to the gusts; it depends on where
+    /// the fan stands, which the paper does not say: 0 by default.
+    pub mean: [f64; 2],
+    /// Seed of the gusts' generator (independent of `sensor.seed`).
+    pub seed: u64,
+    /// Step Δ of the noise grid (s): the torque is held over each
+    /// `[k Δ, (k + 1) Δ)`. A whole multiple of the simulator's step (dt with
+    /// RK4, record_dt with dp5, 1 / sample_rate when sampled), and at most
+    /// `MAX_BANDWIDTH_STEP / bandwidth`.
+    pub sample_dt: f64,
+}
+
+impl Default for DisturbanceConfig {
+    /// No wind; the gust parameters are those of `docs/wind.md`.
+    fn default() -> Self {
+        Self {
+            kind: DisturbanceKind::None,
+            amplitude: [0.01, 0.01],
+            bandwidth: 1.0,
+            mean: [0.0, 0.0],
+            seed: 0,
+            sample_dt: 0.01,
+        }
+    }
+}
+
+impl DisturbanceConfig {
+    /// The section's own rules (the grid's fit to the run's step is in
+    /// [`Self::validate_grid`]).
+    pub fn validate(&self) -> Check {
+        each("disturbance.amplitude", &self.amplitude, non_negative)?;
+        each("disturbance.mean", &self.mean, finite)?;
+        positive("disturbance.bandwidth", self.bandwidth)?;
+        positive("disturbance.sample_dt", self.sample_dt)?;
+        if self.bandwidth * self.sample_dt > MAX_BANDWIDTH_STEP {
+            return Err(ConfigError::new(
+                "disturbance.sample_dt",
+                self.sample_dt,
+                &format!(
+                    "must be <= {MAX_BANDWIDTH_STEP} / disturbance.bandwidth = {} s (ten grid steps per \
+                     1 / bandwidth, so that the grid resolves the gusts)",
+                    MAX_BANDWIDTH_STEP / self.bandwidth
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Whether a torque acts at all: gusts with a non-zero amplitude or mean.
+    /// A zero wind leaves a run bit-identical to one without the section.
+    pub fn active(&self) -> bool {
+        self.kind == DisturbanceKind::Gusts && (self.amplitude != [0.0; 2] || self.mean != [0.0; 2])
+    }
+
+    /// The rule between the grid and the run's step `step` (s): the grid
+    /// points must be step boundaries. Returns the steps per grid interval.
+    pub fn validate_grid(&self, step: f64) -> Result<u64, ConfigError> {
+        let r = self.sample_dt / step;
+        let n = r.round();
+        if (r - n).abs() <= 1e-9 * r.max(1.0) && n >= 1.0 {
+            return Ok(n as u64);
+        }
+        Err(ConfigError::new(
+            "disturbance.sample_dt",
+            self.sample_dt,
+            &format!(
+                "must be a whole multiple of the simulator's step {step} s (simulation.dt with rk4, \
+                 simulation.record_dt with dp5, 1 / sample_rate when sampled): the torque's jumps \
+                 must fall on step boundaries"
+            ),
+        ))
+    }
+
+    /// The lag-one coefficient `a = exp(-2 pi f_c Δ)` of the discretised gust.
+    pub fn lag_one(&self) -> f64 {
+        (-std::f64::consts::TAU * self.bandwidth * self.sample_dt).exp()
+    }
+}
+
+/// The gusts of a [`DisturbanceConfig`], interval by interval: deterministic
+/// for a seed, a fixed-size state (no allocation), one normal pair drawn per
+/// grid interval whatever executes the run.
+#[derive(Debug, Clone, Copy)]
+pub struct Wind {
+    active: bool,
+    mean: Vec2,
+    sigma: Vec2,
+    a: f64,
+    /// sqrt(1 - a^2), the innovation's scale relative to sigma.
+    b: f64,
+    rng: NoiseSource,
+    /// The gust g_k of the current interval.
+    gust: Vec2,
+    /// k: the current interval is `[k Δ, (k + 1) Δ)`.
+    interval: u64,
+    sample_dt: f64,
+}
+
+impl Wind {
+    /// The wind at interval 0, g_0 drawn from the stationary law.
+    pub fn new(cfg: &DisturbanceConfig) -> Self {
+        let a = cfg.lag_one();
+        let mut rng = NoiseSource::new(cfg.seed ^ WIND_STREAM);
+        let sigma = Vec2::from(cfg.amplitude);
+        let active = cfg.active();
+        let gust = if active { rng.normal_pair().component_mul(&sigma) } else { Vec2::zeros() };
+        Self {
+            active,
+            mean: Vec2::from(cfg.mean),
+            sigma,
+            a,
+            b: (1.0 - a * a).sqrt(),
+            rng,
+            gust,
+            interval: 0,
+            sample_dt: cfg.sample_dt,
+        }
+    }
+
+    /// Whether any torque acts (see [`DisturbanceConfig::active`]).
+    #[inline]
+    pub fn active(&self) -> bool {
+        self.active
+    }
+
+    /// The torque (N m, pitch and yaw) held over the current interval; zero when inactive.
+    #[inline]
+    pub fn torque(&self) -> Vec2 {
+        if self.active {
+            self.mean + self.gust
+        } else {
+            Vec2::zeros()
+        }
+    }
+
+    /// The index k of the current interval.
+    #[inline]
+    pub fn interval(&self) -> u64 {
+        self.interval
+    }
+
+    /// The end of the current interval, `(k + 1) Δ` (s).
+    #[inline]
+    pub fn next_change(&self) -> f64 {
+        (self.interval + 1) as f64 * self.sample_dt
+    }
+
+    /// Move to the next interval: `g_{k+1} = a g_k + sqrt(1 - a^2) sigma w_k`.
+    #[inline]
+    pub fn next(&mut self) {
+        self.interval += 1;
+        if self.active {
+            let w = self.rng.normal_pair();
+            self.gust = self.gust * self.a + (w * self.b).component_mul(&self.sigma);
+        }
+    }
+
+    /// Hold the actuator output `o` on `plant` from `t0` for `duration` s, in
+    /// equal RK4 sub-steps of at most `dt` within each piece between the
+    /// wind's grid points (the torque held on each, the grid crossed at its
+    /// points): what a plant advanced over arbitrary spans needs (the virtual
+    /// Aero 2). Without a wind, the sub-steps are those of the span whole.
+    #[allow(clippy::too_many_arguments)]
+    pub fn hold(
+        &mut self,
+        plant: &PlantParams,
+        x: &mut Vec4,
+        rk: &mut Rk4<Vec4>,
+        o: &Vec2,
+        t0: f64,
+        duration: f64,
+        dt: f64,
+    ) {
+        let t1 = t0 + duration;
+        let mut t = t0;
+        loop {
+            // A grid point within rounding of the span's end is reached.
+            let change = self.next_change();
+            let reaches = self.active && change <= t1 + 1e-9 * self.sample_dt;
+            let end = if reaches { change.max(t) } else { t1 };
+            let span = end - t;
+            if span > 0.0 {
+                let n = (span / dt).ceil().max(1.0) as usize;
+                let h = span / n as f64;
+                let tau = self.torque();
+                for _ in 0..n {
+                    rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.disturbed_derivative(y, o, &tau), 0.0, x, h, false);
+                }
+            }
+            if !reaches {
+                return;
+            }
+            self.next();
+            t = end;
+            if t >= t1 {
+                return;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn gusts(seed: u64) -> DisturbanceConfig {
+        DisturbanceConfig { kind: DisturbanceKind::Gusts, seed, ..DisturbanceConfig::default() }
+    }
+
+    /// Samples g_0 .. g_{n-1} of one channel.
+    fn samples(cfg: &DisturbanceConfig, n: usize, channel: usize) -> Vec<f64> {
+        let mut w = Wind::new(cfg);
+        (0..n)
+            .map(|_| {
+                let g = w.torque()[channel] - cfg.mean[channel];
+                w.next();
+                g
+            })
+            .collect()
+    }
+
+    /// Samples, their sum of squares about zero and the lag-k sample autocovariance.
+    fn autocovariance(x: &[f64], lag: usize) -> f64 {
+        let n = x.len() - lag;
+        (0..n).map(|i| x[i] * x[i + lag]).sum::<f64>() / n as f64
+    }
+
+    /// Five standard errors: a correct generator fails a check this wide
+    /// with probability below 1e-6 per check.
+    const Z: f64 = 5.0;
+
+    /// Samples for the statistics: enough that five standard errors are a few %.
+    const N: usize = 400_000;
+
+    #[test]
+    fn variance_and_lag_one_match_the_ou_closed_form() {
+        let cfg = gusts(3);
+        let a = cfg.lag_one();
+        for channel in 0..2 {
+            let x = samples(&cfg, N, channel);
+            let s2 = cfg.amplitude[channel].powi(2);
+            // An AR(1) with coefficient a: the sample variance's standard error
+            // is s2 sqrt(2 (1 + a^2) / (n (1 - a^2))) (Bartlett).
+            let var = autocovariance(&x, 0);
+            let se_var = s2 * (2.0 * (1.0 + a * a) / (N as f64 * (1.0 - a * a))).sqrt();
+            assert!((var - s2).abs() < Z * se_var, "var {var} vs {s2} +- {}", Z * se_var);
+            // Lag-1 autocorrelation: a, standard error sqrt((1 - a^2) / n).
+            let rho = autocovariance(&x, 1) / var;
+            let se_rho = ((1.0 - a * a) / N as f64).sqrt();
+            assert!((rho - a).abs() < Z * se_rho, "rho {rho} vs {a} +- {}", Z * se_rho);
+            // Lag 10: a^10 (the exponential decay of the first-order spectrum's
+            // transform); Bartlett's bound for an AR(1) at lag k.
+            let rho10 = autocovariance(&x, 10) / var;
+            let a10 = a.powi(10);
+            let se10 =
+                (((1.0 + a * a) * (1.0 - a.powi(20)) / (1.0 - a * a) - 20.0 * a.powi(20)) / N as f64).sqrt();
+            assert!((rho10 - a10).abs() < Z * se10, "rho10 {rho10} vs {a10} +- {}", Z * se10);
+        }
+        // The channels are independent: their cross-correlation is zero.
+        let (p, y) = (samples(&cfg, N, 0), samples(&cfg, N, 1));
+        let cross = p.iter().zip(&y).map(|(a, b)| a * b).sum::<f64>() / N as f64;
+        let se = cfg.amplitude[0] * cfg.amplitude[1] * ((1.0 + a * a) / (N as f64 * (1.0 - a * a))).sqrt();
+        assert!(cross.abs() < Z * se, "cross {cross} +- {}", Z * se);
+    }
+
+    #[test]
+    fn spectrum_matches_the_first_order_closed_form() {
+        // Periodogram of the held samples averaged over segments against the
+        // AR(1) spectrum S(f) = sigma^2 (1 - a^2) Δ / |1 - a e^{-i 2 pi f Δ}|^2,
+        // the first-order (Lorentzian) one 2 sigma^2 f_c / (pi (f_c^2 + f^2))
+        // at f << 1/Δ. Averaging M segments leaves a relative standard error
+        // of 1/sqrt(M) in each band (a chi^2 with 2M degrees of freedom).
+        let cfg = gusts(11);
+        let (a, d, s2) = (cfg.lag_one(), cfg.sample_dt, cfg.amplitude[0].powi(2));
+        let len = 1024; // 10.24 s per segment, frequency resolution ~0.1 Hz
+        // 4000 segments: a band's relative standard error is 1.6 %, and the
+        // periodogram's leakage bias ~1 / (len (1 - a)) = 1.6 % is inside Z of it.
+        let segments = 4000;
+        let x = samples(&cfg, len * segments, 0);
+        for f in [0.2, 1.0, 3.0] {
+            let bin = (f * len as f64 * d).round() as usize;
+            let fb = bin as f64 / (len as f64 * d);
+            let phase: Vec<(f64, f64)> =
+                (0..len).map(|i| (-std::f64::consts::TAU * (bin * i) as f64 / len as f64).sin_cos()).collect();
+            let mut power = 0.0;
+            for seg in x.chunks(len) {
+                let (mut re, mut im) = (0.0, 0.0);
+                for (v, (s, c)) in seg.iter().zip(&phase) {
+                    re += v * c;
+                    im += v * s;
+                }
+                // One-sided density: 2 |X|^2 Δ / len.
+                power += 2.0 * (re * re + im * im) * d / len as f64;
+            }
+            power /= segments as f64;
+            let w = std::f64::consts::TAU * fb * d;
+            let ar1 = 2.0 * s2 * (1.0 - a * a) * d / (1.0 - 2.0 * a * w.cos() + a * a);
+            let lorentz = 2.0 * s2 * cfg.bandwidth / (std::f64::consts::PI * (cfg.bandwidth.powi(2) + fb * fb));
+            let se = 1.0 / (segments as f64).sqrt();
+            assert!((power / ar1 - 1.0).abs() < Z * se, "f {fb}: {power} vs AR(1) {ar1}");
+            // The grid resolves the bandwidth: the exact AR(1) density is the
+            // first-order one to a few % up to 3 f_c (here Δ f_c = 0.01).
+            assert!((ar1 / lorentz - 1.0).abs() < 0.02, "f {fb}: AR(1) {ar1} vs first order {lorentz}");
+        }
+    }
+
+    #[test]
+    fn a_seed_gives_one_sequence_and_seeds_differ() {
+        let a = samples(&gusts(5), 1000, 1);
+        assert_eq!(a, samples(&gusts(5), 1000, 1));
+        let b = samples(&gusts(6), 1000, 1);
+        assert!(a.iter().zip(&b).all(|(x, y)| x != y));
+        // Not the sensor noise's stream of the same seed.
+        let mut sensor = NoiseSource::new(5);
+        let w = sensor.normal_pair()[1] * gusts(5).amplitude[1];
+        assert_ne!(a[0], w);
+    }
+
+    #[test]
+    fn no_wind_is_zero_and_mean_adds() {
+        let none = DisturbanceConfig::default();
+        assert!(!none.active());
+        let mut w = Wind::new(&none);
+        for _ in 0..10 {
+            assert_eq!(w.torque(), Vec2::zeros());
+            w.next();
+        }
+        let zero = DisturbanceConfig { amplitude: [0.0; 2], ..gusts(1) };
+        assert!(!zero.active());
+        let steady = DisturbanceConfig { amplitude: [0.0; 2], mean: [0.02, -0.01], ..gusts(1) };
+        let mut w = Wind::new(&steady);
+        w.next();
+        assert_eq!(w.torque(), Vec2::new(0.02, -0.01));
+    }
+
+    #[test]
+    fn rules_name_field_and_value() {
+        let bad = |cfg: DisturbanceConfig, field: &str| {
+            let e = cfg.validate().unwrap_err();
+            assert_eq!(e.field, field, "{}", e.message);
+        };
+        bad(DisturbanceConfig { amplitude: [-1.0, 0.0], ..gusts(0) }, "disturbance.amplitude[0]");
+        bad(DisturbanceConfig { mean: [0.0, f64::NAN], ..gusts(0) }, "disturbance.mean[1]");
+        bad(DisturbanceConfig { bandwidth: 0.0, ..gusts(0) }, "disturbance.bandwidth");
+        bad(DisturbanceConfig { sample_dt: -1.0, ..gusts(0) }, "disturbance.sample_dt");
+        bad(DisturbanceConfig { sample_dt: 0.2, ..gusts(0) }, "disturbance.sample_dt");
+        let e = gusts(0).validate_grid(3e-3).unwrap_err();
+        assert!(e.message.contains("whole multiple"), "{}", e.message);
+        assert_eq!(gusts(0).validate_grid(1e-4), Ok(100));
+    }
+
+    #[test]
+    fn hold_crosses_the_grid_at_its_points() {
+        // Holding across grid points in one call equals two calls that meet
+        // at one (binary fractions: the spans are exact).
+        let plant = PlantParams::aero2();
+        let d = 1.0 / 64.0;
+        let cfg = DisturbanceConfig { sample_dt: d, ..gusts(2) };
+        let o = Vec2::new(3.0, -1.0);
+        let x0 = Vec4::new(0.1, 0.0, 0.0, 0.2);
+        let (mut x1, mut x2) = (x0, x0);
+        let mut rk = Rk4::new(&x0);
+        let (mut w1, mut w2) = (Wind::new(&cfg), Wind::new(&cfg));
+        let dt = 1.0 / 1024.0;
+        w1.hold(&plant, &mut x1, &mut rk, &o, 0.0, 2.5 * d, dt);
+        w2.hold(&plant, &mut x2, &mut rk, &o, 0.0, d, dt);
+        w2.hold(&plant, &mut x2, &mut rk, &o, d, 1.5 * d, dt);
+        assert_eq!(w1.interval(), 2);
+        assert_eq!(w2.interval(), 2);
+        assert_eq!(x1, x2);
+        // Without wind, one span in equal sub-steps, as before the wind.
+        let mut calm = Wind::new(&DisturbanceConfig::default());
+        let mut x3 = x0;
+        calm.hold(&plant, &mut x3, &mut rk, &o, 0.0, 2.5 * d, dt);
+        let mut x4 = x0;
+        for _ in 0..40 {
+            rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.derivative(y, &o), 0.0, &mut x4, dt, false);
+        }
+        assert_eq!(x3, x4);
+        assert_ne!(x1, x3);
+    }
+}
