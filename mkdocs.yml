@@ -20,6 +20,7 @@ nav:
   - Errata and open choices: errata.md
   - RBF networks: networks.md
   - Measured signals: measured-signals.md
+  - The wind (Section V): wind.md
   - heli reproduce: reproduce.md
   - Sweeps: sweeps.md
   - The real-time loop: realtime.md

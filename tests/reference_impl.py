@@ -848,6 +848,11 @@ def simulate_reference(cfg: dict) -> dict:
                          "run it with simulation.corner_events = false")
     if sim.get("integrator", "rk4") != "rk4":
         raise ValueError("the reference implements simulation.integrator = \"rk4\" only")
+    wind = cfg.get("disturbance", {})
+    if wind.get("kind", "none") != "none" and any(
+            v != 0.0 for v in [*_vec(wind["amplitude"]), *_vec(wind["mean"])]):
+        raise NotImplementedError("the reference has no wind (docs/wind.md): run it with "
+                                  "disturbance.kind = \"none\"")
     if n_steps > int(sim["max_steps"]):
         raise ValueError(f"t_end / dt = {n_steps} steps > simulation.max_steps")
     n_rec = int(round(t_end / record_dt)) + 1
@@ -945,6 +950,8 @@ _DEFAULTS = {
                   "lam_min": 0.2, "lam_max": 1.0, "rate_limit": 5.0,
                   "antiwindup_tau": 0.01},
     "sensor": {"noise": [0.0, 0.0], "resolution": [0.0, 0.0], "seed": 0},
+    "disturbance": {"kind": "none", "amplitude": [0.01, 0.01], "bandwidth": 1.0,
+                    "mean": [0.0, 0.0], "seed": 0, "sample_dt": 0.01},
     "reference": {"amplitude": [0.28, 0.33], "omega": [1.0, 1.0],
                   "phase": [0.0, 0.0], "offset": [0.0, 0.0]},
     "simulation": {"t_end": 30.0, "dt": 1e-4, "mode": "continuous",

@@ -30,7 +30,8 @@ from .suggestions import did_you_mean
 
 __all__ = [
     "PlantParams", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "Controller", "Estimator", "Sensor", "Reference", "Envelope", "Simulation",
+    "Observer", "Controller", "Estimator", "Sensor", "Disturbance", "Reference", "Envelope",
+    "Simulation",
     "Scenario",
     "load_scenario",
 ]
@@ -347,6 +348,22 @@ class Sensor(_Section):
 
 
 @dataclass(frozen=True)
+class Disturbance(_Section):
+    """The wind (docs/wind.md): a torque added to (1) (pitch) and (2) (yaw).
+    ``"gusts"``: ``mean`` plus first-order filtered noise of standard
+    deviation ``amplitude`` (N m) and corner frequency ``bandwidth`` (Hz),
+    held over each ``sample_dt`` (s; a whole multiple of the simulator's
+    step). None by default."""
+
+    kind: Literal["none", "gusts"] = "none"
+    amplitude: _PerChannel = (0.01, 0.01)
+    bandwidth: float = 1.0
+    mean: _PerChannel = (0.0, 0.0)
+    seed: int = 0
+    sample_dt: float = 0.01
+
+
+@dataclass(frozen=True)
 class Reference(_Section):
     """Desired trajectory x_d = offset + amplitude sin(omega t + phase)."""
 
@@ -413,6 +430,7 @@ class Scenario(_Section):
     controller: Controller = field(default_factory=Controller)
     estimator: Estimator = field(default_factory=Estimator)
     sensor: Sensor = field(default_factory=Sensor)
+    disturbance: Disturbance = field(default_factory=Disturbance)
     reference: Reference = field(default_factory=Reference)
     simulation: Simulation = field(default_factory=Simulation)
 

@@ -1,14 +1,15 @@
 """The paper's cases as scenarios: a Section IV base, a Section V base derived
 from it, and small per-case overrides. Built on demand by :func:`preset`.
 Every case also exists in measured-signal form, ``<name>_measured``
-(:func:`heli.measured`)."""
+(:func:`heli.measured`); the Section V controller cases also with the fan's
+wind, ``exp_*_wind`` (docs/wind.md)."""
 
 from __future__ import annotations
 
 from functools import cache
 from typing import Any
 
-from .config import PlantParams, Scenario
+from .config import Disturbance, PlantParams, Scenario
 from .errors import ConfigError
 from .measured_form import measured
 
@@ -57,12 +58,19 @@ _SECTION_V: dict[str, Any] = {
           lambda4=10.0, sigma4=0.6, epsilon=0.25, lambda5=10.0, sigma5=0.6),
 }
 
+# Section V with the fan: the gusts of docs/wind.md at their defaults, the same
+# realisation (seed) for every controller; applied on Section V.
+_WIND: dict[str, Any] = {"disturbance.kind": "gusts"}
+
 _NOTE = {
     "IV": "Section IV simulation parameters.",
     "V": ("Section V experiment, simulated: plant = Quanser's identified Aero 2 "
           "(PlantParams.aero2), model = the Section IV set the paper says it "
           "used, 55 diagonal RBF nodes, 24 V saturation, lambda = 0.7; the "
           "fan's wind disturbance is not modelled."),
+    "V+wind": ("Section V experiment, simulated, as the exp_* preset without _wind, with "
+               f"the fan's wind: gusts of {Disturbance().amplitude[0]:g} N m RMS per channel, "
+               f"{Disturbance().bandwidth:g} Hz bandwidth, seed {Disturbance().seed} (docs/wind.md)."),
 }
 _CASE_A = "Case A, observer accuracy; Case B controller gains (the paper gives none for Case A)."
 _ERRATUM_45 = " The paper's 'Cases 1 and 2' in Section V read 'Cases 4 and 5'."
@@ -113,13 +121,19 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
                               "fault compensation (h_hat held at 1).",
                               {"controller.kind": "no_fault_compensation"}),
 }
+#: The Section V controller cases with the fan's wind: ``exp_*_wind``.
+_PRESETS.update({f"{name}_wind": ("V+wind", description, overrides)
+                 for name, (_, description, overrides) in list(_PRESETS.items())
+                 if name.startswith("exp_")})
 
 
 @cache
 def _base(section: str) -> Scenario:
-    """The validated Section IV or Section V base scenario."""
+    """The validated Section IV or Section V base scenario (with the wind: "V+wind")."""
     if section == "IV":
         return Scenario().with_(_SECTION_IV)
+    if section == "V+wind":
+        return _base("V").with_(_WIND)
     return _base("IV").with_(_SECTION_V)
 
 

@@ -275,6 +275,7 @@ def plan(quick: bool = False) -> Plan:
     """Every run of ``heli reproduce`` (``--quick``: fewer variants, 3 s, a
     coarser design space)."""
     from .design import design_variants
+    from .wind import wind_sets
 
     out = Plan(quick=quick)
     keys: dict[str, str] = {}
@@ -294,4 +295,5 @@ def plan(quick: bool = False) -> Plan:
             out.add(HALF_STEP.name, dt_label(case, dt), base.with_({"simulation.dt": dt}), keys)
     for variant in design_variants(quick):  # the design space (design.py), a set per point
         _add_set(out, keys, variant, quick)
+    wind_sets(out, keys, quick)  # Section V's wind (wind.py)
     return out

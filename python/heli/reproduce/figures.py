@@ -44,6 +44,8 @@ _BUCKETS = 900
 _SIM_IV = "Simulation, Section IV settings."
 _SIM_V = ("SIMULATION of the Section V experiment settings (plant: Quanser's identified Aero 2; "
           "no wind): NOT hardware data.")
+_SIM_V_WIND = ("SIMULATION of the Section V experiment settings with the fan's gusts of docs/wind.md "
+               "(plant: Quanser's identified Aero 2): NOT hardware data.")
 
 
 @dataclass(frozen=True)
@@ -93,6 +95,9 @@ FIGURES: dict[str, FigureSpec] = {f.name: f for f in (
     FigureSpec("fig13_exp_c_sim", "Fig. 13", "Experiment C settings: with / without fault "
                "compensation", "section_v", ("exp_c_proposed", "exp_c_no_compensation"),
                "tracking_c", _SIM_V),
+    FigureSpec("fig12_exp_b_wind_sim", "Fig. 12", "Experiment B settings under the fan's wind: "
+               "proposed vs comparison", "section_v_wind", ("exp_b_proposed_wind", "exp_b_comparison_wind"),
+               "tracking_b", _SIM_V_WIND),
     FigureSpec("hw_case_b_proposed", "Fig. 6", "Case B, proposed controller: hardware-faithful "
                "variants", "main", ("case_b_proposed",), "variants",
                sets=("main", "sat24", "sampled_1000", "sampled_500")),

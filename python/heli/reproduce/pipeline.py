@@ -23,6 +23,7 @@ from .figures import FIGURES, FigureSpec, draw
 from .measures import Measures, measure
 from .runfile import RunFile, load_runfile, write_runfile
 from .runner import progress, run_all
+from .wind import draw_wind_figure, judge_wind
 
 __all__ = ["Store", "Outcome", "reproduce", "regenerate_figure", "figure_inputs", "FILES"]
 
@@ -64,6 +65,7 @@ class Outcome:
     design: dict[str, dict[str, Finding]] = field(default_factory=dict)  # point -> claim -> finding
     design_space: dict[str, ClaimSpace] = field(default_factory=dict)    # claim -> over the points
     design_variants: list[Variant] = field(default_factory=list)
+    wind: dict[str, Finding] = field(default_factory=dict)  # the wind claim (wind.py)
     wall_s: float = 0.0
     cpu_s: float = 0.0
     phases: dict[str, float] = field(default_factory=dict)
@@ -157,6 +159,8 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
                       summarise(design, variants) if variants else {}, variants, phases=phases)
     if variants:
         outcome.figures += draw_design_figure(outcome, out)
+    outcome.wind = judge_wind(store)
+    outcome.figures += draw_wind_figure(outcome, out)
     write_networks(out / "networks.md", outcome)
     outcome.wall_s = time.perf_counter() - start
     outcome.cpu_s = time.process_time() - cpu0

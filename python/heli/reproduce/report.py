@@ -18,6 +18,7 @@ from .inert import claim_flags
 from .signals import signals_section
 from .tables import markdown_table
 from .rules import ACCURATE_FRACTION, THRESHOLDS
+from .wind import FIGURE as WIND_FIGURE, wind_rows, wind_section
 
 if TYPE_CHECKING:
     from .pipeline import Outcome
@@ -199,8 +200,9 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "r1 = 0.15, r2 = 1e-4). These are not the paper's hardware data.", "",
         *markdown_table(("claim", "verdict", "measured", "inert networks (share < 1 %)"),
                 [(f.text, f.verdict, f.summary, _inert(o, "section_v", claim_id, SECTION_V_MAP))
-                 for claim_id, f in o.findings_v.items()]), "",
+                 for claim_id, f in o.findings_v.items()] + wind_rows(o)), "",
         *_claim_sections(o, o.findings_v, False),
+        "## Wind disturbance (Section V), SIMULATED", "", *wind_section(o), "",
         "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",
         "## Design space of the unstated options", "", *design_section(o), "",
         "## Convergence: the order check", "", *convergence_section(o), "",
@@ -222,6 +224,8 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         "`section_v`",
         f"- `{DESIGN_FIGURE}.png`, `{DESIGN_FIGURE}.svg`: the design space, proposed / comparison "
         "tracking RMS after Tf over the controller network's range x width",
+        f"- `{WIND_FIGURE}.png`, `{WIND_FIGURE}.svg`: the wind amplitude sweep, tracking RMS after "
+        "the fault transient per controller (docs/wind.md)",
         "- `run.toml`: every run's scenario, the package version, the runs of each figure",
         "- `REPORT.md`: this file", "",
     ]
