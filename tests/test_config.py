@@ -16,6 +16,8 @@ NAMES = [
     "case_4_1", "case_4_2", "case_4_3", "case_5_1", "case_5_2", "case_5_3",
     "case_6_1", "case_6_2", "exp_b_proposed", "exp_b_comparison",
     "exp_c_proposed", "exp_c_no_compensation",
+    "exp_b_proposed_wind", "exp_b_comparison_wind", "exp_c_proposed_wind",
+    "exp_c_no_compensation_wind",
 ]
 
 # The string options and their allowed values, as docs/scenario.md lists them.
@@ -34,6 +36,7 @@ ENUMS = {
     "rbf.observer.layout": ["grid", "diagonal", "explicit"],
     "rbf.controller.layout": ["grid", "diagonal", "explicit"],
     "simulation.mode": ["continuous", "sampled"],
+    "disturbance.kind": ["none", "gusts"],
 }
 
 
@@ -97,7 +100,7 @@ def test_defaults_and_to_dict_keys():
     d = s.to_dict()
     assert list(d) == ["name", "description", "plant", "model", "dead_zone", "model_dead_zone",
                        "saturation", "fault", "rbf", "observer", "controller", "estimator",
-                       "sensor", "reference", "simulation"]
+                       "sensor", "disturbance", "reference", "simulation"]
     assert d["rbf"]["observer"]["centres"] == [] and d["fault"]["lam"] == [0.6, 0.6]
     assert d["simulation"]["dt"] == 1e-4 and d["controller"]["alpha1_iterations"] == 3
     json.dumps(d)

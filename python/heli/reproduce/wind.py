@@ -88,10 +88,9 @@ def _windows(e: Entry) -> tuple[list[float] | None, list[float] | None]:
     return e.metrics.get("tracking_rms_pre"), e.measures.tracking_rms_settled
 
 
-def leaves_band(o: Outcome | Store, case: str) -> str:
+def leaves_band(store: Store, case: str) -> str:
     """Where ``case``'s tracking RMS after the transient leaves the accurate
     band on a channel (or the run diverges): the smallest swept amplitude."""
-    store = getattr(o, "store", o)
     points = [a for a in SWEEP_AMPLITUDES if (SWEEP_SET, sweep_label(case, a)) in store.plan.index]
     for a in points:
         e = store.entry(SWEEP_SET, sweep_label(case, a))
@@ -118,9 +117,9 @@ def _judge(get: Lookup, store: Store) -> Finding:
         e = store.entry(WIND_MEASURED_SET, PROPOSED)
         pre, settled = _windows(e)
         ok = _in_band(pre, e.amplitude) + _in_band(settled, e.amplitude)
-        calm = ("section_v_measured", PROPOSED.removesuffix("_wind"))
-        calm_cell = (num(store.entry(*calm), pair(_windows(store.entry(*calm))[1]))
-                     if calm in store.plan.index else "not run")
+        twin = ("section_v_measured", PROPOSED.removesuffix("_wind"))
+        calm_cell = (num(store.entry(*twin), pair(_windows(store.entry(*twin))[1]))
+                     if twin in store.plan.index else "not run")
         rows.append((case_label(PROPOSED), "measured", num(e, pair(pre)), num(e, pair(settled)),
                      "yes" if all(ok) else "no", calm_cell, "not swept"))
     p = get(PROPOSED)
@@ -219,7 +218,7 @@ def wind_section(o: Outcome) -> list[str]:
         "transient (Tf + 1 s to the end), pitch / yaw, in % of the reference amplitude; 'accurate' "
         f"is below {100 * ACCURATE_FRACTION:g} %.", "", *_sweep_table(o), "",
         "Where each controller leaves the accurate band: "
-        + "; ".join(f"{case_label(c)}: {leaves_band(o, c)}" for c in SWEEP_CASES) + ".", "",
+        + "; ".join(f"{case_label(c)}: {leaves_band(o.store, c)}" for c in SWEEP_CASES) + ".", "",
         f"Figure: `{FIGURE}.png` / `{FIGURE}.svg`.", "",
     ]
     return lines
@@ -239,8 +238,9 @@ def draw_wind_figure(o: Outcome, out_dir: str | os.PathLike) -> list[Path]:
         amps = [a for a in SWEEP_AMPLITUDES if (SWEEP_SET, sweep_label(case, a)) in p.index]
         entries = [o.store.entry(SWEEP_SET, sweep_label(case, a)) for a in amps]
         for j, ax in enumerate(axes):
-            ys = [float("nan") if _windows(e)[1] is None else 100 * _windows(e)[1][j] / e.amplitude[j]
-                  for e in entries]
+            settled = [_windows(e)[1] for e in entries]
+            ys = [float("nan") if v is None else 100 * v[j] / e.amplitude[j]
+                  for v, e in zip(settled, entries)]
             ax.plot(amps, ys, marker="o", color=f"C{k}", label=case_label(case))
             for a, y, e in zip(amps, ys, entries):
                 if e.diverged:
