@@ -20,6 +20,7 @@ use crate::error::ConfigError;
 use crate::ode::Rk4;
 use crate::plant::PlantParams;
 use crate::signals::NoiseSource;
+use crate::timing::whole_ratio;
 use crate::validate::{each, finite, non_negative, positive, Check};
 use crate::{Vec2, Vec4};
 
@@ -113,20 +114,17 @@ impl DisturbanceConfig {
     /// The rule between the grid and the run's step `step` (s): the grid
     /// points must be step boundaries. Returns the steps per grid interval.
     pub fn validate_grid(&self, step: f64) -> Result<u64, ConfigError> {
-        let r = self.sample_dt / step;
-        let n = r.round();
-        if (r - n).abs() <= 1e-9 * r.max(1.0) && n >= 1.0 {
-            return Ok(n as u64);
-        }
-        Err(ConfigError::new(
-            "disturbance.sample_dt",
-            self.sample_dt,
-            &format!(
-                "must be a whole multiple of the simulator's step {step} s (simulation.dt with rk4, \
+        whole_ratio(self.sample_dt, step).ok_or_else(|| {
+            ConfigError::new(
+                "disturbance.sample_dt",
+                self.sample_dt,
+                &format!(
+                    "must be a whole multiple of the simulator's step {step} s (simulation.dt with rk4, \
                  simulation.record_dt with dp5, 1 / sample_rate when sampled): the torque's jumps \
                  must fall on step boundaries"
-            ),
-        ))
+                ),
+            )
+        })
     }
 
     /// The lag-one coefficient `a = exp(-2 pi f_c Δ)` of the discretised gust.
@@ -242,7 +240,13 @@ impl Wind {
                 let h = span / n as f64;
                 let tau = self.torque();
                 for _ in 0..n {
-                    rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.disturbed_derivative(y, o, &tau), 0.0, x, h, false);
+                    rk.step(
+                        |_, y: &Vec4, dy: &mut Vec4| *dy = plant.disturbed_derivative(y, o, &tau),
+                        0.0,
+                        x,
+                        h,
+                        false,
+                    );
                 }
             }
             if !reaches {
@@ -310,8 +314,7 @@ mod tests {
             // transform); Bartlett's bound for an AR(1) at lag k.
             let rho10 = autocovariance(&x, 10) / var;
             let a10 = a.powi(10);
-            let se10 =
-                (((1.0 + a * a) * (1.0 - a.powi(20)) / (1.0 - a * a) - 20.0 * a.powi(20)) / N as f64).sqrt();
+            let se10 = (((1.0 + a * a) * (1.0 - a.powi(20)) / (1.0 - a * a) - 20.0 * a.powi(20)) / N as f64).sqrt();
             assert!((rho10 - a10).abs() < Z * se10, "rho10 {rho10} vs {a10} +- {}", Z * se10);
         }
         // The channels are independent: their cross-correlation is zero.
@@ -331,8 +334,8 @@ mod tests {
         let cfg = gusts(11);
         let (a, d, s2) = (cfg.lag_one(), cfg.sample_dt, cfg.amplitude[0].powi(2));
         let len = 1024; // 10.24 s per segment, frequency resolution ~0.1 Hz
-        // 4000 segments: a band's relative standard error is 1.6 %, and the
-        // periodogram's leakage bias ~1 / (len (1 - a)) = 1.6 % is inside Z of it.
+                        // 4000 segments: a band's relative standard error is 1.6 %, and the
+                        // periodogram's leakage bias ~1 / (len (1 - a)) = 1.6 % is inside Z of it.
         let segments = 4000;
         let x = samples(&cfg, len * segments, 0);
         for f in [0.2, 1.0, 3.0] {

@@ -320,13 +320,7 @@ impl<const N: usize> Simulator<N> {
             Engine::Sampled { x, rk, substeps, .. } => {
                 // Zero-order hold on u over the period; the plant is autonomous given u.
                 for _ in 0..*substeps {
-                    rk.step(
-                        |_, y: &Vec4, dy: &mut Vec4| *dy = world.plant_rate(y, &s.u_applied),
-                        0.0,
-                        x,
-                        h,
-                        false,
-                    );
+                    rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = world.plant_rate(y, &s.u_applied), 0.0, x, h, false);
                 }
             }
         }

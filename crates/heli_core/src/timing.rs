@@ -102,7 +102,7 @@ impl Default for SimulationConfig {
 }
 
 /// `a / b` is an integer (to a relative 1e-9), returned rounded.
-fn whole_ratio(a: f64, b: f64) -> Option<u64> {
+pub(crate) fn whole_ratio(a: f64, b: f64) -> Option<u64> {
     let r = a / b;
     let n = r.round();
     ((r - n).abs() <= 1e-9 * r.max(1.0) && n >= 1.0).then_some(n as u64)

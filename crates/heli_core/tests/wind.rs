@@ -13,8 +13,7 @@ use heli_core::{Record, Simulator, Vec2, Vec4};
 /// A short Section V-like run (55 diagonal nodes, Aero 2 plant, 24 V) across
 /// the fault, in the given mode.
 fn scenario(mode: Mode, integrator: Integrator) -> Scenario {
-    let mut sc = Scenario::default();
-    sc.plant = PlantParams::aero2();
+    let mut sc = Scenario { plant: PlantParams::aero2(), ..Scenario::default() };
     sc.rbf.nodes = 55;
     sc.rbf.observer.layout = Layout::Diagonal;
     sc.rbf.controller.layout = Layout::Diagonal;
