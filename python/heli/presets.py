@@ -66,8 +66,8 @@ _NOTE = {
     "IV": "Section IV simulation parameters.",
     "V": ("Section V experiment, simulated: plant = Quanser's identified Aero 2 "
           "(PlantParams.aero2), model = the Section IV set the paper says it "
-          "used, 55 diagonal RBF nodes, 24 V saturation, lambda = 0.7; the "
-          "fan's wind disturbance is not modelled."),
+          "used, 55 diagonal RBF nodes, 24 V saturation, lambda = 0.7; no "
+          "wind (the fan's wind: the presets exp_*_wind, docs/wind.md)."),
     "V+wind": ("Section V experiment, simulated, as the exp_* preset without _wind, with "
                f"the fan's wind: gusts of {Disturbance().amplitude[0]:g} N m RMS per channel, "
                f"{Disturbance().bandwidth:g} Hz bandwidth, seed {Disturbance().seed} (docs/wind.md)."),

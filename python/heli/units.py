@@ -107,6 +107,8 @@ _PARAMETER_UNITS: dict[str, str] = {
     "controller.filter_tau": "s",
     "estimator.omega_f": "rad/s", "estimator.rate_limit": "1/s", "estimator.antiwindup_tau": "s",
     "sensor.noise": "rad", "sensor.resolution": "rad",
+    "disturbance.amplitude": "N m", "disturbance.bandwidth": "Hz", "disturbance.mean": "N m",
+    "disturbance.sample_dt": "s",
     "reference.amplitude": "rad", "reference.omega": "rad/s", "reference.phase": "rad",
     "reference.offset": "rad",
     "simulation.t_end": "s", "simulation.dt": "s", "simulation.sample_rate": "Hz",
