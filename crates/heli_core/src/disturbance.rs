@@ -215,7 +215,8 @@ impl Wind {
     /// equal RK4 sub-steps of at most `dt` within each piece between the
     /// wind's grid points (the torque held on each, the grid crossed at its
     /// points): what a plant advanced over arbitrary spans needs (the virtual
-    /// Aero 2). Without a wind, the sub-steps are those of the span whole.
+    /// Aero 2). Without a wind, the span is stepped whole, as it was before
+    /// the wind existed (the same sub-steps, bit for bit).
     #[allow(clippy::too_many_arguments)]
     pub fn hold(
         &mut self,
@@ -227,27 +228,19 @@ impl Wind {
         duration: f64,
         dt: f64,
     ) {
+        if !self.active {
+            substeps(plant, x, rk, o, &Vec2::zeros(), duration, dt);
+            return;
+        }
         let t1 = t0 + duration;
         let mut t = t0;
         loop {
             // A grid point within rounding of the span's end is reached.
             let change = self.next_change();
-            let reaches = self.active && change <= t1 + 1e-9 * self.sample_dt;
+            let reaches = change <= t1 + 1e-9 * self.sample_dt;
             let end = if reaches { change.max(t) } else { t1 };
-            let span = end - t;
-            if span > 0.0 {
-                let n = (span / dt).ceil().max(1.0) as usize;
-                let h = span / n as f64;
-                let tau = self.torque();
-                for _ in 0..n {
-                    rk.step(
-                        |_, y: &Vec4, dy: &mut Vec4| *dy = plant.disturbed_derivative(y, o, &tau),
-                        0.0,
-                        x,
-                        h,
-                        false,
-                    );
-                }
+            if end > t {
+                substeps(plant, x, rk, o, &self.torque(), end - t, dt);
             }
             if !reaches {
                 return;
@@ -258,6 +251,16 @@ impl Wind {
                 return;
             }
         }
+    }
+}
+
+/// `span` s of the plant under `o` and the torque `tau`, in equal RK4
+/// sub-steps of at most `dt`.
+fn substeps(plant: &PlantParams, x: &mut Vec4, rk: &mut Rk4<Vec4>, o: &Vec2, tau: &Vec2, span: f64, dt: f64) {
+    let n = (span / dt).ceil().max(1.0) as usize;
+    let h = span / n as f64;
+    for _ in 0..n {
+        rk.step(|_, y: &Vec4, dy: &mut Vec4| *dy = plant.disturbed_derivative(y, o, tau), 0.0, x, h, false);
     }
 }
 

@@ -4,6 +4,8 @@ between calls, behind the same interface as the real machine.
 What it models:
 - the amplifier's +-24 V limit and the scenario's dead zone (8), in that
   order, as the core's actuator does (``PlantSim``: saturation, then O(u));
+- the scenario's wind (``[disturbance]``, docs/wind.md), from the core: the
+  gusts on their own grid, restarted from their seed at each ``open``;
 - encoder quantisation, 2880 (pitch) and 4096 (yaw) counts/rev, the count
   being the nearest to the (noisy) true angle;
 - rates: by default (``rates="model"``) the plant's true rates plus noise,
