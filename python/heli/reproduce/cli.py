@@ -55,6 +55,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     conv = "pass" if not low else f"FAIL: {low} of {len(judged)} below {MIN_ORDER:g} (see REPORT.md)"
     print(f"order check (dt x 2, x 1, x 1/2): {conv}")
     print(summary_line(outcome))
+    for f in outcome.wind.values():  # Section V's wind (wind.py)
+        print(f"wind (Section V): {f.verdict}: {f.summary}")
     wall = time.perf_counter() - start
     target = "within" if wall <= TARGET_S else "OVER"
     print(f"wall time {wall:.1f} s (CPU {outcome.cpu_s:.1f} s), {target} the {TARGET_S:g} s target")
