@@ -99,29 +99,36 @@ def leaves_band(store: Store, case: str) -> str:
     return f"beyond {points[-1]:g} N m (in the band at every point)" if points else "not run"
 
 
+def _calm(store: Store, key: tuple[str, str]) -> str:
+    """The tracking RMS after the transient of a run without wind, if planned."""
+    if key not in store.plan.index:
+        return "not run"
+    e = store.entry(*key)
+    return num(e, pair(_windows(e)[1]))
+
+
+def _row(e: Entry, signals: str, calm: str, sweep: str) -> tuple[tuple[str, ...], list[bool]]:
+    """A controller's row of the claim's table, and its four in-band tests."""
+    pre, settled = _windows(e)
+    ok = _in_band(pre, e.amplitude) + _in_band(settled, e.amplitude)
+    return (case_label(e.case), signals, num(e, pair(pre)), num(e, pair(settled)),
+            "yes" if all(ok) else "no", calm, sweep), ok
+
+
 def _judge(get: Lookup, store: Store) -> Finding:
     """The proposed controller under the default gusts: tracking RMS before Tf
     and after the transient within the accurate band, both channels."""
     rows, met = [], []
     for case in WIND_CASES:
-        e = get(case)
-        pre, settled = _windows(e)
-        ok = _in_band(pre, e.amplitude) + _in_band(settled, e.amplitude)
+        calm = case.removesuffix("_wind")
+        row, ok = _row(get(case), "oracle", _calm(store, ("section_v", calm)), leaves_band(store, calm))
+        rows.append(row)
         if case == PROPOSED:
             met = ok
-        calm = store.entry("section_v", case.removesuffix("_wind"))
-        rows.append((case_label(case), "oracle", num(e, pair(pre)), num(e, pair(settled)),
-                     "yes" if all(ok) else "no", num(calm, pair(_windows(calm)[1])),
-                     leaves_band(store, case.removesuffix("_wind"))))
     if (WIND_MEASURED_SET, PROPOSED) in store.plan.index:
-        e = store.entry(WIND_MEASURED_SET, PROPOSED)
-        pre, settled = _windows(e)
-        ok = _in_band(pre, e.amplitude) + _in_band(settled, e.amplitude)
         twin = ("section_v_measured", PROPOSED.removesuffix("_wind"))
-        calm_cell = (num(store.entry(*twin), pair(_windows(store.entry(*twin))[1]))
-                     if twin in store.plan.index else "not run")
-        rows.append((case_label(PROPOSED), "measured", num(e, pair(pre)), num(e, pair(settled)),
-                     "yes" if all(ok) else "no", calm_cell, "not swept"))
+        rows.append(_row(store.entry(WIND_MEASURED_SET, PROPOSED), "measured", _calm(store, twin),
+                         "not swept")[0])
     p = get(PROPOSED)
     pre, settled = _windows(p)
     summary = (f"proposed under {Disturbance().amplitude[0]:g} N m gusts: RMS before Tf "
