@@ -22,6 +22,9 @@ RK4 stage from that stage's state; the sensor noise n is drawn at t = 0 and
 after every RK4 step of dt and held over the step (all four stages, both
 parts of a step split at Tf). The fault time is an event of the step grid
 (:class:`FaultEvent`): each step, and each of its stages, is on one side of Tf.
+The wind of ``docs/wind.md`` (:class:`Wind`) is a torque held over each
+``disturbance.sample_dt``, a whole number of steps, added to the plant's
+accelerations divided by a12, a22.
 
 Readings taken where docs/model.md leaves room:
 
@@ -128,6 +131,32 @@ class SplitMix64:
         r = math.sqrt(-2.0 * math.log(u1))
         a = 2.0 * math.pi * u2
         return np.array([r * math.cos(a), r * math.sin(a)])
+
+
+#: XORed into disturbance.seed (docs/wind.md: a stream of its own).
+_WIND_STREAM = 0x57494E445F475553
+
+
+class Wind:
+    """The gusts of docs/wind.md: tau = mean + g_k on [k D, (k + 1) D), with
+    g_0 = sigma w_0 and g_{k+1} = a g_k + sqrt(1 - a^2) sigma w_{k+1},
+    a = exp(-2 pi f_c D), w a Box-Muller pair of SplitMix64(seed ^ stream)."""
+
+    def __init__(self, cfg: dict):
+        self.sigma, self.mean = _vec(cfg["amplitude"]), _vec(cfg["mean"])
+        self.active = cfg["kind"] == "gusts" and bool(np.any(self.sigma != 0) or np.any(self.mean != 0))
+        self.sample_dt = float(cfg["sample_dt"])
+        self.a = math.exp(-2.0 * math.pi * float(cfg["bandwidth"]) * self.sample_dt)
+        self.b = math.sqrt(1.0 - self.a * self.a)
+        self.gen = SplitMix64(int(cfg["seed"]) ^ _WIND_STREAM)
+        self.g = self.sigma * self.gen.normal_pair() if self.active else np.zeros(2)
+
+    def torque(self) -> np.ndarray:
+        return self.mean + self.g if self.active else np.zeros(2)
+
+    def next(self) -> None:
+        if self.active:
+            self.g = self.g * self.a + (self.gen.normal_pair() * self.b) * self.sigma
 
 
 def _round_half_away(v: float) -> float:
@@ -389,6 +418,8 @@ class ClosedLoop:
         self.cfg = cfg
         self.plant = PlantModel.from_dict(cfg["plant"])
         self.model = PlantModel.from_dict(cfg["model"])
+        #: The wind torque (N m) held over the current grid interval (docs/wind.md).
+        self.tau = np.zeros(2)
 
         dz, sat = cfg["dead_zone"], cfg["saturation"]
         self.act = Actuator(
@@ -726,6 +757,9 @@ class ClosedLoop:
         A_p, B_p = self.plant.drift_input(x)
         dy[0:2] = x2
         dy[2:4] = A_p + B_p @ self.act.applied(u) + self.plant.delta_a(x)
+        if np.any(self.tau != 0):  # the wind, divided by a12, a22 of (7)
+            p, c = self.plant, math.cos(x[0])
+            dy[2:4] += self.tau / np.array([p.Jp + p.m * p.l ** 2, p.Jy + p.m * p.l ** 2 * c * c])
         # observer (22)-(23)
         dy[4:6] = xh1_dot
         dy[6:8] = xh2_dot
@@ -848,16 +882,16 @@ def simulate_reference(cfg: dict) -> dict:
                          "run it with simulation.corner_events = false")
     if sim.get("integrator", "rk4") != "rk4":
         raise ValueError("the reference implements simulation.integrator = \"rk4\" only")
-    wind = cfg.get("disturbance", {})
-    if wind.get("kind", "none") != "none" and any(
-            v != 0.0 for v in [*_vec(wind["amplitude"]), *_vec(wind["mean"])]):
-        raise NotImplementedError("the reference has no wind (docs/wind.md): run it with "
-                                  "disturbance.kind = \"none\"")
+    wind = Wind(cfg["disturbance"])
+    every = int(round(wind.sample_dt / dt))
+    if wind.active and not (every >= 1 and math.isclose(every * dt, wind.sample_dt, rel_tol=1e-9)):
+        raise ValueError("disturbance.sample_dt must be a multiple of dt")
     if n_steps > int(sim["max_steps"]):
         raise ValueError(f"t_end / dt = {n_steps} steps > simulation.max_steps")
     n_rec = int(round(t_end / record_dt)) + 1
 
     loop = ClosedLoop(cfg)
+    loop.tau = wind.torque()
     fault = FaultEvent.on_grid(loop.Tf, dt)
     gen = loop.sensor.generator()
     noise = loop.sensor.draw(gen)  # drawn at t = 0
@@ -893,6 +927,9 @@ def simulate_reference(cfg: dict) -> dict:
             reuse = k1 if faulty == fault.sample_faulty(k) else None
             y = _rk4_step(loop, t, y, dt, noise, faulty, reuse)
         noise = loop.sensor.draw(gen)  # after every step, held over the next
+        if wind.active and (k + 1) % every == 0:  # a grid point: the next interval's torque
+            wind.next()
+            loop.tau = wind.torque()
     else:
         _, diverged = sample(n_steps, y, noise)
 

@@ -230,6 +230,10 @@ CASES = {
         **FAULT,
     },
     "libm_exp_fault": {"rbf.exp": "libm", **FAULT},
+    # the wind of docs/wind.md: gusts and a steady part, the grid 10 steps
+    "wind_gusts_fault": {"disturbance.kind": "gusts", "disturbance.amplitude": [0.02, 0.03],
+                         "disturbance.mean": [0.005, -0.004], "disturbance.seed": 5,
+                         "disturbance.sample_dt": 0.01, **FAULT},
     # the observer fed the raw command while the plant gets the clipped one
     # (yaw saturates throughout); the command passes simulation.command_limit
     # at 0.81 s (DIVERGENCE_CASES), so stop at 0.8 s
