@@ -419,7 +419,7 @@ class ClosedLoop:
         self.plant = PlantModel.from_dict(cfg["plant"])
         self.model = PlantModel.from_dict(cfg["model"])
         #: The wind torque (N m) held over the current grid interval (docs/wind.md).
-        self.tau = np.zeros(2)
+        self.wind_torque = np.zeros(2)
 
         dz, sat = cfg["dead_zone"], cfg["saturation"]
         self.act = Actuator(
@@ -757,9 +757,9 @@ class ClosedLoop:
         A_p, B_p = self.plant.drift_input(x)
         dy[0:2] = x2
         dy[2:4] = A_p + B_p @ self.act.applied(u) + self.plant.delta_a(x)
-        if np.any(self.tau != 0):  # the wind, divided by a12, a22 of (7)
+        if np.any(self.wind_torque != 0):  # the wind, divided by a12, a22 of (7)
             p, c = self.plant, math.cos(x[0])
-            dy[2:4] += self.tau / np.array([p.Jp + p.m * p.l ** 2, p.Jy + p.m * p.l ** 2 * c * c])
+            dy[2:4] += self.wind_torque / np.array([p.Jp + p.m * p.l ** 2, p.Jy + p.m * p.l ** 2 * c * c])
         # observer (22)-(23)
         dy[4:6] = xh1_dot
         dy[6:8] = xh2_dot
@@ -891,7 +891,7 @@ def simulate_reference(cfg: dict) -> dict:
     n_rec = int(round(t_end / record_dt)) + 1
 
     loop = ClosedLoop(cfg)
-    loop.tau = wind.torque()
+    loop.wind_torque = wind.torque()
     fault = FaultEvent.on_grid(loop.Tf, dt)
     gen = loop.sensor.generator()
     noise = loop.sensor.draw(gen)  # drawn at t = 0
@@ -929,7 +929,7 @@ def simulate_reference(cfg: dict) -> dict:
         noise = loop.sensor.draw(gen)  # after every step, held over the next
         if wind.active and (k + 1) % every == 0:  # a grid point: the next interval's torque
             wind.next()
-            loop.tau = wind.torque()
+            loop.wind_torque = wind.torque()
     else:
         _, diverged = sample(n_steps, y, noise)
 
