@@ -95,7 +95,7 @@ def leaves_band(store: Store, case: str) -> str:
     for a in points:
         e = store.entry(SWEEP_SET, sweep_label(case, a))
         if not all(_in_band(_windows(e)[1], e.amplitude)):
-            return "0 (outside already without wind)" if a == 0.0 else f"{a:g} N m"
+            return "at 0 (outside already without wind)" if a == 0.0 else f"at {a:g} N m"
     return f"beyond {points[-1]:g} N m (in the band at every point)" if points else "not run"
 
 
@@ -133,12 +133,12 @@ def _judge(get: Lookup, store: Store) -> Finding:
     pre, settled = _windows(p)
     summary = (f"proposed under {Disturbance().amplitude[0]:g} N m gusts: RMS before Tf "
                f"{num(p, pair(pre) + ' rad')}, after the transient {num(p, pair(settled) + ' rad')} "
-               f"({sum(met)} of 4 in the band); in the sweep it leaves the band at "
+               f"({sum(met)} of 4 in the band); in the sweep it leaves the band "
                f"{leaves_band(store, PROPOSED.removesuffix('_wind'))}")
     return Finding(tally(met), summary,
                    ("controller", "signals", "theta/psi RMS before Tf (rad)",
                     "after the transient (rad)", "accurate (both windows, both channels)",
-                    "after the transient without wind (rad)", "sweep: leaves the band at"), rows)
+                    "after the transient without wind (rad)", "sweep: leaves the band"), rows)
 
 
 def _not_by_audit(get: Lookup, m: object) -> Finding:
