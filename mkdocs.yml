@@ -21,6 +21,7 @@ nav:
   - RBF networks: networks.md
   - Measured signals: measured-signals.md
   - "Baselines: LQR and PID": baselines.md
+  - The wind (Section V): wind.md
   - heli reproduce: reproduce.md
   - Sweeps: sweeps.md
   - The real-time loop: realtime.md

@@ -20,6 +20,8 @@ NAMES = [
     "exp_c_no_compensation_twin",
     "case_b_lqr", "case_b_pid", "case_c_lqr", "case_c_pid", "exp_b_lqr", "exp_b_pid",
     "exp_c_lqr", "exp_c_pid",
+    "exp_b_proposed_wind", "exp_b_comparison_wind", "exp_c_proposed_wind",
+    "exp_c_no_compensation_wind", "exp_b_lqr_wind", "exp_b_pid_wind", "exp_c_lqr_wind", "exp_c_pid_wind",
 ]
 
 # The string options and their allowed values, as docs/scenario.md lists them.
@@ -41,6 +43,7 @@ ENUMS = {
     "rbf.controller.layout": ["grid", "diagonal", "explicit"],
     "simulation.mode": ["continuous", "sampled"],
     "plant.rotor.model": ["off", "lag", "motor"],
+    "disturbance.kind": ["none", "gusts"],
 }
 
 
@@ -104,7 +107,7 @@ def test_defaults_and_to_dict_keys():
     d = s.to_dict()
     assert list(d) == ["name", "description", "plant", "model", "dead_zone", "model_dead_zone",
                        "saturation", "fault", "rbf", "observer", "controller", "estimator",
-                       "baseline", "sensor", "reference", "simulation"]
+                       "baseline", "sensor", "disturbance", "reference", "simulation"]
     assert d["rbf"]["observer"]["centres"] == [] and d["fault"]["lam"] == [0.6, 0.6]
     assert d["simulation"]["dt"] == 1e-4 and d["controller"]["alpha1_iterations"] == 3
     json.dumps(d)

@@ -32,7 +32,8 @@ from .suggestions import did_you_mean
 
 __all__ = [
     "PlantParams", "Rotor", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "Controller", "Estimator", "Baseline", "Sensor", "Reference", "Envelope", "Simulation",
+    "Observer", "Controller", "Estimator", "Baseline", "Sensor", "Disturbance", "Reference", "Envelope",
+    "Simulation",
     "Scenario",
     "load_scenario",
 ]
@@ -418,6 +419,22 @@ class Sensor(_Section):
 
 
 @dataclass(frozen=True)
+class Disturbance(_Section):
+    """The wind (docs/wind.md): a torque added to (1) (pitch) and (2) (yaw).
+    ``"gusts"``: ``mean`` plus first-order filtered noise of standard
+    deviation ``amplitude`` (N m) and corner frequency ``bandwidth`` (Hz),
+    held over each ``sample_dt`` (s; a whole multiple of the simulator's
+    step). None by default."""
+
+    kind: Literal["none", "gusts"] = "none"
+    amplitude: _PerChannel = (0.01, 0.01)
+    bandwidth: float = 1.0
+    mean: _PerChannel = (0.0, 0.0)
+    seed: int = 0
+    sample_dt: float = 0.01
+
+
+@dataclass(frozen=True)
 class Reference(_Section):
     """Desired trajectory x_d = offset + amplitude sin(omega t + phase)."""
 
@@ -485,6 +502,7 @@ class Scenario(_Section):
     estimator: Estimator = field(default_factory=Estimator)
     baseline: Baseline = field(default_factory=Baseline)
     sensor: Sensor = field(default_factory=Sensor)
+    disturbance: Disturbance = field(default_factory=Disturbance)
     reference: Reference = field(default_factory=Reference)
     simulation: Simulation = field(default_factory=Simulation)
 

@@ -51,9 +51,10 @@ pub(crate) fn closed_loop_rhs<const N: usize>(
     let inputs = world.inputs(faulty, &s.x);
     let out = controller.evaluate(t, &s.c, &inputs, &mut ds.c);
     let u_applied = controller.plant_input(&out.u);
-    // The rotors between O(sat(u)) and (1)-(2) ([plant.rotor]; o itself when off).
+    // The rotors between O(sat(u)) and (1)-(2) ([plant.rotor]; o itself when off),
+    // and the held wind torque.
     let rotor = &world.plant.rotor;
-    ds.x = world.plant.derivative(&s.x, &rotor.output(&s.r, &u_applied));
+    ds.x = world.plant_rate(&s.x, &rotor.output(&s.r, &u_applied));
     ds.r = rotor.derivative(&s.r, &u_applied);
     (out, u_applied, inputs.y_f)
 }
@@ -110,6 +111,12 @@ impl<const N: usize> Continuous<N> {
         let e = Evaluation { t, faulty, diagnostics, out, u_applied, y_f };
         self.ready = Some(e);
         e
+    }
+
+    /// Drop the evaluation made for the next step (the plant's input changed:
+    /// a new wind interval).
+    pub(crate) fn forget_evaluation(&mut self) {
+        self.ready = None;
     }
 
     /// The peaks of |u| and |u_applied| at the step starts since the last call

@@ -8,7 +8,8 @@
 //! - [`config`]: the whole scenario, its JSON form and the cross-section rules
 //!   (it re-exports every section); [`validate`]: the rule helpers.
 //! - [`plant`] (1)-(7) and `[plant]`/`[model]`; [`actuator`] saturation and dead zone (8);
-//!   [`signals`] the fault (18), the sensor and the reference; [`rotor`] the rotors between
+//!   [`signals`] the fault (18), the sensor and the reference; [`disturbance`] the wind
+//!   torque added to (1)-(2) (`[disturbance]`); [`rotor`] the rotors between
 //!   the actuator and the plant (`[plant.rotor]`, `docs/twin.md`).
 //! - [`rbf`] (16) and `[rbf]`, [`fastexp`] its vectorised exponential, [`kernels`] the hot
 //!   loops per instruction set; [`observer`] (22)-(24),
@@ -27,6 +28,7 @@ pub mod config;
 pub mod continuous;
 pub mod control_law;
 pub mod controller;
+pub mod disturbance;
 pub mod dp5;
 pub mod envelope;
 pub mod error;

@@ -225,8 +225,17 @@ impl PlantState {
     /// input [`RotorConfig::output`], and the rotors'.
     #[inline]
     pub fn derivative(&self, plant: &crate::plant::PlantParams, o: &Vec2) -> Self {
+        self.disturbed_derivative(plant, o, &Vec2::zeros())
+    }
+
+    /// [`Self::derivative`] with the external torque `tau` (the wind,
+    /// `docs/wind.md`) added to (1)-(2).
+    pub fn disturbed_derivative(&self, plant: &crate::plant::PlantParams, o: &Vec2, tau: &Vec2) -> Self {
         let rotor = &plant.rotor;
-        Self { x: plant.derivative(&self.x, &rotor.output(&self.r, o)), r: rotor.derivative(&self.r, o) }
+        Self {
+            x: plant.disturbed_derivative(&self.x, &rotor.output(&self.r, o), tau),
+            r: rotor.derivative(&self.r, o),
+        }
     }
 }
 

@@ -277,6 +277,7 @@ def plan(quick: bool = False) -> Plan:
     from .baselines import baseline_variants
     from .design import design_variants
     from .twin import twin_sets
+    from .wind import wind_sets
 
     out = Plan(quick=quick)
     keys: dict[str, str] = {}
@@ -299,4 +300,5 @@ def plan(quick: bool = False) -> Plan:
     for variant in design_variants(quick):  # the design space (design.py), a set per point
         _add_set(out, keys, variant, quick)
     twin_sets(out, keys, quick)  # the twin (twin.py, docs/twin.md)
+    wind_sets(out, keys, quick)  # Section V's wind (wind.py)
     return out

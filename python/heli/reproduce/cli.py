@@ -59,6 +59,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     print("proposed vs LQR / PID after the fault: " + "; ".join(
         f"{name}: {f.verdict}" for name, f in baseline_findings(outcome).items()))
+    for f in outcome.wind.values():  # Section V's wind (wind.py)
+        print(f"wind (Section V): {f.verdict}: {f.summary}")
     wall = time.perf_counter() - start
     target = "within" if wall <= TARGET_S else "OVER"
     print(f"wall time {wall:.1f} s (CPU {outcome.cpu_s:.1f} s), {target} the {TARGET_S:g} s target")

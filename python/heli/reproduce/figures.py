@@ -45,6 +45,8 @@ _BUCKETS = 900
 _SIM_IV = "Simulation, Section IV settings."
 _SIM_V = ("SIMULATION of the Section V experiment settings (plant: Quanser's identified Aero 2; "
           "no wind): NOT hardware data.")
+_SIM_V_WIND = ("SIMULATION of the Section V experiment settings with the fan's gusts of docs/wind.md "
+               "(plant: Quanser's identified Aero 2): NOT hardware data.")
 
 
 @dataclass(frozen=True)
@@ -99,6 +101,9 @@ FIGURES: dict[str, FigureSpec] = {f.name: f for f in (
     FigureSpec("fig12_baselines_sim", "Fig. 12", "Experiment settings, sampled at 500 Hz: proposed "
                "vs the LQR and PID baselines", "baselines_v", ("exp_b_proposed", "exp_b_lqr", "exp_b_pid"),
                "tracking_b", _SIM_V),
+    FigureSpec("fig12_exp_b_wind_sim", "Fig. 12", "Experiment B settings under the fan's wind: "
+               "proposed vs comparison", "section_v_wind", ("exp_b_proposed_wind", "exp_b_comparison_wind"),
+               "tracking_b", _SIM_V_WIND),
     FigureSpec("hw_case_b_proposed", "Fig. 6", "Case B, proposed controller: hardware-faithful "
                "variants", "main", ("case_b_proposed",), "variants",
                sets=("main", "sat24", "sampled_1000", "sampled_500")),
