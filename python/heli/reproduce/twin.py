@@ -35,18 +35,21 @@ from .tables import markdown_table
 if TYPE_CHECKING:
     from .pipeline import Outcome
 
-__all__ = ["TWIN_CASES", "LAG_TAUS", "LAG_CASES", "GAIN_GRID", "GAIN_CASES", "TWIN_SETTINGS",
+__all__ = ["TWIN_CASES", "BASELINE_CASES", "LAG_TAUS", "LAG_CASES", "GAIN_GRID", "GAIN_CASES", "TWIN_SETTINGS",
            "twin_sets", "twin_section", "draw_twin_figure", "FIGURE", "CLAIM", "survives",
            "best_gains", "gain_overrides"]
 
 #: The Section V controllers (Figs. 12-13).
 TWIN_CASES = ("exp_b_proposed", "exp_b_comparison", "exp_c_no_compensation")
+#: The LQR / PID baselines (docs/baselines.md): on the twin and in the lag
+#: sweep, not in the gain sweep (c1, c2 and P are not theirs).
+BASELINE_CASES = ("exp_b_lqr", "exp_b_pid")
 #: The first-order rotor lags of the sweep, s (0: the plant receives O(sat(u)) at once).
 LAG_TAUS = (0.0, 0.005, 0.01, 0.015, 0.02, 0.03, 0.05, 0.1, 0.16, 0.2, 0.3)
 QUICK_LAG_TAUS = (0.0, 0.02, 0.16)
-#: (case, form) rows of the lag sweep and the gain sweep.
-LAG_CASES = tuple((c, "oracle") for c in TWIN_CASES) + (("exp_b_proposed", "measured"),)
-GAIN_CASES = LAG_CASES
+#: (case, form) rows of the gain sweep and of the lag sweep (the baselines too).
+GAIN_CASES = tuple((c, "oracle") for c in TWIN_CASES) + (("exp_b_proposed", "measured"),)
+LAG_CASES = GAIN_CASES + tuple((c, "oracle") for c in BASELINE_CASES)
 #: c1, c2 of (43)-(53) and the factor on the observer's P11, P12, P21, P22.
 GAIN_GRID = {"c1": (18.0, 9.0, 4.0, 2.0, 1.5, 1.0, 0.7, 0.5, 0.3, 0.2),
              "c2": (19.0, 9.0, 4.0, 2.0, 1.0, 0.5, 0.25, 0.1),
@@ -60,7 +63,8 @@ CLAIM = "the Section V controllers work on an Aero 2 with its measured rotor lag
 FIGURE = "twin_lag"
 
 _KINDS = {"exp_b_proposed": "proposed", "exp_b_comparison": "comparison",
-          "exp_c_no_compensation": "no compensation"}
+          "exp_c_no_compensation": "no compensation", "exp_b_lqr": "LQR baseline",
+          "exp_b_pid": "PID baseline"}
 
 
 def _label(case: str, form: str) -> str:
@@ -93,7 +97,7 @@ def twin_sets(out: Plan, keys: dict[str, str], quick: bool) -> None:
                     f"Section V settings on the twin (aero2_twin), {form} signals", TWIN_SETTINGS,
                     "twin", "full", form=form, cases=TWIN_CASES)
         out.sets[v.name] = v
-        for case in TWIN_CASES:
+        for case in TWIN_CASES + (BASELINE_CASES if form == "oracle" else ()):
             out.add(v.name, case, scenario_for(case, v, quick), keys)
     lag = Variant("twin_lag", "the twin's settings with a first-order rotor lag tau", TWIN_SETTINGS,
                   "twin", "short", cases=())
@@ -105,6 +109,8 @@ def twin_sets(out: Plan, keys: dict[str, str], quick: bool) -> None:
         base = scenario_for(case, Variant("", "", TWIN_SETTINGS, "twin", "short", form=form), quick)
         for tau in (QUICK_LAG_TAUS if quick else LAG_TAUS):
             out.add(lag.name, _key(case, form, tau=tau), base.with_(lag_overrides(tau)), keys)
+        if (case, form) not in GAIN_CASES:
+            continue
         for c1, c2, p in itertools.product(grid["c1"], grid["c2"], grid["P"]):
             out.add(gains.name, _key(case, form, c1=c1, c2=c2, P=p),
                     base.with_(gain_overrides(base, c1, c2, p)), keys)
@@ -317,7 +323,7 @@ def draw_twin_figure(o: Outcome, out_dir: str | os.PathLike) -> list[Path]:
     ax.set_yscale("log")
     ax.set_xlabel("rotor lag tau (s); dotted: the measured step's first-order fit")
     ax.set_ylabel("tracking RMS after Tf / amplitude (larger channel)")
-    ax.set_title("Section V controllers on the twin with a first-order rotor lag\n"
+    ax.set_title("Section V controllers and the baselines on the twin with a first-order rotor lag\n"
                  "x at the top: diverged; dashed: tracking fails above (10 % of the amplitude)",
                  fontsize=9)
     ax.legend(fontsize=8)

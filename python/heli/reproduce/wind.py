@@ -33,13 +33,15 @@ __all__ = ["WIND_SET", "WIND_MEASURED_SET", "SWEEP_SET", "WIND_CASES", "SWEEP_CA
 WIND_SET = "section_v_wind"
 WIND_MEASURED_SET = "section_v_wind_measured"
 SWEEP_SET = "wind_sweep"
-#: The controllers under the wind (Figs. 12-13), as ``exp_*_wind`` presets; a
-#: new controller kind joins by its preset here and in SWEEP_CASES.
-WIND_CASES = ("exp_b_proposed_wind", "exp_b_comparison_wind", "exp_c_no_compensation_wind")
+#: The controllers under the wind (Figs. 12-13) and the LQR / PID baselines
+#: (docs/baselines.md), as ``exp_*_wind`` presets; a new controller kind joins
+#: by its preset here and in SWEEP_CASES.
+WIND_CASES = ("exp_b_proposed_wind", "exp_b_comparison_wind", "exp_c_no_compensation_wind",
+              "exp_b_lqr_wind", "exp_b_pid_wind")
 #: The proposed controller's preset, judged by the claim.
 PROPOSED = WIND_CASES[0]
 #: The sweep's controllers (the no-wind Section V presets, the wind set on them).
-SWEEP_CASES = ("exp_b_proposed", "exp_b_comparison", "exp_c_no_compensation")
+SWEEP_CASES = ("exp_b_proposed", "exp_b_comparison", "exp_c_no_compensation", "exp_b_lqr", "exp_b_pid")
 #: Gust amplitudes of the sweep (N m RMS per channel): 0 to 8 x the default
 #: (0.01 N m); the pitch rotor's torque at 24 V on the Aero 2 is 0.077 N m.
 SWEEP_AMPLITUDES = (0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06, 0.08)
