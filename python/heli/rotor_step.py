@@ -1,8 +1,8 @@
 """The measured 8 V rotor step of a real Aero 2 and the fit of the rotor
 model's unknowns to it (docs/twin.md).
 
-The step (``data/aero2/rotor0_step_8V.csv``, its provenance in its header)
-gives the rotor speed's shape and the motor current. The model of
+The step (``heli/data/aero2/rotor0_step_8V.csv``, shipped with the package;
+its provenance in its header) gives the rotor speed's shape and the motor current. The model of
 ``[plant.rotor]`` (``model = "motor"``, ``crates/heli_core/src/rotor.rs``) is
 linear below its current limit: the amplifier's voltage ``v`` follows the
 command with the lag ``amp_tau``, the quasi-static armature current is
@@ -32,7 +32,7 @@ __all__ = ["Step", "Fit", "STEP_CSV", "FRACTIONS", "read_step", "crossing_times"
            "MANUAL"]
 
 #: The measured step, relative to the repository root.
-STEP_CSV = Path(__file__).resolve().parents[2] / "data" / "aero2" / "rotor0_step_8V.csv"
+STEP_CSV = Path(__file__).resolve().parent / "data" / "aero2" / "rotor0_step_8V.csv"
 
 #: The fractions of the final speed whose crossing times are compared.
 FRACTIONS = (0.1, 0.5, 0.632, 0.9)
