@@ -1,5 +1,5 @@
 //! The rotor model of `[plant.rotor]` (`docs/twin.md`) against the measured
-//! 8 V step of a real Aero 2 (`data/aero2/rotor0_step_8V.csv`), the plant's
+//! 8 V step of a real Aero 2 (`python/heli/data/aero2/rotor0_step_8V.csv`), the plant's
 //! identified torque per volt, the amplifier's current limit, closed forms,
 //! and, when off, a second implementation of the sampled mode without it.
 
@@ -18,7 +18,7 @@ const RK4_TOL: f64 = 1e-9;
 
 /// (t, current, speed) columns of the measured step.
 fn measured() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/aero2/rotor0_step_8V.csv");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../python/heli/data/aero2/rotor0_step_8V.csv");
     let text = std::fs::read_to_string(path).expect("the measured step is in the repository");
     let rows: Vec<Vec<f64>> = text
         .lines()
