@@ -113,7 +113,7 @@ def test_a_diverged_run_shows_its_divergence_never_numbers() -> None:
     assert shown(e, ("1.0", "2.0")) == (text, NO_NUMBER)
     assert num(e, "0.5") == text
     row = {"run": "x", "set": "s", "cases": "c", "status": "diverged", "t_end": 30.0, "wall_s": 0.3,
-           "tracking_rms_pre_theta": None, "t_diverged": 3.76, "diverged_value": 0.87,
+           "tracking_rms_pre_0": None, "t_diverged": 3.76, "diverged_value": 0.87,
            "diverged_bound": 0.86, "diverged_reason": "simulation.envelope.pitch"}
     cells = _cells(row, list(row))
     assert cells[3] == text and all(c == "-" for c in cells[6:])

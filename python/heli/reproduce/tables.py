@@ -14,9 +14,12 @@ from ..result import METRIC_TABLE, describe_divergence
 
 __all__ = ["COLUMNS", "row_of", "write_csv", "write_markdown"]
 
-#: metric -> names of its components ("" for a scalar), in the core's order
-#: (its metric table, metrics.rs).
-COLUMNS: dict[str, tuple[str, ...]] = {e["name"]: tuple(e["components"]) or ("",) for e in METRIC_TABLE}
+#: metric -> suffixes of its columns ("" for a scalar): the component's index
+#: in the core's order (its metric table, metrics.rs), the same columns as a
+#: sweep's table (``tracking_rms_post_0`` is pitch); heli.units names them.
+COLUMNS: dict[str, tuple[str, ...]] = {
+    e["name"]: tuple(str(k) for k in range(len(e["components"]))) or ("",) for e in METRIC_TABLE
+}
 _LEAD = ("run", "set", "cases", "status", "t_end", "wall_s")
 
 
