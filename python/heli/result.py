@@ -11,13 +11,12 @@ from typing import Any
 
 import numpy as np
 
-from . import _core
 from .atomic import atomic_open
 from .config import Scenario
 from .errors import FileError
 from .extras import require
 from .loading import reading
-from .units import SIGNAL_UNITS, STATE_UNITS, signal_attrs
+from .units import METRIC_TABLE, SIGNAL_UNITS, STATE_UNITS, signal_attrs
 
 __all__ = ["Result", "load_result", "describe_divergence", "SIGNALS", "CHANNELS", "METRIC_NAMES",
            "METRIC_WIDTHS"]
@@ -37,10 +36,6 @@ SIGNALS: dict[str, tuple[str, ...]] = {
     "lambda_hat": (),
     "zeta_hat": (),
 }
-
-#: The core's metric table (``_core.metric_table()``, metrics.rs): per metric
-#: its name, component labels, units, long name and kind.
-METRIC_TABLE: tuple[dict[str, Any], ...] = tuple(_core.metric_table())
 
 #: The core's numeric metrics and their widths: 0 for a number, 2 per channel
 #: (pitch, yaw), 4 per state (the flag "diverged" and the reason are not numbers).

@@ -9,6 +9,7 @@ Channel 0 is pitch (theta), channel 1 yaw (psi); the state is
 from __future__ import annotations
 
 import re
+from typing import Any
 
 from . import _core
 
@@ -54,10 +55,14 @@ def signal_attrs(name: str) -> dict[str, str]:
     return attrs_of(long_name, units)
 
 
+#: The core's metric table (``_core.metric_table()``, metrics.rs): per metric
+#: its name, component labels, units, long name and kind.
+METRIC_TABLE: tuple[dict[str, Any], ...] = tuple(_core.metric_table())
+
 #: metric (without its channel / state suffix) -> (long name, units of each
-#: component), from the core's metric table (metrics.rs METRIC_TABLE).
+#: component), from the core's metric table.
 _METRICS: dict[str, tuple[str, tuple[str, ...]]] = {
-    e["name"]: (e["long_name"], tuple(e["units"])) for e in _core.metric_table() if e["kind"] != "text"
+    e["name"]: (e["long_name"], tuple(e["units"])) for e in METRIC_TABLE if e["kind"] != "text"
 }
 
 _SUFFIX = re.compile(r"^(?P<name>.+?)_(?P<k>\d)$")

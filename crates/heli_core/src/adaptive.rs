@@ -239,7 +239,8 @@ impl<const N: usize> Adaptive<N> {
             );
             if err <= 1.0 {
                 // A peak inside the step: an inner stage above both ends and
-                // at least the peak so far (the ends are exact samples already).
+                // at least the peak since the last record instant (the engine's
+                // peaks are taken there; the ends are exact samples already).
                 let old = [self.peaks[0][0], self.peaks[0][1], self.peaks[1][0], self.peaks[1][1]];
                 let end_abs = stage_abs[5];
                 let inside = (0..4).any(|q| {
