@@ -6,7 +6,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::Criterion;
-use heli_core::config::{ExpKind, Layout, Mode, NetworkConfig, Scenario};
+use heli_core::config::{ExpKind, Integrator, Layout, Mode, NetworkConfig, Scenario};
 use heli_core::controller::{Controller, Inputs};
 use heli_core::rbf::Rbf;
 use heli_core::sampled::SampledController;
@@ -155,16 +155,46 @@ fn main() {
         medians.push((name, samples[15]));
     }
 
-    // A whole 30 s run of Case B at dt = 1e-4 (300 000 RK4 steps).
-    let t = Instant::now();
-    let mut sim = Box::new(Simulator::<256>::new(&case_b()).expect("valid"));
-    sim.run_to_end();
-    let rollout = t.elapsed().as_secs_f64();
+    // Whole 30 s runs of Case B with each integrator of the continuous mode
+    // (their accuracy: benches/integrator_bench.py, BENCHMARKS.md "Integrators").
+    let rollouts: Vec<(String, f64)> = whole_runs()
+        .into_iter()
+        .map(|(label, sc)| {
+            let t = Instant::now();
+            let mut sim = Box::new(Simulator::<256>::new(&sc).expect("valid"));
+            sim.run_to_end();
+            (format!("30 s Case B run, {label}"), t.elapsed().as_secs_f64())
+        })
+        .collect();
 
     criterion.final_summary();
     println!("\n{:<62} {:>10} {:>12} {:>12}", "median per call", "us", "of 1 kHz", "of 500 Hz");
     for (name, s) in medians {
         println!("{name:<62} {:>10.3} {:>11.1}% {:>11.1}%", s * 1e6, s / 1e-3 * 100.0, s / 2e-3 * 100.0);
     }
-    println!("{:<62} {:>10.3} s", "30 s Case B run (continuous, dt = 1e-4)", rollout);
+    for (name, secs) in rollouts {
+        println!("{name:<62} {secs:>10.3} s");
+    }
+}
+
+/// Case B under RK4 at dt 1e-4 (300 000 steps) and 1e-3, and the adaptive
+/// pair at rtol 1e-6 and 1e-8 (atol 1e-9).
+fn whole_runs() -> Vec<(&'static str, Scenario)> {
+    let rk4 = |dt: f64| {
+        let mut sc = case_b();
+        sc.simulation.dt = dt;
+        sc
+    };
+    let dp5 = |rtol: f64| {
+        let mut sc = case_b();
+        sc.simulation.integrator = Integrator::Dp5;
+        sc.simulation.rtol = rtol;
+        sc
+    };
+    vec![
+        ("RK4 dt = 1e-4", rk4(1e-4)),
+        ("RK4 dt = 1e-3", rk4(1e-3)),
+        ("dp5 rtol = 1e-6", dp5(1e-6)),
+        ("dp5 rtol = 1e-8", dp5(1e-8)),
+    ]
 }

@@ -41,14 +41,22 @@ CANDIDATES = {
     "RK4 dt 1e-3": {"simulation.integrator": "rk4", "simulation.dt": 1e-3},
     "dp5 rtol 1e-6": {"simulation.integrator": "dp5", "simulation.rtol": 1e-6},
     "dp5 rtol 1e-8": {"simulation.integrator": "dp5", "simulation.rtol": 1e-8},
+    "dp5 rtol 1e-7 atol 1e-7": {"simulation.integrator": "dp5", "simulation.rtol": 1e-7, "simulation.atol": 1e-7},
+    "dp5 rtol 1e-8 atol 1e-8": {"simulation.integrator": "dp5", "simulation.rtol": 1e-8, "simulation.atol": 1e-8},
 }
 # Metrics that are not numbers of the trajectory (flags, the diverged record).
 SKIP = {"diverged", "t_diverged", "diverged_reason", "diverged_value", "diverged_bound", "t_last"}
-# Below this a reference component is taken as zero: its error is then absolute.
-TINY = 1e-12
+# Below this a reference component is taken as zero and its error is absolute:
+# the measured forms' observer errors are round-off (1e-15 to 1e-11), exact by
+# construction, and their relative differences say nothing of the integrator.
+TINY = 1e-7
 
 
 def components(metrics: dict) -> dict[str, float]:
+    """Every metric component by name; a diverged run (metrics None) by the
+    time it diverged, which its candidates must match."""
+    if metrics["diverged"]:
+        return {"t_diverged": float(metrics["t_diverged"])}
     out = {}
     for name, value in metrics.items():
         if name in SKIP or value is None:

@@ -49,6 +49,15 @@ def main() -> None:
 
     whole = median_time(lambda: heli.simulate(case_b), args.repeats)
     rows.append(("heli.simulate, Case B, 30 s at dt = 1e-4", whole, whole / steps_30))
+    # The other integrators of the continuous mode, per record (30 001 of them);
+    # their accuracy: benches/integrator_bench.py.
+    n_records = round(case_b.simulation.t_end / case_b.simulation.record_dt) + 1
+    for label, options in (("RK4 at dt = 1e-3", {"simulation.dt": 1e-3}),
+                           ("dp5 at rtol = 1e-6", {"simulation.integrator": "dp5", "simulation.rtol": 1e-6}),
+                           ("dp5 at rtol = 1e-8", {"simulation.integrator": "dp5", "simulation.rtol": 1e-8})):
+        sc = case_b.with_(options)
+        whole = median_time(lambda: heli.simulate(sc), args.repeats)
+        rows.append((f"heli.simulate, Case B, 30 s, {label} (per record)", whole, whole / n_records))
 
     short = case_b.with_({"simulation.t_end": args.numpy_horizon})
     n_short = round(args.numpy_horizon / case_b.simulation.dt)

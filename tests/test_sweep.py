@@ -144,6 +144,26 @@ def test_results_are_bit_identical_whatever_runs_them(base, mixed, how) -> None:
     pd.testing.assert_frame_equal(other, mixed, check_exact=True)
 
 
+def test_adaptive_runs_are_bit_identical_whatever_runs_them(base) -> None:
+    """The adaptive pair is deterministic: its step sizes, and so every
+    number, are the same in one thread, in a thread pool and in processes,
+    and each row is the run of its own configuration."""
+    dp5 = base.with_({"simulation.integrator": "dp5", "simulation.rtol": 1e-6})
+    vary = {"observer.r1": [0.08, 0.8], "fault.lam": uniform(0.4, 0.9)}
+    local = sweep(dp5, vary, n=2, seed=3, workers=1, chunk_size=1)
+    assert (local["status"] == "ok").all()
+    with ThreadPoolExecutor(2) as ex:
+        threads = sweep(dp5, vary, n=2, seed=3, executor=ex, chunk_size=1)
+    with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as ex:
+        processes = sweep(dp5, vary, n=2, seed=3, executor=ex, chunk_size=2, workers=2)
+    pd.testing.assert_frame_equal(threads, local, check_exact=True)
+    pd.testing.assert_frame_equal(processes, local, check_exact=True)
+    row = local.iloc[3]
+    alone = heli.simulate(configure(dp5, {p: row[p] for p in vary}))
+    assert row["tracking_rms_post_0"] == alone.metrics["tracking_rms_post"][0]
+    assert row["peak_u_1"] == alone.metrics["peak_u"][1]
+
+
 def test_parquet_round_trip(mixed, tmp_path) -> None:
     hs.save(mixed, tmp_path / "r.parquet")
     back = hs.load(tmp_path / "r.parquet")

@@ -102,36 +102,49 @@ impl<S: Flat<P>, const P: usize> Dp5<S, P> {
     }
 
     /// One attempt from (t, y) over h with k1 = f(t, y) in place: the other
-    /// stages, the new point and its scaled error (accept when <= 1).
+    /// stages, the new point and its scaled error (accept when <= 1). Each
+    /// combination takes only the stages it weights: stage i the i before it,
+    /// the new point and the error all but k2 (its weights are zero).
     pub fn attempt<F: FnMut(f64, &S, &mut S)>(&mut self, mut f: F, t: f64, y: &S, h: f64, tol: Tolerance) -> f64 {
-        for i in 1..6 {
-            let (done, rest) = self.k.split_at_mut(i);
-            let ks: [&S; 6] = std::array::from_fn(|j| if j < i { &*done[j] } else { &*done[0] });
-            let mut a = A[i];
-            a[i..].iter_mut().for_each(|v| *v = 0.0);
-            lincomb(&mut *self.tmp, y, h, a, ks);
-            f(t + C[i] * h, &self.tmp, &mut rest[0]);
-        }
+        self.stage::<1, F>(&mut f, t, y, h);
+        self.stage::<2, F>(&mut f, t, y, h);
+        self.stage::<3, F>(&mut f, t, y, h);
+        self.stage::<4, F>(&mut f, t, y, h);
+        self.stage::<5, F>(&mut f, t, y, h);
         {
-            let ks: [&S; 6] = std::array::from_fn(|j| &*self.k[j]);
-            lincomb(&mut *self.y_new, y, h, A[6], ks);
+            let k = &self.k;
+            let b = A[6];
+            lincomb(&mut *self.y_new, y, h, [b[0], b[2], b[3], b[4], b[5]], [&*k[0], &*k[2], &*k[3], &*k[4], &*k[5]]);
         }
         f(t + h, &self.y_new, &mut self.k[6]);
         self.error(y, h, tol)
     }
 
+    /// Stage I (1..=5): its point from the I stages before it, then f there.
+    #[inline]
+    fn stage<const I: usize, F: FnMut(f64, &S, &mut S)>(&mut self, f: &mut F, t: f64, y: &S, h: f64) {
+        let (done, rest) = self.k.split_at_mut(I);
+        let ks: [&S; I] = std::array::from_fn(|j| &*done[j]);
+        let a: [f64; I] = std::array::from_fn(|j| A[I][j]);
+        lincomb(&mut *self.tmp, y, h, a, ks);
+        f(t + C[I] * h, &self.tmp, &mut rest[0]);
+    }
+
     fn error(&self, y: &S, h: f64, tol: Tolerance) -> f64 {
-        let kp: [[&[f64]; P]; 7] = std::array::from_fn(|j| self.k[j].parts());
+        // E[1] = 0: k2 does not enter the estimate.
+        const USED: [usize; 6] = [0, 2, 3, 4, 5, 6];
+        let kp: [[&[f64]; P]; 6] = USED.map(|j| self.k[j].parts());
+        let e: [f64; 6] = USED.map(|j| E[j]);
         let (y0, y1) = (y.parts(), self.y_new.parts());
         let mut worst = 0.0_f64;
         for p in 0..P {
             for i in 0..y0[p].len() {
-                let mut e = 0.0;
-                for j in 0..7 {
-                    e += E[j] * kp[j][p][i];
+                let mut sum = 0.0;
+                for j in 0..6 {
+                    sum += e[j] * kp[j][p][i];
                 }
                 let scale = tol.atol + tol.rtol * y0[p][i].abs().max(y1[p][i].abs());
-                worst = worst.max((h * e).abs() / scale);
+                worst = worst.max((h * sum).abs() / scale);
             }
         }
         if worst.is_nan() {
@@ -144,9 +157,11 @@ impl<S: Flat<P>, const P: usize> Dp5<S, P> {
     /// The dense output of the last accepted step from `y0` over h at
     /// `t + theta h` into `out` (theta in [0, 1]).
     pub fn dense(&self, y0: &S, h: f64, theta: f64, out: &mut S) {
+        // D[1] = 0: k2 does not enter the extension.
+        const USED: [usize; 6] = [0, 2, 3, 4, 5, 6];
         let powers = [theta, theta * theta, theta * theta * theta, theta * theta * theta * theta];
-        let b: [f64; 7] = std::array::from_fn(|i| (0..4).map(|j| D[i][j] * powers[j]).sum());
-        let ks: [&S; 7] = std::array::from_fn(|j| &*self.k[j]);
+        let b: [f64; 6] = USED.map(|i| (0..4).map(|j| D[i][j] * powers[j]).sum());
+        let ks: [&S; 6] = USED.map(|j| &*self.k[j]);
         lincomb(out, y0, h, b, ks);
     }
 }
@@ -171,6 +186,17 @@ pub fn retry_step(h: f64, err: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The combinations skip k2 and the zero entries above the diagonal.
+    #[test]
+    fn the_skipped_weights_are_zero() {
+        assert_eq!(A[6][1], 0.0);
+        assert_eq!(E[1], 0.0);
+        assert!(D[1].iter().all(|&d| d == 0.0));
+        for (i, row) in A.iter().enumerate() {
+            assert!(row[i.min(6)..].iter().all(|&a| a == 0.0), "row {i}");
+        }
+    }
 
     #[test]
     fn the_dense_output_ends_on_the_fifth_order_weights() {

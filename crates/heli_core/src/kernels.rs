@@ -140,12 +140,17 @@ pub fn add_rk4(y: &mut [f64], h: f64, k: [&[f64]; 4]) {
 /// of an explicit Runge-Kutta pair, in one pass.
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
 pub fn lincomb<const K: usize>(y: &mut [f64], base: &[f64], h: f64, c: [f64; K], k: [&[f64]; K]) {
-    for (i, y) in y.iter_mut().enumerate() {
+    // Every input cut to y's length, so that the indexing below needs no
+    // bounds check and the loop vectorises over i (a shorter input panics here).
+    let n = y.len();
+    let base = &base[..n];
+    let k: [&[f64]; K] = k.map(|s| &s[..n]);
+    for i in 0..n {
         let mut acc = 0.0;
         for j in 0..K {
             acc += c[j] * k[j][i];
         }
-        *y = base[i] + h * acc;
+        y[i] = base[i] + h * acc;
     }
 }
 

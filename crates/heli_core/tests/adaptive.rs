@@ -98,3 +98,33 @@ fn the_error_shrinks_with_rtol() {
     assert!(e7 < e5 / 20.0, "rtol 1e-5: {e5:.2e}, 1e-7: {e7:.2e}");
     assert!(e5 < 1e-3 && e7 < 1e-5);
 }
+
+/// The sample at time `t` of a run (a record instant).
+fn sample_at(sc: &Scenario, t: f64) -> heli_core::Sample {
+    let mut sim = Simulator::<256>::new(sc).expect("valid");
+    while sim.time() < t - 1e-12 {
+        assert!(sim.advance(), "diverged before {t}");
+    }
+    sim.sample().expect("a sample")
+}
+
+/// Tf is an event: a step of the pair ends on it exactly, so the state there
+/// is the one of a run that ends at Tf, to the last bit. Tf = 1.25 s is a
+/// record instant but not a step end of the pair's own choosing (its steps are
+/// irregular); a step across it would put a dense-output value there instead.
+#[test]
+fn a_step_ends_exactly_on_tf() {
+    let mut long = dp5(2.5, 1e-6);
+    long.fault.tf = 1.25;
+    long.simulation.record_dt = 0.05;
+    let mut short = long.clone();
+    short.simulation.t_end = 1.25;
+    let (a, b) = (sample_at(&long, 1.25), sample_at(&short, 1.25));
+    assert_eq!(a.t, 1.25);
+    assert_eq!((a.x, a.x_hat, a.lambda_hat), (b.x, b.x_hat, b.lambda_hat));
+    // And the fault is on from there: the runs part after Tf.
+    let after = sample_at(&long, 1.3);
+    let mut healthy = long.clone();
+    healthy.fault.lam = [1.0, 1.0];
+    assert_ne!(after.lambda_hat, sample_at(&healthy, 1.3).lambda_hat);
+}
