@@ -23,6 +23,11 @@ const CROSSING_TOL: f64 = 1e-12;
 /// A margin (V) this far below 0 at a step's start is rounding, not a crossing.
 const MARGIN_ROUNDING: f64 = 1e-9;
 
+/// Where the interpolant of a step is probed when one of its inner stages
+/// (at the half step and the end) left its pieces but the end did not: the
+/// stage's own instant first, then the quarters around it.
+const INSIDE_PROBES: [f64; 3] = [0.5, 0.25, 0.75];
+
 /// The closed-loop evaluation at one instant: what a sample reports.
 #[derive(Debug, Clone, Copy)]
 pub struct Evaluation {
@@ -154,9 +159,13 @@ impl<const N: usize> Continuous<N> {
         loop {
             let h = t1 - t;
             let Self { controller, state, rk, .. } = self;
+            // The least margin over the inner stages: a command may leave its
+            // piece and come back within the step, unseen at the step's end.
+            let mut stage_margin = f64::INFINITY;
             rk.step(
                 |ts, y, dy| {
                     closed_loop_rhs(world, controller, mode, faulty, ts, y, dy);
+                    stage_margin = stage_margin.min(controller.trace().margin());
                 },
                 t,
                 state,
@@ -168,21 +177,32 @@ impl<const N: usize> Continuous<N> {
                 return;
             }
             // The end of the step on the held pieces: the next step's first
-            // stage if no command has left them.
+            // stage if no command has left them, there or at a stage.
             let Self { controller, state, rk, .. } = self;
             controller.set_diagnostics(diagnostics_at_t1);
             let (out, u_applied, y_f) =
                 closed_loop_rhs(world, controller, TraceMode::Replay, faulty, t1, state, rk.spare_mut());
             controller.set_diagnostics(false);
             let g1 = controller.trace().margin();
-            if g1 >= 0.0 {
+            let left = if g1 < 0.0 {
+                Some((1.0, g1))
+            } else if stage_margin < 0.0 {
+                self.left_inside(world, t, h, faulty)
+            } else {
+                None
+            };
+            let Some((theta1, g1)) = left else {
+                let Self { rk, .. } = self;
                 rk.adopt_spare();
                 let diagnostics = diagnostics_at_t1;
                 self.ready = Some(Evaluation { t: t1, faulty, diagnostics, out, u_applied, y_f });
                 return;
-            }
-            let cut =
-                if crossings < MAX_CROSSINGS_PER_STEP { self.cut_at_crossing(world, t, h, faulty, g1) } else { None };
+            };
+            let cut = if crossings < MAX_CROSSINGS_PER_STEP {
+                self.cut_at_crossing(world, t, h, faulty, theta1, g1)
+            } else {
+                None
+            };
             let Some(tc) = cut else {
                 // Not located (calls that cross together, a chattering
                 // corner): keep the step, record the pieces afresh at t1.
@@ -195,16 +215,40 @@ impl<const N: usize> Continuous<N> {
         }
     }
 
-    /// The last step [t, t + h] left its pieces (margin g1 < 0 at its end):
-    /// find the crossing on the step's interpolant, move the state there,
-    /// hold the new pieces and evaluate the first stage of the rest. Returns
-    /// the crossing instant, or None (the state left at the step's end) if
-    /// the step did not begin on its pieces or they do not settle past it.
-    fn cut_at_crossing(&mut self, world: &World, t: f64, h: f64, faulty: bool, g1: f64) -> Option<f64> {
+    /// The step [t, t + h] ended on its pieces but a stage left them: the
+    /// first of the interpolant's instants [`INSIDE_PROBES`] off its pieces,
+    /// (theta, margin there), or None if the interpolant stays on them (the
+    /// stage's excursion is below the interpolant's resolution).
+    fn left_inside(&mut self, world: &World, t: f64, h: f64, faulty: bool) -> Option<(f64, f64)> {
         let Self { controller, state, rk, probe, probe_rate, .. } = self;
-        let mut margin_at = |theta: f64| {
+        INSIDE_PROBES.iter().find_map(|&theta| {
             rk.hermite(state, h, theta, probe);
             closed_loop_rhs(world, controller, TraceMode::Replay, faulty, t + theta * h, probe, probe_rate);
+            let g = controller.trace().margin();
+            (g < 0.0).then_some((theta, g))
+        })
+    }
+
+    /// The last step [t, t + h] left its pieces by `theta1` of it (margin
+    /// g1 < 0 there): find the first crossing on the step's interpolant, move
+    /// the state there, hold the new pieces and evaluate the first stage of
+    /// the rest. Returns the crossing instant, or None (the state left at the
+    /// step's end) if the step did not begin on its pieces or they do not
+    /// settle past it.
+    fn cut_at_crossing(
+        &mut self,
+        world: &World,
+        t: f64,
+        h: f64,
+        faulty: bool,
+        theta1: f64,
+        g1: f64,
+    ) -> Option<f64> {
+        let Self { controller, state, rk, probe, probe_rate, .. } = self;
+        // The margin at a fraction s of [t, t + theta1 h].
+        let mut margin_at = |s: f64| {
+            rk.hermite(state, h, s * theta1, probe);
+            closed_loop_rhs(world, controller, TraceMode::Replay, faulty, t + s * theta1 * h, probe, probe_rate);
             controller.trace().margin()
         };
         // A step that starts on a corner (after a cut) starts at margin 0, to
@@ -213,8 +257,8 @@ impl<const N: usize> Continuous<N> {
         if g0 < -MARGIN_ROUNDING {
             return None;
         }
-        let theta = crossing(&mut margin_at, g0, g1, CROSSING_TOL / h);
-        margin_at(theta);
+        let theta = theta1 * crossing(&mut margin_at, g0, g1, CROSSING_TOL / (theta1 * h));
+        margin_at(theta / theta1);
         let tc = t + theta * h;
         if theta <= 0.0 || theta >= 1.0 {
             return None;

@@ -64,10 +64,10 @@ pub struct SimulationConfig {
     /// Continuous mode with RK4: end integration steps where the command
     /// crosses a corner of the saturation or of the dead zone (8), so that
     /// the integrator keeps its order (`docs/model.md`, "Integration
-    /// events"). Off by default: it gives fourth order before the fault,
-    /// but after it (a command that sweeps the dead band within a step, and
-    /// back) the order check of `heli reproduce` is worse with it (24 of 84
-    /// metrics below 3.5 against 12). `false` integrates across the corners.
+    /// events"). Off by default: it gives the pre-fault tracking RMS fourth
+    /// order, but lowers four post-fault observer RMS orders instead, moves
+    /// the measured form's peak at dt = 1e-4 away from the converged value,
+    /// and costs 13 %. `false` integrates across the corners.
     /// (With dp5 the error control shortens the steps at a corner instead.)
     pub corner_events: bool,
     /// The continuous mode's integrator; the sampled mode's plant sub-steps

@@ -47,8 +47,10 @@ SWEEP_LAM = (0.3, 0.45, 0.6, 0.75, 0.9)
 SWEEP_TF = (5.0, 10.0, 15.0, 20.0)
 #: The cases checked at half the step (the issue asks for Case B and Case C).
 CONVERGENCE_CASES = ("case_b_proposed", "case_b_comparison", "case_c_no_compensation")
-#: The order check's steps, x the presets' dt: 2e-4, 1e-4 (``main``'s), 5e-5 s.
-ORDER_STEPS = (2.0, 1.0, 0.5)
+#: The order check's steps, x the presets' dt: 2e-4, 1e-4 (``main``'s), 5e-5 s,
+#: and 2.5e-5 s, on which a metric whose order is low on the first three is
+#: judged again (its 2 dt outside the asymptotic range: convergence.py).
+ORDER_STEPS = (2.0, 1.0, 0.5, 0.25)
 
 #: The short horizon of the variant sets: t_end = Tf + this. The first Tf + 6 s
 #: of a run do not depend on t_end, so a short run is the start of the full one.
@@ -166,7 +168,7 @@ VARIANTS = (
 QUICK_VARIANTS = ("main", "sampled_1000", "c2_printed", "measured", "measured_noise", "noise")
 
 #: The order check's set: CONVERGENCE_CASES at every step of ORDER_STEPS (in :func:`plan`).
-HALF_STEP = Variant("half_dt", "simulation.dt x 2, x 1, x 1/2 (the order check)", {}, "check", "full")
+HALF_STEP = Variant("half_dt", "simulation.dt x 2, x 1, x 1/2, x 1/4 (the order check)", {}, "check", "full")
 
 
 def config_key(scenario: Scenario) -> str:

@@ -53,7 +53,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     judged = [r for r in outcome.convergence if r.status not in EXCLUDED]
     low = sum(not r.passed for r in judged)
     conv = "pass" if not low else f"FAIL: {low} of {len(judged)} below {MIN_ORDER:g} (see REPORT.md)"
-    print(f"order check (dt x 2, x 1, x 1/2): {conv}")
+    print(f"order check (dt x 2, x 1, x 1/2, and x 1/4 for a low order): {conv}")
     print(summary_line(outcome))
     from .baselines import baseline_findings
 

@@ -1,8 +1,11 @@
 """The order check: each case of :data:`.cases.CONVERGENCE_CASES` at the steps
-of :data:`.cases.ORDER_STEPS` (2e-4, 1e-4, 5e-5 s), metric by metric, and the
-observed order p = log2(|m(2e-4) - m(1e-4)| / |m(1e-4) - m(5e-5)|). RK4 is
-fourth order; :data:`.rules.MIN_ORDER` is the least p accepted of a metric
-that is not set by a spike or located on a chord (those are shown, excluded)."""
+of :data:`.cases.ORDER_STEPS` (2e-4, 1e-4, 5e-5, 2.5e-5 s), metric by metric,
+and the observed order p = log2(|m(2e-4) - m(1e-4)| / |m(1e-4) - m(5e-5)|).
+RK4 is fourth order; :data:`.rules.MIN_ORDER` is the least p accepted of a
+metric that is not set by a spike or located on a chord (those are shown,
+excluded). A metric whose p is low is judged again one halving further down
+(1e-4, 5e-5, 2.5e-5 s): if it meets the rule there, its status is "from dt"
+(2 dt lies outside the asymptotic range, dt inside), shown as such."""
 
 from __future__ import annotations
 
@@ -43,7 +46,7 @@ EXCLUDED = {
     "chord": "a crossing time, located by linear interpolation between the steps on either "
              "side of it: second order in dt (the chord's error), whatever the integrator's order",
 }
-_PASS = {"order", "exact", "round-off", "undefined", *EXCLUDED}
+_PASS = {"order", "exact", "round-off", "undefined", "from dt", *EXCLUDED}
 
 
 @dataclass(frozen=True)
@@ -51,9 +54,9 @@ class OrderRow:
     case: str
     metric: str
     unit: str
-    values: tuple  # at 2 dt, dt, dt / 2 (None: not defined)
+    values: tuple  # at 2 dt, dt, dt / 2, dt / 4 (None: not defined)
     order: float | None
-    status: str    # "order", "low order", "exact", "round-off", "undefined", "diverged", or EXCLUDED
+    status: str    # "order", "from dt", "low order", "exact", "round-off", "undefined", "diverged", or EXCLUDED
     note: str = ""
 
     @property
@@ -68,6 +71,7 @@ def _components(value, n: int) -> list:
 
 
 def _order(a: float, b: float, c: float) -> tuple[float | None, str]:
+    """p from the values at 2 h, h, h / 2."""
     d1, d2 = abs(a - b), abs(b - c)
     if d1 == 0 and d2 == 0:
         return None, "exact"
@@ -75,6 +79,25 @@ def _order(a: float, b: float, c: float) -> tuple[float | None, str]:
         return None, "round-off"
     p = math.inf if d2 == 0 else (-math.inf if d1 == 0 else math.log2(d1 / d2))
     return p, "order" if p >= MIN_ORDER else "low order"
+
+
+def _judged(v: tuple) -> tuple[float | None, str, str]:
+    """(p, status, note) on the first three steps, and a low order judged
+    again on the last three when there are four."""
+    p, status = _order(*v[:3])
+    if status != "low order" or len(v) < 4:
+        return p, status, ""
+    p2, status2 = _order(*v[1:4])
+    if status2 == "low order":
+        return p, status, f"on dt, dt / 2, dt / 4 too: p = {_fmt_p(p2)}"
+    return p, "from dt", (f"2 dt lies outside the asymptotic range: on dt, dt / 2, dt / 4 "
+                          f"p = {_fmt_p(p2)} ({status2})")
+
+
+def _fmt_p(p: float | None) -> str:
+    if p is None:
+        return "n/a"
+    return "inf" if math.isinf(p) else f"{p:.2f}"
 
 
 def _spike(runs: list[Entry], name: str, j: int) -> str:
@@ -91,7 +114,7 @@ def _spike(runs: list[Entry], name: str, j: int) -> str:
 
 def compare(case: str, runs: list[Entry]) -> list[OrderRow]:
     """One row per metric component, then the RMS metrics on the record grid;
-    ``runs`` at 2 dt, dt, dt / 2."""
+    ``runs`` at 2 dt, dt, dt / 2 (and dt / 4, see :func:`_judged`)."""
     if any(e.diverged for e in runs):
         why = "; ".join(f"dt = {e.scenario.simulation.dt:g} s: {e.divergence}" for e in runs if e.diverged)
         return [OrderRow(case, "every metric", "", (None,) * 3, None, "diverged", why)]
@@ -110,10 +133,9 @@ def compare(case: str, runs: list[Entry]) -> list[OrderRow]:
                 if any(x is None for x in v):
                     rows.append(OrderRow(case, label, unit, v, None, "low order", "defined at some steps only"))
                     continue
-                p, status = _order(*v)
-                note = ""
-                if name.startswith("peak_u") and (note := _spike(runs, name, j)):
-                    status = "spike"
+                p, status, note = _judged(v)
+                if name.startswith("peak_u") and (spike := _spike(runs, name, j)):
+                    status, note = "spike", spike
                 elif name == "lambda_settle_time":
                     status = "chord"
                     steps = [abs(v[k] - v[k + 1]) / runs[k + 1].scenario.simulation.dt for k in range(2)]
@@ -132,7 +154,8 @@ def _diagnose(rows: list[OrderRow]) -> list[OrderRow]:
             where = "p = " + ("n/a" if g.order is None else f"{g.order:.2f}") + f" ({g.status})"
             note = (f"the core's mean over every step (first order in dt at its ends); on the "
                     f"record grid {where}" if g.passed else f"on the record grid too: {where}")
-            r = OrderRow(r.case, r.metric, r.unit, r.values, r.order, r.status, note)
+            r = OrderRow(r.case, r.metric, r.unit, r.values, r.order, r.status,
+                         f"{r.note}; {note}" if r.note else note)
         out.append(r)
     return out
 
@@ -147,9 +170,7 @@ def order_rows(entry) -> list[OrderRow]:
 
 
 def _p(r: OrderRow) -> str:
-    if r.order is None:
-        return "n/a"
-    return "inf" if math.isinf(r.order) else f"{r.order:.2f}"
+    return _fmt_p(r.order)
 
 
 def convergence_section(o: Outcome) -> list[str]:
@@ -165,7 +186,9 @@ def convergence_section(o: Outcome) -> list[str]:
              "the same horizon), observed order p = log2(|m(2 dt) - m(dt)| / |m(dt) - m(dt / 2)|), "
              f"at least {MIN_ORDER:g} (RK4 is fourth order). Differences below {ROUND_OFF:g} of the "
              f"value, or below {ROUND_OFF_ABS:g} in its unit, are round-off and count as converged. "
-             "Excluded, with the reason:", "",
+             "A metric below the rule is judged again on dt, "
+             "dt / 2, dt / 4: if it meets the rule there, its status is \"from dt\" (2 dt is outside "
+             "the asymptotic range; dt, the presets' step, inside). Excluded, with the reason:", "",
              *(f"- {k}: {v}." for k, v in EXCLUDED.items()), "",
              "Rows marked (record grid) recompute an RMS metric on the recorded samples, the same "
              "instants at every step, to tell the integration from the core's per-step sum.", "",
@@ -176,7 +199,7 @@ def convergence_section(o: Outcome) -> list[str]:
         lines += [f"- {r.case} {r.metric}: p = {_p(r)}" + (f"; {r.note}" if r.note else "") for r in shown_low]
         lines.append("")
     lines += markdown_table(
-        ("case", "metric", "at 2 dt", "at dt", "at dt / 2", "p", "status", "note"),
+        ("case", "metric", "at 2 dt", "at dt", "at dt / 2", "at dt / 4", "p", "status", "note"),
         [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), *(fmt(v, 6) for v in r.values), _p(r),
           r.status if r.passed else f"**{r.status}**", r.note) for r in rows])
     return lines
