@@ -40,6 +40,7 @@ pub mod measured_form;
 pub mod metrics;
 pub mod observer;
 pub mod ode;
+pub mod open_loop;
 pub mod plant;
 pub mod rbf;
 pub mod record;

@@ -2,25 +2,28 @@
 //! in continuous mode (one RK4 over everything) or sampled mode (the
 //! real-time controller with zero-order hold, plant by RK4 sub-steps).
 
+mod engine;
+mod rollout;
+
+use engine::Engine;
+
 use crate::actuator::Actuator;
-use crate::adaptive::{Adaptive, StepStats};
+use crate::adaptive::StepStats;
 use crate::config::{Fault, Integrator, Mode, PlantParams, Reference, ScenarioRef, SensorConfig, SimulationConfig};
-use crate::continuous::Continuous;
-use crate::controller::{Controller, Inputs};
+use crate::controller::Inputs;
 use crate::disturbance::Wind;
-use crate::dp5::Tolerance;
 use crate::envelope::{Divergence, DivergenceReason};
 use crate::error::ConfigError;
 use crate::metrics::{Metrics, MetricsAccumulator};
-use crate::ode::Rk4;
 use crate::rotor::PlantState;
-use crate::sampled::SampledController;
 use crate::signals::NoiseSource;
-use crate::state::{ClosedLoopState, ControllerState};
+use crate::state::ControllerState;
 
 use crate::{Vec2, Vec4};
 
+pub use crate::open_loop::open_loop;
 pub use crate::record::{Record, Sample};
+pub use rollout::{Cancelled, CHECK_EVERY};
 
 /// The environment the controller acts on.
 #[derive(Debug, Clone, Copy)]
@@ -54,12 +57,6 @@ impl World {
     pub(crate) fn plant_rate(&self, x: &Vec4, o: &Vec2) -> Vec4 {
         self.plant.disturbed_derivative(x, o, &self.wind)
     }
-}
-
-enum Engine<const N: usize> {
-    Continuous(Box<Continuous<N>>),
-    Adaptive(Box<Adaptive<N>>),
-    Sampled { controller: SampledController<N>, p: PlantState, rk: Rk4<PlantState>, substeps: u64 },
 }
 
 /// A closed-loop run with N nodes per network.
@@ -97,34 +94,7 @@ impl<const N: usize> Simulator<N> {
             wind: wind.torque(),
         };
         let x0 = Vec4::from(sc.simulation.x0);
-        let engine = match sc.simulation.mode {
-            Mode::Continuous => {
-                let controller = Controller::<N>::build(sc)?;
-                let y0 = world.inputs(sc.fault.active(0.0), &x0).y_f;
-                let c = controller.initial_state(0.0, &y0, &x0);
-                let state = ClosedLoopState { x: x0, c, r: Vec4::zeros() };
-                // Sensor noise redrawn every step makes the input jump at
-                // every step: the corners are then not located.
-                let quiet = sc.sensor.noise.iter().all(|&n| n == 0.0);
-                let sim = &sc.simulation;
-                match sim.integrator {
-                    Integrator::Rk4 => {
-                        let locate = sim.corner_events && quiet;
-                        Engine::Continuous(Box::new(Continuous::new(controller, state, locate)))
-                    }
-                    Integrator::Dp5 => {
-                        let tol = Tolerance { rtol: sim.rtol, atol: sim.atol };
-                        Engine::Adaptive(Box::new(Adaptive::new(controller, state, sim.dt, tol)))
-                    }
-                }
-            }
-            Mode::Sampled => Engine::Sampled {
-                controller: SampledController::build(sc)?,
-                p: PlantState::at_rest(x0),
-                rk: Rk4::new(&PlantState::at_rest(x0)),
-                substeps: sc.simulation.substeps(),
-            },
-        };
+        let engine = Engine::build(sc, &world, x0)?;
         let step = sc.simulation.step();
         // The continuous mode's time event; the sampled controller reads the
         // fault at its sample instants, as the real-time loop does (t > Tf).
@@ -363,96 +333,5 @@ impl<const N: usize> Simulator<N> {
             Engine::Adaptive(e) => e.forget_last_stage(),
             Engine::Sampled { .. } => {}
         }
-    }
-
-    /// Run to t_end without recording (the metrics still see every step).
-    pub fn run_to_end(&mut self) {
-        let _ = self.run_to_end_checked(|| false);
-    }
-
-    /// [`Self::run_to_end`], asking `stop` every [`CHECK_EVERY`] steps
-    /// whether to give up (a Ctrl-C): `Err(Cancelled)` if it said so.
-    pub fn run_to_end_checked(&mut self, mut stop: impl FnMut() -> bool) -> Result<(), Cancelled> {
-        let left = ((self.sim.t_end - self.time()) / self.sim.step()).round().max(0.0) as u64;
-        for k in 0..left {
-            if k % CHECK_EVERY == CHECK_EVERY - 1 && stop() {
-                return Err(Cancelled);
-            }
-            if !self.advance() {
-                return Ok(());
-            }
-        }
-        self.sample();
-        Ok(())
-    }
-
-    /// Fill `rec` with samples every `record_dt`, starting now, stopping early
-    /// on divergence; returns the number of rows written. Never allocates.
-    pub fn rollout(&mut self, rec: &mut Record<'_>) -> usize {
-        match self.rollout_checked(rec, || false) {
-            Ok(n) => n,
-            Err(Cancelled) => unreachable!("never asked to stop"),
-        }
-    }
-
-    /// [`Self::rollout`], asking `stop` every [`CHECK_EVERY`] steps whether to
-    /// give up: `Err(Cancelled)` if it said so (the rows written stay written).
-    pub fn rollout_checked(
-        &mut self,
-        rec: &mut Record<'_>,
-        mut stop: impl FnMut() -> bool,
-    ) -> Result<usize, Cancelled> {
-        let per_record = self.sim.steps_per_record();
-        let mut steps = 0u64;
-        for i in 0..rec.len() {
-            if i > 0 {
-                for _ in 0..per_record {
-                    steps += 1;
-                    if steps % CHECK_EVERY == 0 && stop() {
-                        return Err(Cancelled);
-                    }
-                    if !self.advance() {
-                        return Ok(i);
-                    }
-                }
-            }
-            match self.sample() {
-                Some(s) => rec.write(i, &s),
-                None => return Ok(i),
-            }
-        }
-        Ok(rec.len())
-    }
-}
-
-/// Steps between two questions of a checked run to its caller (about 30 ms of
-/// a 256-node run on one core): short enough for Ctrl-C to feel immediate.
-pub const CHECK_EVERY: u64 = 4096;
-
-/// A checked run was asked to stop before its end.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Cancelled;
-
-/// The plant alone (with its rotors, `[plant.rotor]`) under a voltage
-/// sequence applied directly (no actuator):
-/// `u` holds n rows of 2, each held over one RK4 step of `dt`; `out` receives
-/// n + 1 rows of 4, starting with `x0`.
-pub fn open_loop(plant: &PlantParams, x0: &Vec4, u: &[f64], dt: f64, out: &mut [f64]) {
-    let n = u.len() / 2;
-    assert_eq!(out.len(), 4 * (n + 1), "open_loop: out must hold n + 1 rows of 4");
-    // The rotors of [plant.rotor] start at rest (constant when off).
-    let mut p = PlantState::at_rest(*x0);
-    let mut rk = Rk4::new(&p);
-    out[..4].copy_from_slice(p.x.as_slice());
-    for i in 0..n {
-        let o = Vec2::new(u[2 * i], u[2 * i + 1]);
-        rk.step(
-            |_, y: &PlantState, dy: &mut PlantState| *dy = y.derivative(plant, &o),
-            i as f64 * dt,
-            &mut p,
-            dt,
-            false,
-        );
-        out[4 * (i + 1)..4 * (i + 2)].copy_from_slice(p.x.as_slice());
     }
 }

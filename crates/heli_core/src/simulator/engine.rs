@@ -1,0 +1,58 @@
+//! The engine that steps a run: chosen by `[simulation]`'s mode and
+//! integrator (continuous RK4, adaptive dp5, or the sampled controller with
+//! the plant in RK4 sub-steps), and built at the run's start.
+
+use super::World;
+use crate::adaptive::Adaptive;
+use crate::config::{Integrator, Mode, Scenario};
+use crate::continuous::Continuous;
+use crate::controller::Controller;
+use crate::dp5::Tolerance;
+use crate::error::ConfigError;
+use crate::ode::Rk4;
+use crate::rotor::PlantState;
+use crate::sampled::SampledController;
+use crate::state::ClosedLoopState;
+use crate::Vec4;
+
+/// How a run is stepped (see the module docs).
+pub(super) enum Engine<const N: usize> {
+    Continuous(Box<Continuous<N>>),
+    Adaptive(Box<Adaptive<N>>),
+    Sampled { controller: SampledController<N>, p: PlantState, rk: Rk4<PlantState>, substeps: u64 },
+}
+
+impl<const N: usize> Engine<N> {
+    /// The engine of a valid scenario, its states at t = 0 from x0 and the
+    /// measurement `world` gives there.
+    pub(super) fn build(sc: &Scenario, world: &World, x0: Vec4) -> Result<Self, ConfigError> {
+        Ok(match sc.simulation.mode {
+            Mode::Continuous => {
+                let controller = Controller::<N>::build(sc)?;
+                let y0 = world.inputs(sc.fault.active(0.0), &x0).y_f;
+                let c = controller.initial_state(0.0, &y0, &x0);
+                let state = ClosedLoopState { x: x0, c, r: Vec4::zeros() };
+                // Sensor noise redrawn every step makes the input jump at
+                // every step: the corners are then not located.
+                let quiet = sc.sensor.noise.iter().all(|&n| n == 0.0);
+                let sim = &sc.simulation;
+                match sim.integrator {
+                    Integrator::Rk4 => {
+                        let locate = sim.corner_events && quiet;
+                        Engine::Continuous(Box::new(Continuous::new(controller, state, locate)))
+                    }
+                    Integrator::Dp5 => {
+                        let tol = Tolerance { rtol: sim.rtol, atol: sim.atol };
+                        Engine::Adaptive(Box::new(Adaptive::new(controller, state, sim.dt, tol)))
+                    }
+                }
+            }
+            Mode::Sampled => Engine::Sampled {
+                controller: SampledController::build(sc)?,
+                p: PlantState::at_rest(x0),
+                rk: Rk4::new(&PlantState::at_rest(x0)),
+                substeps: sc.simulation.substeps(),
+            },
+        })
+    }
+}
