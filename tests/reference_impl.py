@@ -210,7 +210,7 @@ class PlantModel:
         )
 
     def drift_input(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """A(x) (2,) and B(x) (2, 2) of (6)-(7), with erratum 1 of NOTES.md.
+        """A(x) (2,) and B(x) (2, 2) of (6)-(7), with erratum 1 of docs/errata.md (A the 2-vector).
 
         a11 = -g m G l cos(th) - Ksp th - Dpp th' - m l^2 psi'^2 sin(th) cos(th)
         a12 = Jp + m l^2

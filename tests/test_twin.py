@@ -219,7 +219,7 @@ def test_the_twin_presets_are_stable_on_the_twin() -> None:
 def _fake_outcome(metrics_of):
     """A quick plan's twin sets with synthetic metrics from ``metrics_of(set, label)``."""
     from heli.reproduce.cases import plan
-    from heli.reproduce.pipeline import Outcome, Store
+    from heli.reproduce.outcome import Outcome, Store
 
     p = plan(True)
     store = Store(p)

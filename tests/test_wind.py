@@ -162,7 +162,7 @@ def test_plantsim_holds_the_torque_on_the_grid() -> None:
 def test_reproduce_wind_sets_claim_sweep_and_figure(tmp_path) -> None:
     from heli.reproduce.cases import EXPERIMENT_CASES, Plan, Variant, _add_set
     from heli.reproduce.measures import measure
-    from heli.reproduce.pipeline import Store
+    from heli.reproduce.outcome import Store
     from heli.reproduce.runner import run_all
     from heli.reproduce.wind import (FIGURE, QUICK_SWEEP_AMPLITUDES, SWEEP_CASES, SWEEP_SET, WIND_CASES,
                                      WIND_CLAIM, WIND_SET, draw_wind_figure, judge_wind, sweep_label,

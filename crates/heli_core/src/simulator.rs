@@ -253,8 +253,7 @@ impl<const N: usize> Simulator<N> {
             self.metrics.mark_diverged(t, why);
             return None;
         }
-        let track = Vec2::new(s.x[0], s.x[1]) - s.x_d;
-        self.metrics.add(t, record, &track, &(s.x - s.x_hat), s.lambda_hat, &s.u, &s.u_applied);
+        self.metrics.add_states(t, record, &s.x, &s.x_hat, &s.x_d, s.lambda_hat, &s.u, &s.u_applied);
         if record {
             self.metrics.add_networks(&s.u, &out.networks);
         }

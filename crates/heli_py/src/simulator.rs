@@ -307,9 +307,9 @@ pub fn metrics_of<'py>(
     let v2 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| heli_core::Vec2::new(a[[i, 0]], a[[i, 1]]);
     let v4 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| Vec4::new(a[[i, 0]], a[[i, 1]], a[[i, 2]], a[[i, 3]]);
     for i in 0..n {
-        let track = v2(&x, i) - v2(&x_d, i);
         // every row of a trajectory is an instant of its record grid
-        acc.add(t[i], true, &track, &(v4(&x, i) - v4(&x_hat, i)), lambda_hat[i], &v2(&u, i), &v2(&u_applied, i));
+        let (x_i, x_hat_i, x_d_i) = (v4(&x, i), v4(&x_hat, i), v2(&x_d, i));
+        acc.add_states(t[i], true, &x_i, &x_hat_i, &x_d_i, lambda_hat[i], &v2(&u, i), &v2(&u_applied, i));
     }
     if let Some(td) = t_diverged {
         // A log records why the loop stopped in its end record, not here.

@@ -110,6 +110,23 @@ def _check(name: str, v: float) -> float:
     return float(v)
 
 
+def _check_rates(backend: Backend, duration: float, rate_hz: float, status_interval: float,
+                 clock: SimulatedClock | None) -> tuple[float, float]:
+    """``duration`` and ``rate_hz`` as checked floats; ConfigError for a bad
+    one, a too fast rate, a simulated clock on a hardware clock or a duration
+    over the memory budget."""
+    duration, rate_hz = _check("duration", duration), _check("rate_hz", rate_hz)
+    if rate_hz > MAX_RATE_HZ:
+        raise ConfigError("rate_hz", rate_hz, f"rate_hz must be <= {MAX_RATE_HZ:g} Hz (the fastest rate the "
+                          f"loop holds, docs/realtime.md), got {rate_hz:g}")
+    _check("status_interval", status_interval)
+    if clock is not None and backend.has_hardware_clock:
+        raise ConfigError("clock", "simulated", "a simulated clock needs a backend without a hardware "
+                          f"clock (the virtual Aero 2), not {backend.name!r}")
+    check_duration(duration, rate_hz)
+    return duration, rate_hz
+
+
 def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
         log_path: str | os.PathLike | None = None, *, safety: SafetyLimits | None = None,
         inject_dead_zone: bool = False, spin_s: float = SPIN_S,
@@ -144,15 +161,7 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     the loop paces on it and its sleeps are skipped."""
     import heli
 
-    duration, rate_hz = _check("duration", duration), _check("rate_hz", rate_hz)
-    if rate_hz > MAX_RATE_HZ:
-        raise ConfigError("rate_hz", rate_hz, f"rate_hz must be <= {MAX_RATE_HZ:g} Hz (the fastest rate the "
-                          f"loop holds, docs/realtime.md), got {rate_hz:g}")
-    _check("status_interval", status_interval)
-    if clock is not None and backend.has_hardware_clock:
-        raise ConfigError("clock", "simulated", "a simulated clock needs a backend without a hardware "
-                          f"clock (the virtual Aero 2), not {backend.name!r}")
-    check_duration(duration, rate_hz)
+    duration, rate_hz = _check_rates(backend, duration, rate_hz, status_interval, clock)
     # The core checks the estimator against the simulation's step; here the
     # step is the loop's period (the rule of config.rs, sampled mode).
     period = 1.0 / rate_hz
@@ -164,164 +173,261 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     logger.info("run %s on %s: %g s at %g Hz, log %s", scenario.name or "scenario",
                 type(backend).__name__, duration, rate_hz, log_path)
     ctl = heli.controller(scenario)
-    # O(sat(u)) of (8), the core's actuator, when the loop injects it in software
-    inject = ctl.actuate if inject_dead_zone else None
+    options = _Options(duration, rate_hz, log_path, limits,
+                       inject_dead_zone, spin_s, status, status_interval, handle_signals,
+                       realtime_priority, substep_gaps, overwrite_log, clock)
     scope = contextlib.ExitStack()
     if realtime_priority is not None:
         scope.enter_context(fifo_scheduling(realtime_priority))
     with scope:
-        return _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, spin_s,
-                    status, status_interval, handle_signals, realtime_priority, substep_gaps,
-                    overwrite_log, clock)
+        return _Loop(scenario, backend, ctl, options).run()
 
 
-def _run(scenario, backend, duration, rate_hz, log_path, limits, ctl, inject, spin_s, status,
-         status_interval, handle_signals, realtime_priority, substep_gaps, overwrite_log,
-         sim_clock=None) -> RunReport:
-    """The body of :func:`run`, its arguments checked."""
-    import heli
+@dataclass(frozen=True)
+class _Options:
+    """The arguments of :func:`run`, checked (its docstring says what each does)."""
 
-    needs_truth = ctl.needs_truth
-    truth_source = TRUTH_SOURCE if needs_truth else None
-    n_total = max(1, round(duration * rate_hz))
-    vmax1, vmax2 = limits.voltage_limit
-    log = None if log_path is None else LogWriter(log_path, {
-        "format": "heli-log", "version": 1, "heli_version": heli.__version__,
-        "started_unix": time.time(), "scenario": scenario.to_dict(), "rate_hz": rate_hz,
-        "duration": duration, "backend": backend.describe(),
-        "pacing": "hardware clock" if backend.has_hardware_clock else "software deadlines",
-        "truth": {"needed": needs_truth, "source": truth_source, "options": oracle_signals(scenario)},
-        "fault_injection": "software: y_f = lam * y for t > Tf (18)",
-        "dead_zone_injection": inject is not None, "safety": limits.to_dict(),
-        "realtime_priority": realtime_priority, "substep_gaps": substep_gaps,
-        "clock": {"kind": "host"} if sim_clock is None else sim_clock.describe(),
-    }, rate_hz, overwrite=overwrite_log)
-    clock = time.perf_counter if sim_clock is None else sim_clock.now
-    if backend.has_hardware_clock:
-        pacer: HardwarePacer | SoftwarePacer = HardwarePacer(rate_hz, clock=clock)
-    elif sim_clock is None:
-        pacer = SoftwarePacer(rate_hz, spin_s)
-    else:  # no spinning: a skipped sleep lands past its deadline
-        pacer = SoftwarePacer(rate_hz, 0.0, clock=sim_clock.now, sleep=sim_clock.sleep)
-    # start_error, compute, work, overrun, missed per period: float32 keeps a
-    # long run's in-memory timing small (20 B/period) at 0.1 us resolution
-    timing = np.zeros((n_total, 5), dtype=np.float32)
-    i, t, overruns = 0, 0.0, 0
-    budget = OverrunBudget(limits, rate_hz)
-    reason, error, t_diverged = "completed", None, None
-    gc_was_enabled = gc.isenabled()
-    with StopSignals(handle_signals) as stop:
-        try:
-            backend.open(rate_hz, limits.watchdog_s)
-            backend.write(0.0, 0.0)
-            backend.enable(True)
-            backend.led(*LED_RUNNING)
-            gc.disable()  # no collector pauses inside the loop; it allocates no cycles
-            pacer.begin()
-            t_first, t_prev, next_status = None, None, 0.0
-            period = 1.0 / rate_hz
-            u_last = (0.0, 0.0)  # the controller's last command, which the plant holds
-            while True:
-                pacer.wait()
-                r = backend.read()
-                k, start_error, missed = pacer.started(r.t, clock())
-                if stop.requested or k >= n_total:
-                    break
-                if t_first is None:
-                    t_first = r.t
-                t = r.t - t_first
-                guard_reading(r, limits, t)
-                g1, g2 = ctl.fault_gain(t)  # (18), the core's rule t > Tf
-                y_f = (g1 * r.theta, g2 * r.psi)
-                truth = (r.theta, r.psi, r.theta_dot, r.psi_dot) if needs_truth else None
-                c0 = clock()
-                try:
-                    reading = (r.theta, r.psi, r.theta_dot, r.psi_dot)
-                    if substep_gaps and t_prev is not None and t - t_prev > GAP * period:
-                        # a stall: cross the gap in steps of about one period, not in one
-                        # forward-Euler step the observer cannot take, on the reading
-                        # interpolated linearly from the last one (a held reading would be a
-                        # step in y, which the measured form's estimator differentiates) and
-                        # under the command the plant actually kept (hold=)
-                        n = math.ceil((t - t_prev) / period)
-                        for j in range(1, n):
-                            w = j / n
-                            tj = t_prev + w * (t - t_prev)
-                            rj = [a + w * (b - a) for a, b in zip(reading_prev, reading)]
-                            gj = ctl.fault_gain(tj)
-                            ctl.step(tj, (gj[0] * rj[0], gj[1] * rj[1]),
-                                     tuple(rj) if needs_truth else None, hold=u_last)
-                    u1, u2 = ctl.step(t, y_f, truth)
-                except DivergedError:
-                    t_diverged = t
-                    raise
-                compute = clock() - c0
-                t_prev, reading_prev, u_last = t, reading, (u1, u2)
-                guard_command(u1, u2, t)
-                broken = ctl.divergence(t, reading, u_last)  # the simulator's bounds (docs/model.md)
-                if broken is not None:
-                    t_diverged = t
-                    raise SafetyError(broken[0], broken[1], (
-                        f"diverged at t = {t:.4f} s: {broken[0]}: {broken[1]:.4g} > {broken[2]:.4g}"))
-                v1, v2 = inject(u_last) if inject else u_last
-                v1 = vmax1 if v1 > vmax1 else (-vmax1 if v1 < -vmax1 else v1)
-                v2 = vmax2 if v2 > vmax2 else (-vmax2 if v2 < -vmax2 else v2)
-                backend.write(v1, v2)
-                work = clock() - pacer.start
-                overran = pacer.finished(clock())
-                overruns += overran
-                timing[i] = (start_error, compute, work, overran, missed)
-                i += 1
-                s = ctl.state()
-                xh, lh = s["x_hat"], s["lambda_hat"]
-                xd1, xd2 = ctl.reference(t)
-                if log is not None:
-                    log.append((t, r.theta, r.psi, r.theta_dot, r.psi_dot, y_f[0], y_f[1],
-                                xh[0], xh[1], xh[2], xh[3], xd1, xd2, u1, u2, v1, v2, lh,
-                                s["zeta_hat"], r.currents[0], r.currents[1], r.rotor_speeds[0],
-                                r.rotor_speeds[1], start_error, compute,
-                                work, float(overran), float(missed)))
-                if status is not None and t >= next_status:
-                    next_status = t + status_interval
-                    status(Status(t, r.theta - xd1, r.psi - xd2, lh, v1, v2, overruns))
-                budget.add(overran, t)
-            if stop.requested:
-                reason = stop.reason
-        except BaseException as e:  # noqa: BLE001 - re-raised after the safe stop
-            error = e
-            if stop.requested and isinstance(e, KeyboardInterrupt):
-                reason, error = stop.reason, None  # a second signal broke a blocked call
-            elif isinstance(e, KeyboardInterrupt):
-                reason = "interrupted"  # no handler installed: re-raised below
-            else:
-                reason = "diverged" if isinstance(e, DivergedError) or t_diverged is not None else "error"
-        finally:
-            stop.shutting_down = True
-            if gc_was_enabled:
-                gc.enable()
-            stopped = StopRecord(errors=["the safe stop did not run to its end"])
+    duration: float
+    rate_hz: float
+    log_path: str | os.PathLike | None
+    limits: SafetyLimits
+    inject_dead_zone: bool
+    spin_s: float
+    status: Callable[[Status], None] | None
+    status_interval: float
+    handle_signals: bool
+    realtime_priority: int | None
+    substep_gaps: bool
+    overwrite_log: bool
+    sim_clock: SimulatedClock | None
+
+
+class _Loop:
+    """One run of :func:`run`: its start, its periods (module docstring, steps
+    1-5) and its safe stop, with the state they share."""
+
+    def __init__(self, scenario: Scenario, backend: Backend, ctl: Any, options: _Options) -> None:
+        self.scenario, self.backend, self.ctl, self.o = scenario, backend, ctl, options
+        self.needs_truth = ctl.needs_truth
+        self.truth_source = TRUTH_SOURCE if self.needs_truth else None
+        self.n_total = max(1, round(options.duration * options.rate_hz))
+        self.period = 1.0 / options.rate_hz
+        # O(sat(u)) of (8), the core's actuator, when the loop injects it in software
+        self.inject = ctl.actuate if options.inject_dead_zone else None
+        self.clock = time.perf_counter if options.sim_clock is None else options.sim_clock.now
+        self.pacer = self._pacer()
+        # start_error, compute, work, overrun, missed per period: float32 keeps a
+        # long run's in-memory timing small (20 B/period) at 0.1 us resolution
+        self.timing = np.zeros((self.n_total, 5), dtype=np.float32)
+        self.i, self.t, self.overruns = 0, 0.0, 0
+        self.budget = OverrunBudget(options.limits, options.rate_hz)
+        self.reason = "completed"
+        self.error: BaseException | None = None
+        self.t_diverged: float | None = None
+        self.t_first: float | None = None
+        self.t_prev: float | None = None
+        self.reading_prev: tuple[float, ...] | None = None
+        self.next_status = 0.0
+        self.u_last = (0.0, 0.0)  # the controller's last command, which the plant holds
+        self.log: LogWriter | None = None
+        self.stats: dict[str, Any] = {}
+        self.final: dict[str, Any] = {}
+
+    def _pacer(self) -> HardwarePacer | SoftwarePacer:
+        """The backend's clock if it has one, else software deadlines."""
+        o = self.o
+        if self.backend.has_hardware_clock:
+            return HardwarePacer(o.rate_hz, clock=self.clock)
+        if o.sim_clock is None:
+            return SoftwarePacer(o.rate_hz, o.spin_s)
+        # no spinning: a skipped sleep lands past its deadline
+        return SoftwarePacer(o.rate_hz, 0.0, clock=o.sim_clock.now, sleep=o.sim_clock.sleep)
+
+    def _open_log(self) -> LogWriter | None:
+        """The log, its header saying how the run is made (docs/realtime.md)."""
+        import heli
+
+        o, backend = self.o, self.backend
+        return None if o.log_path is None else LogWriter(o.log_path, {
+            "format": "heli-log", "version": 1, "heli_version": heli.__version__,
+            "started_unix": time.time(), "scenario": self.scenario.to_dict(), "rate_hz": o.rate_hz,
+            "duration": o.duration, "backend": backend.describe(),
+            "pacing": "hardware clock" if backend.has_hardware_clock else "software deadlines",
+            "truth": {"needed": self.needs_truth, "source": self.truth_source,
+                      "options": oracle_signals(self.scenario)},
+            "fault_injection": "software: y_f = lam * y for t > Tf (18)",
+            "dead_zone_injection": self.inject is not None, "safety": o.limits.to_dict(),
+            "realtime_priority": o.realtime_priority, "substep_gaps": o.substep_gaps,
+            "clock": {"kind": "host"} if o.sim_clock is None else o.sim_clock.describe(),
+        }, o.rate_hz, overwrite=o.overwrite_log)
+
+    def run(self) -> RunReport:
+        """The run from its start to its safe stop, whatever ends it."""
+        self.log = self._open_log()
+        gc_was_enabled = gc.isenabled()
+        with StopSignals(self.o.handle_signals) as stop:
             try:
-                stopped = safe_stop(backend)
+                self._periods(stop)
+            except BaseException as e:  # noqa: BLE001 - re-raised after the safe stop
+                self._failed(e, stop)
             finally:
-                start_error, compute, work, overrun, missed = timing[:i].T
-                stats = timing_stats(start_error, compute, work, overrun, missed, rate_hz)
-                final = ctl.state()
-                if log is not None:
-                    log.close({"reason": reason, "t_diverged": t_diverged, "periods": i, "t_last": t,
-                               "error": None if error is None else f"{type(error).__name__}: {error}",
-                               "timing": stats, "final_state": final, "stop": stopped.to_dict(),
-                               "shutdown_errors": stopped.errors, "signal": stop.signum})
-    if stopped.errors:
-        what = "the run ended" if error is None else f"the run stopped ({type(error).__name__}: {error})"
-        cut = ("the watchdog's expiry cut the outputs" if stopped.watchdog == "expired" else
-               "the outputs may still be live: switch the amplifier off")
-        raise SafeStopError(f"{what} but the safe stop failed ({'; '.join(stopped.errors)}); {cut}",
-                            stopped, error) from error
-    logger.info("run ended (%s) after %d periods, t = %.4g s; %d overruns", reason, i, t, overruns)
-    if stopped.interrupt is not None:
-        raise stopped.interrupt
-    if error is not None:
-        raise error
-    return RunReport(reason=reason, periods=i, t_last=t, timing=stats,
-                     log_path=None if log is None else log.path, truth_source=truth_source,
-                     final_state=final, shutdown_errors=tuple(stopped.errors), stop=stopped.to_dict())
+                stop.shutting_down = True
+                if gc_was_enabled:
+                    gc.enable()
+                stopped = self._safe_stop(stop)
+        return self._report(stopped)
+
+    def _periods(self, stop: StopSignals) -> None:
+        """Start the machine, then period after period until the end or a stop signal."""
+        backend = self.backend
+        backend.open(self.o.rate_hz, self.o.limits.watchdog_s)
+        backend.write(0.0, 0.0)
+        backend.enable(True)
+        backend.led(*LED_RUNNING)
+        gc.disable()  # no collector pauses inside the loop; it allocates no cycles
+        self.pacer.begin()
+        while True:
+            self.pacer.wait()
+            r = backend.read()
+            k, start_error, missed = self.pacer.started(r.t, self.clock())
+            if stop.requested or k >= self.n_total:
+                break
+            self._period(r, start_error, missed)
+        if stop.requested:
+            self.reason = stop.reason
+
+    def _period(self, r: Any, start_error: float, missed: int) -> None:
+        """One period on the reading ``r`` (module docstring, steps 1-5)."""
+        if self.t_first is None:
+            self.t_first = r.t
+        t = self.t = r.t - self.t_first
+        guard_reading(r, self.o.limits, t)
+        g1, g2 = self.ctl.fault_gain(t)  # (18), the core's rule t > Tf
+        y_f = (g1 * r.theta, g2 * r.psi)
+        truth = (r.theta, r.psi, r.theta_dot, r.psi_dot) if self.needs_truth else None
+        c0 = self.clock()
+        reading = (r.theta, r.psi, r.theta_dot, r.psi_dot)
+        u = self._control(t, y_f, truth, reading)
+        compute = self.clock() - c0
+        self.t_prev, self.reading_prev, self.u_last = t, reading, u
+        guard_command(u[0], u[1], t)
+        self._check_divergence(t, reading, u)
+        v = self._write(u)
+        work = self.clock() - self.pacer.start
+        overran = self.pacer.finished(self.clock())
+        self.overruns += overran
+        self.timing[self.i] = (start_error, compute, work, overran, missed)
+        self.i += 1
+        self._record(r, t, y_f, u, v, (start_error, compute, work, float(overran), float(missed)))
+        self.budget.add(overran, t)
+
+    def _control(self, t: float, y_f: tuple[float, float], truth: tuple[float, ...] | None,
+                 reading: tuple[float, ...]) -> tuple[float, float]:
+        """The controller's command at t (step 3), a stall's gap crossed first."""
+        try:
+            if self.o.substep_gaps and self.t_prev is not None and t - self.t_prev > GAP * self.period:
+                self._cross_gap(t, reading)
+            u1, u2 = self.ctl.step(t, y_f, truth)
+        except DivergedError:
+            self.t_diverged = t
+            raise
+        return u1, u2
+
+    def _cross_gap(self, t: float, reading: tuple[float, ...]) -> None:
+        """A stall: cross the gap in steps of about one period, not in one
+        forward-Euler step the observer cannot take, on the reading
+        interpolated linearly from the last one (a held reading would be a
+        step in y, which the measured form's estimator differentiates) and
+        under the command the plant actually kept (hold=)."""
+        t_prev, ctl = self.t_prev, self.ctl
+        assert t_prev is not None and self.reading_prev is not None
+        n = math.ceil((t - t_prev) / self.period)
+        for j in range(1, n):
+            w = j / n
+            tj = t_prev + w * (t - t_prev)
+            rj = [a + w * (b - a) for a, b in zip(self.reading_prev, reading)]
+            gj = ctl.fault_gain(tj)
+            ctl.step(tj, (gj[0] * rj[0], gj[1] * rj[1]), tuple(rj) if self.needs_truth else None,
+                     hold=self.u_last)
+
+    def _check_divergence(self, t: float, reading: tuple[float, ...], u: tuple[float, float]) -> None:
+        """The simulator's divergence bounds (docs/model.md): SafetyError if one is broken."""
+        broken = self.ctl.divergence(t, reading, u)
+        if broken is not None:
+            self.t_diverged = t
+            raise SafetyError(broken[0], broken[1], (
+                f"diverged at t = {t:.4f} s: {broken[0]}: {broken[1]:.4g} > {broken[2]:.4g}"))
+
+    def _write(self, u: tuple[float, float]) -> tuple[float, float]:
+        """Steps 4-5: v = O(sat(u)) if injected, clamped to the voltage limit, written."""
+        vmax1, vmax2 = self.o.limits.voltage_limit
+        v1, v2 = self.inject(u) if self.inject else u
+        v1 = vmax1 if v1 > vmax1 else (-vmax1 if v1 < -vmax1 else v1)
+        v2 = vmax2 if v2 > vmax2 else (-vmax2 if v2 < -vmax2 else v2)
+        self.backend.write(v1, v2)
+        return v1, v2
+
+    def _record(self, r: Any, t: float, y_f: tuple[float, float], u: tuple[float, float],
+                v: tuple[float, float], timing: tuple[float, ...]) -> None:
+        """The period's log row and, when due, the status line."""
+        s = self.ctl.state()
+        xh, lh = s["x_hat"], s["lambda_hat"]
+        xd1, xd2 = self.ctl.reference(t)
+        if self.log is not None:
+            self.log.append((t, r.theta, r.psi, r.theta_dot, r.psi_dot, y_f[0], y_f[1],
+                             xh[0], xh[1], xh[2], xh[3], xd1, xd2, u[0], u[1], v[0], v[1], lh,
+                             s["zeta_hat"], r.currents[0], r.currents[1], r.rotor_speeds[0],
+                             r.rotor_speeds[1], *timing))
+        if self.o.status is not None and t >= self.next_status:
+            self.next_status = t + self.o.status_interval
+            self.o.status(Status(t, r.theta - xd1, r.psi - xd2, lh, v[0], v[1], self.overruns))
+
+    def _failed(self, e: BaseException, stop: StopSignals) -> None:
+        """What ended the run, from the exception that left the loop."""
+        self.error = e
+        if stop.requested and isinstance(e, KeyboardInterrupt):
+            self.reason, self.error = stop.reason, None  # a second signal broke a blocked call
+        elif isinstance(e, KeyboardInterrupt):
+            self.reason = "interrupted"  # no handler installed: re-raised below
+        else:
+            self.reason = "diverged" if isinstance(e, DivergedError) or self.t_diverged is not None else "error"
+
+    def _safe_stop(self, stop: StopSignals) -> StopRecord:
+        """0 V, motors off, the watchdog stopped only once that is confirmed
+        (:func:`heli.realtime.safety.safe_stop`); the log closed with its end
+        record whatever the stop did."""
+        stopped = StopRecord(errors=["the safe stop did not run to its end"])
+        try:
+            stopped = safe_stop(self.backend)
+        finally:
+            start_error, compute, work, overrun, missed = self.timing[:self.i].T
+            self.stats = timing_stats(start_error, compute, work, overrun, missed, self.o.rate_hz)
+            self.final = self.ctl.state()
+            if self.log is not None:
+                error = self.error
+                self.log.close({"reason": self.reason, "t_diverged": self.t_diverged, "periods": self.i,
+                                "t_last": self.t,
+                                "error": None if error is None else f"{type(error).__name__}: {error}",
+                                "timing": self.stats, "final_state": self.final, "stop": stopped.to_dict(),
+                                "shutdown_errors": stopped.errors, "signal": stop.signum})
+        return stopped
+
+    def _report(self, stopped: StopRecord) -> RunReport:
+        """The run's report, or its error raised (SafeStopError first)."""
+        error, i, t = self.error, self.i, self.t
+        if stopped.errors:
+            what = "the run ended" if error is None else f"the run stopped ({type(error).__name__}: {error})"
+            cut = ("the watchdog's expiry cut the outputs" if stopped.watchdog == "expired" else
+                   "the outputs may still be live: switch the amplifier off")
+            raise SafeStopError(f"{what} but the safe stop failed ({'; '.join(stopped.errors)}); {cut}",
+                                stopped, error) from error
+        logger.info("run ended (%s) after %d periods, t = %.4g s; %d overruns", self.reason, i, t,
+                    self.overruns)
+        if stopped.interrupt is not None:
+            raise stopped.interrupt
+        if error is not None:
+            raise error
+        return RunReport(reason=self.reason, periods=i, t_last=t, timing=self.stats,
+                         log_path=None if self.log is None else self.log.path,
+                         truth_source=self.truth_source, final_state=self.final,
+                         shutdown_errors=tuple(stopped.errors), stop=stopped.to_dict())

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from .cases import plan
 from .figures import FIGURES
-from .pipeline import FILES, Outcome, reproduce, regenerate_figure
+from .outcome import Outcome
+from .pipeline import FILES, reproduce, regenerate_figure
 from .runfile import RunFile, load_runfile
 
 __all__ = ["reproduce", "regenerate_figure", "plan", "Outcome", "FIGURES", "FILES",

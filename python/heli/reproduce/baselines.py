@@ -9,15 +9,13 @@ fault they track x_d / lambda; the table shows that error beside theirs."""
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 from .audit import Entry, Finding, case_label, num, pair
 from .cases import Variant
+from .outcome import Outcome
 from .rules import MARGIN, QUICK_S, tally
 from .tables import markdown_table
 
-if TYPE_CHECKING:
-    from .pipeline import Outcome
 
 __all__ = ["BASELINES", "SETS", "baseline_variants", "baseline_findings", "baselines_section",
            "CLAIM", "RULE"]

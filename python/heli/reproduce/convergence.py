@@ -8,16 +8,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from ..result import METRIC_TABLE
 from .audit import Entry, fmt
 from .cases import CONVERGENCE_CASES, HALF_STEP, ORDER_STEPS, dt_label
+from .outcome import Outcome
 from .rules import MIN_ORDER, ROUND_OFF, ROUND_OFF_ABS, SPIKE_RATIO
 from .tables import markdown_table
 
-if TYPE_CHECKING:
-    from .pipeline import Outcome
 
 __all__ = ["COMPARED", "OrderRow", "compare", "order_rows", "convergence_section", "EXCLUDED"]
 

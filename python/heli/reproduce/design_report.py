@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,11 +17,10 @@ from .cases import DESIGN_AFTER_TF
 from .claims import CLAIMS
 from .design import CONTROL_CLAIMS, DESIGN_SEED, FACTORS, FIXED_CLAIMS, POOL, ClaimSpace, point_of
 from .inert import flags
+from .outcome import Outcome
 from .rules import FAILS, HOLDS, MARGIN, PARTLY
 from .tables import markdown_table
 
-if TYPE_CHECKING:
-    from .pipeline import Outcome
 
 __all__ = ["design_column", "design_section", "draw_design_figure", "FIGURE"]
 

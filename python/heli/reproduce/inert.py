@@ -6,15 +6,13 @@ of ``main`` and ``section_v``. Every number is read from the runs' metrics."""
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING
 
 from ..atomic import atomic_open
 from ..networks import INERT_SHARE, NETWORKS, inert_networks
 from .audit import CaseMap, Claim, Entry, Lookup, case_label, distinct, num
+from .outcome import Outcome
 from .tables import markdown_table
 
-if TYPE_CHECKING:
-    from .pipeline import Outcome
 
 __all__ = ["flags", "claim_flags", "write_networks", "NETWORK_SETS"]
 

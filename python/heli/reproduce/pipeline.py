@@ -8,67 +8,28 @@ import logging
 import os
 import time
 from concurrent.futures import Future, ThreadPoolExecutor
-from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import __version__
 from ..result import Result
-from .audit import SECTION_IV_MAP, SECTION_V_MAP, Entry, Finding
+from .audit import SECTION_IV_MAP, SECTION_V_MAP
 from .claims import audit
-from .cases import Plan, Variant, plan
-from .convergence import OrderRow, order_rows
-from .design import ClaimSpace, judge, summarise
+from .cases import Plan, plan
+from .convergence import order_rows
+from .design import judge, summarise
 from .figures import FIGURES, FigureSpec, draw
-from .measures import Measures, measure
+from .measures import measure
+from .outcome import Outcome, Store
 from .runfile import RunFile, load_runfile, write_runfile
 from .runner import progress, run_all
 from .wind import draw_wind_figure, judge_wind
 
-__all__ = ["Store", "Outcome", "reproduce", "regenerate_figure", "figure_inputs", "FILES"]
+__all__ = ["reproduce", "regenerate_figure", "figure_inputs", "FILES"]
 
 logger = logging.getLogger(__name__)
 
 #: Files every run writes besides the figures.
 FILES = ("REPORT.md", "metrics.csv", "metrics.md", "networks.md", "run.toml")
-
-
-@dataclass
-class Store:
-    """What is kept of each run: metrics and measures always, the whole
-    result only for runs a figure draws."""
-
-    plan: Plan
-    metrics: dict[str, dict] = field(default_factory=dict)
-    measures: dict[str, Measures] = field(default_factory=dict)
-    seconds: dict[str, float] = field(default_factory=dict)
-    results: dict[str, Result] = field(default_factory=dict)
-
-    def entry(self, set_name: str, case: str) -> Entry:
-        run = self.plan.run_of(set_name, case)
-        aliases = tuple(c for s, c in run.members if s == set_name)
-        return Entry(case, run.id, aliases, run.scenario, self.metrics[run.id],
-                     self.measures[run.id])
-
-    def lookup(self, set_name: str) -> Callable[[str], Entry]:
-        return lambda case: self.entry(set_name, case)
-
-
-@dataclass
-class Outcome:
-    out: Path
-    store: Store
-    findings: dict[str, dict[str, Finding]]       # Section IV: set -> claim -> finding
-    findings_v: dict[str, Finding]                 # Section V settings, simulated
-    convergence: list[OrderRow]
-    figures: list[Path]
-    design: dict[str, dict[str, Finding]] = field(default_factory=dict)  # point -> claim -> finding
-    design_space: dict[str, ClaimSpace] = field(default_factory=dict)    # claim -> over the points
-    design_variants: list[Variant] = field(default_factory=list)
-    wind: dict[str, Finding] = field(default_factory=dict)  # the wind claim (wind.py)
-    wall_s: float = 0.0
-    cpu_s: float = 0.0
-    phases: dict[str, float] = field(default_factory=dict)
 
 
 def figure_inputs(spec: FigureSpec, p: Plan) -> dict[str, str]:

@@ -4,7 +4,6 @@ space, the order check and the timings of one ``heli reproduce`` run."""
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING
 
 from .. import __version__
 from ..atomic import atomic_open
@@ -16,14 +15,13 @@ from .convergence import convergence_section
 from .design_report import FIGURE as DESIGN_FIGURE, design_column, design_section
 from .figures import FIGURES
 from .inert import claim_flags
+from .outcome import Outcome
 from .signals import signals_section
 from .tables import markdown_table
 from .twin import FIGURE as TWIN_FIGURE, twin_section
 from .rules import ACCURATE_FRACTION, THRESHOLDS
 from .wind import FIGURE as WIND_FIGURE, wind_rows, wind_section
 
-if TYPE_CHECKING:
-    from .pipeline import Outcome
 
 __all__ = ["write_report", "time_by_set", "TARGET_S"]
 

@@ -5,16 +5,14 @@ number is read from this run's metrics."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
 
 from .. import _core
 from ..result import describe_divergence
 from .audit import NO_NUMBER, case_label, fmt
 from .cases import SWEEP_CASE, SWEEP_LAM, SWEEP_TF, sweep_label
+from .outcome import Outcome
 from .tables import markdown_table
 
-if TYPE_CHECKING:
-    from .pipeline import Outcome
 
 __all__ = ["signals_section", "summary_line", "PAIRS", "FAILURES"]
 

@@ -22,18 +22,16 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from ..atomic import save_figure
 from ..config import Scenario
 from ..paths import inside
 from ..presets import TWIN
 from .cases import Plan, Variant, scenario_for
+from .outcome import Outcome
 from .rules import FAILED_FRACTION, tally
 from .tables import markdown_table
-
-if TYPE_CHECKING:
-    from .pipeline import Outcome
 
 __all__ = ["TWIN_CASES", "BASELINE_CASES", "LAG_TAUS", "LAG_CASES", "GAIN_GRID", "GAIN_CASES", "TWIN_SETTINGS",
            "twin_sets", "twin_section", "draw_twin_figure", "FIGURE", "CLAIM", "survives",

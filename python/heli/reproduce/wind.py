@@ -17,12 +17,12 @@ from ..paths import inside
 from .audit import SECTION_V_MAP, Claim, Entry, Finding, Lookup, NO_NUMBER, case_label, num, pair
 from .cases import Variant
 from .inert import claim_flags
+from .outcome import Outcome, Store
 from .rules import ACCURATE_FRACTION, QUICK_S, tally
 from .tables import markdown_table
 
 if TYPE_CHECKING:
     from .cases import Plan
-    from .pipeline import Outcome, Store
 
 __all__ = ["WIND_SET", "WIND_MEASURED_SET", "SWEEP_SET", "WIND_CASES", "SWEEP_CASES",
            "SWEEP_AMPLITUDES", "QUICK_SWEEP_AMPLITUDES", "WIND_CLAIM", "FIGURE", "wind_sets",
