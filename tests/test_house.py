@@ -85,6 +85,8 @@ def test_the_counts_read_declarations_and_literals() -> None:
     assert house.literal("(0.2, 0.25) * 2, width") == [0.2, 0.25, 0.2, 0.25]
     assert house.literal('"grid" # x') == "grid"
     assert house.literal("1e-4_f64") == 1e-4
+    assert house.literal("ControllerKind::NoFaultCompensation,") == "no_fault_compensation"
+    assert house.literal("std::f64::consts::PI }") == house.math.pi
     sources = {
         "a.rs": "Self { lam: [0.6; 2], tf: 10.0 }",
         "b.py": "    lam: _PerChannel = (0.6, 0.6)\n    Tf: float = 10.0",
@@ -92,6 +94,9 @@ def test_the_counts_read_declarations_and_literals() -> None:
     }
     assert house.declared_in("lam", [0.6, 0.6], sources) == ["a.rs", "b.py"]
     assert house.declared_in("Tf", 10.0, sources) == ["a.rs", "b.py"]
+    renamed = {"r.rs": '#[serde(rename = "Lambda1")]\n    pub big_lambda1: f64,\n... big_lambda1: 15.0,'}
+    assert house.rust_names(renamed) == {"Lambda1": {"big_lambda1"}}
+    assert house.declared_in("Lambda1", 15.0, renamed, {"big_lambda1"}) == ["r.rs"]
 
 
 def _rust_sources() -> list[Path]:

@@ -12,8 +12,12 @@ A default is "declared" in a file when a line there assigns its key (the last
 part of its dotted path, case-insensitive) a literal of the same value:
 ``dt: 1e-4`` (a Rust struct literal), ``dt: float = 1e-4`` (a dataclass),
 ``"dt": 1e-4`` or ``dt=1e-4``; ``[0.6; 2]``, ``(0.6, 0.6)`` and
-``(a, b) * 2`` are read as lists. A metric name is declared where it is
-written as a string literal. Comments, docstrings, Rust ``#[cfg(test)]``
+``(a, b) * 2`` are read as lists, a Rust enum's unit variant
+(``Mode::Continuous``) as its snake_case name, ``PI`` / ``math.pi`` as pi, and
+a Rust field serde renames (``big_lambda1`` for ``Lambda1``) by either name.
+Values passed positionally (rbf.rs's ``NetworkConfig::grid(obs, 0.4)``) are not
+seen: a count is a lower bound. A metric name is declared where it is written
+as a string literal. Comments, docstrings, Rust ``#[cfg(test)]``
 modules and the test directories are not sources. tests/test_house.py keeps
 the limits (400 lines a file, 80 a Rust function) with the scanner below.
 """
@@ -24,6 +28,7 @@ import argparse
 import ast
 import io
 import json
+import math
 import re
 import tokenize
 from collections.abc import Iterator
@@ -311,6 +316,10 @@ def literal(text: str) -> Any:
         return m.group(1) if m.group(1) is not None else m.group(2)
     if m := re.match(r"(true|false|True|False)\b", text):
         return m.group(1).lower() == "true"
+    if re.match(r"(?:std::f64::consts::PI|f64::consts::PI|math\.pi|np\.pi)\b", text):
+        return math.pi
+    if m := re.match(r"[A-Z]\w*::([A-Z]\w*)\b(?!\s*[({:])", text):  # a Rust enum's unit variant
+        return re.sub(r"(?<!^)(?=[A-Z])", "_", m.group(1)).lower()  # as serde's snake_case names it
     if m := _NUMBER.match(text):
         raw = re.sub(r"_?(f64|f32|u64|usize|i64)$", "", m.group(0)).replace("_", "")
         return float(raw) if any(c in raw for c in ".eE") else int(raw)
@@ -340,9 +349,23 @@ def leaves(tree: Any, path: str = "") -> Iterator[tuple[str, Any]]:
         yield path, tree
 
 
-def declared_in(key: str, value: Any, sources: dict[str, str]) -> list[str]:
-    """The files where a line assigns ``key`` a literal equal to ``value``."""
-    pattern = re.compile(r"(?<![\w.])[\"']?" + re.escape(key) + r"[\"']?\s*(?::[^=\n:]*?=(?!=)|:(?!:)|=(?!=))\s*",
+def rust_names(sources: dict[str, str]) -> dict[str, set[str]]:
+    """The Rust field names of the keys serde renames (``#[serde(rename =
+    "Lambda1")] pub big_lambda1``): key -> fields."""
+    out: dict[str, set[str]] = {}
+    field = re.compile(r'#\[serde\(rename\s*=\s*"(\w+)"\)\]\s*(?:#\[[^\]]*\]\s*)*pub(?:\([^)]*\))?\s+(\w+)\s*:')
+    for rel, text in sources.items():
+        if rel.endswith(".rs"):
+            for m in field.finditer(text):
+                out.setdefault(m.group(1), set()).add(m.group(2))
+    return out
+
+
+def declared_in(key: str, value: Any, sources: dict[str, str], aliases: set[str] = frozenset()) -> list[str]:
+    """The files where a line assigns ``key`` (or one of its ``aliases``, the
+    Rust fields serde renames to it) a literal equal to ``value``."""
+    names = "|".join(re.escape(k) for k in sorted({key, *aliases}))
+    pattern = re.compile(r"(?<![\w.])[\"']?(?:" + names + r")[\"']?\s*(?::[^=\n:]*?=(?!=)|:(?!:)|=(?!=))\s*",
                          re.IGNORECASE)
     found = []
     for rel, text in sources.items():
@@ -390,8 +413,10 @@ def report(root: Path, scenario: dict[str, Any]) -> str:
     lines.append("")
     lines.append("defaults: files declaring the literal (path = value: count files)")
     counts = []
+    renamed = rust_names(sources)
     for path, value in leaves(scenario):
-        files = declared_in(path.rsplit(".", 1)[-1], value, sources)
+        key = path.rsplit(".", 1)[-1]
+        files = declared_in(key, value, sources, renamed.get(key, set()))
         counts.append(len(files))
         lines.append(f"  {path} = {json.dumps(value)}: {len(files)} {' '.join(files)}")
     lines.append("  " + _histogram(counts, "defaults"))

@@ -18,7 +18,9 @@
 //!   one evaluation, step by step; [`measured_form`] the scenario with only measured signals.
 //! - [`state`], [`ode`] (RK4), [`timing`] the run's time grid (`[simulation]`),
 //!   [`sampled`] (the real-time controller), [`simulator`] (continuous and sampled
-//!   closed loop), [`record`] (what a run records), [`metrics`], [`envelope`]
+//!   closed loop; its engines in `simulator/engine.rs`, its checked runs in
+//!   `simulator/rollout.rs`), [`open_loop`] (the plant alone under given
+//!   voltages), [`record`] (what a run records), [`metrics`], [`envelope`]
 //!   (when a run has diverged).
 
 pub mod actuator;
