@@ -7,7 +7,6 @@ same model that heli runs. :func:`hover` is the level-hover equilibrium and
 
 from __future__ import annotations
 
-import json
 from typing import Any, Literal
 
 import numpy as np
@@ -33,7 +32,7 @@ def _plant_sim(scenario: Scenario, params: Params) -> _core.PlantSim:
     if params not in ("plant", "model"):
         raise ConfigError("params", params, f"params must be 'plant' or 'model', got {params!r}")
     chosen = scenario if params == "plant" else scenario.with_({"plant": scenario.model})
-    return _core.PlantSim(json.dumps(chosen.to_dict()))
+    return _core.PlantSim(chosen.to_json())
 
 
 def to_control(scenario: Scenario, *, params: Params = "plant", actuator: bool = False,
