@@ -336,6 +336,18 @@ impl Trace {
         f64::from_bits(self.margin.load(R))
     }
 
+    /// The pieces the last evaluation's calls were on.
+    pub fn seen(&self) -> [u32; TRACE_CAPACITY] {
+        std::array::from_fn(|i| self.seen[i].load(R))
+    }
+
+    /// Put back pieces taken by [`Trace::seen`].
+    pub fn set_seen(&self, pieces: &[u32; TRACE_CAPACITY]) {
+        for (s, p) in self.seen.iter().zip(pieces) {
+            s.store(*p, R);
+        }
+    }
+
     /// Hold from now on the pieces the last evaluation's calls were on.
     pub fn adopt_seen(&self) {
         for (h, s) in self.held.iter().zip(&self.seen) {

@@ -263,7 +263,22 @@ impl<const N: usize> Continuous<N> {
         if theta <= 0.0 || theta >= 1.0 {
             return None;
         }
+        // The pieces just past the crossing, then the state there by an RK4
+        // step of theta h from the step's start on the old pieces (fifth-order
+        // local error, where the interpolant has fourth).
+        let past = controller.trace().seen();
+        rk.hermite(state, h, 0.0, probe);
         state.clone_from(probe);
+        rk.step(
+            |ts, y, dy| {
+                closed_loop_rhs(world, controller, TraceMode::Replay, faulty, ts, y, dy);
+            },
+            t,
+            state,
+            theta * h,
+            true,
+        );
+        controller.trace().set_seen(&past);
         self.ready = None;
         // The pieces the calls are on just past the crossing; a call's
         // argument depends on the calls before it, so repeat until they hold.

@@ -65,9 +65,9 @@ pub struct SimulationConfig {
     /// crosses a corner of the saturation or of the dead zone (8), so that
     /// the integrator keeps its order (`docs/model.md`, "Integration
     /// events"). Off by default: it gives the pre-fault tracking RMS fourth
-    /// order, but lowers four post-fault observer RMS orders instead, moves
-    /// the measured form's peak at dt = 1e-4 away from the converged value,
-    /// and costs 13 %. `false` integrates across the corners.
+    /// order, but leaves one post-fault order low, moves the measured form's
+    /// peak at dt = 1e-4 away from the converged value, and costs ~20 %.
+    /// `false` integrates across the corners.
     /// (With dp5 the error control shortens the steps at a corner instead.)
     pub corner_events: bool,
     /// The continuous mode's integrator; the sampled mode's plant sub-steps
