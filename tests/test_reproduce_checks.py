@@ -134,3 +134,14 @@ def test_design_counts_and_the_values_that_move_a_verdict() -> None:
     by = {(f.option, lv): (k, n) for f, lv, k, n in space.by_level}
     k, n = by[("controller.c2_sign", "printed")]
     assert k == n == sum(point_of(v)[c2] == "printed" for v in variants)
+
+
+def test_a_diverged_order_check_row_fills_every_step_column() -> None:
+    """A case whose run diverged is one row, with a value cell per step of
+    the check (the table's columns), none of them a number."""
+    s = heli.preset("case_b_proposed")
+    runs = [Entry("case_b_proposed", "x", ("case_b_proposed",), s, _DIVERGED, None)] * len(ORDER_STEPS)
+    (row,) = compare("case_b_proposed", runs)
+    assert row.status == "diverged" and not row.passed
+    assert row.values == (None,) * len(ORDER_STEPS)
+    assert "diverged at t = 3.76 s" in row.note

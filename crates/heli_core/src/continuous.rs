@@ -5,8 +5,9 @@
 //!   inside a step splits it;
 //! - the corners of the saturation and the dead zone (8): the stages of a
 //!   step hold the actuator's pieces of its start ([`Trace`]); a step whose
-//!   end has left them is cut where the command crossed the corner (found on
-//!   the step's Hermite interpolant) and finished from there on the new pieces.
+//!   end or an inner stage has left them is cut where the command crossed the
+//!   corner (found on the step's Hermite interpolant, reached by an RK4 step
+//!   from the step's start) and finished from there on the new pieces.
 
 use crate::actuator::TraceMode;
 use crate::controller::{ControlOutput, Controller};

@@ -53,6 +53,11 @@ const D: [[f64; 4]; 7] = [
     [0.0, 40617522.0 / 29380423.0, -110615467.0 / 29380423.0, 69997945.0 / 29380423.0],
 ];
 
+/// The stages that the solution (b = A[6], k7 aside), the error estimate
+/// and the continuous extension weight: all but k2, whose weight is zero in
+/// each (tested below).
+const WEIGHTED: [usize; 6] = [0, 2, 3, 4, 5, 6];
+
 /// `y = base + h sum_j c_j k_j` over every part, in one pass.
 #[inline]
 pub fn lincomb<S: Flat<P>, const P: usize, const K: usize>(y: &mut S, base: &S, h: f64, c: [f64; K], k: [&S; K]) {
@@ -112,9 +117,10 @@ impl<S: Flat<P>, const P: usize> Dp5<S, P> {
         self.stage::<4, F>(&mut f, t, y, h);
         self.stage::<5, F>(&mut f, t, y, h);
         {
-            let k = &self.k;
-            let b = A[6];
-            lincomb(&mut *self.y_new, y, h, [b[0], b[2], b[3], b[4], b[5]], [&*k[0], &*k[2], &*k[3], &*k[4], &*k[5]]);
+            // WEIGHTED less k7, which is the new point's own derivative.
+            let b: [f64; 5] = std::array::from_fn(|j| A[6][WEIGHTED[j]]);
+            let ks: [&S; 5] = std::array::from_fn(|j| &*self.k[WEIGHTED[j]]);
+            lincomb(&mut *self.y_new, y, h, b, ks);
         }
         f(t + h, &self.y_new, &mut self.k[6]);
         self.error(y, h, tol)
@@ -131,10 +137,8 @@ impl<S: Flat<P>, const P: usize> Dp5<S, P> {
     }
 
     fn error(&self, y: &S, h: f64, tol: Tolerance) -> f64 {
-        // E[1] = 0: k2 does not enter the estimate.
-        const USED: [usize; 6] = [0, 2, 3, 4, 5, 6];
-        let kp: [[&[f64]; P]; 6] = USED.map(|j| self.k[j].parts());
-        let e: [f64; 6] = USED.map(|j| E[j]);
+        let kp: [[&[f64]; P]; 6] = WEIGHTED.map(|j| self.k[j].parts());
+        let e: [f64; 6] = WEIGHTED.map(|j| E[j]);
         let (y0, y1) = (y.parts(), self.y_new.parts());
         let mut worst = 0.0_f64;
         for p in 0..P {
@@ -157,11 +161,9 @@ impl<S: Flat<P>, const P: usize> Dp5<S, P> {
     /// The dense output of the last accepted step from `y0` over h at
     /// `t + theta h` into `out` (theta in [0, 1]).
     pub fn dense(&self, y0: &S, h: f64, theta: f64, out: &mut S) {
-        // D[1] = 0: k2 does not enter the extension.
-        const USED: [usize; 6] = [0, 2, 3, 4, 5, 6];
         let powers = [theta, theta * theta, theta * theta * theta, theta * theta * theta * theta];
-        let b: [f64; 6] = USED.map(|i| (0..4).map(|j| D[i][j] * powers[j]).sum());
-        let ks: [&S; 6] = USED.map(|j| &*self.k[j]);
+        let b: [f64; 6] = WEIGHTED.map(|i| (0..4).map(|j| D[i][j] * powers[j]).sum());
+        let ks: [&S; 6] = WEIGHTED.map(|j| &*self.k[j]);
         lincomb(out, y0, h, b, ks);
     }
 }
@@ -187,12 +189,15 @@ pub fn retry_step(h: f64, err: f64) -> f64 {
 mod tests {
     use super::*;
 
-    /// The combinations skip k2 and the zero entries above the diagonal.
+    /// The combinations skip the stages outside WEIGHTED and the zero
+    /// entries above the diagonal.
     #[test]
     fn the_skipped_weights_are_zero() {
-        assert_eq!(A[6][1], 0.0);
-        assert_eq!(E[1], 0.0);
-        assert!(D[1].iter().all(|&d| d == 0.0));
+        for i in (0..7).filter(|i| !WEIGHTED.contains(i)) {
+            assert_eq!(A[6].get(i).copied().unwrap_or(0.0), 0.0, "b{i}");
+            assert_eq!(E[i], 0.0, "e{i}");
+            assert!(D[i].iter().all(|&d| d == 0.0), "d{i}");
+        }
         for (i, row) in A.iter().enumerate() {
             assert!(row[i.min(6)..].iter().all(|&a| a == 0.0), "row {i}");
         }

@@ -87,12 +87,12 @@ def _judged(v: tuple) -> tuple[float | None, str, str]:
         return p, status, ""
     p2, status2 = _order(*v[1:4])
     if status2 == "low order":
-        return p, status, f"on dt, dt / 2, dt / 4 too: p = {_fmt_p(p2)}"
+        return p, status, f"on dt, dt / 2, dt / 4 too: p = {_p(p2)}"
     return p, "from dt", (f"2 dt lies outside the asymptotic range: on dt, dt / 2, dt / 4 "
-                          f"p = {_fmt_p(p2)} ({status2})")
+                          f"p = {_p(p2)} ({status2})")
 
 
-def _fmt_p(p: float | None) -> str:
+def _p(p: float | None) -> str:
     if p is None:
         return "n/a"
     return "inf" if math.isinf(p) else f"{p:.2f}"
@@ -115,7 +115,7 @@ def compare(case: str, runs: list[Entry]) -> list[OrderRow]:
     ``runs`` at 2 dt, dt, dt / 2 (and dt / 4, see :func:`_judged`)."""
     if any(e.diverged for e in runs):
         why = "; ".join(f"dt = {e.scenario.simulation.dt:g} s: {e.divergence}" for e in runs if e.diverged)
-        return [OrderRow(case, "every metric", "", (None,) * 3, None, "diverged", why)]
+        return [OrderRow(case, "every metric", "", (None,) * len(runs), None, "diverged", why)]
     rows: list[OrderRow] = []
     for grid in (False, True):
         for name, parts, units in COMPARED:
@@ -167,10 +167,6 @@ def order_rows(entry) -> list[OrderRow]:
     return rows
 
 
-def _p(r: OrderRow) -> str:
-    return _fmt_p(r.order)
-
-
 def convergence_section(o: Outcome) -> list[str]:
     """REPORT.md's section on the order check, as lines."""
     rows = o.convergence
@@ -194,10 +190,10 @@ def convergence_section(o: Outcome) -> list[str]:
              f"judged numbers meet the rule; {len(rows) - len(judged)} excluded.", ""]
     if low:
         lines.append(f"Observed order below {MIN_ORDER:g} (or not defined at every step):")
-        lines += [f"- {r.case} {r.metric}: p = {_p(r)}" + (f"; {r.note}" if r.note else "") for r in shown_low]
+        lines += [f"- {r.case} {r.metric}: p = {_p(r.order)}" + (f"; {r.note}" if r.note else "") for r in shown_low]
         lines.append("")
     lines += markdown_table(
         ("case", "metric", "at 2 dt", "at dt", "at dt / 2", "at dt / 4", "p", "status", "note"),
-        [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), *(fmt(v, 6) for v in r.values), _p(r),
+        [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), *(fmt(v, 6) for v in r.values), _p(r.order),
           r.status if r.passed else f"**{r.status}**", r.note) for r in rows])
     return lines
