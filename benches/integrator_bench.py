@@ -13,9 +13,17 @@ controller at dt = 2.5e-5 and still 0.02 % at 6.25e-6.
 
     python benches/integrator_bench.py [--horizon 30] [--repeats 3] [--out integrator.json]
     python benches/integrator_bench.py --presets all --candidates "RK4 dt 1e-4,dp5 rtol 1e-8"
+    python benches/integrator_bench.py --presets all --repeats 1 \
+        --candidates "RK4 dt 1e-4,RK4 dt 1e-4 across corners" [--out corners.json]
+    python benches/integrator_bench.py --summarise half1.json,half2.json \
+        --candidates "RK4 dt 1e-4,RK4 dt 1e-4 across corners"
 
 ``--presets all`` takes every preset that runs in the continuous mode (the
-measured forms included), for the question of the default integrator.
+measured forms included), for the question of the default integrator. RK4
+locates the actuator's corners (`simulation.corner_events`, the default)
+unless its label says "across corners". With two candidates a head-to-head
+table follows: on how many metric components, and presets, each is the
+closer to each reference.
 
 Prints a Markdown table for BENCHMARKS.md; ``--out`` also writes every
 figure (each metric's error included) as JSON."""
@@ -33,12 +41,16 @@ import heli
 
 PRESETS = ("case_b_proposed", "case_b_comparison", "case_c_no_compensation", "exp_b_proposed")
 REFERENCES = {
-    "RK4 dt 2.5e-5": {"simulation.integrator": "rk4", "simulation.dt": 2.5e-5},
+    "RK4 dt 2.5e-5": {"simulation.integrator": "rk4", "simulation.dt": 2.5e-5, "simulation.corner_events": True},
     "dp5 rtol 1e-12": {"simulation.integrator": "dp5", "simulation.rtol": 1e-12, "simulation.atol": 1e-13},
+    "RK4 dt 2.5e-5 across corners": {"simulation.integrator": "rk4", "simulation.dt": 2.5e-5,
+                                     "simulation.corner_events": False},
 }
 CANDIDATES = {
-    "RK4 dt 1e-4": {"simulation.integrator": "rk4", "simulation.dt": 1e-4},
-    "RK4 dt 1e-3": {"simulation.integrator": "rk4", "simulation.dt": 1e-3},
+    "RK4 dt 1e-4": {"simulation.integrator": "rk4", "simulation.dt": 1e-4, "simulation.corner_events": True},
+    "RK4 dt 1e-4 across corners": {"simulation.integrator": "rk4", "simulation.dt": 1e-4,
+                                   "simulation.corner_events": False},
+    "RK4 dt 1e-3": {"simulation.integrator": "rk4", "simulation.dt": 1e-3, "simulation.corner_events": True},
     "dp5 rtol 1e-6": {"simulation.integrator": "dp5", "simulation.rtol": 1e-6},
     "dp5 rtol 1e-8": {"simulation.integrator": "dp5", "simulation.rtol": 1e-8},
     "dp5 rtol 1e-7 atol 1e-7": {"simulation.integrator": "dp5", "simulation.rtol": 1e-7, "simulation.atol": 1e-7},
@@ -92,21 +104,32 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--out", type=Path, help="also write the figures as JSON here")
     p.add_argument("--presets", default=",".join(PRESETS), help="comma-separated preset names, or 'all'")
+    p.add_argument("--references", default=",".join(list(REFERENCES)[:2]),
+                   help="two, comma-separated: " + ", ".join(REFERENCES))
     p.add_argument("--candidates", default=",".join(CANDIDATES), help="comma-separated: " + ", ".join(CANDIDATES))
+    p.add_argument("--summarise", help="comma-separated JSON files of earlier --out runs (say, one per core "
+                   "over halves of the presets): print the head-to-head table of their two --candidates")
     args = p.parse_args()
     names = [n for n in heli.presets() if heli.preset(n).simulation.mode == "continuous"] \
         if args.presets == "all" else args.presets.split(",")
     candidates = {label: CANDIDATES[label] for label in args.candidates.split(",")}
+    references = {label: REFERENCES[label] for label in args.references.split(",")}
+    if len(references) != 2:
+        p.error(f"--references takes two, not {args.references!r}")
+    if args.summarise:
+        figures = [f for path in args.summarise.split(",") for f in json.loads(Path(path).read_text())["figures"]]
+        print(head_to_head(figures, list(candidates), list(references)))
+        return
     warnings.simplefilter("ignore")  # the inert-network warnings are not the subject here
 
     figures = []
-    labels = list(REFERENCES)
+    labels = list(references)
     print(f"| preset | integrator | CPU s | largest relative metric error vs {labels[0]} (metric) "
           f"| vs {labels[1]} (metric) |")
     print("|---|---|---:|---|---|")
     for name in names:
         base = heli.preset(name).with_({"simulation.t_end": args.horizon, "simulation.mode": "continuous"})
-        refs = {label: components(timed(base.with_(over), 1)[1].metrics) for label, over in REFERENCES.items()}
+        refs = {label: components(timed(base.with_(over), 1)[1].metrics) for label, over in references.items()}
         figures.append({"preset": name, "integrator": f"{labels[0]} against {labels[1]}",
                         "errors": {labels[1]: errors(refs[labels[0]], refs[labels[1]])}})
         for label, over in candidates.items():
@@ -118,8 +141,41 @@ def main() -> None:
             print(f"| {name} | {label} | {cpu:.3f} | {cells} |", flush=True)
         e, m = worst(figures[-len(candidates) - 1]["errors"][labels[1]])
         print(f"| {name} | {labels[0]} (the reference) | | | {e:.2e} ({m}) |", flush=True)
+    if len(candidates) == 2:
+        print()
+        print(head_to_head(figures, list(candidates), labels))
     if args.out:
         args.out.write_text(json.dumps({"horizon": args.horizon, "figures": figures}, indent=1))
+
+
+def head_to_head(figures: list[dict], pair: list[str], labels: list[str]) -> str:
+    """With two candidates: against each reference, the metric components
+    (peaks apart from the rest: a spike's peak is resolved only by the step)
+    on which each is the closer by more than 1 %, and the presets on which
+    each has the smaller worst non-peak error."""
+    runs = {}
+    for f in figures:
+        if f["integrator"] in pair:
+            runs.setdefault(f["preset"], {})[f["integrator"]] = f["errors"]
+    a, b = pair
+    lines = [f"| against | components | {a} closer | {b} closer | within 1 % | presets: {a} better worst | {b} better worst |",
+             "|---|---|---:|---:|---:|---:|---:|"]
+    for ref in labels:
+        for kind in ("non-peak", "peak"):
+            count = {a: 0, b: 0, "tie": 0}
+            best = {a: 0, b: 0}
+            for errs in runs.values():
+                ea, eb = errs[a][ref], errs[b][ref]
+                keys = [k for k in ea if k.startswith("peak") == (kind == "peak")]
+                for k in keys:
+                    count[a if ea[k] < 0.99 * eb[k] else b if eb[k] < 0.99 * ea[k] else "tie"] += 1
+                wa, wb = max((ea[k] for k in keys), default=0.0), max((eb[k] for k in keys), default=0.0)
+                if wa < 0.99 * wb:
+                    best[a] += 1
+                elif wb < 0.99 * wa:
+                    best[b] += 1
+            lines.append(f"| {ref} | {kind} | {count[a]} | {count[b]} | {count['tie']} | {best[a]} | {best[b]} |")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

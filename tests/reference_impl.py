@@ -879,7 +879,7 @@ def simulate_reference(cfg: dict) -> dict:
             and math.isclose(stride * dt, record_dt, rel_tol=1e-9)
             and stride >= 1 and n_steps % stride == 0):
         raise ValueError("t_end and record_dt must be multiples of dt, t_end of record_dt")
-    if sim.get("corner_events", False) and sim["mode"] == "continuous" and sim.get("integrator", "rk4") == "rk4":
+    if sim.get("corner_events", True) and sim["mode"] == "continuous" and sim.get("integrator", "rk4") == "rk4":
         raise ValueError("the reference integrates across the actuator's corners: "
                          "run it with simulation.corner_events = false")
     if sim.get("integrator", "rk4") != "rk4":
@@ -1007,7 +1007,7 @@ _DEFAULTS = {
                    "command_limit": 1e6,
                    "envelope": {"enabled": True, "pitch": 0.86, "yaw_error": math.pi,
                                 "rate": 20.0},
-                   "max_steps": 100_000_000, "corner_events": False,
+                   "max_steps": 100_000_000, "corner_events": True,
                    "integrator": "rk4", "rtol": 1e-6, "atol": 1e-9},
 }
 

@@ -56,8 +56,12 @@ def test_an_overflowing_horizon_is_one_invalid_sweep_row() -> None:
 # -- Ctrl-C inside the Rust loops --------------------------------------------------------
 
 _CHILD = textwrap.dedent("""
-    import sys, time, heli
+    import signal, sys, time, heli
     from heli import _core
+    # A shell's background job starts with SIGINT ignored, and so would this
+    # child: Python then installs no KeyboardInterrupt handler. Ctrl-C at a
+    # terminal finds the handler in place; so must the test.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     what = sys.argv[1]
     s = heli.preset("case_b_proposed").with_({"simulation.t_end": 3000.0})
     try:

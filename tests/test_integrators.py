@@ -4,11 +4,13 @@ RK4 at a small step, over the records of a short run with the fault in it.
 
 The tolerances are what RK4 at dt = 2.5e-5 reaches on the worst presets,
 with a margin of two. On the measured forms the estimator's projection onto
-[lam_min, lam_max] and its rate limit are corners that RK4 steps across: its
-error there falls only as dt^1.7 (5.4e-5 rad at 2.5e-5, 1.6e-5 rad at
-1.25e-5 on case_4_1_measured, 2026-12-16), while the pair at rtol = 1e-8 is
-within 4.4e-7 rad of the pair at rtol = 1e-12. So the difference bounds
-RK4's error, and the second test shows that it is RK4's."""
+[lam_min, lam_max] and its rate limit are corners that RK4 steps across (its
+corner location covers the actuator's only): there its error does not fall
+steadily with dt. On exp_b_comparison_measured, the worst, x_hat is 8.7e-5
+from the pair at rtol = 1e-12 at dt = 2.5e-5 and 2.8e-6 at 1.25e-5; on
+case_4_1_measured 4.7e-6 and 8.2e-6 (2026-12-16). The pair at rtol = 1e-8 is
+within 8.9e-6 of its rtol = 1e-12 run there. So the difference bounds RK4's
+error, and the second test shows that it is mostly RK4's."""
 
 from __future__ import annotations
 
@@ -24,8 +26,9 @@ SHORT = {"simulation.t_end": 1.0, "fault.Tf": 0.5}
 RK4 = {"simulation.integrator": "rk4", "simulation.dt": 2.5e-5}
 DP5 = {"simulation.integrator": "dp5", "simulation.rtol": 1e-8, "simulation.atol": 1e-9}
 # Largest difference over the records: pitch, yaw and their rates, and x_hat
-# (rad, rad/s), and lambda_hat (measured worst: 5.3e-5, 3.4e-5, 2.9e-6).
-STATE_TOL, LAMBDA_TOL = 1e-4, 1e-5
+# (rad, rad/s), and lambda_hat (measured worst, exp_b_comparison_measured and
+# exp_b_comparison_wind_measured: 2.9e-5, 8.1e-5, 6.4e-6).
+STATE_TOL, LAMBDA_TOL = 2e-4, 1.5e-5
 CONTINUOUS = [n for n in heli.presets() if heli.preset(n).simulation.mode == "continuous"]
 
 
@@ -47,12 +50,15 @@ def test_the_pair_agrees_with_rk4_at_a_small_step(name: str) -> None:
 
 
 def test_where_they_differ_the_error_is_rk4s() -> None:
-    """On the preset where they differ most, the pair is 100 times closer to
-    its own converged run (rtol = 1e-12) than RK4 is."""
-    s = heli.preset("case_4_1_measured").with_(SHORT)
-    a, b = _pair("case_4_1_measured")
+    """On the preset where they differ most, the pair is at least 5 times
+    closer to its own converged run (rtol = 1e-12) than RK4 is, in pitch, yaw
+    and their rates and in x_hat (measured: 20 and 9.8 times)."""
+    s = heli.preset("exp_b_comparison_measured").with_(SHORT)
+    a, b = _pair("exp_b_comparison_measured")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", heli.InertNetworkWarning)
         ref = heli.simulate(s.with_({**DP5, "simulation.rtol": 1e-12, "simulation.atol": 1e-13}))
-    rk4_error, dp5_error = np.abs(a.x - ref.x).max(), np.abs(b.x - ref.x).max()
-    assert dp5_error < rk4_error / 100, (dp5_error, rk4_error)
+    for field in ("x", "x_hat"):
+        rk4_error = np.abs(getattr(a, field) - getattr(ref, field)).max()
+        dp5_error = np.abs(getattr(b, field) - getattr(ref, field)).max()
+        assert dp5_error < rk4_error / 5, (field, dp5_error, rk4_error)

@@ -475,7 +475,7 @@ class Simulation(_Section):
     max_steps: int = 100_000_000
     #: RK4: end steps where the command crosses a corner of the saturation or
     #: the dead zone (8) (docs/model.md, "Integration events").
-    corner_events: bool = False
+    corner_events: bool = True
     #: The continuous mode's integrator: fixed-step "rk4" on dt, or "dp5"
     #: (Dormand-Prince 5(4), error control at rtol / atol, dt its first step).
     integrator: Literal["rk4", "dp5"] = "rk4"

@@ -64,10 +64,10 @@ pub struct SimulationConfig {
     /// Continuous mode with RK4: end integration steps where the command
     /// crosses a corner of the saturation or of the dead zone (8), so that
     /// the integrator keeps its order (`docs/model.md`, "Integration
-    /// events"). Off by default: it gives the pre-fault tracking RMS fourth
-    /// order, but leaves one post-fault order low, moves the measured form's
-    /// peak at dt = 1e-4 away from the converged value, and costs ~20 %.
-    /// `false` integrates across the corners.
+    /// events"). On by default: at dt = 1e-4 it is the more accurate on
+    /// five in six metrics of the 80 continuous presets, for about 1 % more
+    /// time (`docs/model.md` gives the figures). `false` integrates across
+    /// the corners.
     /// (With dp5 the error control shortens the steps at a corner instead.)
     pub corner_events: bool,
     /// The continuous mode's integrator; the sampled mode's plant sub-steps
@@ -93,7 +93,7 @@ impl Default for SimulationConfig {
             command_limit: 1e6,
             envelope: Envelope::default(),
             max_steps: 100_000_000,
-            corner_events: false,
+            corner_events: true,
             integrator: Integrator::Rk4,
             rtol: 1e-6,
             atol: 1e-9,

@@ -127,17 +127,18 @@ fn continuous_step_and_rollout_do_not_allocate() {
     check_simulator::<55>(Mode::Continuous);
 }
 
-/// The adaptive pair (dp5), and fixed-step RK4 with the corners located:
-/// their stage buffers, dense output and event search are allocated once.
+/// The adaptive pair (dp5), and fixed-step RK4 across the corners (the
+/// default locates them): their stage buffers, dense output and event search
+/// are allocated once.
 #[test]
 fn adaptive_and_event_steps_do_not_allocate() {
     use heli_core::timing::Integrator;
     for nodes in [256, 55] {
         let mut sc = scenario(Mode::Continuous, nodes);
         sc.simulation.integrator = Integrator::Dp5;
-        let mut events = scenario(Mode::Continuous, nodes);
-        events.simulation.corner_events = true;
-        for sc in [sc.clone(), measured(sc), events] {
+        let mut across = scenario(Mode::Continuous, nodes);
+        across.simulation.corner_events = false;
+        for sc in [sc.clone(), measured(sc), across] {
             if nodes == 256 {
                 check_scenario::<256>(sc);
             } else {

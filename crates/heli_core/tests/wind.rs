@@ -48,8 +48,10 @@ fn rollout(sc: &Scenario) -> Vec<f64> {
 fn engines() -> Vec<(&'static str, Scenario)> {
     let mut corners = scenario(Mode::Continuous, Integrator::Rk4);
     corners.simulation.corner_events = true;
+    let mut across = scenario(Mode::Continuous, Integrator::Rk4);
+    across.simulation.corner_events = false;
     vec![
-        ("rk4", scenario(Mode::Continuous, Integrator::Rk4)),
+        ("rk4 across the corners", across),
         ("rk4 with corner events", corners),
         ("dp5", scenario(Mode::Continuous, Integrator::Dp5)),
         ("sampled", scenario(Mode::Sampled, Integrator::Rk4)),
@@ -179,6 +181,7 @@ fn rk4_starts_each_interval_afresh() {
     let mut sc = gusts(&scenario(Mode::Continuous, Integrator::Rk4), 2);
     sc.dead_zone.enabled = false;
     sc.saturation.enabled = false;
+    sc.simulation.corner_events = false;
     let plain = rollout(&sc);
     sc.simulation.corner_events = true;
     let located = rollout(&sc);
