@@ -191,7 +191,9 @@ def convergence_section(o: Outcome) -> list[str]:
     if low:
         lines.append(f"Observed order below {MIN_ORDER:g} (or not defined at every step):")
         lines += [f"- {r.case} {r.metric}: p = {_p(r.order)}" + (f"; {r.note}" if r.note else "") for r in shown_low]
-        lines.append("")
+        lines += ["", "What lowers an order here (the actuator's corners, located or not, and the crossings "
+                  "that the runs at each dt locate differently) and the low rows known on the presets: "
+                  "docs/model.md, \"Integration events\", and docs/reproduce.md, \"Convergence: the order check\".", ""]
     lines += markdown_table(
         ("case", "metric", "at 2 dt", "at dt", "at dt / 2", "at dt / 4", "p", "status", "note"),
         [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), *(fmt(v, 6) for v in r.values), _p(r.order),
