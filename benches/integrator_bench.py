@@ -158,22 +158,23 @@ def head_to_head(figures: list[dict], pair: list[str], labels: list[str]) -> str
         if f["integrator"] in pair:
             runs.setdefault(f["preset"], {})[f["integrator"]] = f["errors"]
     a, b = pair
+
+    def closer(x: float, y: float) -> str:
+        """Which of a (error x) and b (error y) is the closer by more than 1 %."""
+        return a if x < 0.99 * y else b if y < 0.99 * x else "tie"
+
     lines = [f"| against | components | {a} closer | {b} closer | within 1 % | presets: {a} better worst | {b} better worst |",
              "|---|---|---:|---:|---:|---:|---:|"]
     for ref in labels:
         for kind in ("non-peak", "peak"):
             count = {a: 0, b: 0, "tie": 0}
-            best = {a: 0, b: 0}
+            best = {a: 0, b: 0, "tie": 0}
             for errs in runs.values():
                 ea, eb = errs[a][ref], errs[b][ref]
                 keys = [k for k in ea if k.startswith("peak") == (kind == "peak")]
                 for k in keys:
-                    count[a if ea[k] < 0.99 * eb[k] else b if eb[k] < 0.99 * ea[k] else "tie"] += 1
-                wa, wb = max((ea[k] for k in keys), default=0.0), max((eb[k] for k in keys), default=0.0)
-                if wa < 0.99 * wb:
-                    best[a] += 1
-                elif wb < 0.99 * wa:
-                    best[b] += 1
+                    count[closer(ea[k], eb[k])] += 1
+                best[closer(max((ea[k] for k in keys), default=0.0), max((eb[k] for k in keys), default=0.0))] += 1
             lines.append(f"| {ref} | {kind} | {count[a]} | {count[b]} | {count['tie']} | {best[a]} | {best[b]} |")
     return "\n".join(lines)
 
