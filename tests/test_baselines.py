@@ -191,7 +191,7 @@ REALTIME_BOUND = 0.1
 def test_both_baselines_run_in_the_realtime_loop(kind, tmp_path) -> None:
     s = heli.preset(f"exp_b_{kind}").with_({"fault.Tf": 1.0})
     b = VirtualAero2(s, rate_noise=0.01, seed=1)
-    safety = SafetyLimits.for_scenario(s, watchdog_s=5.0, overrun_budget=None)
+    safety = SafetyLimits.for_scenario(s, watchdog_s=1.0, overrun_budget=None)
     report = run(s, b, 1.5, 500.0, tmp_path / "run.helilog", safety=safety)
     r = load_log(tmp_path / "run.helilog")
     assert report.reason == "completed" and r.intact

@@ -146,7 +146,7 @@ def test_the_real_time_loop_stops_on_the_envelope(tmp_path) -> None:
     from heli.hardware import VirtualAero2
 
     s = heli.preset("exp_b_proposed").with_({"fault.Tf": 1.0, "simulation.envelope.pitch": 0.05})
-    limits = SafetyLimits.for_scenario(s, watchdog_s=5.0, overrun_budget=None)
+    limits = SafetyLimits.for_scenario(s, watchdog_s=1.0, overrun_budget=None)
     b = VirtualAero2(s)
     with pytest.raises(SafetyError) as e:
         run(s, b, 5.0, 500.0, tmp_path / "e.helilog", safety=limits)

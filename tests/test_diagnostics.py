@@ -68,7 +68,7 @@ def test_a_realtime_run_shorter_than_the_fault_time_is_warned_about(tmp_path) ->
     s = heli.preset("exp_b_proposed")  # Tf = 10 s
     with pytest.warns(SuspiciousSettingWarning, match="the duration = 0.05 s ends at or before fault.Tf"):
         run(s, VirtualAero2(s), 0.05, 500.0, tmp_path / "r.helilog",
-            safety=SafetyLimits.for_scenario(s, watchdog_s=5.0, overrun_budget=None))
+            safety=SafetyLimits.for_scenario(s, watchdog_s=1.0, overrun_budget=None))
 
 
 def test_progress_goes_through_the_heli_logger(caplog) -> None:

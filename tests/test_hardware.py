@@ -46,7 +46,7 @@ def scenario() -> heli.Scenario:
 def virtual(scenario, **kw) -> tuple[VirtualAero2, FakeClock]:
     clock = FakeClock()
     v = VirtualAero2(scenario, clock=clock, **kw)
-    v.open(500.0, 10.0)
+    v.open(500.0, 1.0)
     v.enable(True)
     return v, clock
 
@@ -281,7 +281,7 @@ def test_the_loop_end_to_end_through_the_quanser_api(double, scenario, tmp_path)
     from heli.realtime import SafetyLimits, load_log, run
 
     s = scenario.with_({"fault.Tf": 1.0})
-    relaxed = SafetyLimits.for_scenario(s, watchdog_s=5.0, overrun_budget=None)  # as in test_realtime
+    relaxed = SafetyLimits.for_scenario(s, watchdog_s=1.0, overrun_budget=None)  # as in test_realtime
     report = run(s, QuanserAero2("0"), 2.0, 500.0, tmp_path / "q.helilog", safety=relaxed)
     r = load_log(tmp_path / "q.helilog")
     assert report.reason == "completed" and r.meta["pacing"] == "hardware clock"
@@ -400,7 +400,7 @@ def test_a_safe_write_that_fails_once_is_retried(double, scenario, tmp_path) -> 
     from heli.realtime import SafetyLimits, load_log, run
 
     s = scenario.with_({"fault.Tf": 1.0})
-    limits = SafetyLimits.for_scenario(s, watchdog_s=5.0, overrun_budget=None)
+    limits = SafetyLimits.for_scenario(s, watchdog_s=1.0, overrun_budget=None)
     # the loop's write fails, then the first two tries of 0 V; the third holds
     status = _fail_from(double, 0.3, {"analog": 3})
     with pytest.raises(HardwareError, match="write_analog") as e:

@@ -218,7 +218,7 @@ def test_virtual_aero2_runs_the_measured_form_without_truth(tmp_path) -> None:
     lambda_hat depends on the machine's load, so the test only catches an
     estimator that is stuck or at a bound (docs/measured-signals.md §6)."""
     b = VirtualAero2(REALTIME, rate_noise=0.01, seed=2)
-    safety = SafetyLimits.for_scenario(REALTIME, watchdog_s=5.0, overrun_budget=None)
+    safety = SafetyLimits.for_scenario(REALTIME, watchdog_s=1.0, overrun_budget=None)
     report = run(REALTIME, b, 4.0, 500.0, tmp_path / "run.helilog", safety=safety)
     r = load_log(tmp_path / "run.helilog")
     assert report.reason == "completed" and r.intact

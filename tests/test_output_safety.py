@@ -81,7 +81,7 @@ def test_heli_simulate_writes_nothing_outside_out(victim, capsys, how) -> None:
 
 def test_heli_run_default_log_name_stays_here(victim, capsys) -> None:
     spec = _unsafe_toml("../victim/run", heli.preset("exp_b_proposed"))
-    assert main(["run", spec, "--duration", "0.05", "--watchdog", "5", "--no-overrun-budget",
+    assert main(["run", spec, "--duration", "0.05", "--watchdog", "1", "--no-overrun-budget",
                  "--quiet"]) == 2
     assert "name must be a safe file name" in capsys.readouterr().err
     assert listing(victim) == []
@@ -315,7 +315,7 @@ def test_a_resumed_trajectory_sweep_is_identical(tmp_path, chunks, threads) -> N
 
 # -- 6. heli run never destroys a log ---------------------------------------------------------
 
-RUN = ["--duration", "0.05", "--rate", "500", "--watchdog", "5", "--no-overrun-budget", "--quiet"]
+RUN = ["--duration", "0.05", "--rate", "500", "--watchdog", "1", "--no-overrun-budget", "--quiet"]
 
 
 @pytest.fixture

@@ -41,7 +41,7 @@ SHORT = 0.3
 #: Safety limits for tests not about timing: a loaded test machine can stall
 #: the loop for longer than the default 0.1 s watchdog or keep it late for a
 #: while; the watchdog and the overrun budget have tests of their own.
-RELAXED = SafetyLimits.for_scenario(SECTION_V, watchdog_s=5.0, overrun_budget=None)
+RELAXED = SafetyLimits.for_scenario(SECTION_V, watchdog_s=1.0, overrun_budget=None)
 
 
 def assert_made_safe(b: VirtualAero2) -> None:
@@ -150,7 +150,7 @@ class FakeController:
 ])
 def test_every_failure_ends_with_the_machine_made_safe(where, error, match, tmp_path) -> None:
     b = Faulty(SECTION_V, where)
-    safety = SafetyLimits.for_scenario(SECTION_V, watchdog_s=5.0, overrun_window=0.05,
+    safety = SafetyLimits.for_scenario(SECTION_V, watchdog_s=1.0, overrun_window=0.05,
                                        overrun_budget=0.5 if where == "slow" else None)
     with pytest.raises(error, match=match):
         run(SECTION_V, b, 5.0, 500.0, tmp_path / "x.helilog", safety=safety)
@@ -294,7 +294,7 @@ from heli.hardware import VirtualAero2
 from heli.realtime import SafetyLimits, run
 s = heli.preset("exp_b_proposed").with_({"fault.Tf": 1.0})
 b = VirtualAero2(s)
-relaxed = SafetyLimits.for_scenario(s, watchdog_s=5.0, overrun_budget=None)
+relaxed = SafetyLimits.for_scenario(s, watchdog_s=1.0, overrun_budget=None)
 report = run(s, b, 30.0, 500.0, sys.argv[1], status=lambda st: print(f"t {st.t!r}", flush=True),
              status_interval=float(sys.argv[2]), safety=relaxed)
 print(json.dumps({"reason": report.reason, "write": b.last_write, "enable": b.last_enable,
@@ -421,7 +421,7 @@ def test_heli_run_prints_status_and_summary(tmp_path) -> None:
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     out = subprocess.run([sys.executable, "-m", "heli.cli", "run", "exp_b_proposed", "--backend", "virtual",
                           "--duration", "1.5", "--tf", "0.5", "--rate", "500", "--log", str(log),
-                          "--watchdog", "5", "--no-overrun-budget"],
+                          "--watchdog", "1", "--no-overrun-budget"],
                          capture_output=True, text=True, timeout=60, env=env)
     assert out.returncode == 0, out.stderr
     assert "lambda_hat" in out.stderr and "overruns" in out.stderr  # the status line

@@ -78,7 +78,7 @@ def test_the_virtual_aero2_uses_the_rotor_model() -> None:
     for name, scenario in (("twin", s), ("bare", s.with_({"plant.rotor.model": "off"}))):
         clock = FakeClock()
         v = VirtualAero2(scenario, clock=clock)
-        v.open(500.0, 10.0)
+        v.open(500.0, 1.0)
         v.enable(True)
         v.write(8.0, 0.0)
         clock.now += 0.18  # the measured step's 63 % time

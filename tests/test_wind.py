@@ -125,7 +125,7 @@ def _drive(scenario: heli.Scenario, steps=((0.0137, (6.0, 4.0)), (0.05, (5.0, -3
     """The true state of a virtual Aero 2 after some writes at uneven times."""
     clock = FakeClock()
     v = VirtualAero2(scenario, clock=clock)
-    v.open(500.0, 10.0)
+    v.open(500.0, 1.0)
     v.enable(True)
     for dt, u in steps * 4:
         v.write(*u)

@@ -17,6 +17,7 @@ from ..errors import ConfigError
 __all__ = [
     "Reading", "Backend", "AMPLIFIER_LIMIT", "PITCH_COUNTS_PER_REV", "YAW_COUNTS_PER_REV",
     "LED_RUNNING", "LED_STOPPED", "LED_WATCHDOG", "LED_FAULT", "counts_to_rad", "check_rate",
+    "STOP_LATENCY_S", "MIN_RATE_HZ", "MAX_WATCHDOG_S",
 ]
 
 #: The Aero 2 amplifier's absolute limit, V (IO.md: +-24 V maximum, +-18 V
@@ -35,6 +36,17 @@ LED_RUNNING = (0.0, 1.0, 0.0)
 LED_STOPPED = (1.0, 0.0, 0.0)
 LED_WATCHDOG = (0.0, 0.0, 1.0)
 LED_FAULT = (1.0, 0.0, 1.0)
+
+
+#: The longest any wait of the real-time loop may last before it sees a stop
+#: signal (Ctrl-C, SIGTERM) and goes to the safe stop, s.
+STOP_LATENCY_S = 0.1
+#: The lowest loop rate, Hz: one period is the stop latency, so a read that
+#: blocks until the next hardware sample returns within it.
+MIN_RATE_HZ = 1.0 / STOP_LATENCY_S
+#: The longest watchdog timeout, s: after the loop stops feeding it, the
+#: motors hold their last voltage at most this long.
+MAX_WATCHDOG_S = 1.0
 
 
 def counts_to_rad(counts_per_rev: int) -> float:
@@ -126,10 +138,20 @@ class Backend(abc.ABC):
         self.close()
 
 
+def _number(v: object) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def check_rate(rate_hz: float, watchdog_s: float) -> None:
-    """ConfigError unless the sample rate and watchdog timeout are usable."""
-    if not (isinstance(rate_hz, (int, float)) and math.isfinite(rate_hz) and rate_hz > 0):
-        raise ConfigError("rate_hz", rate_hz, f"rate_hz must be a finite number > 0, got {rate_hz!r}")
-    if not (isinstance(watchdog_s, (int, float)) and math.isfinite(watchdog_s) and watchdog_s > 0):
-        raise ConfigError("watchdog_s", watchdog_s,
-                          f"watchdog_s must be a finite number > 0, got {watchdog_s!r}")
+    """ConfigError unless the sample rate and watchdog timeout are inside
+    their physical bounds: ``rate_hz`` >= :data:`MIN_RATE_HZ` (so that no wait
+    of the loop outlasts the stop latency), ``watchdog_s`` in (one period,
+    :data:`MAX_WATCHDOG_S`] (a shorter one expires between two reads; a
+    longer one leaves the motors live too long after the loop stops)."""
+    if not (_number(rate_hz) and rate_hz >= MIN_RATE_HZ):
+        raise ConfigError("rate_hz", rate_hz, f"rate_hz must be a finite number >= {MIN_RATE_HZ:g} Hz "
+                          f"(a period of at most {STOP_LATENCY_S:g} s, the stop latency), got {rate_hz!r}")
+    if not (_number(watchdog_s) and 1.0 / rate_hz < watchdog_s <= MAX_WATCHDOG_S):
+        raise ConfigError("watchdog_s", watchdog_s, (
+            f"watchdog_s must be longer than one period ({1.0 / rate_hz:g} s at {rate_hz:g} Hz) and at "
+            f"most {MAX_WATCHDOG_S:g} s, got {watchdog_s!r}"))

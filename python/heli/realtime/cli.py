@@ -188,7 +188,7 @@ def register(sub) -> None:
                    help="the virtual Aero 2 (default) or a Quanser Aero 2 through the HIL API")
     s.add_argument("--board", default="0",
                    help="HIL board id (default 0; Quanser Interactive Labs: 0@tcpip://localhost:18950)")
-    s.add_argument("--rate", type=float, default=500.0, help="loop rate, Hz (default 500)")
+    s.add_argument("--rate", type=float, default=500.0, help="loop rate, Hz, 10 to 2000 (default 500)")
     s.add_argument("--duration", type=float, help="run time, s (default: the scenario's simulation.t_end)")
     s.add_argument("--log", help="log file (default: <name>-<date>-<time>.helilog here); "
                    "an existing file is refused unless --force")
@@ -198,7 +198,8 @@ def register(sub) -> None:
                    help="apply the scenario's saturation and dead zone (8) in software before the write")
     s.add_argument("--voltage-limit", type=float, help="rotor voltage limit, V (<= 24; default: the scenario's)")
     s.add_argument("--watchdog", type=float, metavar="S",
-                   help="watchdog timeout, s (default 0.1): the motors stop if the loop stalls this long")
+                   help="watchdog timeout, s, longer than one period and at most 1 (default 0.1): the motors "
+                   "stop if the loop stalls this long")
     s.add_argument("--no-overrun-budget", action="store_true",
                    help="do not stop when the loop keeps overrunning")
     s.add_argument("--position-noise", type=float, default=0.0, help="virtual: angle noise std, rad")
@@ -210,9 +211,9 @@ def register(sub) -> None:
                    "as fast as the CPU allows (virtual backend only; docs/realtime.md)")
     s.add_argument("--jitter", metavar="DIST",
                    help="simulated clock: each wake-up late by a seeded draw, 'exponential:MEAN_S' or "
-                   "'uniform:MAX_S'")
+                   "'uniform:MAX_S' (at most 1 s)")
     s.add_argument("--stalls", metavar="P:S",
-                   help="simulated clock: each wake-up stalls with probability P for S more seconds")
+                   help="simulated clock: each wake-up stalls with probability P for S more seconds (S <= 10)")
     s.add_argument("--rt-priority", type=int, metavar="N",
                    help="run the loop under SCHED_FIFO at priority N (1-99; Linux, needs root or CAP_SYS_NICE)")
     s.add_argument("--quiet", action="store_true", help="no live status line")

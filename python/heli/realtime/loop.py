@@ -39,7 +39,7 @@ import numpy as np
 from ..config import Scenario
 from ..diagnostics import warn_if_fault_never_happens
 from ..errors import ConfigError, DivergedError, SafeStopError
-from ..hardware.base import LED_RUNNING, Backend
+from ..hardware.base import LED_RUNNING, Backend, check_rate
 from .budget import check_duration
 from .log import LogWriter
 from .metrics import timing_stats
@@ -169,6 +169,7 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
                     "simulation.dt": period, "simulation.record_dt": period,
                     "simulation.t_end": period})
     limits = safety or SafetyLimits.for_scenario(scenario)
+    check_rate(rate_hz, limits.watchdog_s)  # the physical bounds, before the log or the machine
     warn_if_fault_never_happens(scenario, scenario.name or "run", duration)
     logger.info("run %s on %s: %g s at %g Hz, log %s", scenario.name or "scenario",
                 type(backend).__name__, duration, rate_hz, log_path)
@@ -287,7 +288,7 @@ class _Loop:
         gc.disable()  # no collector pauses inside the loop; it allocates no cycles
         self.pacer.begin()
         while True:
-            self.pacer.wait()
+            self.pacer.wait(lambda: stop.requested)
             r = backend.read()
             k, start_error, missed = self.pacer.started(r.t, self.clock())
             if stop.requested or k >= self.n_total:

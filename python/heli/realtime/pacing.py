@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable, Iterator
 
 from ..errors import ConfigError
+from ..hardware.base import STOP_LATENCY_S
 
 __all__ = ["SoftwarePacer", "HardwarePacer", "SPIN_S", "fifo_scheduling"]
 
@@ -48,14 +49,18 @@ class SoftwarePacer:
         self._k = 0
         self._skipped = 0
 
-    def wait(self) -> None:
-        """Return at the current period's deadline (sleep, then spin)."""
+    def wait(self, stop: Callable[[], bool] = lambda: False) -> None:
+        """Return at the current period's deadline (sleep, then spin), or
+        sooner once ``stop()`` is true: the sleep is cut in slices of at most
+        :data:`~heli.hardware.base.STOP_LATENCY_S`, and a signal whose handler
+        returns does not cut a ``time.sleep`` short (PEP 475)."""
         clock = self._clock
         deadline = self._t0 + self._k * self.period
-        remaining = deadline - clock()
-        if remaining > self.spin_s:
-            self._sleep(remaining - self.spin_s)
-        while clock() < deadline:
+        while (remaining := deadline - clock()) > self.spin_s:
+            if stop():
+                break
+            self._sleep(min(remaining - self.spin_s, STOP_LATENCY_S))
+        while clock() < deadline and not stop():
             pass
         self._wake = clock()
 
@@ -102,8 +107,9 @@ class HardwarePacer:
     def begin(self) -> None:
         self._anchor, self._k = None, -1
 
-    def wait(self) -> None:
-        """Nothing to do: the read blocks."""
+    def wait(self, stop: Callable[[], bool] = lambda: False) -> None:
+        """Nothing to do: the read blocks (for at most one period, which
+        :data:`~heli.hardware.base.MIN_RATE_HZ` bounds by the stop latency)."""
 
     def started(self, t_sample: float, now: float) -> tuple[int, float, int]:
         k = round(t_sample * self.rate)

@@ -18,7 +18,9 @@ from typing import Any
 
 from ..config import Scenario
 from ..errors import ConfigError, HeliError
-from ..hardware.base import AMPLIFIER_LIMIT, LED_FAULT, LED_STOPPED, Backend, Reading
+from ..hardware.base import (
+    AMPLIFIER_LIMIT, LED_FAULT, LED_STOPPED, MAX_WATCHDOG_S, Backend, Reading,
+)
 
 __all__ = [
     "SafetyError", "SafetyLimits", "OverrunBudget", "guard_reading", "guard_command", "safe_stop",
@@ -69,7 +71,8 @@ class SafetyLimits:
     ``yaw_limit`` (rad) bound |theta|, |psi| of the healthy measurement;
     ``overrun_budget`` (a fraction in (0, 1], None: no budget) of overrunning
     periods within the last ``overrun_window`` s stops the run; ``watchdog_s``
-    arms the backend's watchdog."""
+    (at most :data:`heli.hardware.base.MAX_WATCHDOG_S`) arms the backend's
+    watchdog."""
 
     voltage_limit: tuple[float, float] = (AMPLIFIER_LIMIT, AMPLIFIER_LIMIT)
     pitch_limit: float = PITCH_LIMIT
@@ -88,7 +91,7 @@ class SafetyLimits:
             _positive("safety.voltage_limit", x, AMPLIFIER_LIMIT) for x in pair))
         _positive("safety.pitch_limit", self.pitch_limit)
         _positive("safety.yaw_limit", self.yaw_limit)
-        _positive("safety.watchdog_s", self.watchdog_s)
+        _positive("safety.watchdog_s", self.watchdog_s, MAX_WATCHDOG_S)
         _positive("safety.overrun_window", self.overrun_window)
         if self.overrun_budget is not None:
             _positive("safety.overrun_budget", self.overrun_budget, 1.0)

@@ -28,18 +28,28 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["SimulatedClock", "parse_latency", "parse_stalls"]
+__all__ = ["SimulatedClock", "parse_latency", "parse_stalls", "MAX_LATENCY_S", "MAX_STALL_S"]
 
 _LATENCY_KINDS = ("exponential", "uniform")
 
 
-def _number(name: str, text: str, value: str) -> float:
+#: The largest injected wake-up latency (the mean of "exponential", the
+#: maximum of "uniform"), s: a later wake-up is a stall, not jitter.
+MAX_LATENCY_S = 1.0
+#: The longest injected stall, s: ten times the longest watchdog
+#: (heli.hardware.base.MAX_WATCHDOG_S), past which a stall only repeats the
+#: watchdog's expiry, at the cost of simulating it.
+MAX_STALL_S = 10.0
+
+
+def _number(name: str, text: str, value: str, upper: float = math.inf) -> float:
     try:
         v = float(value)
     except ValueError:
         v = math.nan
-    if not (math.isfinite(v) and v >= 0):
-        raise ConfigError(name, text, f"{name} {text!r}: {value!r} must be a number >= 0")
+    if not (math.isfinite(v) and 0 <= v <= upper):
+        bound = f" and <= {upper:g}" if math.isfinite(upper) else ""
+        raise ConfigError(name, text, f"{name} {text!r}: {value!r} must be a number >= 0{bound}")
     return v
 
 
@@ -50,7 +60,7 @@ def parse_latency(text: str | None) -> tuple[str, float] | None:
     kind, _, value = text.partition(":")
     if kind not in _LATENCY_KINDS or not value:
         raise ConfigError("jitter", text, f"jitter {text!r} must be 'exponential:MEAN_S' or 'uniform:MAX_S'")
-    return kind, _number("jitter", text, value)
+    return kind, _number("jitter", text, value, MAX_LATENCY_S)
 
 
 def parse_stalls(text: str | None) -> tuple[float, float] | None:
@@ -58,7 +68,8 @@ def parse_stalls(text: str | None) -> tuple[float, float] | None:
     if text is None:
         return None
     p, _, d = text.partition(":")
-    prob, duration = _number("stalls", text, p), _number("stalls", text, d) if d else math.nan
+    prob = _number("stalls", text, p, 1.0)
+    duration = _number("stalls", text, d, MAX_STALL_S) if d else math.nan
     if not (prob <= 1 and math.isfinite(duration)):
         raise ConfigError("stalls", text, f"stalls {text!r} must be 'P:DURATION_S' with P in [0, 1]")
     return prob, duration
@@ -74,6 +85,11 @@ class SimulatedClock:
     seed: int = 0
 
     def __post_init__(self) -> None:
+        if self.latency is not None:
+            kind, v = self.latency
+            parse_latency(f"{kind}:{v!r}")  # the same bounds as the text form
+        if self.stalls is not None:
+            parse_stalls(f"{self.stalls[0]!r}:{self.stalls[1]!r}")
         self._rng = np.random.default_rng(self.seed)
         self.slept = 0.0
         self.stall_count = 0
