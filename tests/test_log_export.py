@@ -85,8 +85,9 @@ def test_a_failed_export_leaves_no_file_and_the_previous_one_intact(log, monkeyp
     out = log.with_suffix(".csv")
     out.write_text("previous\n")
     monkeypatch.setattr(np, "savetxt", lambda *a, **k: (_ for _ in ()).throw(OSError("disk full")))
-    with pytest.raises(OSError, match="disk full"):
+    with pytest.raises(FileError, match="disk full") as e:  # named, with its cause
         export_log(log, "csv")
+    assert e.value.path == str(out) and str(out) in str(e.value)
     assert out.read_text() == "previous\n"
     assert sorted(p.name for p in log.parent.iterdir()) == ["run.csv", "run.helilog"]
 

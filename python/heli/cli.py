@@ -38,41 +38,45 @@ def _cmd_scenarios(args: argparse.Namespace) -> int:
     return 0
 
 
+def _summary_lines(name: str, m: dict) -> list[str]:
+    """The two lines ``heli simulate`` prints of a run's metrics."""
+    if m.get("diverged"):
+        return [f"{name}: DIVERGED at t = {m['t_diverged']:.4g} s"]
+    fmt = lambda v: "n/a" if v is None else f"{v:.4g}"  # noqa: E731
+    return [f"{name}: tracking RMS before/after Tf  theta {fmt(m['tracking_rms_pre'][0])}/"
+            f"{fmt(m['tracking_rms_post'][0])} rad, psi {fmt(m['tracking_rms_pre'][1])}/"
+            f"{fmt(m['tracking_rms_post'][1])} rad",
+            f"{name}: lambda_hat final {fmt(m['lambda_hat_final'])}, settles within 2 % "
+            f"{fmt(m['lambda_settle_time'])} s after Tf; peak |u| {fmt(m['peak_u'][0])}, "
+            f"{fmt(m['peak_u'][1])} V"]
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .paths import inside, output_directory
     from .simulate import simulate
 
-    scenario = _scenario(args.scenario)
-    result = simulate(scenario)
-    name = scenario.name or Path(args.scenario).stem
-    m = result.metrics
-    if result.diverged:
-        print(f"{name}: DIVERGED at t = {m['t_diverged']:.4g} s")
-    else:
-        fmt = lambda v: "n/a" if v is None else f"{v:.4g}"  # noqa: E731
-        print(f"{name}: tracking RMS before/after Tf  theta {fmt(m['tracking_rms_pre'][0])}/"
-              f"{fmt(m['tracking_rms_post'][0])} rad, psi {fmt(m['tracking_rms_pre'][1])}/"
-              f"{fmt(m['tracking_rms_post'][1])} rad")
-        print(f"{name}: lambda_hat final {fmt(m['lambda_hat_final'])}, settles within 2 % "
-              f"{fmt(m['lambda_settle_time'])} s after Tf; peak |u| {fmt(m['peak_u'][0])}, "
-              f"{fmt(m['peak_u'][1])} V")
-    if args.out:
-        from .atomic import atomic_open
-        from .paths import inside
-
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        result.save(inside(out, f"{name}.npz"))
-        scenario.save(inside(out, f"{name}.toml"))
-        with atomic_open(inside(out, f"{name}.metrics.json"), "w") as f:
-            f.write(json.dumps(m, indent=2))
-        if args.plot:
-            headless_matplotlib()
-            from .plotting import plot_result
-
-            plot_result(result, inside(out, f"{name}.png"))
-        print(f"wrote {out}/{name}.*")
-    elif args.plot:
+    if args.plot and not args.out:  # checked before the run, not after it
         raise HeliError("--plot needs --out DIR to write the figure into")
+    scenario = _scenario(args.scenario)
+    name = scenario.name or Path(args.scenario).stem
+    out = output_directory(args.out) if args.out else None
+    result = simulate(scenario)
+    print("\n".join(_summary_lines(name, result.metrics)))
+    if out is not None:
+        from .atomic import atomic_paths
+
+        files = [inside(out, f"{name}{suffix}") for suffix in
+                 (".npz", ".toml", ".metrics.json", *((".png",) if args.plot else ()))]
+        with atomic_paths(files) as tmps:  # the run's files are replaced as one set
+            result.save(tmps[0])
+            scenario.save(tmps[1])
+            tmps[2].write_text(json.dumps(result.metrics, indent=2))
+            if args.plot:
+                headless_matplotlib()
+                from .plotting import plot_result
+
+                plot_result(result, tmps[3])
+        print(f"wrote {out}/{name}.*")
     return 1 if result.diverged else 0
 
 

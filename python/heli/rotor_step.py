@@ -28,6 +28,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .atomic import save_figure
+
 __all__ = ["Step", "Fit", "STEP_CSV", "FRACTIONS", "read_step", "crossing_times", "fit", "response",
            "MANUAL"]
 
@@ -204,5 +206,5 @@ def step_figure(path: str | Path, step: Step | None = None) -> None:
     b.set_ylabel("current (A)")
     b.set_xlabel("t (s) after the 8 V step")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)

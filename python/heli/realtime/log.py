@@ -26,6 +26,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import stat
 import struct
 import zlib
 from dataclasses import dataclass, field
@@ -34,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from ..atomic import file_kind
 from ..config import Scenario
 from ..errors import FileError
 from ..loading import reading
@@ -67,9 +69,13 @@ def check_log_path(path: str | os.PathLike, overwrite: bool = False) -> None:
     """FileError unless ``path`` can take a new log: its directory exists,
     it is not a directory, and it is not a file already (unless ``overwrite``)."""
     p = Path(path)
-    if p.is_dir():
-        problem = "is a directory"
-    elif p.exists() and not overwrite:
+    try:
+        mode: int | None = os.stat(p).st_mode
+    except OSError:
+        mode = None
+    if mode is not None and not stat.S_ISREG(mode):
+        problem = f"is {file_kind(mode)}, not a regular file: a log is a file heli reads back"
+    elif mode is not None and not overwrite:
         problem = ("already exists: refusing to overwrite it (heli run --force, or "
                    "overwrite_log=True, replaces it)")
     elif not p.parent.is_dir():
@@ -95,12 +101,19 @@ class LogWriter:
         self._rows = np.empty((capacity, len(COLUMNS)), dtype="<f8")
         self._n = 0
         self._t_first = 0.0
-        # O_EXCL: a file created since the check is not overwritten either
-        flags = os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if overwrite else os.O_EXCL)
+        # O_EXCL: a file created since the check is not overwritten either;
+        # O_NONBLOCK: a FIFO put there since the check fails instead of blocking
+        flags = os.O_WRONLY | os.O_CREAT | os.O_NONBLOCK | (os.O_TRUNC if overwrite else os.O_EXCL)
         try:
             self._fd: int | None = os.open(self.path, flags, 0o644)
         except OSError as e:
             raise FileError(self.path, f"log {self.path!r} cannot be created: {e.strerror}") from e
+        mode = os.fstat(self._fd).st_mode
+        if not stat.S_ISREG(mode):
+            os.close(self._fd)
+            self._fd = None
+            raise FileError(self.path, f"log {self.path!r} is {file_kind(mode)}, not a regular file")
+        os.set_blocking(self._fd, True)
         head = json.dumps({**header, "columns": list(COLUMNS), "flush_interval": flush_interval},
                           allow_nan=False).encode()
         os.write(self._fd, MAGIC + _frame(HEADER, head))

@@ -11,6 +11,7 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 from .. import __version__
+from ..paths import output_directory
 from ..result import Result
 from .audit import SECTION_IV_MAP, SECTION_V_MAP
 from .claims import audit
@@ -58,8 +59,7 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
     from .tables import row_of, write_csv, write_markdown
 
     start, cpu0 = time.perf_counter(), time.process_time()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_directory(out)
     p = plan(quick)
     needed = {rid for spec in FIGURES.values() for rid in figure_inputs(spec, p).values()}
     store = Store(p)
@@ -142,10 +142,10 @@ def regenerate_figure(name: str, runfile: str | os.PathLike, out: str | os.PathL
 
         raise HeliError(f"unknown figure {name!r}; expected one of: {', '.join(FIGURES)}")
     rf = load_runfile(runfile)
+    out = output_directory(out)
     inputs = rf.figures[name]
     runs = {rid: Run(rid, rf.runs[rid]) for rid in set(inputs.values())}
     results: dict[str, Result] = {}
     run_all(runs.values(), lambda run, result, s: results.__setitem__(run.id, result),
             workers, show_progress)
-    Path(out).mkdir(parents=True, exist_ok=True)
     return draw(FIGURES[name], {k: results[rid] for k, rid in inputs.items()}, out)

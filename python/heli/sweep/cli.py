@@ -23,6 +23,8 @@ def _summary(frame) -> str:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ..atomic import check_target
+    from ..paths import output_directory
     from .checkpoint import checkpoint_dir, discard
     from .runner import sweep
     from .spec import load_spec
@@ -36,7 +38,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise HeliError(f"keep = {spec.keep!r} writes {wanted}; --out {out} does not")
     if args.scheduler is not None:
         require("heli sweep --scheduler", "sweep", "dask.distributed")
-    out.parent.mkdir(parents=True, exist_ok=True)
+    output_directory(out.parent)
+    check_target(out, directory=require_format(out) == "zarr")  # before the first run
     parts = checkpoint_dir(out)
     resumed = parts.exists()
     options = {"workers": args.workers, "checkpoint": parts, "resume": args.resume}
