@@ -12,8 +12,8 @@ import pytest
 import scipy.linalg
 
 import heli
-from heli.baselines import augmented, bryson_weights, design_lqr, design_pid, with_lqr
-from heli.control_system import INPUTS, OUTPUTS, STATES, hover, linearise, to_control
+from heli.design.baseline_gains import augmented, bryson_weights, design_lqr, design_pid, with_lqr
+from heli.design.control_system import INPUTS, OUTPUTS, STATES, hover, linearise, to_control
 from heli.errors import ConfigError
 from heli.hardware import VirtualAero2
 from heli.realtime import SafetyLimits, load_log, run

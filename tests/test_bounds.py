@@ -114,7 +114,7 @@ def test_leaving_a_bound_is_a_divergence_with_its_reason(overrides, reason) -> N
     m = r.metrics
     assert r.status == "diverged" and m["diverged_reason"] == reason
     assert m["diverged_value"] > m["diverged_bound"] == pytest.approx(next(iter(overrides.values())))
-    assert all(m[name] is None for name in heli.result.METRIC_NAMES)
+    assert all(m[name] is None for name in heli.run.result.METRIC_NAMES)
     assert r.divergence.startswith(f"diverged at t = {m['t_diverged']:.4g} s ({reason}: ")
     # the run stops where the bound is first broken
     assert r.t[-1] < m["t_diverged"]

@@ -74,7 +74,7 @@ def test_a_diverging_run_is_flagged_not_returned_as_numbers() -> None:
     r = heli.simulate(s)
     assert r.status == "diverged" and r.diverged
     assert r.metrics["t_diverged"] is not None and r.metrics["t_diverged"] < 5.0
-    assert all(r.metrics[name] is None for name in heli.result.METRIC_NAMES)
+    assert all(r.metrics[name] is None for name in heli.run.result.METRIC_NAMES)
     assert len(r.t) < 501 and np.all(np.isfinite(r.x))
     with pytest.raises(heli.DivergedError, match="diverged at t ="):
         heli.simulate(s, on_divergence="raise")

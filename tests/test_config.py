@@ -7,7 +7,7 @@ import pytest
 
 from heli.config import Fault, PlantParams, Scenario, load_scenario
 from heli.errors import ConfigError, HeliError
-from heli.presets import preset, presets
+from heli.config.presets import preset, presets
 
 NAMES = [
     "case_1_1", "case_1_2", "case_1_3", "case_2_1", "case_2_2", "case_2_3",

@@ -74,7 +74,7 @@ def test_a_realtime_run_shorter_than_the_fault_time_is_warned_about(tmp_path) ->
 def test_progress_goes_through_the_heli_logger(caplog) -> None:
     caplog.set_level(logging.INFO, logger="heli")
     heli.simulate(BASE.with_({"simulation.t_end": 0.2, "fault.Tf": 0.1}))
-    records = [r for r in caplog.records if r.name == "heli.simulate"]
+    records = [r for r in caplog.records if r.name == "heli.run.simulate"]
     assert records and records[0].levelno == logging.INFO
     assert "simulated case_b_proposed: 0.2 s of continuous" in records[0].getMessage()
 
@@ -93,9 +93,9 @@ def test_the_library_configures_no_handler_and_the_command_line_does(tmp_path) -
     loud = subprocess.run([*cli, "simulate", str(tmp_path / "tiny.toml"), "-v"], capture_output=True, text=True)
     assert quiet.returncode == loud.returncode == 0, loud.stderr
     assert "INFO" not in quiet.stderr
-    assert "heli: INFO: heli.simulate: simulated tiny: 0.1 s of continuous" in loud.stderr
+    assert "heli: INFO: heli.run.simulate: simulated tiny: 0.1 s of continuous" in loud.stderr
     debug = subprocess.run([*cli, "-vv", "simulate", str(tmp_path / "tiny.toml")], capture_output=True, text=True)
-    assert "heli: INFO: heli.simulate" in debug.stderr
+    assert "heli: INFO: heli.run.simulate" in debug.stderr
 
 
 def test_main_leaves_the_logger_as_it_found_it(tmp_path) -> None:

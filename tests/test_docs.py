@@ -20,7 +20,7 @@ def test_the_site_builds_strictly(tmp_path) -> None:
                          env={**os.environ, "NO_MKDOCS_2_WARNING": "1"})
     assert out.returncode == 0, out.stdout + out.stderr
     api = (site / "api" / "index.html").read_text()
-    for name in ("heli.simulate.simulate", "Result.to_pandas", "export_log", "MissingDependencyError",
+    for name in ("heli.run.simulate.simulate", "Result.to_pandas", "export_log", "MissingDependencyError",
                  "SuspiciousSettingWarning"):
         assert name.rsplit(".", 1)[-1] in api, name
     pages = {p.stem for p in (ROOT / "docs").glob("*.md")} - {"index"}

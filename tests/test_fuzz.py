@@ -55,7 +55,7 @@ def _check_run(scenario: heli.Scenario) -> None:
         assert r.divergence.startswith("diverged at t = ")
         return
     assert r.status == "ok"
-    for name in heli.result.METRIC_NAMES:
+    for name in heli.run.result.METRIC_NAMES:
         value = r.metrics[name]
         values = value if isinstance(value, list) else [value]
         # None only where a metric has no samples (e.g. no fault within the run)

@@ -19,7 +19,7 @@ import heli
 import heli.sweep as hs
 from heli import ConfigError, FileError
 from heli.cli import main
-from heli.paths import inside
+from heli.io.paths import inside
 
 #: Runs of a few tens of milliseconds: nothing here depends on the horizon.
 TINY = {"simulation.t_end": 0.05, "fault.Tf": 0.02, "simulation.record_dt": 0.01, "rbf.nodes": 55,
@@ -45,7 +45,7 @@ def test_a_scenario_name_must_be_a_safe_file_name(name) -> None:
 
 
 def test_every_preset_and_reproduce_run_name_is_safe() -> None:
-    from heli.paths import is_safe_name
+    from heli.io.paths import is_safe_name
     from heli.reproduce import plan
 
     names = heli.presets() + [run.scenario.name for run in plan(quick=True).runs.values()]
@@ -122,7 +122,7 @@ def torn(target) -> None:
 
 @pytest.mark.parametrize("directory", [False, True])
 def test_atomic_path_replaces_whole_or_not_at_all(tmp_path, directory) -> None:
-    from heli.atomic import atomic_path
+    from heli.io.atomic import atomic_path
 
     target = tmp_path / ("store.zarr" if directory else "f.bin")
 
@@ -181,7 +181,7 @@ def test_a_crash_while_saving_a_result_scenario_or_figure_keeps_the_old_files(tm
     import matplotlib.figure
     import tomli_w
 
-    from heli.plotting import plot_result
+    from heli.run.plotting import plot_result
 
     r = heli.simulate(heli.preset("case_b_proposed").with_(TINY))
     r.save(tmp_path / "r.npz")

@@ -19,7 +19,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 import heli
-from heli.plotting import DEFAULT_SIGNALS, FAULT_STYLE, PANELS
+from heli.run.plotting import DEFAULT_SIGNALS, FAULT_STYLE, PANELS
 from heli.sweep import heatmap, histogram, plot_sweep
 
 #: A label ending in its unit: "(rad)", "(V)", "(s)", "(rad/s)", "(-)", "(count)".
@@ -62,11 +62,11 @@ def test_drawing_never_switches_the_backend() -> None:
     code = """
 import matplotlib
 before = matplotlib.get_backend()
-import heli, heli.plotting, heli.sweep, heli.cli, heli.reproduce.figures
+import heli, heli.run.plotting, heli.sweep, heli.cli, heli.reproduce.figures
 import numpy as np, pandas as pd
 r = heli.simulate(heli.preset("case_b_proposed").with_({"fault.Tf": 0.05, "simulation.t_end": 0.1}))
 fig = r.plot()
-heli.plotting.plot_result(r, "r.png")
+heli.run.plotting.plot_result(r, "r.png")
 f = pd.DataFrame({"a.b": [1.0, 2.0, 1.0, 2.0], "c.d": [1.0, 1.0, 2.0, 2.0], "tracking_rms_post_0": [1.0, 2, 3, 4]})
 heli.sweep.heatmap(f, "a.b", "c.d", "tracking_rms_post_0")
 heli.sweep.histogram(f, "tracking_rms_post_0")

@@ -34,7 +34,7 @@ RUN
     NAME is a Python identifier that is not a preset name, defined once per
     file; definitions are themselves invisible and may stand anywhere.
 METRIC
-    A key of ``heli.result.METRIC_WIDTHS`` (``Result.metrics``); a list metric
+    A key of ``heli.run.result.METRIC_WIDTHS`` (``Result.metrics``); a list metric
     (width 2 per channel, 4 per state) takes an index, ``tracking_rms_post[0]``
     (0 = pitch, 1 = yaw). Or a derived quantity of the lambda_hat trajectory
     (``DERIVED`` below), with arguments.
@@ -89,8 +89,8 @@ import pytest
 
 import heli
 from heli._core import run_batch
-from heli.result import METRIC_WIDTHS, describe_divergence
-from heli.simulate import _metrics
+from heli.run.result import METRIC_WIDTHS, describe_divergence
+from heli.run.simulate import _metrics
 
 ROOT = Path(__file__).resolve().parent.parent
 #: The files whose quotes are checked.

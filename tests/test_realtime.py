@@ -24,7 +24,7 @@ from heli.errors import ConfigError, DivergedError, HardwareError
 from heli.hardware import LED_STOPPED, VirtualAero2
 from heli.realtime import SafetyError, SafetyLimits, load_log, read_log, run, run_metrics
 from heli.realtime.log import COLUMNS, FLUSH_INTERVAL, LogWriter
-from heli.result import METRIC_NAMES
+from heli.run.result import METRIC_NAMES
 
 #: Section V settings (55 nodes, lam = 0.7, 24 V, Aero 2 plant), fault at 1 s.
 SECTION_V = heli.preset("exp_b_proposed").with_({"fault.Tf": 1.0})
@@ -75,7 +75,7 @@ def test_virtual_aero2_tracks_and_estimates_lambda_in_real_time(rate, tmp_path) 
     assert r.timing["periods"] == len(r.t) == report.periods
     assert_made_safe(b)
     if rate == 500.0:  # the figures of a simulation apply
-        from heli.plotting import plot_result
+        from heli.run.plotting import plot_result
 
         plot_result(r, tmp_path / "run.png")
         assert (tmp_path / "run.png").stat().st_size > 10_000

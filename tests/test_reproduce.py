@@ -93,7 +93,7 @@ def test_metrics_table_has_one_row_per_run(quick) -> None:
     lines = (quick / "metrics.csv").read_text().splitlines()
     header = lines[0].split(",")
     assert len(lines) - 1 == len(plan(quick=True).runs)
-    for name in heli.result.METRIC_NAMES:
+    for name in heli.run.result.METRIC_NAMES:
         assert any(col == name or col.startswith(name + "_") for col in header), name
     rows = [line for line in (quick / "metrics.md").read_text().splitlines() if line.startswith("| ")]
     assert len(rows) - 1 == len(lines) - 1  # a header line, then one row per run

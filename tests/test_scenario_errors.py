@@ -7,7 +7,7 @@ import pytest
 
 import heli
 from heli.errors import ConfigError
-from heli.suggestions import did_you_mean
+from heli.config.suggestions import did_you_mean
 from heli.sweep import load_spec
 
 

@@ -105,8 +105,8 @@ def sweep_table(tmp_path_factory) -> Path:
 def writers(result: heli.Result, log: Path, sweep_table: Path) -> dict[str, Callable[[Path], object]]:
     """Each writer of a file, as a call on its target path (named with the
     suffix of :data:`WRITERS`)."""
-    from heli.atomic import atomic_open
-    from heli.plotting import plot_result
+    from heli.io.atomic import atomic_open
+    from heli.run.plotting import plot_result
     from heli.realtime.export import export_log
 
     def cli(*argv: str) -> None:
@@ -196,7 +196,7 @@ def test_what_heli_did_not_write_is_never_replaced(name, kind, tmp_path, unix_so
 
 
 def test_a_directory_store_refuses_a_file_or_a_device(tmp_path) -> None:
-    from heli.atomic import atomic_path
+    from heli.io.atomic import atomic_path
 
     plain = tmp_path / "store.zarr"
     plain.write_text("precious")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import heli
-from heli.result import SIGNALS
+from heli.run.result import SIGNALS
 from heli.sweep import load, save
 
 BASE = heli.preset("case_b_proposed").with_({"simulation.t_end": 0.3, "fault.Tf": 0.1})

@@ -19,7 +19,7 @@ from heli.config import PlantParams, Rotor
 from heli.hardware import VirtualAero2
 from heli.realtime import run
 from heli.realtime.log import load_log
-from heli.rotor_step import FRACTIONS, crossing_times, fit, read_step
+from heli.design.rotor_step import FRACTIONS, crossing_times, fit, read_step
 
 #: The issue's tolerance on the step's crossing times and final current.
 STEP_TOL = 0.15
@@ -196,7 +196,7 @@ def test_a_rehearsal_on_the_twin_shows_the_section_v_gains_fail(tmp_path) -> Non
 
 
 def test_the_docs_table_is_current() -> None:
-    from heli.rotor_step import step_table
+    from heli.design.rotor_step import step_table
 
     table = Path(__file__).parents[1] / "docs" / "twin" / "step-fit.md"
     assert table.read_text() == step_table(), "rerun python tools/twin_step.py"

@@ -8,7 +8,7 @@ tests/test_twin.py checks that the table is the one this writes."""
 
 from pathlib import Path
 
-from heli.rotor_step import step_figure, step_table
+from heli.design.rotor_step import step_figure, step_table
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "twin"
 

@@ -30,11 +30,11 @@ from .errors import (
     ConfigError, DivergedError, FileError, HardwareError, HeliError, HeliWarning, InertNetworkWarning,
     MissingDependencyError, SuspiciousSettingWarning,
 )
-from .control_system import to_control
-from .measured_form import measured
-from .presets import preset, presets
-from .result import Result, load_result
-from .simulate import open_loop, simulate, simulator
+from .design.control_system import to_control
+from .config.measured_form import measured
+from .config.presets import preset, presets
+from .run.result import Result, load_result
+from .run.simulate import open_loop, simulate, simulator
 
 __all__ = [
     "__version__",

@@ -21,7 +21,7 @@ __all__ = ["main", "configure_logging", "headless_matplotlib"]
 def _scenario(spec: str):
     """A preset name or a path to a scenario TOML file."""
     from .config import load_scenario
-    from .presets import preset, presets
+    from .config.presets import preset, presets
 
     if spec in presets():
         return preset(spec)
@@ -31,7 +31,7 @@ def _scenario(spec: str):
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
-    from .presets import preset, presets
+    from .config.presets import preset, presets
 
     for name in presets():
         print(f"{name:28s} {preset(name).description}")
@@ -52,8 +52,8 @@ def _summary_lines(name: str, m: dict) -> list[str]:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from .paths import inside, output_directory
-    from .simulate import simulate
+    from .io.paths import inside, output_directory
+    from .run.simulate import simulate
 
     if args.plot and not args.out:  # checked before the run, not after it
         raise HeliError("--plot needs --out DIR to write the figure into")
@@ -63,7 +63,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     result = simulate(scenario)
     print("\n".join(_summary_lines(name, result.metrics)))
     if out is not None:
-        from .atomic import atomic_paths
+        from .io.atomic import atomic_paths
 
         files = [inside(out, f"{name}{suffix}") for suffix in
                  (".npz", ".toml", ".metrics.json", *((".png",) if args.plot else ()))]
@@ -73,7 +73,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             tmps[2].write_text(json.dumps(result.metrics, indent=2))
             if args.plot:
                 headless_matplotlib()
-                from .plotting import plot_result
+                from .run.plotting import plot_result
 
                 plot_result(result, tmps[3])
         print(f"wrote {out}/{name}.*")

@@ -67,7 +67,7 @@ class MissingDependencyError(HeliError, ImportError):
     ``module`` is the missing module, ``extra`` the heli extra that installs
     it; ``str()`` says both (``"heli.sweep needs pandas, which is not
     installed: pip install 'heli[sweep]'"``). Raised before any work is done
-    (:mod:`heli.extras`). It is an ImportError too."""
+    (:mod:`heli.io.extras`). It is an ImportError too."""
 
     def __init__(self, module: str, extra: str, message: str) -> None:
         super().__init__(module, extra, message)  # args kept so the error pickles
@@ -85,10 +85,10 @@ class HeliWarning(UserWarning):
 
 class InertNetworkWarning(HeliWarning):
     """An RBF network of a run has a share below 1 % in what it enters
-    (:mod:`heli.networks`): it does nothing that matters."""
+    (:mod:`heli.run.networks`): it does nothing that matters."""
 
 
 class SuspiciousSettingWarning(HeliWarning):
-    """A run's settings make it say less than it seems to (:mod:`heli.diagnostics`):
+    """A run's settings make it say less than it seems to (:mod:`heli.run.diagnostics`):
     it ends before the fault time ``fault.Tf`` (the fault never happens), or
     the voltage saturation clamps the command for most of the run."""

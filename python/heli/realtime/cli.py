@@ -109,7 +109,7 @@ def _clock(args: argparse.Namespace):
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from ..cli import _scenario
-    from ..paths import inside
+    from ..io.paths import inside
     from .log import check_log_path, load_log
     from .loop import run
     from .safety import SafetyLimits

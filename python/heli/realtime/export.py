@@ -16,7 +16,7 @@ float64, bit for bit:
   of the columns' units), ``header`` and ``end`` (JSON text), ``intact``.
 
 A log that ends in an incomplete frame (a killed run) exports the rows
-before it, with a warning on the ``heli`` logger. Every file is written whole or not at all (:mod:`heli.atomic`).
+before it, with a warning on the ``heli`` logger. Every file is written whole or not at all (:mod:`heli.io.atomic`).
 """
 
 from __future__ import annotations
@@ -28,10 +28,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_open, atomic_path
+from ..io.atomic import atomic_open, atomic_path
 from ..errors import ConfigError, FileError
-from ..extras import require
-from ..units import column_unit
+from ..io.extras import require
+from ..run.units import column_unit
 from .log import read_log
 
 __all__ = ["FORMATS", "export_log"]

@@ -35,11 +35,11 @@ from typing import Any
 
 import numpy as np
 
-from ..atomic import file_kind
+from ..io.atomic import file_kind
 from ..config import Scenario
 from ..errors import FileError
-from ..loading import reading
-from ..result import Result
+from ..io.loading import reading
+from ..run.result import Result
 from .metrics import null_if_diverged, run_metrics, timing_stats
 
 __all__ = ["COLUMNS", "MAGIC", "LogWriter", "check_log_path", "read_log", "load_log",

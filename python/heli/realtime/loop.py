@@ -37,7 +37,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ..config import Scenario
-from ..diagnostics import warn_if_fault_never_happens
+from ..run.diagnostics import warn_if_fault_never_happens
 from ..errors import ConfigError, DivergedError, SafeStopError
 from ..hardware.base import LED_RUNNING, Backend, check_rate
 from .budget import check_duration

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core
-from ..simulate import _metrics as null_if_diverged
+from ..run.simulate import _metrics as null_if_diverged
 
 __all__ = ["run_metrics", "null_if_diverged", "timing_stats"]
 

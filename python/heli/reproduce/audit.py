@@ -10,7 +10,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 from ..config import Scenario
-from ..result import describe_divergence
+from ..run.result import describe_divergence
 from .measures import Measures
 
 __all__ = ["Entry", "CaseMap", "SECTION_IV_MAP", "SECTION_V_MAP", "Claim", "Finding", "Lookup",

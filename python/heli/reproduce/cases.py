@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..config import PlantParams, Scenario
-from ..presets import preset
+from ..config.presets import preset
 
 __all__ = [
     "SECTION_IV", "SECTION_V", "CONVERGENCE_CASES", "Variant", "VARIANTS", "QUICK_VARIANTS",

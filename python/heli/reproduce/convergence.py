@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..result import METRIC_TABLE
+from ..run.result import METRIC_TABLE
 from .audit import Entry, fmt
 from .cases import CONVERGENCE_CASES, HALF_STEP, ORDER_STEPS, dt_label
 from .outcome import Outcome

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..config import Scenario
-from ..presets import preset
+from ..config.presets import preset
 from .audit import SECTION_IV_MAP, Finding, Lookup
 from .cases import SECTION_IV, Variant
 from .claims import CLAIMS, audit

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import save_figure
-from ..paths import inside
+from ..io.atomic import save_figure
+from ..io.paths import inside
 from .audit import SECTION_IV_MAP
 from .cases import DESIGN_AFTER_TF
 from .claims import CLAIMS

@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from .._core import SETTLE_BAND
-from ..atomic import save_figure
-from ..paths import inside
-from ..plotting import FAULT_STYLE, TIME_LABEL
-from ..result import Result
+from ..io.atomic import save_figure
+from ..io.paths import inside
+from ..run.plotting import FAULT_STYLE, TIME_LABEL
+from ..run.result import Result
 from .audit import case_label
 from .measures import ACCURATE_FRACTION, RAIL_V
 

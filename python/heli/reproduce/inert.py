@@ -1,4 +1,4 @@
-"""Which RBF networks act in the runs behind a verdict (:mod:`heli.networks`):
+"""Which RBF networks act in the runs behind a verdict (:mod:`heli.run.networks`):
 the flag the report sets beside every verdict that depends on an inert
 network, and ``networks.md``, the shares and activations of every distinct run
 of ``main`` and ``section_v``. Every number is read from the runs' metrics."""
@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import os
 
-from ..atomic import atomic_open
-from ..networks import INERT_SHARE, NETWORKS, inert_networks
+from ..io.atomic import atomic_open
+from ..run.networks import INERT_SHARE, NETWORKS, inert_networks
 from .audit import CaseMap, Claim, Entry, Lookup, case_label, distinct, num
 from .outcome import Outcome
 from .tables import markdown_table
@@ -66,7 +66,7 @@ def write_networks(path: str | os.PathLike, o: Outcome) -> None:
     names = list(NETWORKS)
     lines = [
         "# The RBF networks of every run of `main` and `section_v`", "",
-        "Written by `heli reproduce` from the runs' metrics (`heli.networks`). Share, per channel "
+        "Written by `heli reproduce` from the runs' metrics (`heli.run.networks`). Share, per channel "
         "(pitch / yaw): for the controller network, the RMS of its effect on the command (u less "
         "u with W3^T S3 taken out of gamma (53)) over the RMS of u; for the observer network, the "
         "RMS of W^T S (26) over the RMS of x_hat2' (23). Activation: the peak and the mean over "

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 from .audit import Entry
 
 if TYPE_CHECKING:  # annotations only
-    from ..result import Result
+    from ..run.result import Result
     from .audit import Finding
     from .cases import Plan, Variant
     from .convergence import OrderRow

@@ -11,8 +11,8 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 from .. import __version__
-from ..paths import output_directory
-from ..result import Result
+from ..io.paths import output_directory
+from ..run.result import Result
 from .audit import SECTION_IV_MAP, SECTION_V_MAP
 from .claims import audit
 from .cases import Plan, plan

@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 
 from .. import __version__
-from ..atomic import atomic_open
+from ..io.atomic import atomic_open
 from .audit import SECTION_IV_MAP, SECTION_V_MAP, CaseMap, Finding
 from .baselines import baselines_section
 from .claims import CLAIMS

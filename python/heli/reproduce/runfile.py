@@ -10,9 +10,9 @@ from dataclasses import dataclass, field
 
 import tomli_w
 
-from ..atomic import atomic_open
+from ..io.atomic import atomic_open
 from ..config import Scenario
-from ..loading import read_toml, reading
+from ..io.loading import read_toml, reading
 
 __all__ = ["RunFile", "write_runfile", "load_runfile"]
 
@@ -51,7 +51,7 @@ def write_runfile(path: str | os.PathLike, rf: RunFile) -> None:
 
 def load_runfile(path: str | os.PathLike) -> RunFile:
     """Read run.toml back: the scenarios are validated :class:`heli.Scenario`;
-    every error names the file (:mod:`heli.loading`)."""
+    every error names the file (:mod:`heli.io.loading`)."""
     data = read_toml(path, "run file")
     with reading(path, "run file"):
         rf = RunFile(version=data["heli_version"], command=data.get("command", ""),

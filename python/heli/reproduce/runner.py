@@ -14,7 +14,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
 from typing import Any
 
-from ..result import Result
+from ..run.result import Result
 from .cases import Run
 
 __all__ = ["run_all", "progress", "to_result"]
@@ -24,8 +24,8 @@ logger = logging.getLogger(__name__)
 
 def to_result(run: Run, raw: dict) -> Result:
     """A batch outcome as a :class:`heli.Result` (diverged metrics None-d by
-    :func:`heli.simulate._metrics`, as :func:`heli.simulate` does)."""
-    from ..simulate import _metrics
+    :func:`heli.run.simulate._metrics`, as :func:`heli.simulate` does)."""
+    from ..run.simulate import _metrics
 
     if raw["status"] == "invalid":  # the plan's scenarios are validated: a bug if reached
         raise RuntimeError(f"{run.id}: {raw.get('field')}: {raw.get('message')}")

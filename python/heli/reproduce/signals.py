@@ -7,7 +7,7 @@ from __future__ import annotations
 
 
 from .. import _core
-from ..result import describe_divergence
+from ..run.result import describe_divergence
 from .audit import NO_NUMBER, case_label, fmt
 from .cases import SWEEP_CASE, SWEEP_LAM, SWEEP_TF, sweep_label
 from .outcome import Outcome

@@ -9,14 +9,14 @@ import os
 from collections.abc import Iterable
 from typing import Any
 
-from ..atomic import atomic_open
-from ..result import METRIC_TABLE, describe_divergence
+from ..io.atomic import atomic_open
+from ..run.result import METRIC_TABLE, describe_divergence
 
 __all__ = ["COLUMNS", "row_of", "write_csv", "write_markdown"]
 
 #: metric -> suffixes of its columns ("" for a scalar): the component's index
 #: in the core's order (its metric table, metrics.rs), the same columns as a
-#: sweep's table (``tracking_rms_post_0`` is pitch); heli.units names them.
+#: sweep's table (``tracking_rms_post_0`` is pitch); heli.run.units names them.
 COLUMNS: dict[str, tuple[str, ...]] = {
     e["name"]: tuple(str(k) for k in range(len(e["components"]))) or ("",) for e in METRIC_TABLE
 }
@@ -89,7 +89,7 @@ def write_markdown(path: str | os.PathLike, rows: Iterable[dict], title: str) ->
     lines = [f"# {title}", "",
              "One row per distinct run (`cases`: every case it stands for in its set). Units: "
              "rad (tracking, e1, e2), rad/s (e3, e4), s (times), V (peaks); lambda is "
-             "dimensionless; network shares are fractions (`heli.networks`). `n/a`: not defined "
+             "dimensionless; network shares are fractions (`heli.run.networks`). `n/a`: not defined "
              "(e.g. not settled). A diverged run shows where and why it diverged in `status`, and "
              "no numbers. Full precision in metrics.csv.", "",
              *markdown_table(cols, (_cells(r, cols) for r in rows))]

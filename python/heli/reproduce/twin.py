@@ -24,10 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..atomic import save_figure
+from ..io.atomic import save_figure
 from ..config import Scenario
-from ..paths import inside
-from ..presets import TWIN
+from ..io.paths import inside
+from ..config.presets import TWIN
 from .cases import Plan, Variant, scenario_for
 from .outcome import Outcome
 from .rules import FAILED_FRACTION, tally

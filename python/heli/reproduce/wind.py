@@ -11,9 +11,9 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..atomic import save_figure
+from ..io.atomic import save_figure
 from ..config import Disturbance
-from ..paths import inside
+from ..io.paths import inside
 from .audit import SECTION_V_MAP, Claim, Entry, Finding, Lookup, NO_NUMBER, case_label, num, pair
 from .cases import Variant
 from .inert import claim_flags

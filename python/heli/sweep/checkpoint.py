@@ -11,7 +11,7 @@ A checkpoint is a directory (``heli sweep`` puts it beside the output:
                                 metrics.<name> (float64) and, with trajectories,
                                 trajectory.<signal> (list<double>, row-major)
 
-Every file is written whole (:mod:`heli.atomic`), so a crash at any instant
+Every file is written whole (:mod:`heli.io.atomic`), so a crash at any instant
 leaves complete parts only. ``pandas.read_parquet(directory)`` reads the
 runs done so far (files starting with "_" are not part of the dataset). Runs
 refused before running (invalid configurations) are not stored: they are
@@ -28,10 +28,10 @@ from typing import Any
 
 import numpy as np
 
-from ..atomic import atomic_path
+from ..io.atomic import atomic_path
 from ..errors import FileError
-from ..loading import reading
-from ..result import SIGNALS
+from ..io.loading import reading
+from ..run.result import SIGNALS
 
 __all__ = ["Checkpoint", "checkpoint_dir", "discard", "MANIFEST"]
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..result import METRIC_WIDTHS, describe_divergence  # the metric columns, fixed for every sweep
+from ..run.result import METRIC_WIDTHS, describe_divergence  # the metric columns, fixed for every sweep
 
 __all__ = ["METRIC_WIDTHS", "flatten_metrics", "run_chunk", "invalid", "outcome"]
 
@@ -60,7 +60,7 @@ def run_chunk(jsons: list[str], trajectories: bool = False, workers: int | None 
     ``status`` ("ok", "diverged", "invalid"), ``field`` and ``message`` (empty
     for "ok"), flat ``metrics`` and, when asked, the ``trajectory`` arrays."""
     from .._core import run_batch
-    from ..simulate import _metrics
+    from ..run.simulate import _metrics
 
     outcomes = []
     for raw in run_batch(list(jsons), trajectories=trajectories, workers=workers):

@@ -12,7 +12,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import HeliError
-from ..extras import require
+from ..io.extras import require
 
 __all__ = ["register"]
 
@@ -23,8 +23,8 @@ def _summary(frame) -> str:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from ..atomic import check_target
-    from ..paths import output_directory
+    from ..io.atomic import check_target
+    from ..io.paths import output_directory
     from .checkpoint import checkpoint_dir, discard
     from .runner import sweep
     from .spec import load_spec
@@ -62,7 +62,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from ..cli import headless_matplotlib
 
     headless_matplotlib()  # before plots imports pyplot
-    from ..paths import inside
+    from ..io.paths import inside
     from .plots import plot_sweep
     from .storage import load
     from .table import frame_of

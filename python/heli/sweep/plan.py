@@ -24,7 +24,7 @@ import numpy as np
 
 from ..config import Scenario
 from ..errors import ConfigError
-from ..suggestions import did_you_mean
+from ..config.suggestions import did_you_mean
 from .distributions import LAWS, Distribution, Grid, is_law_table, parse
 
 __all__ = ["Run", "flatten_paths", "normalise", "plan", "run_seed", "configure", "column_value"]

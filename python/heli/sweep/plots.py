@@ -3,7 +3,7 @@ and a histogram of a metric. By matplotlib's convention, each draws on the
 Axes it is given or on a new Figure and returns what it drew on; none
 selects a backend (only the command line does). matplotlib is imported only
 when drawing. Axis labels carry the unit of the parameter or metric
-(:mod:`heli.units`)."""
+(:mod:`heli.run.units`)."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ import os
 
 import numpy as np
 
-from ..atomic import save_figure
+from ..io.atomic import save_figure
 from ..errors import ConfigError
-from ..plotting import unit_label
-from ..units import metric_attrs, parameter_attrs
+from ..run.plotting import unit_label
+from ..run.units import metric_attrs, parameter_attrs
 
 __all__ = ["heatmap", "histogram", "plot_sweep"]
 

@@ -17,9 +17,9 @@ from contextlib import contextmanager
 from typing import Any, cast
 
 from ..config import Scenario
-from ..diagnostics import fault_never_happens
+from ..run.diagnostics import fault_never_happens
 from ..errors import ConfigError, SuspiciousSettingWarning
-from ..extras import require
+from ..io.extras import require
 from .checkpoint import Checkpoint
 from .chunks import invalid, run_chunk
 from .plan import Run, configure, normalise, plan

@@ -25,8 +25,8 @@ from typing import Any
 
 from ..config import Scenario
 from ..errors import ConfigError
-from ..loading import read_toml, reading
-from ..suggestions import did_you_mean
+from ..io.loading import read_toml, reading
+from ..config.suggestions import did_you_mean
 from .plan import flatten_paths, configure, normalise
 from .runner import DEFAULT_CHUNK_SIZE
 
@@ -56,7 +56,7 @@ class Spec:
 def _base(value: Any, root: Path) -> Scenario:
     """A preset name or a scenario file (relative paths from the spec's folder)."""
     from ..config import load_scenario
-    from ..presets import preset, presets
+    from ..config.presets import preset, presets
 
     if not isinstance(value, str):
         raise ConfigError("base", value, f"base must be a preset name or a scenario file, got {value!r}")
@@ -96,7 +96,7 @@ def parse_spec(data: Mapping[str, Any], root: str | os.PathLike = ".") -> Spec:
 
 
 def load_spec(path: str | os.PathLike) -> Spec:
-    """Read a sweep spec file; every error names the file (:mod:`heli.loading`)."""
+    """Read a sweep spec file; every error names the file (:mod:`heli.io.loading`)."""
     path = Path(path)
     data = read_toml(path, "sweep spec")
     with reading(path, "sweep spec"):

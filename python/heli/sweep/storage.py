@@ -6,7 +6,7 @@ consolidated metadata, which the Zarr 3 format does not define. Every
 module a format needs is in the ``[sweep]`` extra; a missing one is a
 :class:`heli.errors.MissingDependencyError` naming it
 (:func:`require_format`, which ``heli sweep`` calls before running). Every
-file is written whole or not at all (:mod:`heli.atomic`).
+file is written whole or not at all (:mod:`heli.io.atomic`).
 
 Parquet has no checksum of its own by default, so a flipped bit could load
 as a different number. heli writes page checksums (which the reader
@@ -24,10 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_path
+from ..io.atomic import atomic_path
 from ..errors import ConfigError
-from ..extras import require
-from ..loading import reading
+from ..io.extras import require
+from ..io.loading import reading
 
 __all__ = ["save", "load", "format_of", "require_format", "NETCDF_ENGINE"]
 

@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from ..result import CHANNELS, SIGNALS
-from ..units import STATE_UNITS, attrs_of, metric_attrs, parameter_attrs, signal_attrs
+from ..run.result import CHANNELS, SIGNALS
+from ..run.units import STATE_UNITS, attrs_of, metric_attrs, parameter_attrs, signal_attrs
 from .distributions import Grid
 from .plan import Run, column_value
 
@@ -102,7 +102,7 @@ def _time(outcomes: list[dict]) -> np.ndarray:
 
 
 def _variable_attrs(name: str, paths: list[str]) -> dict[str, str]:
-    """CF attributes of a per-run variable of the Dataset (:mod:`heli.units`)."""
+    """CF attributes of a per-run variable of the Dataset (:mod:`heli.run.units`)."""
     if name in paths:
         return parameter_attrs(name)
     if name in _TEXT:

@@ -1,6 +1,6 @@
 """Settings that make a run say less than it seems to, raised as a
 :class:`~heli.errors.SuspiciousSettingWarning` (an inert RBF network has its
-own warning, :mod:`heli.networks`):
+own warning, :mod:`heli.run.networks`):
 
 - the run ends at or before the fault time ``fault.Tf`` (with a fault gain
   other than 1): the fault never happens, so the run says nothing about the
@@ -20,8 +20,8 @@ import warnings
 
 import numpy as np
 
-from .config import Scenario
-from .errors import SuspiciousSettingWarning
+from ..config import Scenario
+from ..errors import SuspiciousSettingWarning
 
 __all__ = ["SATURATED_SHARE", "fault_never_happens", "saturated_share", "warn_if_fault_never_happens",
            "warn_if_saturated"]

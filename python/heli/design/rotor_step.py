@@ -28,13 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .atomic import save_figure
+from ..io.atomic import save_figure
 
 __all__ = ["Step", "Fit", "STEP_CSV", "FRACTIONS", "read_step", "crossing_times", "fit", "response",
            "MANUAL"]
 
 #: The measured step, relative to the repository root.
-STEP_CSV = Path(__file__).resolve().parent / "data" / "aero2" / "rotor0_step_8V.csv"
+STEP_CSV = Path(__file__).resolve().parents[1] / "data" / "aero2" / "rotor0_step_8V.csv"
 
 #: The fractions of the final speed whose crossing times are compared.
 FRACTIONS = (0.1, 0.5, 0.632, 0.9)
@@ -148,8 +148,8 @@ def model_step(volts: float, secs: float = 2.0, dt: float = 1e-3) -> tuple[np.nd
     set (``heli._core.PlantSim``, no dead zone) under a held ``volts`` on rotor 0."""
     import json
 
-    from . import _core
-    from .config import PlantParams, Scenario
+    from .. import _core
+    from ..config import PlantParams, Scenario
 
     sc = Scenario().with_({"plant": PlantParams.aero2_twin(), "dead_zone.enabled": False})
     p = _core.PlantSim(sc.to_json())

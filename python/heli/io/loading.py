@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from .errors import ConfigError, FileError, HeliError
+from ..errors import ConfigError, FileError, HeliError
 
 __all__ = ["READ_ERRORS", "reading", "read_toml"]
 

@@ -2,7 +2,7 @@
 (docs/baselines.md), with python-control (``pip install 'heli[control]'``).
 
 Both design on the linearisation at level hover of the model the scenario's
-controllers know (``scenario.model``, :func:`heli.control_system.linearise`),
+controllers know (``scenario.model``, :func:`heli.design.control_system.linearise`),
 augmented with the integrals ``I' = y - x_d`` of the two angles:
 ``xi = [theta, psi, theta', psi', I_theta, I_psi]``, ``xi' = A_a xi + B_a u``.
 
@@ -27,10 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from .config import Scenario
+from ..config import Scenario
 from .control_system import linearise
-from .errors import ConfigError
-from .extras import require
+from ..errors import ConfigError
+from ..io.extras import require
 
 __all__ = ["ERROR_FRACTION", "BANDWIDTH", "U_MAX", "augmented", "bryson_weights", "LqrDesign",
            "PidDesign", "design_lqr", "design_pid", "with_lqr", "with_pid"]
@@ -107,7 +107,7 @@ class PidDesign:
 def design_lqr(scenario: Scenario, *, error_fraction: float = ERROR_FRACTION,
                bandwidth: float = BANDWIDTH, u_max: float = U_MAX) -> LqrDesign:
     """The LQR with integral action for ``scenario`` (module docstring)."""
-    (control,) = require("heli.baselines.design_lqr", "control", "control")
+    (control,) = require("heli.design.baseline_gains.design_lqr", "control", "control")
     a, b = augmented(scenario)
     q, r = bryson_weights(scenario, error_fraction=error_fraction, bandwidth=bandwidth, u_max=u_max)
     k, s, poles = control.lqr(a, b, q, r)
@@ -117,7 +117,7 @@ def design_lqr(scenario: Scenario, *, error_fraction: float = ERROR_FRACTION,
 def design_pid(scenario: Scenario, *, bandwidth: float = BANDWIDTH) -> PidDesign:
     """A PID per axis for ``scenario`` with the decoupler on: the three
     poles of each axis's ``[angle, rate, integral]`` loop at ``-bandwidth``."""
-    (control,) = require("heli.baselines.design_pid", "control", "control")
+    (control,) = require("heli.design.baseline_gains.design_pid", "control", "control")
     w = _check("bandwidth", bandwidth)
     a, b = augmented(scenario)
     gains = []

@@ -10,8 +10,10 @@ import math
 from functools import cache
 from typing import Any
 
-from .config import Disturbance, PlantParams, Scenario
-from .errors import ConfigError
+from .plant import PlantParams
+from .scenario import Scenario
+from .signals import Disturbance
+from ..errors import ConfigError
 from .measured_form import measured
 
 __all__ = ["presets", "preset", "TWIN"]
@@ -27,36 +29,30 @@ def _r(r1: float, r2: float) -> dict[str, Any]:
     return _at("observer", r1=r1, r2=r2)
 
 
-# Section IV, simulation. Cases A.1-A.3 state no controller: they use Case B's.
-_SECTION_IV: dict[str, Any] = {
-    "plant": PlantParams.paper(), "model": PlantParams.paper(),
-    **_at("dead_zone", enabled=True, br=1.5, bl=1.45, hr=0.5, hl=-0.4),
-    "saturation.enabled": False,
-    **_at("fault", lam=0.6, Tf=10.0),
-    "rbf.nodes": 256, "rbf.observer.layout": "grid", "rbf.controller.layout": "grid",
-    **_at("observer", P11=500.0, P12=500.0, P21=1.0, P22=1.0, Lambda1=15.0,
-          Lambda2=15.0, lambda1=0.1, lambda2=0.1, r1=0.8, r2=0.01),
-    **_at("controller", kind="proposed", c1=40.0, c2=50.0, lambda3=0.0018,
-          sigma3=0.001, lambda4=1.5, sigma4=0.01, epsilon=0.25, d1=0.25,
-          lambda5=1.5, sigma5=0.01),
-    **_at("reference", amplitude=(0.28, 0.33), omega=1.0, phase=0.0, offset=0.0),
-    **_at("simulation", t_end=30.0, dt=1e-4, record_dt=1e-3, x0=(0.0,) * 4),
-}
+# Section IV, simulation, is the core's default scenario (the Rust `Default`s
+# are the paper's Section IV set and its open choices' defaults,
+# docs/scenario.md), so it overrides nothing; tests/reference_impl.py holds
+# the paper's printed values independently, and test_reference_impl checks
+# case_b_proposed against them. Cases A.1-A.3 state no controller: they use
+# Case B's.
+_SECTION_IV: dict[str, Any] = {}
 
 # Section V, the experiment, reproduced in simulation; applied on Section IV.
+# Only what differs from it: the paper's Section V also prints P21 = P22 = 1,
+# Lambda1 = Lambda2 = 15 and epsilon = 0.25, Section IV's values, and its
+# model is Section IV's plant.
 _SECTION_V: dict[str, Any] = {
-    "plant": PlantParams.aero2(), "model": PlantParams.paper(),
-    **_at("saturation", enabled=True, limit=24.0),
+    "plant": PlantParams.aero2(),
+    "saturation.enabled": True,
     "fault.lam": 0.7,
     # 55 centres on the diagonal of the Section IV grids' box: the inputs lie
     # off that line (rates are 90 degrees out of phase with the angles), so
     # the widths are about twice the grids' (docs/networks.md).
     "rbf.nodes": 55, "rbf.observer.layout": "diagonal",
     "rbf.controller.layout": "diagonal", "rbf.observer.width": 0.8, "rbf.controller.width": 1.4,
-    **_at("observer", P11=450.0, P12=450.0, P21=1.0, P22=1.0, Lambda1=15.0,
-          Lambda2=15.0, lambda1=0.8, lambda2=0.8, r1=0.15, r2=1e-4),
+    **_at("observer", P11=450.0, P12=450.0, lambda1=0.8, lambda2=0.8, r1=0.15, r2=1e-4),
     **_at("controller", c1=18.0, c2=19.0, lambda3=0.015, sigma3=0.01,
-          lambda4=10.0, sigma4=0.6, epsilon=0.25, lambda5=10.0, sigma5=0.6),
+          lambda4=10.0, sigma4=0.6, lambda5=10.0, sigma5=0.6),
 }
 
 # The twin (docs/twin.md): the Section V settings on a virtual Aero 2 with its
@@ -156,7 +152,7 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
                                    {"controller.kind": "no_fault_compensation",
                                     **_twin_gains(0.5, 0.1, 1.0)}),
     **{f"{case}_{kind}": (section, f"{what} settings with the {label} baseline instead of the "
-                          "paper's controllers (gains of heli.baselines, docs/baselines.md).",
+                          "paper's controllers (gains of heli.design.baseline_gains, docs/baselines.md).",
                           {"controller.kind": kind})
        for case, section, what in (("case_b", "IV", "Case B (Fig. 6)"), ("case_c", "IV", "Case C (Fig. 7)"),
                                    ("exp_b", "V", "Experiment (Fig. 12)"),

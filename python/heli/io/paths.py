@@ -7,7 +7,7 @@ import os
 import re
 from pathlib import Path
 
-from .errors import FileError
+from ..errors import FileError
 
 __all__ = ["SAFE_NAME", "NAME_RULE", "is_safe_name", "inside", "output_directory"]
 

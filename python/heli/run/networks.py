@@ -13,7 +13,7 @@ from __future__ import annotations
 import warnings
 from typing import Any
 
-from .errors import InertNetworkWarning
+from ..errors import InertNetworkWarning
 
 __all__ = ["INERT_SHARE", "NETWORKS", "inert_networks", "warn_if_inert"]
 

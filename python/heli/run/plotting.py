@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from .atomic import save_figure
-from .errors import ConfigError
+from ..io.atomic import save_figure
+from ..errors import ConfigError
 from .result import Result
 
 __all__ = ["PANELS", "DEFAULT_SIGNALS", "FAULT_STYLE", "REFERENCE_STYLE", "TIME_LABEL", "plot",
@@ -174,7 +174,7 @@ def plot(result: Result, ax=None, signals: str | Sequence[str] = DEFAULT_SIGNALS
 
 def plot_result(result: Result, path: str | os.PathLike) -> None:
     """Write :func:`plot`'s default figure of a run to ``path`` (the format
-    of its suffix; atomically, :func:`heli.atomic.save_figure`)."""
+    of its suffix; atomically, :func:`heli.io.atomic.save_figure`)."""
     import matplotlib.pyplot as plt
 
     fig = plot(result)

@@ -35,7 +35,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any
 
-from .errors import FileError
+from ..errors import FileError
 
 __all__ = ["atomic_path", "atomic_paths", "atomic_open", "save_figure", "check_target", "file_kind"]
 

@@ -11,11 +11,11 @@ from typing import Any
 
 import numpy as np
 
-from .atomic import atomic_open
-from .config import Scenario
-from .errors import FileError
-from .extras import require
-from .loading import reading
+from ..io.atomic import atomic_open
+from ..config import Scenario
+from ..errors import FileError
+from ..io.extras import require
+from ..io.loading import reading
 from .units import METRIC_TABLE, SIGNAL_UNITS, STATE_UNITS, signal_attrs
 
 __all__ = ["Result", "load_result", "describe_divergence", "SIGNALS", "CHANNELS", "METRIC_NAMES",
@@ -110,9 +110,9 @@ class Result:
         return self.x - self.x_hat
 
     def plot(self, ax=None, signals: str | Sequence[str] | None = None):
-        """Draw the run (:func:`heli.plotting.plot`): the panels ``signals``
+        """Draw the run (:func:`heli.run.plotting.plot`): the panels ``signals``
         (default: theta, psi, observer error, lambda_hat, the command and the
-        applied voltage; names in :data:`heli.plotting.PANELS`) on a new
+        applied voltage; names in :data:`heli.run.plotting.PANELS`) on a new
         Figure, which is returned, or on the Axes ``ax`` (one per panel),
         which are returned. The matplotlib backend is left as it is."""
         from .plotting import DEFAULT_SIGNALS, plot
@@ -124,7 +124,7 @@ class Result:
 
     def save(self, path: str | os.PathLike) -> None:
         """Write arrays, metrics and scenario to one ``.npz`` file."""
-        from . import __version__
+        from .. import __version__
 
         meta = {"scenario": self.scenario.to_dict(), "metrics": self.metrics, "version": __version__}
         arrays: dict[str, Any] = {**self.arrays(), "meta": np.array(json.dumps(meta))}
@@ -135,7 +135,7 @@ class Result:
         """An ``xarray.Dataset`` with dimensions time, state (theta, psi,
         theta_dot, psi_dot) and channel (pitch, yaw); every variable and
         coordinate has CF ``units`` and ``long_name`` attributes
-        (:mod:`heli.units`). Needs the ``[data]`` extra."""
+        (:mod:`heli.run.units`). Needs the ``[data]`` extra."""
         (xr,) = require("Result.to_xarray", "data", "xarray")
         coords = {
             "time": ("time", self.t, signal_attrs("time")),

@@ -11,10 +11,10 @@ from typing import Any, Literal
 
 import numpy as np
 
-from . import _core
-from .config import Scenario
-from .errors import ConfigError
-from .extras import require
+from .. import _core
+from ..config import Scenario
+from ..errors import ConfigError
+from ..io.extras import require
 
 __all__ = ["to_control", "hover", "linearise", "STATES", "INPUTS", "OUTPUTS"]
 

@@ -4,7 +4,7 @@ bad and damaged files, signals and kills, a Quanser card whose writes fail.
 Prints one Markdown table (and writes it to ``--out``), then every try that
 was not clean, with its input and traceback.
 
-    python benches/probe.py [--quick] [--out probe.md] [--seed 0]
+    python tools/probe.py [--quick] [--out probe.md] [--seed 0]
 
 Seeded (``--seed``; every probe draws from its own ``random.Random``), bounded
 (a time budget per try; about 80 s in all on the shared 2-core VM;
@@ -230,7 +230,7 @@ def _check_result(r) -> tuple[str, str] | None:
         return None
     if r.status != "ok":
         return "wrong-silent", f"status {r.status!r}"
-    for name in heli.result.METRIC_NAMES:
+    for name in heli.run.result.METRIC_NAMES:
         v = r.metrics.get(name)
         vals = v if isinstance(v, list) else [v]
         if not all(x is None or (isinstance(x, (int, float)) and math.isfinite(x)) for x in vals):
@@ -1210,7 +1210,7 @@ def render(table, times, total, args) -> str:
         lines.append(f"| {name} | {len(res)} | " + " | ".join(str(c[k]) for k in CATEGORIES) + " |")
     lines.append(f"| **all** | **{sums['tries']}** | " + " | ".join(f"**{sums[k]}**" for k in CATEGORIES) + " |")
     head = [f"# heli probes ({'quick' if args.quick else 'full'}, seed {args.seed})", "",
-            f"`python benches/probe.py{' --quick' if args.quick else ''} --seed {args.seed}`; heli "
+            f"`python tools/probe.py{' --quick' if args.quick else ''} --seed {args.seed}`; heli "
             f"{heli.__version__}, Python {platform.python_version()}, {platform.machine()}, "
             f"{os.cpu_count()} cores; {time.strftime('%Y-%m-%d %H:%M')}; {total:.0f} s "
             f"(setup {times.get('setup', 0):.0f} s).", ""]

@@ -7,10 +7,10 @@ import time
 
 import numpy as np
 
-from . import _core
-from .config import PlantParams, Scenario
+from .. import _core
+from ..config import PlantParams, Scenario
 from .diagnostics import warn_if_fault_never_happens, warn_if_saturated
-from .errors import ConfigError, DivergedError
+from ..errors import ConfigError, DivergedError
 from .networks import warn_if_inert
 from .result import METRIC_NAMES, Result
 
@@ -39,10 +39,10 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
     says ``status == "diverged"`` and holds the trajectory up to then; with
     ``"raise"`` a :class:`heli.DivergedError` is raised instead. An RBF
     network that does nothing in the run gives an
-    :class:`heli.errors.InertNetworkWarning` (:mod:`heli.networks`); a run
+    :class:`heli.errors.InertNetworkWarning` (:mod:`heli.run.networks`); a run
     that ends before the fault, or whose saturation clamps the command most
     of the time, a :class:`heli.errors.SuspiciousSettingWarning`
-    (:mod:`heli.diagnostics`)."""
+    (:mod:`heli.run.diagnostics`)."""
     if on_divergence not in ("return", "raise"):
         raise ConfigError("on_divergence", on_divergence,
                           f"on_divergence must be 'return' or 'raise', got {on_divergence!r}")

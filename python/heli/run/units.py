@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from . import _core
+from .. import _core
 
 __all__ = ["STATE_UNITS", "SIGNAL_UNITS", "COORDINATES", "signal_attrs", "metric_attrs",
            "parameter_attrs", "column_unit", "attrs_of"]
@@ -50,7 +50,7 @@ def attrs_of(long_name: str, units: str) -> dict[str, str]:
 
 
 def signal_attrs(name: str) -> dict[str, str]:
-    """CF attributes of a signal of :data:`heli.result.SIGNALS` or a coordinate."""
+    """CF attributes of a signal of :data:`heli.run.result.SIGNALS` or a coordinate."""
     long_name, units = SIGNAL_UNITS.get(name) or COORDINATES[name]
     return attrs_of(long_name, units)
 

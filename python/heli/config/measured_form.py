@@ -28,8 +28,8 @@ from __future__ import annotations
 
 import json
 
-from . import _core
-from .config import Scenario
+from .. import _core
+from .scenario import Scenario
 
 __all__ = ["OMEGA_O", "measured"]
 

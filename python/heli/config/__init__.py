@@ -1,0 +1,17 @@
+"""Configuration: a scenario is a tree of frozen dataclasses (sections)
+mirroring ``docs/scenario.md``, with the core's defaults
+(:mod:`heli.config.defaults`), read from and written to TOML; the paper's
+cases as presets (:mod:`heli.config.presets`) and their measured-signal form
+(:mod:`heli.config.measured_form`)."""
+
+from .control import Baseline, Controller, Estimator, Network, Observer, Rbf
+from .plant import DeadZone, PlantParams, Rotor, Saturation
+from .scenario import Scenario, load_scenario
+from .signals import Disturbance, Fault, Reference, Sensor
+from .simulation import Envelope, Simulation
+
+__all__ = [
+    "PlantParams", "Rotor", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
+    "Observer", "Controller", "Estimator", "Baseline", "Sensor", "Disturbance", "Reference", "Envelope",
+    "Simulation", "Scenario", "load_scenario",
+]

@@ -1,0 +1,100 @@
+"""The whole scenario: every section (:mod:`.plant`, :mod:`.signals`,
+:mod:`.control`, :mod:`.simulation`), validated by the core on
+construction, with its TOML form (``docs/scenario.md``)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from typing import Any
+
+import tomli_w
+
+from .. import _core
+from ..errors import ConfigError
+from ..io.atomic import atomic_open
+from ..io.loading import read_toml, reading
+from ..io.paths import NAME_RULE, is_safe_name
+from .coerce import Section, plain
+from .control import Baseline, Controller, Estimator, Observer, Rbf
+from .defaults import CORE, section
+from .plant import DeadZone, PlantParams, Saturation
+from .signals import Disturbance, Fault, Reference, Sensor
+from .simulation import Simulation
+from .suggestions import did_you_mean
+
+__all__ = ["Scenario", "load_scenario"]
+
+
+@section("")
+class Scenario(Section):
+    """A complete, validated run description (one TOML file)."""
+
+    name: str = CORE
+    description: str = CORE
+    plant: PlantParams = CORE
+    model: PlantParams = CORE
+    dead_zone: DeadZone = CORE
+    model_dead_zone: DeadZone = CORE
+    saturation: Saturation = CORE
+    fault: Fault = CORE
+    rbf: Rbf = CORE
+    observer: Observer = CORE
+    controller: Controller = CORE
+    estimator: Estimator = CORE
+    baseline: Baseline = CORE
+    sensor: Sensor = CORE
+    disturbance: Disturbance = CORE
+    reference: Reference = CORE
+    simulation: Simulation = CORE
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.name and not is_safe_name(self.name):  # it names output files
+            raise ConfigError("name", self.name, f"name must be a safe file name ({NAME_RULE}), "
+                              f"got {self.name!r}")
+        _validate(self)
+
+    @property
+    def oracle_signals(self) -> list[str]:
+        """The options that select a signal no sensor gives, as the core
+        decides (options the run does not use are left out)."""
+        return [name for name, _ in _core.oracle_signals(self.to_json())]
+
+    @property
+    def signals(self) -> str:
+        """"measured" when no option selects an oracle signal, else "oracle"."""
+        return "oracle" if self.oracle_signals else "measured"
+
+    def with_(self, overrides: Mapping[str, Any]) -> Scenario:
+        """A new validated scenario with ``{"dotted.path": value}`` set; a section
+        path ("plant") takes a section or a table, which replaces it whole."""
+        data = self.to_dict()
+        for path, value in overrides.items():
+            *parents, leaf = path.split(".")
+            node: Any = data
+            for key in parents:
+                node = node.get(key) if isinstance(node, dict) else None
+            if not isinstance(node, dict) or leaf not in node:
+                hint = did_you_mean(leaf, node, path[: -len(leaf)]) if isinstance(node, dict) else ""
+                raise ConfigError(path, value, f"unknown key '{path}'{hint}")
+            node[leaf] = plain(value)
+        return type(self).from_dict(data)
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write as TOML, every key present; ``load_scenario`` gives it back equal."""
+        with atomic_open(path, "wb") as f:
+            tomli_w.dump(self.to_dict(), f)
+
+
+def _validate(scenario: Scenario) -> None:
+    """Range and cross-field rules, in the Rust core (raises ConfigError)."""
+    _core.validate_scenario(scenario.to_json())
+
+
+def load_scenario(path: str | os.PathLike) -> Scenario:
+    """Read a scenario TOML file (missing keys default, unknown keys are errors);
+    every error names the file (:mod:`heli.io.loading`)."""
+    data = read_toml(path, "scenario file")
+    with reading(path, "scenario file"):
+        return Scenario.from_dict(data)
