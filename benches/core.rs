@@ -6,11 +6,11 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use criterion::Criterion;
-use heli_core::config::{ExpKind, Integrator, Layout, Mode, NetworkConfig, Scenario};
-use heli_core::controller::{Controller, Inputs};
-use heli_core::rbf::Rbf;
-use heli_core::sampled::SampledController;
-use heli_core::state::ControllerState;
+use heli_core::control::controller::{Controller, Inputs};
+use heli_core::control::rbf::Rbf;
+use heli_core::control::state::ControllerState;
+use heli_core::scenario::{ExpKind, Integrator, Layout, Mode, NetworkConfig, Scenario};
+use heli_core::simulator::sampled::SampledController;
 use heli_core::{Simulator, Vec2, Vec4};
 use nalgebra::SVector;
 
@@ -32,7 +32,7 @@ fn sampled_1khz() -> Scenario {
 
 /// Case B at 1 kHz in measured-signal form.
 fn measured_1khz() -> Scenario {
-    sampled_1khz().measured_form(Some(heli_core::measured_form::OMEGA_O)).expect("valid")
+    sampled_1khz().measured_form(Some(heli_core::scenario::measured_form::OMEGA_O)).expect("valid")
 }
 
 /// One benchmark: a name and a closure timing `iters` iterations.
@@ -94,8 +94,8 @@ fn benches() -> Vec<Bench> {
     ));
 
     // The observer and controller evaluation: both networks, all laws.
-    let sc = case_b();
-    let mut ctl = Controller::<256>::new(&sc).expect("valid");
+    let sc = case_b().validated().expect("valid");
+    let mut ctl = Controller::<256>::new(sc.controller_setup()).expect("valid");
     let x = Vec4::new(0.1, -0.05, 0.2, 0.1);
     let y = Vec2::new(0.1, -0.05);
     let c = ctl.initial_state(0.0, &y, &x);

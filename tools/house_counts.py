@@ -379,7 +379,7 @@ def declared_in(key: str, value: Any, sources: dict[str, str], aliases: set[str]
 
 def metric_names(root: Path) -> list[str]:
     """The names of the core's METRIC_TABLE, in order."""
-    src = (root / "crates/heli_core/src/metrics.rs").read_text()
+    src = (root / "crates/heli_core/src/simulator/metrics.rs").read_text()
     table = src[src.index("pub const METRIC_TABLE"):]
     table = table[:table.index("];")]
     return re.findall(r'info\(\s*"(\w+)"', table)

@@ -3,61 +3,50 @@
 //! fixed-size, allocation-free Rust. No Python here: the bindings live in
 //! `heli_py`.
 //!
-//! Modules, each named for what it holds; each configuration section is
-//! declared, defaulted and validated beside the laws it parameterises:
-//! - [`config`]: the whole scenario, its JSON form and the cross-section rules
-//!   (it re-exports every section); [`validate`]: the rule helpers.
-//! - [`plant`] (1)-(7) and `[plant]`/`[model]`; [`actuator`] saturation and dead zone (8);
-//!   [`signals`] the fault (18), the sensor and the reference; [`disturbance`] the wind
-//!   torque added to (1)-(2) (`[disturbance]`); [`rotor`] the rotors between
-//!   the actuator and the plant (`[plant.rotor]`, `docs/twin.md`).
-//! - [`rbf`] (16) and `[rbf]`, [`fastexp`] its vectorised exponential, [`kernels`] the hot
-//!   loops per instruction set; [`observer`] (22)-(24),
-//!   (33)-(35); [`control_law`] (48), (53)-(57), (65)-(67); [`estimator`] the measured-signal
-//!   fault estimator; [`baseline`] the LQR and PID baselines (`[baseline]`); [`controller`]
-//!   one evaluation, step by step; [`measured_form`] the scenario with only measured signals.
-//! - [`state`], [`ode`] (RK4), [`timing`] the run's time grid (`[simulation]`),
-//!   [`sampled`] (the real-time controller), [`simulator`] (continuous and sampled
-//!   closed loop; its engines in `simulator/engine.rs`, its checked runs in
-//!   `simulator/rollout.rs`), [`open_loop`] (the plant alone under given
-//!   voltages), [`record`] (what a run records), [`metrics`], [`envelope`]
-//!   (when a run has diverged).
+//! The modules, from the ground up: each names only modules listed before
+//! it, and each configuration section is declared, defaulted and validated
+//! beside the laws it parameterises.
+//! - [`error`]: the one error type, a configuration that is not legal;
+//!   [`linalg`]: the fixed-size vectors and matrices; [`validate`]: the rule
+//!   helpers every section's rules are written with.
+//! - [`integrate`]: the numerics that know nothing of the helicopter:
+//!   [`integrate::ode`] (RK4), [`integrate::dp5`] (Dormand–Prince 5(4)),
+//!   [`integrate::events`] (where a step must end) and [`integrate::kernels`]
+//!   (the hot loops per instruction set, with their vectorised exponential).
+//! - [`model`]: what the controller acts on: [`model::plant`] (1)-(7),
+//!   [`model::rotor`], [`model::actuator`] (8), [`model::signals`] (the fault
+//!   (18) and the sensors), [`model::reference`], [`model::disturbance`] (the
+//!   wind).
+//! - [`control`]: the controller: [`control::rbf`] (16), [`control::observer`]
+//!   (22)-(24), (33)-(35), [`control::control_law`] (48), (53)-(57),
+//!   (65)-(67), [`control::estimator`], [`control::baseline_design`] (the LQR
+//!   and PID baselines), [`control::state`] and [`control::controller`] (one
+//!   evaluation, step by step).
+//! - [`scenario`]: every section assembled into a [`Scenario`]
+//!   ([`scenario::config`]), the `[simulation]` section
+//!   ([`scenario::simulation`]) and the measured-signal form
+//!   ([`scenario::measured_form`]).
+//! - [`simulator`]: the closed-loop run ([`Simulator`]), its engines, the
+//!   real-time controller ([`simulator::sampled`]), its metrics
+//!   ([`simulator::metrics`]), when it has diverged ([`simulator::divergence`]),
+//!   what it records, and the plant alone ([`simulator::open_loop()`]).
 
-pub mod actuator;
-pub mod adaptive;
-pub mod baseline;
-pub mod config;
-pub mod continuous;
-pub mod control_law;
-pub mod controller;
-pub mod disturbance;
-pub mod dp5;
-pub mod envelope;
 pub mod error;
-pub mod estimator;
-pub mod events;
-pub mod fastexp;
-pub mod kernels;
-pub mod measured_form;
-pub mod metrics;
-pub mod observer;
-pub mod ode;
-pub mod open_loop;
-pub mod plant;
-pub mod rbf;
-pub mod record;
-pub mod rotor;
-pub mod sampled;
-pub mod signals;
-pub mod simulator;
-pub mod state;
-pub mod timing;
+pub mod linalg;
 pub mod validate;
 
-pub use config::{Scenario, ValidScenario};
-pub use error::ConfigError;
-pub use simulator::{Record, Sample, Simulator};
+pub mod integrate;
 
-pub type Vec2 = nalgebra::Vector2<f64>;
-pub type Vec4 = nalgebra::Vector4<f64>;
-pub type Mat2 = nalgebra::Matrix2<f64>;
+pub mod model;
+
+pub mod control;
+
+pub mod scenario;
+
+pub mod simulator;
+
+pub use control::rbf::SUPPORTED_NODES;
+pub use error::ConfigError;
+pub use linalg::{Mat2, Vec2, Vec4};
+pub use scenario::{Scenario, ValidScenario};
+pub use simulator::{Record, Sample, Simulator};

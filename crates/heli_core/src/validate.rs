@@ -1,7 +1,7 @@
 //! The rule helpers every section's `validate` is written with. Each reports
 //! the field's dotted path and its value; the rules themselves sit beside
-//! their sections (`PlantParams::validate` in `plant.rs`, ...), and the
-//! cross-section ones in [`Scenario::validate`](crate::config::Scenario::validate).
+//! their sections (`PlantParams::validate` in `model/plant.rs`, ...), and the
+//! cross-section ones in `Scenario::validate`.
 
 use crate::error::ConfigError;
 
@@ -38,6 +38,14 @@ pub(crate) fn non_positive(field: &str, v: f64) -> Check {
     } else {
         Err(ConfigError::new(field, v, "must be <= 0"))
     }
+}
+
+/// `a / b` is an integer (to a relative 1e-9), returned rounded: the test
+/// that one interval falls on whole steps of another.
+pub(crate) fn whole_ratio(a: f64, b: f64) -> Option<u64> {
+    let r = a / b;
+    let n = r.round();
+    ((r - n).abs() <= 1e-9 * r.max(1.0) && n >= 1.0).then_some(n as u64)
 }
 
 /// Apply `rule` to each element, naming it `field[i]`.

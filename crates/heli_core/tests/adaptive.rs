@@ -1,8 +1,8 @@
 //! The adaptive Dormand–Prince engine against fixed-step RK4 at a small step
 //! on the paper's Case B, with the fault and the dead zone's corners.
 
-use heli_core::config::{Integrator, Scenario};
-use heli_core::metrics::Metrics;
+use heli_core::scenario::{Integrator, Scenario};
+use heli_core::simulator::metrics::Metrics;
 use heli_core::Simulator;
 
 fn case_b(t_end: f64) -> Scenario {
@@ -12,7 +12,7 @@ fn case_b(t_end: f64) -> Scenario {
     sc
 }
 
-fn run(sc: &Scenario) -> (Metrics, Vec<f64>, heli_core::adaptive::StepStats, f64) {
+fn run(sc: &Scenario) -> (Metrics, Vec<f64>, heli_core::simulator::StepStats, f64) {
     let mut sim = Simulator::<256>::new(sc).expect("valid");
     let t0 = std::time::Instant::now();
     sim.run_to_end();

@@ -5,7 +5,7 @@
 //! controller computes fails here: (45) as printed does, by exactly
 //! `c1 [h_hat' y_f + (h_hat lam - 1) x2]`, which the last test checks.
 
-use heli_core::config::*;
+use heli_core::scenario::*;
 use heli_core::{Sample, Simulator};
 
 /// Step of the recorded trajectory, s. The five-point central difference and

@@ -4,8 +4,8 @@
 //! start, the model-inverse feed-forward tracks the sine with no error; the
 //! rules of `[baseline]` name their field.
 
-use heli_core::baseline::decoupler;
-use heli_core::config::{ControllerKind, FeedForward, Mode, PlantParams, RateSource, Scenario};
+use heli_core::control::baseline_design::decoupler;
+use heli_core::scenario::{ControllerKind, FeedForward, Mode, PlantParams, RateSource, Scenario};
 use heli_core::{Mat2, Simulator, Vec2, Vec4};
 
 /// Entries of B(0) D off the diagonal: rounding of a 2 x 2 inverse of
@@ -31,7 +31,7 @@ fn the_pid_gain_is_the_decoupler_times_its_diagonal_gains() {
     assert!(bd[(0, 1)].abs() < DECOUPLED_TOL && bd[(1, 0)].abs() < DECOUPLED_TOL, "B(0) D = {bd}");
     assert!((bd[(0, 0)] - b0[(0, 0)]).abs() < DECOUPLED_TOL && (bd[(1, 1)] - b0[(1, 1)]).abs() < DECOUPLED_TOL);
     // Without the decoupler the pitch PID drives the pitch rotor only.
-    let plain = heli_core::config::BaselineConfig { decoupler: false, ..*b };
+    let plain = heli_core::scenario::BaselineConfig { decoupler: false, ..*b };
     let k = plain.gain(ControllerKind::Pid, &sc.model);
     assert_eq!((k[(0, 0)], k[(1, 0)], k[(1, 1)], k[(0, 1)]), (b.kp[0], 0.0, b.kp[1], 0.0));
 }

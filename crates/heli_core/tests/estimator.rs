@@ -1,7 +1,7 @@
 //! The regressor estimator against closed forms, and the sensor noise source.
 
-use heli_core::config::{EstimatorConfig, SensorConfig};
-use heli_core::signals::NoiseSource;
+use heli_core::model::signals::NoiseSource;
+use heli_core::scenario::{EstimatorConfig, SensorConfig};
 use heli_core::{Vec2, Vec4};
 
 /// Filter states at rest on constant y and phi: `F y = y`, `F phi = phi`, so

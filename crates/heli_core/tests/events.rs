@@ -3,7 +3,7 @@
 //! order across the fault, whether Tf falls on a step or inside one. A step
 //! that straddled Tf with mixed stages would be first order there.
 
-use heli_core::config::Scenario;
+use heli_core::scenario::Scenario;
 use heli_core::Simulator;
 
 /// Each halving of dt must shrink the difference between successive

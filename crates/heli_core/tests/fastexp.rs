@@ -1,9 +1,9 @@
 //! The vectorised exponential against `f64::exp`, and the RBF network with
 //! it against the network with libm's exp.
 
-use heli_core::config::{ExpKind, Layout, NetworkConfig};
-use heli_core::fastexp::exp_nonpositive;
-use heli_core::rbf::Rbf;
+use heli_core::control::rbf::Rbf;
+use heli_core::integrate::kernels::fastexp::exp_nonpositive;
+use heli_core::scenario::{ExpKind, Layout, NetworkConfig};
 use nalgebra::SVector;
 
 /// A few ulp: Cody-Waite reduction, a degree-13 Taylor polynomial

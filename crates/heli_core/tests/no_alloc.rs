@@ -5,8 +5,8 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use heli_core::config::{ControllerKind, Layout as Centres, Mode, RateSource, Scenario};
-use heli_core::sampled::SampledController;
+use heli_core::scenario::{ControllerKind, Layout as Centres, Mode, RateSource, Scenario};
+use heli_core::simulator::sampled::SampledController;
 use heli_core::{Record, Simulator, Vec2, Vec4};
 
 struct Counting;
@@ -72,10 +72,10 @@ impl Buffers {
 /// The measured-signal form, with sensor noise and rounding and the wind's
 /// gusts: the regressor estimator, the noise source and the wind's generator.
 fn measured(sc: Scenario) -> Scenario {
-    let mut sc = sc.measured_form(Some(heli_core::measured_form::OMEGA_O)).unwrap();
+    let mut sc = sc.measured_form(Some(heli_core::scenario::measured_form::OMEGA_O)).unwrap();
     sc.sensor.noise = [1e-3; 2];
     sc.sensor.resolution = [2e-3; 2];
-    sc.disturbance.kind = heli_core::config::DisturbanceKind::Gusts;
+    sc.disturbance.kind = heli_core::scenario::DisturbanceKind::Gusts;
     sc
 }
 
@@ -132,7 +132,7 @@ fn continuous_step_and_rollout_do_not_allocate() {
 /// are allocated once.
 #[test]
 fn adaptive_and_event_steps_do_not_allocate() {
-    use heli_core::timing::Integrator;
+    use heli_core::scenario::simulation::Integrator;
     for nodes in [256, 55] {
         let mut sc = scenario(Mode::Continuous, nodes);
         sc.simulation.integrator = Integrator::Dp5;

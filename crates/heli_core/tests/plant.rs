@@ -2,7 +2,7 @@
 //! centre-of-mass offset, (1)-(2) are linear with constant input, and RK4's
 //! error shrinks as dt^4.
 
-use heli_core::config::PlantParams;
+use heli_core::scenario::PlantParams;
 use heli_core::simulator::open_loop;
 use heli_core::Vec4;
 

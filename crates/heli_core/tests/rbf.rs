@@ -1,8 +1,8 @@
 //! The Gaussian RBF network against formula (16) evaluated term by term,
 //! at the paper's two sizes, and the centre layouts.
 
-use heli_core::config::{ExpKind, Layout, NetworkConfig};
-use heli_core::rbf::Rbf;
+use heli_core::control::rbf::Rbf;
+use heli_core::scenario::{ExpKind, Layout, NetworkConfig};
 use nalgebra::SVector;
 
 /// Both sides compute the same sum of squares and exp: only rounding differs.

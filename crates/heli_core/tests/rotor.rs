@@ -3,10 +3,10 @@
 //! identified torque per volt, the amplifier's current limit, closed forms,
 //! and, when off, a second implementation of the sampled mode without it.
 
-use heli_core::config::{Mode, PlantParams, RotorModel, Scenario, SensorConfig};
-use heli_core::ode::Rk4;
-use heli_core::rotor::PlantState;
-use heli_core::sampled::SampledController;
+use heli_core::integrate::ode::Rk4;
+use heli_core::model::plant::PlantState;
+use heli_core::scenario::{Mode, PlantParams, RotorModel, Scenario, SensorConfig};
+use heli_core::simulator::sampled::SampledController;
 use heli_core::{Simulator, Vec2, Vec4};
 
 /// The tolerance on the step's crossing times and final current.
@@ -207,7 +207,7 @@ fn bad_rotor_settings_name_their_field() {
     sc.plant.rotor.tau = 0.0;
     assert_eq!(sc.validate().unwrap_err().field, "plant.rotor.tau");
     let mut sc = Scenario::default();
-    sc.plant.rotor = heli_core::config::RotorConfig::aero2_twin();
+    sc.plant.rotor = heli_core::scenario::RotorConfig::aero2_twin();
     sc.plant.rotor.amp_tau = 1e-4; // below ten electrical time constants (1.4 ms)
     assert_eq!(sc.validate().unwrap_err().field, "plant.rotor.Lm");
 }

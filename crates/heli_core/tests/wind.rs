@@ -3,10 +3,10 @@
 //! a seed gives one run, the torque enters (1)-(2) as the rotors' torques do,
 //! and the adaptive engine meets the grid as the fixed-step one does.
 
-use heli_core::config::{DisturbanceKind, Integrator, Layout, Mode, Scenario};
-use heli_core::disturbance::{DisturbanceConfig, Wind};
-use heli_core::ode::Rk4;
-use heli_core::plant::PlantParams;
+use heli_core::integrate::ode::Rk4;
+use heli_core::model::disturbance::{DisturbanceConfig, Wind};
+use heli_core::model::plant::PlantParams;
+use heli_core::scenario::{DisturbanceKind, Integrator, Layout, Mode, Scenario};
 use heli_core::simulator::open_loop;
 use heli_core::{Record, Simulator, Vec2, Vec4};
 
@@ -116,7 +116,7 @@ fn the_torque_enters_as_the_rotors_do() {
     let x0 = Vec4::new(0.2, 0.0, 0.0, 0.1);
     let o = Vec2::new(2.0, 1.0);
     let mut wind = Wind::new(&cfg);
-    let mut p = heli_core::rotor::PlantState::at_rest(x0);
+    let mut p = heli_core::model::plant::PlantState::at_rest(x0);
     let mut rk = Rk4::new(&p);
     for k in 0..steps {
         wind.hold(&plant, &mut p, &mut rk, &o, k as f64 * dt, dt, dt);

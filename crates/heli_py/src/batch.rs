@@ -5,7 +5,7 @@
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
-use heli_core::metrics::Metrics;
+use heli_core::simulator::metrics::Metrics;
 use heli_core::Scenario;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

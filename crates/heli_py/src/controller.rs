@@ -1,7 +1,7 @@
 //! `Controller`: the observer and controller for a real-time loop, one
 //! `step(t, y_measured, truth=None) -> (u1, u2)` per sample.
 
-use heli_core::sampled::{SampledController, StepError};
+use heli_core::simulator::sampled::{SampledController, StepError};
 use heli_core::{Scenario, Vec2, Vec4};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;

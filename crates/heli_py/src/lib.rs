@@ -39,7 +39,8 @@ mod _core {
     #[pyfunction]
     fn oracle_signals(json: &str) -> PyResult<Vec<(&'static str, bool)>> {
         let sc = heli_core::Scenario::from_json(json).map_err(errors::config_error)?;
-        Ok(heli_core::controller::oracle_signals(&sc.observer, &sc.controller, &sc.estimator, &sc.baseline).collect())
+        Ok(heli_core::control::controller::oracle_signals(&sc.observer, &sc.controller, &sc.estimator, &sc.baseline)
+            .collect())
     }
 
     /// The JSON scenario in measured-signal form (`Scenario::measured_form`).
@@ -59,17 +60,17 @@ mod _core {
 
     /// The measured form's default observer bandwidth, rad/s.
     #[pymodule_export]
-    const MEASURED_OMEGA_O: f64 = heli_core::measured_form::OMEGA_O;
+    const MEASURED_OMEGA_O: f64 = heli_core::scenario::measured_form::OMEGA_O;
 
     /// How this build runs here: its version, the CPU architecture it was
     /// built for and the instruction set its hot loops selected at run time
-    /// ("avx512", "avx2" or "baseline"; `heli_core::kernels`).
+    /// ("avx512", "avx2" or "baseline"; `heli_core::integrate::kernels`).
     #[pyfunction]
     fn build_info() -> std::collections::BTreeMap<&'static str, &'static str> {
         [
             ("version", env!("CARGO_PKG_VERSION")),
             ("arch", std::env::consts::ARCH),
-            ("kernels", heli_core::kernels::selected_path()),
+            ("kernels", heli_core::integrate::kernels::selected_path()),
         ]
         .into_iter()
         .collect()
@@ -78,20 +79,20 @@ mod _core {
     /// The band around lambda within which lambda_hat counts as settled
     /// (`lambda_settle_time`): 2 %.
     #[pymodule_export]
-    const SETTLE_BAND: f64 = heli_core::metrics::SETTLE_BAND;
+    const SETTLE_BAND: f64 = heli_core::simulator::metrics::SETTLE_BAND;
 
     /// The scalar lambda that h_hat estimates for a `[fault]` section given
     /// as JSON: the mean of the channels' gains (`Fault::lambda_target`).
     #[pyfunction]
     fn lambda_target(fault_json: &str) -> PyResult<f64> {
-        let fault: heli_core::config::Fault = serde_json::from_str(fault_json)
+        let fault: heli_core::scenario::Fault = serde_json::from_str(fault_json)
             .map_err(|e| errors::config_error(heli_core::ConfigError::new("fault", fault_json, &e.to_string())))?;
         Ok(fault.lambda_target())
     }
 
     /// Node counts this build supports.
     #[pymodule_export]
-    const SUPPORTED_NODES: [usize; 2] = heli_core::config::SUPPORTED_NODES;
+    const SUPPORTED_NODES: [usize; 2] = heli_core::SUPPORTED_NODES;
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {

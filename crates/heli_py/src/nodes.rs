@@ -1,5 +1,5 @@
 //! The fixed-size core types, one instantiation per supported node count
-//! (`heli_core::config::SUPPORTED_NODES`), behind one enum each.
+//! (`heli_core::SUPPORTED_NODES`), behind one enum each.
 
 /// `enum $name { N55(Box<$inner<55>>), N256(Box<$inner<256>>) }` with a
 /// constructor from a scenario that `Scenario::from_json` validated (the core

@@ -1,12 +1,12 @@
 //! `PlantSim`: the true plant and actuator of a scenario, advanced on demand
 //! (the virtual Aero 2 advances it in wall-clock time), with the scenario's
-//! wind from the core (`heli_core::disturbance`, `docs/wind.md`).
+//! wind from the core (`heli_core::model::disturbance`, `docs/wind.md`).
 
-use heli_core::actuator::Actuator;
-use heli_core::config::PlantParams;
-use heli_core::disturbance::Wind;
-use heli_core::ode::Rk4;
-use heli_core::rotor::PlantState;
+use heli_core::integrate::ode::Rk4;
+use heli_core::model::actuator::Actuator;
+use heli_core::model::disturbance::Wind;
+use heli_core::model::plant::PlantState;
+use heli_core::scenario::PlantParams;
 use heli_core::{Scenario, Vec2, Vec4};
 use pyo3::prelude::*;
 
@@ -82,7 +82,7 @@ impl PlantSim {
     /// without it.
     #[getter]
     fn currents(&self) -> Option<(f64, f64)> {
-        if self.plant.rotor.model != heli_core::rotor::RotorModel::Motor {
+        if self.plant.rotor.model != heli_core::model::rotor::RotorModel::Motor {
             return None;
         }
         let i = self.plant.rotor.current(&self.p.r);

@@ -1,7 +1,7 @@
 //! `Simulator` and `open_loop` for Python.
 
-use heli_core::envelope::{Divergence, DivergenceReason};
-use heli_core::metrics::Metrics;
+use heli_core::simulator::divergence::{Divergence, DivergenceReason};
+use heli_core::simulator::metrics::Metrics;
 use heli_core::simulator::{self, Record, Sample, Simulator as CoreSimulator};
 use heli_core::{Scenario, Vec4};
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -130,12 +130,12 @@ fn opt(v: f64) -> Option<f64> {
 }
 
 /// The run's metrics as a dict, in the order of the core's metric table
-/// (`heli_core::metrics::METRIC_TABLE`): lists per component, a number for
+/// (`heli_core::simulator::metrics::METRIC_TABLE`): lists per component, a number for
 /// a single one, None where there is none (NaN in the core).
 pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let why = m.divergence;
-    for e in heli_core::metrics::METRIC_TABLE {
+    for e in heli_core::simulator::metrics::METRIC_TABLE {
         match (e.name, m.values(e.name)) {
             (name, Some(v)) if e.components.is_empty() => d.set_item(name, opt(v[0]))?,
             (name, Some(v)) => d.set_item(name, v.iter().map(|&x| opt(x)).collect::<Vec<_>>())?,
@@ -156,10 +156,10 @@ pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<
 }
 
 /// The core's metric table: per metric its name, component labels, units,
-/// long name and kind (`heli_core::metrics::MetricInfo`).
+/// long name and kind (`heli_core::simulator::metrics::MetricInfo`).
 #[pyfunction]
 pub fn metric_table<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    heli_core::metrics::METRIC_TABLE
+    heli_core::simulator::metrics::METRIC_TABLE
         .iter()
         .map(|e| {
             let d = PyDict::new(py);
@@ -249,7 +249,7 @@ pub fn open_loop<'py>(
     u: PyReadonlyArray2<'py, f64>,
     dt: f64,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-    let plant: heli_core::config::PlantParams = serde_json::from_str(plant_json)
+    let plant: heli_core::scenario::PlantParams = serde_json::from_str(plant_json)
         .map_err(|e| config_error(heli_core::ConfigError::with_message("plant", "", format!("plant: {e}"))))?;
     plant.validate("plant").map_err(config_error)?;
     if !(dt > 0.0 && dt.is_finite()) {
@@ -303,7 +303,7 @@ pub fn metrics_of<'py>(
             "metrics_of: arrays must have {n} rows of 4 (x, x_hat) or 2 (x_d, u, u_applied)"
         )));
     }
-    let mut acc = heli_core::metrics::MetricsAccumulator::new(tf, lam);
+    let mut acc = heli_core::simulator::metrics::MetricsAccumulator::new(tf, lam);
     let v2 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| heli_core::Vec2::new(a[[i, 0]], a[[i, 1]]);
     let v4 = |a: &numpy::ndarray::ArrayView2<f64>, i: usize| Vec4::new(a[[i, 0]], a[[i, 1]], a[[i, 2]], a[[i, 3]]);
     for i in 0..n {

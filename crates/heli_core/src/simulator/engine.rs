@@ -2,18 +2,18 @@
 //! integrator (continuous RK4, adaptive dp5, or the sampled controller with
 //! the plant in RK4 sub-steps), and built at the run's start.
 
-use super::World;
-use crate::adaptive::Adaptive;
-use crate::config::{Integrator, Mode, Scenario};
-use crate::continuous::Continuous;
-use crate::controller::Controller;
-use crate::dp5::Tolerance;
+use crate::control::controller::Controller;
 use crate::error::ConfigError;
-use crate::ode::Rk4;
-use crate::rotor::PlantState;
-use crate::sampled::SampledController;
-use crate::state::ClosedLoopState;
-use crate::Vec4;
+use crate::integrate::dp5::Tolerance;
+use crate::integrate::ode::Rk4;
+use crate::linalg::Vec4;
+use crate::model::plant::PlantState;
+use crate::scenario::config::Scenario;
+use crate::scenario::simulation::{Integrator, Mode};
+use crate::simulator::adaptive::Adaptive;
+use crate::simulator::closed_loop::{ClosedLoopState, World};
+use crate::simulator::continuous::Continuous;
+use crate::simulator::sampled::SampledController;
 
 /// How a run is stepped (see the module docs).
 pub(super) enum Engine<const N: usize> {
@@ -28,7 +28,7 @@ impl<const N: usize> Engine<N> {
     pub(super) fn build(sc: &Scenario, world: &World, x0: Vec4) -> Result<Self, ConfigError> {
         Ok(match sc.simulation.mode {
             Mode::Continuous => {
-                let controller = Controller::<N>::build(sc)?;
+                let controller = Controller::<N>::new(sc.controller_setup())?;
                 let y0 = world.inputs(sc.fault.active(0.0), &x0).y_f;
                 let c = controller.initial_state(0.0, &y0, &x0);
                 let state = ClosedLoopState { x: x0, c, r: Vec4::zeros() };

@@ -1,7 +1,8 @@
 //! A run carried on to its end or into a record, asking its caller every
 //! [`CHECK_EVERY`] steps whether to give up (a Ctrl-C).
 
-use super::{Record, Simulator};
+use crate::simulator::record::Record;
+use crate::simulator::run::Simulator;
 
 impl<const N: usize> Simulator<N> {
     /// Run to t_end without recording (the metrics still see every step).

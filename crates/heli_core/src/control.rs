@@ -1,0 +1,19 @@
+//! The controller: its networks, its observer and laws, each with its
+//! configuration section, and the evaluation that puts them together.
+//! - [`rbf`]: the Gaussian RBF networks (16), `[rbf]`;
+//! - [`observer`]: the adaptive observer (22)-(24) and its laws (33)-(35),
+//!   `[observer]`;
+//! - [`control_law`]: the pieces of (48), (53)-(57), (65)-(67), `[controller]`;
+//! - [`estimator`]: the measured-signal fault estimator, `[estimator]`;
+//! - [`baseline_design`]: the LQR and PID baselines' section `[baseline]` and
+//!   what is designed from it (gain, anti-windup, feed-forward, decoupler);
+//! - [`state`]: the controller's integrated states;
+//! - [`controller`]: one evaluation, step by step (`docs/model.md`).
+
+pub mod baseline_design;
+pub mod control_law;
+pub mod controller;
+pub mod estimator;
+pub mod observer;
+pub mod rbf;
+pub mod state;

@@ -1,0 +1,234 @@
+//! The hot loops of a closed-loop evaluation, compiled once per instruction
+//! set and chosen at run time (the `multiversion` crate): the Gaussians of
+//! (16), the leaky-gradient weight laws (34)-(35) and (57), and the
+//! element-wise integrator updates of the weight matrices. One build then
+//! runs on any x86-64 CPU and takes the AVX-512 or AVX2 + FMA path where the
+//! CPU has it (`BENCHMARKS.md`, "Portable builds").
+//!
+//! Every clone computes the same sums in the same order (Rust never contracts
+//! `a * b + c` into a fused multiply-add on its own), so the results are
+//! bit-identical whichever clone runs: only the vector width changes.
+//!
+//! The selection is a cached feature test per call (multiversion's direct
+//! dispatcher, the one it uses for generic functions): a few nanoseconds
+//! against the 0.1 to 0.3 us of each kernel.
+// multiversion's dispatcher calls the `#[target_feature]` clones through
+// `unsafe` blocks after testing the CPU's features; nothing else here is unsafe.
+#![allow(unsafe_code)]
+
+pub mod fastexp;
+
+use multiversion::multiversion;
+use nalgebra::{SMatrix, SVector};
+
+use crate::linalg::Vec2;
+use fastexp::exp_nonpositive;
+
+/// `out_i = exp(scale |x - c_i|^2)` (16), with the centres as I coordinate
+/// arrays (`cols[k][i]` is coordinate k of centre i) and `scale = -1/b_w^2`;
+/// the polynomial exponential (`fast`) or libm's.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn gaussians<const N: usize, const I: usize>(
+    x: &[f64; I],
+    cols: &[&[f64; N]; I],
+    scale: f64,
+    fast: bool,
+    out: &mut [f64; N],
+) {
+    if fast {
+        for i in 0..N {
+            out[i] = exp_nonpositive(squared_distance(x, cols, i) * scale);
+        }
+    } else {
+        for i in 0..N {
+            out[i] = (squared_distance(x, cols, i) * scale).exp();
+        }
+    }
+}
+
+/// `|x - c_i|^2` with the centres given as I coordinate arrays.
+#[inline(always)]
+fn squared_distance<const N: usize, const I: usize>(x: &[f64; I], cols: &[&[f64; N]; I], i: usize) -> f64 {
+    let mut d2 = 0.0;
+    for k in 0..I {
+        let d = x[k] - cols[k][i];
+        d2 += d * d;
+    }
+    d2
+}
+
+/// The outer product of two factor vectors into consecutive rows of `out`:
+/// `out[r n2 + c] = first[r] second[c]` (the tensor grid's last pass, (16)).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn outer_rows(first: &[f64], second: &[f64], out: &mut [f64]) {
+    for (a, row) in first.iter().zip(out.chunks_exact_mut(second.len())) {
+        for (o, b) in row.iter_mut().zip(second) {
+            *o = a * b;
+        }
+    }
+}
+
+/// The leaky-gradient law of (34)-(35) and (57), per column j of a weight
+/// matrix: `W_j' = gain (S e_j - leak W_j)`, with the columns stored one
+/// after the other (`w`, `dw` hold 2 N values).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn leaky_gradient<const N: usize>(
+    s: &[f64; N],
+    e: [f64; 2],
+    gain: [f64; 2],
+    leak: [f64; 2],
+    w: &[f64],
+    dw: &mut [f64],
+) {
+    for (j, (wj, dwj)) in w.chunks_exact(N).zip(dw.chunks_exact_mut(N)).enumerate() {
+        let (g, l, ej) = (gain[j], leak[j], e[j]);
+        for ((d, &wi), &si) in dwj.iter_mut().zip(wj).zip(s) {
+            *d = g * (si * ej - l * wi);
+        }
+    }
+}
+
+/// `a . b`, summed as nalgebra's `dot` sums (eight running sums over
+/// blocks of eight, then combined pairwise, then the tail), so that moving a
+/// product `W_j^T S` here changes no bit: (26) and (51).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let (blocks_a, blocks_b) = (a.chunks_exact(8), b.chunks_exact(8));
+    let (tail_a, tail_b) = (blocks_a.remainder(), blocks_b.remainder());
+    let mut acc = [0.0; 8];
+    for (x, y) in blocks_a.zip(blocks_b) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let mut res = 0.0;
+    for k in 0..4 {
+        res += acc[k] + acc[k + 4];
+    }
+    for (x, y) in tail_a.iter().zip(tail_b) {
+        res += x * y;
+    }
+    res
+}
+
+/// `W^T S` for a two-column weight matrix: the networks' outputs (26), (51).
+#[inline]
+pub fn weights_times<const N: usize>(w: &SMatrix<f64, N, 2>, s: &SVector<f64, N>) -> Vec2 {
+    let (w, s) = (w.as_slice(), s.as_slice());
+    Vec2::new(dot(&w[..N], s), dot(&w[N..], s))
+}
+
+/// `y = a + h k`, element-wise (an RK4 stage of the weights).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn set_axpy(y: &mut [f64], a: &[f64], h: f64, k: &[f64]) {
+    for ((y, a), k) in y.iter_mut().zip(a).zip(k) {
+        *y = a + h * k;
+    }
+}
+
+/// `y += h k`, element-wise.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn add_scaled(y: &mut [f64], h: f64, k: &[f64]) {
+    for (y, k) in y.iter_mut().zip(k) {
+        *y += h * k;
+    }
+}
+
+/// The RK4 update `y += h/6 (k0 + k3) + h/3 (k1 + k2)` in one pass.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn add_rk4(y: &mut [f64], h: f64, k: [&[f64]; 4]) {
+    let (a, b) = (h / 6.0, h / 3.0);
+    let [k0, k1, k2, k3] = k;
+    let ks = k0.iter().zip(k1).zip(k2).zip(k3);
+    for (y, (((k0, k1), k2), k3)) in y.iter_mut().zip(ks) {
+        *y += a * (k0 + k3) + b * (k1 + k2);
+    }
+}
+
+/// `y_i = base_i + h sum_j c_j k_j,i`, the stage and solution combinations
+/// of an explicit Runge-Kutta pair, in one pass.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn lincomb<const K: usize>(y: &mut [f64], base: &[f64], h: f64, c: [f64; K], k: [&[f64]; K]) {
+    // Every input cut to y's length, so that the indexing below needs no
+    // bounds check and the loop vectorises over i (a shorter input panics here).
+    let n = y.len();
+    let base = &base[..n];
+    let k: [&[f64]; K] = k.map(|s| &s[..n]);
+    for i in 0..n {
+        let mut acc = 0.0;
+        for j in 0..K {
+            acc += c[j] * k[j][i];
+        }
+        y[i] = base[i] + h * acc;
+    }
+}
+
+/// The instruction set the kernels run with on this CPU (for benchmarks and
+/// `heli.build_info()`): "avx512", "avx2" or "baseline".
+pub fn selected_path() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            return "avx512";
+        }
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            return "avx2";
+        }
+    }
+    "baseline"
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The dispatched kernels against their plain loops: bit-identical, since
+    /// every clone sums in the same order.
+    #[test]
+    fn dispatched_kernels_equal_the_plain_loops() {
+        let x = [0.1, -0.2, 0.3];
+        let c0: [f64; 5] = [0.0, 0.1, -0.4, 0.2, 1.0];
+        let c1: [f64; 5] = [0.5, -0.1, 0.0, 0.3, -1.0];
+        let c2: [f64; 5] = [0.2, 0.2, 0.2, -0.2, 0.0];
+        let cols = [&c0, &c1, &c2];
+        for fast in [true, false] {
+            let mut out = [0.0; 5];
+            gaussians(&x, &cols, -2.0, fast, &mut out);
+            for i in 0..5 {
+                let d2: f64 = (0..3).map(|k| (x[k] - cols[k][i]).powi(2)).sum();
+                let want = if fast { exp_nonpositive(-2.0 * d2) } else { (-2.0 * d2).exp() };
+                assert_eq!(out[i].to_bits(), want.to_bits(), "node {i}, fast {fast}");
+            }
+        }
+        let s = [0.5, 0.25, 1.0];
+        let w = [1.0, 2.0, 3.0, -1.0, -2.0, -3.0];
+        let mut dw = [0.0; 6];
+        leaky_gradient(&s, [2.0, -1.0], [10.0, 5.0], [0.1, 0.2], &w, &mut dw);
+        for j in 0..2 {
+            let (e, g, l) = ([2.0, -1.0][j], [10.0, 5.0][j], [0.1, 0.2][j]);
+            for i in 0..3 {
+                assert_eq!(dw[j * 3 + i], g * (s[i] * e - l * w[j * 3 + i]));
+            }
+        }
+        let k: [[f64; 3]; 4] = [[1.0, 2.0, 3.0], [0.5, 0.5, 0.5], [-1.0, 0.0, 1.0], [2.0, 2.0, 2.0]];
+        let mut y = [1.0, 1.0, 1.0];
+        add_rk4(&mut y, 0.3, [&k[0], &k[1], &k[2], &k[3]]);
+        for i in 0..3 {
+            let want = 1.0 + (0.3 / 6.0 * (k[0][i] + k[3][i]) + 0.3 / 3.0 * (k[1][i] + k[2][i]));
+            assert_eq!(y[i], want);
+        }
+        let a: Vec<f64> = (0..21).map(|i| (i as f64 * 0.37).sin()).collect();
+        let b: Vec<f64> = (0..21).map(|i| (i as f64 * 0.11).cos()).collect();
+        let (va, vb) = (nalgebra::DVector::from_vec(a.clone()), nalgebra::DVector::from_vec(b.clone()));
+        assert_eq!(dot(&a, &b).to_bits(), va.dot(&vb).to_bits(), "nalgebra's summation order");
+        let mut z = [0.0; 3];
+        lincomb(&mut z, &[1.0, 2.0, 3.0], 0.5, [1.0, -2.0], [&k[0], &k[1]]);
+        for i in 0..3 {
+            assert_eq!(z[i], [1.0, 2.0, 3.0][i] + 0.5 * (k[0][i] - 2.0 * k[1][i]));
+        }
+    }
+}
