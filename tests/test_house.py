@@ -12,10 +12,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: The limits of issue 17's "done when": a file a newcomer reads in one go,
-#: a function that fits on a screen and a half.
+#: The limits of issue 17's "done when", the function's tightened by issue 27:
+#: a file a newcomer reads in one go, a function that fits on a screen.
 MAX_FILE_LINES = 400
-MAX_FN_LINES = 80
+MAX_FN_LINES = 60
 #: The real-time loop's functions: each period's steps are named, not inlined.
 MAX_REALTIME_FN_LINES = 60
 

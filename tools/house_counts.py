@@ -19,7 +19,7 @@ Values passed positionally (rbf.rs's ``NetworkConfig::grid(obs, 0.4)``) are not
 seen: a count is a lower bound. A metric name is declared where it is written
 as a string literal. Comments, docstrings, Rust ``#[cfg(test)]``
 modules and the test directories are not sources. tests/test_house.py keeps
-the limits (400 lines a file, 80 a Rust function) with the scanner below.
+the limits (400 lines a file, 60 a Rust function) with the scanner below.
 """
 
 from __future__ import annotations

@@ -159,6 +159,13 @@ impl SimulationConfig {
         each("simulation.x0", &self.x0, finite)?;
         positive("simulation.rtol", self.rtol)?;
         positive("simulation.atol", self.atol)?;
+        self.validate_integrator()?;
+        self.validate_grid()
+    }
+
+    /// The adaptive integrator's rules: continuous mode only, and a
+    /// tolerance above rounding.
+    fn validate_integrator(&self) -> Check {
         if self.integrator == Integrator::Dp5 && self.mode == Mode::Sampled {
             return Err(ConfigError::new(
                 "simulation.integrator",
@@ -173,6 +180,12 @@ impl SimulationConfig {
                 "must be >= 1e-13 (below, rounding sets the error)",
             ));
         }
+        Ok(())
+    }
+
+    /// The grid's rules: the step budget, a sample period and a record_dt on
+    /// whole steps, and a bounded number of records.
+    fn validate_grid(&self) -> Check {
         // The step budget, in f64 before any count becomes an integer.
         let steps = self.t_end / self.dt;
         if !(steps <= self.max_steps as f64) {

@@ -201,21 +201,42 @@ impl<const N: usize> Adaptive<N> {
         }
     }
 
+    /// The size of the next step toward `end`, and the floor below which a
+    /// step counts as no progress; a step that would fall below it (the
+    /// solution too rough to follow) is a divergence.
+    fn step_size(&self, end: f64) -> Result<(f64, f64), Divergence> {
+        let floor = MIN_STEP * self.t.abs().max(1.0);
+        let mut h = self.h.min(end - self.t);
+        // A last sliver of an interval joins the step before it.
+        if end - self.t - h < floor {
+            h = end - self.t;
+        }
+        if !(h >= floor) && h < end - self.t {
+            return Err(Divergence { reason: DivergenceReason::StepSize, value: h, bound: floor });
+        }
+        Ok((h, floor))
+    }
+
+    /// Whether the accepted step's stages (|u|, |u_applied| at stages 2-5
+    /// inside it, 6-7 at its end) show a peak inside the step: an inner stage
+    /// above both ends and at least the peak since the last record instant
+    /// (the engine's peaks are taken there; the ends are exact samples already).
+    fn peak_inside(&self, stage_abs: &[[f64; 4]; 6]) -> bool {
+        let old = [self.peaks[0][0], self.peaks[0][1], self.peaks[1][0], self.peaks[1][1]];
+        let end_abs = stage_abs[5];
+        (0..4).any(|q| {
+            let inner = stage_abs[..4].iter().map(|v| v[q]).fold(0.0, f64::max);
+            inner > self.start_abs[q].max(end_abs[q]) && inner >= old[q]
+        })
+    }
+
     /// One accepted step from t toward `end` (not beyond it).
     fn step(&mut self, world: &World, end: f64, faulty: bool) -> Result<(), Divergence> {
         self.first_stage(world, faulty);
         let mode = TraceMode::Off;
         let mut rejected = false;
         loop {
-            let floor = MIN_STEP * self.t.abs().max(1.0);
-            let mut h = self.h.min(end - self.t);
-            // A last sliver of an interval joins the step before it.
-            if end - self.t - h < floor {
-                h = end - self.t;
-            }
-            if !(h >= floor) && h < end - self.t {
-                return Err(Divergence { reason: DivergenceReason::StepSize, value: h, bound: floor });
-            }
+            let (h, floor) = self.step_size(end)?;
             let t = self.t;
             let Self { controller, y, dp, .. } = self;
             // The peaks of an accepted step include its stages (the command
@@ -236,16 +257,8 @@ impl<const N: usize> Adaptive<N> {
                 self.tol,
             );
             if err <= 1.0 {
-                // A peak inside the step: an inner stage above both ends and
-                // at least the peak since the last record instant (the engine's
-                // peaks are taken there; the ends are exact samples already).
-                let old = [self.peaks[0][0], self.peaks[0][1], self.peaks[1][0], self.peaks[1][1]];
-                let end_abs = stage_abs[5];
-                let inside = (0..4).any(|q| {
-                    let inner = stage_abs[..4].iter().map(|v| v[q]).fold(0.0, f64::max);
-                    inner > self.start_abs[q].max(end_abs[q]) && inner >= old[q]
-                });
-                self.start_abs = end_abs;
+                let inside = self.peak_inside(&stage_abs);
+                self.start_abs = stage_abs[5];
                 self.peaks = peaks;
                 let hits_end = t + h == end || (end - (t + h)).abs() <= floor;
                 std::mem::swap(&mut self.y_old, &mut self.y);

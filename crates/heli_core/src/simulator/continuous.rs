@@ -122,20 +122,7 @@ impl<const N: usize> Continuous<N> {
         let mut crossings = 0;
         loop {
             let h = t1 - t;
-            let Self { controller, state, rk, .. } = self;
-            // The least margin over the inner stages: a command may leave its
-            // piece and come back within the step, unseen at the step's end.
-            let mut stage_margin = f64::INFINITY;
-            rk.step(
-                |ts, y, dy| {
-                    closed_loop_rhs(world, controller, mode, faulty, ts, y, dy);
-                    stage_margin = stage_margin.min(controller.trace().margin());
-                },
-                t,
-                state,
-                h,
-                true,
-            );
+            let stage_margin = self.step_on_pieces(world, t, h, faulty, mode);
             if !self.locate {
                 self.ready = None;
                 return;
@@ -177,6 +164,25 @@ impl<const N: usize> Continuous<N> {
             crossings += 1;
             self.crossings += 1;
         }
+    }
+
+    /// One RK4 step of h from t, its stages on the pieces held (`mode`);
+    /// returns the least margin over the stages: a command may leave its
+    /// piece and come back within the step, unseen at the step's end.
+    fn step_on_pieces(&mut self, world: &World, t: f64, h: f64, faulty: bool, mode: TraceMode) -> f64 {
+        let Self { controller, state, rk, .. } = self;
+        let mut stage_margin = f64::INFINITY;
+        rk.step(
+            |ts, y, dy| {
+                closed_loop_rhs(world, controller, mode, faulty, ts, y, dy);
+                stage_margin = stage_margin.min(controller.trace().margin());
+            },
+            t,
+            state,
+            h,
+            true,
+        );
+        stage_margin
     }
 
     /// The step [t, t + h] ended on its pieces but a stage left them: the

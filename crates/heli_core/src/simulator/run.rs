@@ -2,9 +2,10 @@
 //! one instant at a time (evaluated once, checked against the bounds and
 //! added to the metrics) and its steps, by the engine `[simulation]` chose.
 
+use crate::control::controller::ControlOutput;
 use crate::control::state::ControllerState;
 use crate::error::ConfigError;
-use crate::linalg::Vec4;
+use crate::linalg::{Vec2, Vec4};
 use crate::model::actuator::Actuator;
 use crate::model::disturbance::Wind;
 use crate::model::plant::PlantState;
@@ -155,11 +156,29 @@ impl<const N: usize> Simulator<N> {
             return Some(s);
         }
         let t = self.time();
-        let world = self.world;
         let faulty = self.faulty_at(t);
         // The networks' terms only where the metrics take them (the record grid).
         let record = self.step_index % self.sim.steps_per_record() == 0;
-        let (x, out, u_applied, y_f) = match &mut self.engine {
+        let (x, out, u_applied, y_f) = self.evaluate(t, faulty, record)?;
+        let s = self.sample_of(t, x, out, u_applied, y_f);
+        if let Some(why) = self.broken_bound(&s) {
+            self.metrics.mark_diverged(t, why);
+            return None;
+        }
+        self.metrics.add_states(t, record, &s.x, &s.x_hat, &s.x_d, s.lambda_hat, &s.u, &s.u_applied);
+        if record {
+            self.metrics.add_networks(&s.u, &out.networks);
+        }
+        self.current = Some(s);
+        Some(s)
+    }
+
+    /// The engine's evaluation at t: the plant state, the controller's
+    /// output, the applied voltages and y_f. None, the run marked diverged,
+    /// when the sampled controller refuses the sample (a non-finite command).
+    fn evaluate(&mut self, t: f64, faulty: bool, record: bool) -> Option<(Vec4, ControlOutput, Vec2, Vec2)> {
+        let world = self.world;
+        Some(match &mut self.engine {
             Engine::Continuous(e) => {
                 let ev = e.evaluate(&world, t, faulty, record);
                 (e.x(), ev.out, ev.u_applied, ev.y_f)
@@ -181,43 +200,41 @@ impl<const N: usize> Simulator<N> {
                 };
                 (*x, out, world.actuator.apply(&out.u), y_f)
             }
-        };
+        })
+    }
+
+    /// The sample at t of an evaluation, with the controller's estimates now.
+    fn sample_of(&self, t: f64, x: Vec4, out: ControlOutput, u_applied: Vec2, y_f: Vec2) -> Sample {
         let c = self.controller_state();
         let lambda_hat = match &self.engine {
             Engine::Continuous(e) => e.controller.lambda_hat(c),
             Engine::Adaptive(e) => e.controller.lambda_hat(c),
             Engine::Sampled { controller, .. } => controller.lambda_hat(),
         };
-        let s = Sample {
+        Sample {
             t,
             x,
             x_hat: c.x_hat,
-            x_d: world.reference.eval(t).xd,
+            x_d: self.world.reference.eval(t).xd,
             u: out.u,
             u_applied,
             y_f,
             lambda_hat,
             zeta_hat: c.zeta_hat,
             control: out,
-        };
+        }
+    }
+
+    /// The first bound that the sample, or the controller state, breaks.
+    fn broken_bound(&self, s: &Sample) -> Option<Divergence> {
         let limit = self.sim.divergence_limit;
-        let broken = divergence::check(&self.sim, &s.x, &s.x_d, &s.u).or_else(|| {
+        divergence::check(&self.sim, &s.x, &s.x_d, &s.u).or_else(|| {
             (!self.controller_state().is_sane(limit)).then_some(Divergence {
                 reason: DivergenceReason::ControllerState,
                 value: f64::NAN,
                 bound: limit,
             })
-        });
-        if let Some(why) = broken {
-            self.metrics.mark_diverged(t, why);
-            return None;
-        }
-        self.metrics.add_states(t, record, &s.x, &s.x_hat, &s.x_d, s.lambda_hat, &s.u, &s.u_applied);
-        if record {
-            self.metrics.add_networks(&s.u, &out.networks);
-        }
-        self.current = Some(s);
-        Some(s)
+        })
     }
 
     /// Whether the fault is on at t (on the step grid: the instant Tf itself
