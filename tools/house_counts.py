@@ -15,7 +15,7 @@ part of its dotted path, case-insensitive) a literal of the same value:
 ``(a, b) * 2`` are read as lists, a Rust enum's unit variant
 (``Mode::Continuous``) as its snake_case name, ``PI`` / ``math.pi`` as pi, and
 a Rust field serde renames (``big_lambda1`` for ``Lambda1``) by either name.
-Values passed positionally (rbf.rs's ``NetworkConfig::grid(obs, 0.4)``) are not
+Values passed positionally (control/rbf.rs's ``NetworkConfig::grid(obs, 0.4)``) are not
 seen: a count is a lower bound. A metric name is declared where it is written
 as a string literal. Comments, docstrings, Rust ``#[cfg(test)]``
 modules and the test directories are not sources. tests/test_house.py keeps
@@ -378,8 +378,11 @@ def declared_in(key: str, value: Any, sources: dict[str, str], aliases: set[str]
 
 
 def metric_names(root: Path) -> list[str]:
-    """The names of the core's METRIC_TABLE, in order."""
-    src = (root / "crates/heli_core/src/simulator/metrics.rs").read_text()
+    """The names of the core's METRIC_TABLE, in order (a checkout from before
+    the core's folders keeps the table in src/metrics.rs)."""
+    src_dir = root / "crates/heli_core/src"
+    table_file = src_dir / "simulator/metric_table.rs"
+    src = (table_file if table_file.exists() else src_dir / "metrics.rs").read_text()
     table = src[src.index("pub const METRIC_TABLE"):]
     table = table[:table.index("];")]
     return re.findall(r'info\(\s*"(\w+)"', table)

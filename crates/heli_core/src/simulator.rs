@@ -5,7 +5,8 @@
 //! - `closed_loop.rs`: the world the controller acts on, the joint state, its
 //!   derivative and the engines' step counters ([`StepStats`]);
 //! - [`divergence`]: when a run has diverged; [`metrics`]: what a run
-//!   measures; `record.rs`: what it reports ([`Sample`], [`Record`]);
+//!   measures, and [`metric_table`] what each metric is called, its
+//!   components and units; `record.rs`: what it reports ([`Sample`], [`Record`]);
 //! - the engines: `continuous.rs` (RK4 with its events), `adaptive.rs`
 //!   (Dormand–Prince 5(4)) and [`sampled`] (the real-time controller, also
 //!   run alone by a hardware loop); `engine.rs` picks one;
@@ -18,6 +19,7 @@ mod closed_loop;
 mod continuous;
 pub mod divergence;
 mod engine;
+pub mod metric_table;
 pub mod metrics;
 mod open_loop;
 mod record;

@@ -1,21 +1,28 @@
 //! The fixed-size core types, one instantiation per supported node count
 //! (`heli_core::SUPPORTED_NODES`), behind one enum each.
 
-/// `enum $name { N55(Box<$inner<55>>), N256(Box<$inner<256>>) }` with a
+use heli_core::SUPPORTED_NODES;
+
+/// The node counts built, the smaller first: one enum variant each.
+pub(crate) const SMALL: usize = SUPPORTED_NODES[0];
+pub(crate) const LARGE: usize = SUPPORTED_NODES[1];
+const _: () = assert!(SUPPORTED_NODES.len() == 2, "by_nodes! has one variant per supported node count");
+
+/// `enum $name { Small(Box<$inner<SMALL>>), Large(Box<$inner<LARGE>>) }` with a
 /// constructor from a scenario that `Scenario::from_json` validated (the core
 /// does not check it again); `Err(None)` when the node count is not built.
 macro_rules! by_nodes {
     ($name:ident, $inner:ident) => {
         pub(crate) enum $name {
-            N55(Box<$inner<55>>),
-            N256(Box<$inner<256>>),
+            Small(Box<$inner<{ $crate::nodes::SMALL }>>),
+            Large(Box<$inner<{ $crate::nodes::LARGE }>>),
         }
 
         impl $name {
             pub(crate) fn new(sc: &heli_core::ValidScenario) -> Result<Self, Option<heli_core::ConfigError>> {
                 Ok(match sc.rbf.nodes {
-                    55 => Self::N55(Box::new($inner::new(sc)?)),
-                    256 => Self::N256(Box::new($inner::new(sc)?)),
+                    $crate::nodes::SMALL => Self::Small(Box::new($inner::new(sc)?)),
+                    $crate::nodes::LARGE => Self::Large(Box::new($inner::new(sc)?)),
                     _ => return Err(None),
                 })
             }
@@ -27,8 +34,8 @@ macro_rules! by_nodes {
 macro_rules! with_nodes {
     ($any:expr, $name:ident, $x:ident => $body:expr) => {
         match $any {
-            $name::N55($x) => $body,
-            $name::N256($x) => $body,
+            $name::Small($x) => $body,
+            $name::Large($x) => $body,
         }
     };
 }

@@ -1,6 +1,7 @@
 //! `Simulator` and `open_loop` for Python.
 
 use heli_core::simulator::divergence::{Divergence, DivergenceReason};
+use heli_core::simulator::metric_table::{MetricValue, METRIC_TABLE};
 use heli_core::simulator::metrics::Metrics;
 use heli_core::simulator::{self, Record, Sample, Simulator as CoreSimulator};
 use heli_core::{Scenario, Vec4};
@@ -130,36 +131,28 @@ fn opt(v: f64) -> Option<f64> {
 }
 
 /// The run's metrics as a dict, in the order of the core's metric table
-/// (`heli_core::simulator::metrics::METRIC_TABLE`): lists per component, a number for
-/// a single one, None where there is none (NaN in the core).
+/// (`heli_core::simulator::metric_table::METRIC_TABLE`): lists per component,
+/// a number for a single one, None where there is none (NaN in the core, or
+/// an outcome that is not finite).
 pub(crate) fn metrics_dict<'py>(py: Python<'py>, m: &Metrics) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let why = m.divergence;
-    for e in heli_core::simulator::metrics::METRIC_TABLE {
-        match (e.name, m.values(e.name)) {
-            (name, Some(v)) if e.components.is_empty() => d.set_item(name, opt(v[0]))?,
-            (name, Some(v)) => d.set_item(name, v.iter().map(|&x| opt(x)).collect::<Vec<_>>())?,
-            ("diverged", None) => d.set_item("diverged", m.diverged)?,
-            ("t_diverged", None) => d.set_item("t_diverged", opt(m.t_diverged))?,
-            ("diverged_reason", None) => d.set_item("diverged_reason", why.map(|w| w.reason.field()))?,
-            ("diverged_value", None) => {
-                d.set_item("diverged_value", why.and_then(|w| Some(w.value).filter(|v| v.is_finite())))?
-            }
-            ("diverged_bound", None) => {
-                d.set_item("diverged_bound", why.and_then(|w| Some(w.bound).filter(|v| v.is_finite())))?
-            }
-            ("t_last", None) => d.set_item("t_last", m.t_last)?,
-            (name, None) => return Err(heli_error(format!("metric {name:?} has no value in the bindings"))),
+    for e in METRIC_TABLE {
+        match (e.value)(m) {
+            MetricValue::Numbers(v) if e.components.is_empty() => d.set_item(e.name, opt(v[0]))?,
+            MetricValue::Numbers(v) => d.set_item(e.name, v.iter().map(|&x| opt(x)).collect::<Vec<_>>())?,
+            MetricValue::Flag(b) => d.set_item(e.name, b)?,
+            MetricValue::Text(s) => d.set_item(e.name, s)?,
+            MetricValue::Outcome(v) => d.set_item(e.name, Some(v).filter(|v| v.is_finite()))?,
         }
     }
     Ok(d)
 }
 
 /// The core's metric table: per metric its name, component labels, units,
-/// long name and kind (`heli_core::simulator::metrics::MetricInfo`).
+/// long name and kind (`heli_core::simulator::metric_table::MetricInfo`).
 #[pyfunction]
 pub fn metric_table<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-    heli_core::simulator::metrics::METRIC_TABLE
+    METRIC_TABLE
         .iter()
         .map(|e| {
             let d = PyDict::new(py);

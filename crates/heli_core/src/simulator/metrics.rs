@@ -1,6 +1,7 @@
 //! Run metrics, accumulated sample by sample so that a batch of runs needs no
 //! stored trajectories: tracking and observer errors before and after the
-//! fault, the settling of lambda_hat, peak voltages, divergence.
+//! fault, the settling of lambda_hat, peak voltages, divergence. What each
+//! is called, its components and units: `metric_table.rs`.
 
 use crate::control::controller::NetworkTerms;
 use crate::linalg::{Vec2, Vec4};
@@ -8,65 +9,6 @@ use crate::simulator::divergence::Divergence;
 
 /// Band around lambda within which lambda_hat counts as settled (2 %).
 pub const SETTLE_BAND: f64 = 0.02;
-
-/// What a metric is: the one table of names, components and units that the
-/// bindings, results, sweeps, the report and the real-time summary read
-/// (`heli._core.metric_table()`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct MetricInfo {
-    pub name: &'static str,
-    /// Labels of its components; empty for a single number.
-    pub components: &'static [&'static str],
-    /// Unit of each component (one for a single number); "1" for a pure number.
-    pub units: &'static [&'static str],
-    pub long_name: &'static str,
-    /// "number": a metric of the trajectory (None once the run diverged);
-    /// "outcome": when and how it ended (kept for a diverged run);
-    /// "flag", "text": `diverged`, `diverged_reason`.
-    pub kind: &'static str,
-}
-
-const CHANNELS: [&str; 2] = ["theta", "psi"];
-const INPUTS: [&str; 2] = ["u1", "u2"];
-const AXES: [&str; 2] = ["pitch", "yaw"];
-const OBSERVER_ERRORS: [&str; 4] = ["e1", "e2", "e3", "e4"];
-const STATE_UNITS: [&str; 4] = ["rad", "rad", "rad/s", "rad/s"];
-
-const fn info(
-    name: &'static str,
-    components: &'static [&'static str],
-    units: &'static [&'static str],
-    long_name: &'static str,
-    kind: &'static str,
-) -> MetricInfo {
-    MetricInfo { name, components, units, long_name, kind }
-}
-
-/// Every entry of a run's metrics, in the order the bindings return them.
-pub const METRIC_TABLE: [MetricInfo; 22] = [
-    info("tracking_rms_pre", &CHANNELS, &["rad", "rad"], "RMS of x1 - x_d before Tf", "number"),
-    info("tracking_rms_post", &CHANNELS, &["rad", "rad"], "RMS of x1 - x_d after Tf", "number"),
-    info("tracking_max_pre", &CHANNELS, &["rad", "rad"], "largest |x1 - x_d| before Tf", "number"),
-    info("tracking_max_post", &CHANNELS, &["rad", "rad"], "largest |x1 - x_d| after Tf", "number"),
-    info("observer_rms_pre", &OBSERVER_ERRORS, &STATE_UNITS, "RMS of x - x_hat before Tf", "number"),
-    info("observer_rms_post", &OBSERVER_ERRORS, &STATE_UNITS, "RMS of x - x_hat after Tf", "number"),
-    info("lambda_settle_time", &[], &["s"], "time after Tf for lambda_hat to settle within 2 %", "number"),
-    info("lambda_hat_final", &[], &["1"], "final lambda_hat", "number"),
-    info("peak_u", &INPUTS, &["V", "V"], "largest |u|, the command", "number"),
-    info("peak_u_applied", &INPUTS, &["V", "V"], "largest |O(sat(u))|, the applied voltage", "number"),
-    info("controller_network_share", &AXES, &["1", "1"], "share of the controller network in u", "number"),
-    info("observer_network_share", &AXES, &["1", "1"], "share of the observer network in x_hat2'", "number"),
-    info("controller_activation_peak", &[], &["1"], "peak of max_i S_i(X)", "number"),
-    info("controller_activation_mean", &[], &["1"], "mean of max_i S_i(X)", "number"),
-    info("observer_activation_peak", &[], &["1"], "peak of max_i S_i(x_hat)", "number"),
-    info("observer_activation_mean", &[], &["1"], "mean of max_i S_i(x_hat)", "number"),
-    info("diverged", &[], &["1"], "whether the run diverged", "flag"),
-    info("t_diverged", &[], &["s"], "time the run diverged", "outcome"),
-    info("diverged_reason", &[], &["1"], "the bound it broke (its configuration field)", "text"),
-    info("diverged_value", &[], &["1"], "value that broke the divergence bound", "outcome"),
-    info("diverged_bound", &[], &["1"], "divergence bound it broke", "outcome"),
-    info("t_last", &[], &["s"], "time of the last sample", "outcome"),
-];
 
 /// The metrics of one run. Entries that have no samples (e.g. after the fault
 /// when Tf >= t_end) are NaN here and `None` in Python.
@@ -111,32 +53,6 @@ pub struct Metrics {
     pub divergence: Option<Divergence>,
     /// Last time simulated.
     pub t_last: f64,
-}
-
-impl Metrics {
-    /// The numbers of a "number" metric of [`METRIC_TABLE`], by name (one
-    /// for a single number); None for any other name.
-    pub fn values(&self, name: &str) -> Option<&[f64]> {
-        Some(match name {
-            "tracking_rms_pre" => &self.tracking_rms_pre,
-            "tracking_rms_post" => &self.tracking_rms_post,
-            "tracking_max_pre" => &self.tracking_max_pre,
-            "tracking_max_post" => &self.tracking_max_post,
-            "observer_rms_pre" => &self.observer_rms_pre,
-            "observer_rms_post" => &self.observer_rms_post,
-            "lambda_settle_time" => std::slice::from_ref(&self.lambda_settle_time),
-            "lambda_hat_final" => std::slice::from_ref(&self.lambda_hat_final),
-            "peak_u" => &self.peak_u,
-            "peak_u_applied" => &self.peak_u_applied,
-            "controller_network_share" => &self.controller_network_share,
-            "observer_network_share" => &self.observer_network_share,
-            "controller_activation_peak" => std::slice::from_ref(&self.controller_activation_peak),
-            "controller_activation_mean" => std::slice::from_ref(&self.controller_activation_mean),
-            "observer_activation_peak" => std::slice::from_ref(&self.observer_activation_peak),
-            "observer_activation_mean" => std::slice::from_ref(&self.observer_activation_mean),
-            _ => return None,
-        })
-    }
 }
 
 /// Running sums behind the networks' metrics.

@@ -1,23 +1,6 @@
-//! The metric table against the metrics, and the settle time's interpolation
-//! against its chord bound.
+//! The settle time's interpolation against its chord bound.
 
 use super::*;
-
-/// Every "number" of the table has its values, as wide as its
-/// components (one for a single number), and one unit per component.
-#[test]
-fn the_metric_table_matches_the_metrics() {
-    let m = MetricsAccumulator::new(1.0, 0.6).finish();
-    for e in METRIC_TABLE {
-        assert_eq!(e.units.len(), e.components.len().max(1), "{}", e.name);
-        match e.kind {
-            "number" => assert_eq!(m.values(e.name).map(<[f64]>::len), Some(e.components.len().max(1)), "{}", e.name),
-            _ => assert!(m.values(e.name).is_none(), "{}", e.name),
-        }
-    }
-    let names: std::collections::BTreeSet<_> = METRIC_TABLE.iter().map(|e| e.name).collect();
-    assert_eq!(names.len(), METRIC_TABLE.len(), "names are unique");
-}
 
 /// The settle time of `lambda_hat = lambda (1 + a e^{-(t - Tf)/tau})`,
 /// sampled every h: the band is entered at `tau ln(a / band)` after Tf.
