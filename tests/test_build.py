@@ -1,5 +1,5 @@
 """The build is portable: no host-only instruction set is compiled in, and the
-hot loops choose theirs at run time (crates/heli_core/src/kernels.rs)."""
+hot loops choose theirs at run time (crates/heli_core/src/integrate/kernels.rs)."""
 
 from __future__ import annotations
 
