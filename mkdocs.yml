@@ -26,6 +26,7 @@ nav:
   - Sweeps: sweeps.md
   - The real-time loop: realtime.md
   - The virtual Aero 2 (twin): twin.md
+  - Identify your own Aero 2: identification.md
   - API reference: api.md
 
 markdown_extensions:

@@ -950,7 +950,13 @@ _PAPER_PLANT = {
     "Dpp": 0.0071, "Dyy": 0.0220, "Ksp": 0.0, "gravity": True, "uncertainty": 0.0,
     # [plant.rotor] (docs/twin.md): off; the Aero 2's motor and the fit to the measured step
     "rotor": {"model": "off", "tau": 0.177, "Rm": 8.4, "kt": 0.042, "km": 0.042, "Lm": 1.16e-3,
-              "Jm": 4.0e-6, "J_prop": 3.66e-5, "b": 3.03e-5, "amp_tau": 0.0081, "i_peak": 2.0},
+              "Jm": 4.0e-6, "J_prop": 3.66e-5, "b": 3.03e-5, "amp_tau": 0.0081, "i_peak": 2.0,
+              "propeller": "linear", "c2": 1.9245e-7, "thrust_gain": 3.0446e-4, "slew": 0.0},
+    # a real machine's terms (docs/identification.md): none, no stops, a free yaw; this
+    # reference implements none of them, so they must stay off for it to apply
+    "pivot": {"KG": 0.0, "theta0": 0.0, "bias": 0.0, "Dq": 0.0},
+    "stops": {"enabled": False, "lower": -0.86, "upper": 0.86, "stiffness": 1000.0, "damping": 9.6},
+    "yaw_lock": False,
 }
 
 _DEFAULTS = {
@@ -991,6 +997,9 @@ _DEFAULTS = {
     "estimator": {"law": "paper", "omega_f": 10.0, "gamma": 100.0, "kappa": 1.0,
                   "lam_min": 0.2, "lam_max": 1.0, "rate_limit": 5.0,
                   "antiwindup_tau": 0.01},
+    # controller.kind = "excitation" only (docs/identification.md): unused here
+    "excitation": {"signal": "step", "amplitude": [8.0, 0.0], "offset": [0.0, 0.0], "start": 0.0, "f0": 0.05,
+                   "f1": 1.0, "sweep": 60.0, "hold": 0.5, "seed": 0},
     "baseline": {"rate": "dirty_derivative", "rate_tau": 0.01, "feedforward": "model",
                  "lqr_k": [[2130.98, -2582.19, 187.929, -209.97, 9549.61, -12079.6],
                            [3072.48, 1672.65, 258.093, 129.008, 14236.7, 8102.7]],

@@ -23,6 +23,10 @@ NAMES = [
     "exp_b_proposed_wind", "exp_b_comparison_wind", "exp_c_proposed_wind",
     "exp_c_no_compensation_wind", "exp_b_lqr_wind", "exp_b_pid_wind", "exp_c_lqr_wind", "exp_c_pid_wind",
 ]
+#: The identification experiments (docs/identification.md): no measured form
+#: (they read no signal at all).
+EXPERIMENTS = ["ident_step_rotor0", "ident_step_rotor1", "ident_free_decay", "ident_prbs_rotor0",
+               "ident_chirp_rotor0"]
 
 # The string options and their allowed values, as docs/scenario.md lists them.
 ENUMS = {
@@ -30,7 +34,7 @@ ENUMS = {
     "observer.e_pos": ["truth", "innovation"],
     "observer.e_vel": ["truth", "zero"],
     "observer.dead_zone_signal": ["truth", "command"],
-    "controller.kind": ["proposed", "comparison", "no_fault_compensation", "lqr", "pid"],
+    "controller.kind": ["proposed", "comparison", "no_fault_compensation", "lqr", "pid", "excitation"],
     "baseline.rate": ["dirty_derivative", "observer"],
     "baseline.feedforward": ["model", "hover", "none"],
     "controller.c2_sign": ["lyapunov", "printed"],
@@ -75,7 +79,7 @@ def raises_config(path, value, fn, *args):
 
 
 def test_presets_lists_all_names():
-    assert presets() == NAMES + [f"{n}_measured" for n in NAMES]
+    assert presets() == NAMES + EXPERIMENTS + [f"{n}_measured" for n in NAMES]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -107,7 +111,7 @@ def test_defaults_and_to_dict_keys():
     d = s.to_dict()
     assert list(d) == ["name", "description", "plant", "model", "dead_zone", "model_dead_zone",
                        "saturation", "fault", "rbf", "observer", "controller", "estimator",
-                       "baseline", "sensor", "disturbance", "reference", "simulation"]
+                       "baseline", "excitation", "sensor", "disturbance", "reference", "simulation"]
     assert d["rbf"]["observer"]["centres"] == [] and d["fault"]["lam"] == [0.6, 0.6]
     assert d["simulation"]["dt"] == 1e-4 and d["controller"]["alpha1_iterations"] == 3
     json.dumps(d)

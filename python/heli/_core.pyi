@@ -11,7 +11,7 @@ import numpy as np
 
 __all__ = [
     "run_batch", "Controller", "cancel_batches", "PlantSim", "metrics_of", "open_loop", "Simulator",
-    "validate_scenario", "oracle_signals", "measured_form", "MEASURED_OMEGA_O", "SUPPORTED_NODES",
+    "validate_scenario", "plant_params", "oracle_signals", "measured_form", "MEASURED_OMEGA_O", "SUPPORTED_NODES",
     "build_info", "default_scenario", "lambda_target", "metric_table", "SETTLE_BAND", "__version__",
 ]
 
@@ -23,7 +23,10 @@ MEASURED_OMEGA_O: float
 def validate_scenario(json: str) -> None: ...
 def oracle_signals(json: str) -> list[tuple[str, bool]]: ...
 def measured_form(json: str, omega_o: float | None = None) -> str: ...
-def open_loop(plant_json: str, x0: tuple[float, float, float, float], u: np.ndarray, dt: float) -> np.ndarray: ...
+def open_loop(
+    plant_json: str, x0: tuple[float, float, float, float], u: np.ndarray, dt: float, rotor_outputs: bool = False
+) -> Any: ...
+def plant_params(name: str) -> str: ...
 
 @final
 class Simulator:

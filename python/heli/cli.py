@@ -97,6 +97,7 @@ _SUBCOMMANDS = (
     "heli.realtime.cli:register",
     "heli.sweep.cli:register",
     "heli.reproduce.cli:register",
+    "heli.identify.cli:register",
 )
 
 

@@ -7,6 +7,8 @@
 //! - [`estimator`]: the measured-signal fault estimator, `[estimator]`;
 //! - [`baseline_design`]: the LQR and PID baselines' section `[baseline]` and
 //!   what is designed from it (gain, anti-windup, feed-forward, decoupler);
+//! - [`excitation`]: the identification experiments' open-loop voltages,
+//!   `[excitation]` (`controller.kind = "excitation"`);
 //! - [`state`]: the controller's integrated states;
 //! - [`controller`]: one evaluation, step by step (`docs/model.md`).
 
@@ -14,6 +16,7 @@ pub mod baseline_design;
 pub mod control_law;
 pub mod controller;
 pub mod estimator;
+pub mod excitation;
 pub mod observer;
 pub mod rbf;
 pub mod state;

@@ -4,6 +4,8 @@
 //!   state the plant and its rotors integrate;
 //! - [`rotor`]: the rotors between the actuator and the plant (`[plant.rotor]`,
 //!   `docs/twin.md`);
+//! - [`pivot`]: the pitch pivot's torques and the stops of a real machine
+//!   (`[plant.pivot]`, `[plant.stops]`, `docs/identification.md`);
 //! - [`actuator`]: saturation and the dead zone (8), `[saturation]`,
 //!   `[dead_zone]`, `[model_dead_zone]`;
 //! - [`signals`]: the sensor fault (18), the sensors' rounding and noise
@@ -14,6 +16,7 @@
 
 pub mod actuator;
 pub mod disturbance;
+pub mod pivot;
 pub mod plant;
 pub mod reference;
 pub mod rotor;

@@ -18,12 +18,14 @@ pub use crate::control::control_law::{
     Alpha1Dot, C2Sign, ControllerConfig, ControllerKind, NetworkInput, VelocityError, YfRate, Z1Dot, Z1Source,
 };
 pub use crate::control::estimator::{EstimatorConfig, FaultLaw};
+pub use crate::control::excitation::{ExcitationConfig, Signal};
 pub use crate::control::observer::{DeadZoneSignal, HLaw, ObserverConfig, ObserverVelocityError, PositionError};
 pub use crate::control::rbf::{ExpKind, Layout, NetworkConfig, RbfConfig};
 pub use crate::model::actuator::{DeadZone, Saturation};
 pub use crate::model::disturbance::{DisturbanceConfig, DisturbanceKind};
+pub use crate::model::pivot::{PivotConfig, StopsConfig};
 pub use crate::model::plant::PlantParams;
 pub use crate::model::reference::Reference;
-pub use crate::model::rotor::{RotorConfig, RotorModel};
+pub use crate::model::rotor::{Propeller, RotorConfig, RotorModel};
 pub use crate::model::signals::{Fault, SensorConfig};
 pub use simulation::{Envelope, Integrator, Mode, SimulationConfig};

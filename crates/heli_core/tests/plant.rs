@@ -25,7 +25,7 @@ fn run(plant: &PlantParams, u: [f64; 2], dt: f64, t_end: f64) -> Vec4 {
     let n = (t_end / dt).round() as usize;
     let volts: Vec<f64> = (0..n).flat_map(|_| u).collect();
     let mut out = vec![0.0; 4 * (n + 1)];
-    open_loop(plant, &Vec4::zeros(), &volts, dt, &mut out);
+    open_loop(plant, &Vec4::zeros(), &volts, dt, &mut out, None);
     Vec4::from_column_slice(&out[4 * n..])
 }
 

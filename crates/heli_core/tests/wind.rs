@@ -124,7 +124,7 @@ fn the_torque_enters_as_the_rotors_do() {
     let x = p.x;
     let u: Vec<f64> = (0..steps).flat_map(|_| [o[0] + du[0], o[1] + du[1]]).collect();
     let mut out = vec![0.0; 4 * (steps + 1)];
-    open_loop(&plant, &x0, &u, dt, &mut out);
+    open_loop(&plant, &x0, &u, dt, &mut out, None);
     let end = &out[4 * steps..];
     // Rounding of the two sums (tau / a vs B du), a few ulps per step.
     const ROUNDING: f64 = 1e-12;

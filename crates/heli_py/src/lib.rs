@@ -24,9 +24,9 @@ mod _core {
     #[pymodule_export]
     use crate::interrupt::cancel_batches;
     #[pymodule_export]
-    use crate::plant::PlantSim;
+    use crate::plant::{open_loop, plant_params, PlantSim};
     #[pymodule_export]
-    use crate::simulator::{metric_table, metrics_of, open_loop, Simulator};
+    use crate::simulator::{metric_table, metrics_of, Simulator};
 
     /// Raise `heli.errors.ConfigError` unless the JSON scenario is legal.
     #[pyfunction]

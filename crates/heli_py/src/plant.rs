@@ -8,9 +8,12 @@ use heli_core::model::disturbance::Wind;
 use heli_core::model::plant::PlantState;
 use heli_core::scenario::PlantParams;
 use heli_core::{Scenario, Vec2, Vec4};
+use heli_core::simulator::open_loop as open_loop_core;
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 
-use crate::errors::{config_error, heli_error};
+use crate::errors::{config_error, diverged_error, heli_error};
 
 #[pyclass(module = "heli._core")]
 pub struct PlantSim {
@@ -120,4 +123,75 @@ impl PlantSim {
         self.t += duration;
         Ok(())
     }
+}
+
+/// The plant alone under voltages `u` (n, 2) applied directly, RK4 with step
+/// `dt`; returns x of shape (n + 1, 4), and with `rotor_outputs` also the
+/// rotors' speeds and currents, each (n + 1, 2). `plant_json` is a `[plant]`
+/// section. A state that becomes non-finite is `heli.DivergedError`, naming
+/// the time.
+#[pyfunction]
+#[pyo3(signature = (plant_json, x0, u, dt, rotor_outputs=false))]
+pub fn open_loop<'py>(
+    py: Python<'py>,
+    plant_json: &str,
+    x0: [f64; 4],
+    u: PyReadonlyArray2<'py, f64>,
+    dt: f64,
+    rotor_outputs: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    let plant: PlantParams = serde_json::from_str(plant_json)
+        .map_err(|e| config_error(heli_core::ConfigError::with_message("plant", "", format!("plant: {e}"))))?;
+    plant.validate("plant").map_err(config_error)?;
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(config_error(heli_core::ConfigError::new("dt", dt, "must be > 0")));
+    }
+    if let Some(bad) = x0.iter().find(|v| !v.is_finite()) {
+        return Err(config_error(heli_core::ConfigError::new("x0", bad, "must be finite")));
+    }
+    let shape = u.shape();
+    if shape[1] != 2 {
+        return Err(config_error(heli_core::ConfigError::new("u", format!("shape {shape:?}"), "must have shape (n, 2)")));
+    }
+    let u = u.as_slice().map(<[f64]>::to_vec).unwrap_or_else(|_| u.as_array().iter().copied().collect());
+    if let Some(bad) = u.iter().find(|v| !v.is_finite()) {
+        return Err(config_error(heli_core::ConfigError::new("u", bad, "must be finite")));
+    }
+    let n = shape[0];
+    let mut out = vec![0.0; 4 * (n + 1)];
+    let mut rotor = if rotor_outputs { vec![0.0; 4 * (n + 1)] } else { Vec::new() };
+    let x0 = Vec4::from(x0);
+    let rows = py.detach(|| {
+        open_loop_core(&plant, &x0, &u, dt, &mut out, rotor_outputs.then_some(rotor.as_mut_slice()))
+    });
+    if rows < n + 1 {
+        return Err(diverged_error(format!(
+            "open_loop: the state became non-finite at t = {} s (step {} of {n})",
+            (rows - 1) as f64 * dt,
+            rows - 1
+        )));
+    }
+    let x = out.into_pyarray(py).reshape([n + 1, 4])?;
+    if !rotor_outputs {
+        return Ok(x.into_any());
+    }
+    let speed: Vec<f64> = rotor.chunks(4).flat_map(|r| [r[0], r[1]]).collect();
+    let current: Vec<f64> = rotor.chunks(4).flat_map(|r| [r[2], r[3]]).collect();
+    let d = PyDict::new(py);
+    d.set_item("speed", speed.into_pyarray(py).reshape([n + 1, 2])?)?;
+    d.set_item("current", current.into_pyarray(py).reshape([n + 1, 2])?)?;
+    Ok((x, d).into_pyobject(py)?.into_any())
+}
+
+/// The JSON `[plant]` section of one of the core's named parameter sets
+/// (`PlantParams::named`): "paper", "aero2", "aero2_twin", ...
+#[pyfunction]
+pub fn plant_params(name: &str) -> PyResult<String> {
+    PlantParams::named(name).map(|p| serde_json::to_string(&p).expect("a plant always serialises")).ok_or_else(|| {
+        config_error(heli_core::ConfigError::new(
+            "plant",
+            name,
+            &format!("must be one of {}", PlantParams::NAMES.join(", ")),
+        ))
+    })
 }

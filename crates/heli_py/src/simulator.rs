@@ -232,41 +232,6 @@ impl Simulator {
     }
 }
 
-/// The plant alone under voltages `u` (n, 2) applied directly, RK4 with step
-/// `dt`; returns x of shape (n + 1, 4). `plant_json` is a `[plant]` section.
-#[pyfunction]
-pub fn open_loop<'py>(
-    py: Python<'py>,
-    plant_json: &str,
-    x0: [f64; 4],
-    u: PyReadonlyArray2<'py, f64>,
-    dt: f64,
-) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-    let plant: heli_core::scenario::PlantParams = serde_json::from_str(plant_json)
-        .map_err(|e| config_error(heli_core::ConfigError::with_message("plant", "", format!("plant: {e}"))))?;
-    plant.validate("plant").map_err(config_error)?;
-    if !(dt > 0.0 && dt.is_finite()) {
-        return Err(config_error(heli_core::ConfigError::new("dt", dt, "must be > 0")));
-    }
-    let shape = u.shape();
-    if shape[1] != 2 {
-        return Err(config_error(heli_core::ConfigError::new(
-            "u",
-            format!("shape {shape:?}"),
-            "must have shape (n, 2)",
-        )));
-    }
-    let u = u.as_slice().map(<[f64]>::to_vec).unwrap_or_else(|_| u.as_array().iter().copied().collect());
-    if let Some(bad) = u.iter().find(|v| !v.is_finite()) {
-        return Err(config_error(heli_core::ConfigError::new("u", bad, "must be finite")));
-    }
-    let n = shape[0];
-    let mut out = vec![0.0; 4 * (n + 1)];
-    let x0 = Vec4::from(x0);
-    py.detach(|| simulator::open_loop(&plant, &x0, &u, dt, &mut out));
-    out.into_pyarray(py).reshape([n + 1, 4])
-}
-
 /// The metrics of recorded samples (a hardware log), by the same accumulator
 /// the simulator uses: `t` (n,), `x`, `x_hat` (n, 4), `x_d`, `u`, `u_applied`
 /// (n, 2), `lambda_hat` (n,); `tf`, `lam` (the scalar target) and the time of

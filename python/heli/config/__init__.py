@@ -4,14 +4,14 @@ mirroring ``docs/scenario.md``, with the core's defaults
 cases as presets (:mod:`heli.config.presets`) and their measured-signal form
 (:mod:`heli.config.measured_form`)."""
 
-from .control import Baseline, Controller, Estimator, Network, Observer, Rbf
-from .plant import DeadZone, PlantParams, Rotor, Saturation
+from .control import Baseline, Controller, Estimator, Excitation, Network, Observer, Rbf
+from .plant import DeadZone, Pivot, PlantParams, Rotor, Saturation, Stops
 from .scenario import Scenario, load_scenario
 from .signals import Disturbance, Fault, Reference, Sensor
 from .simulation import Envelope, Simulation
 
 __all__ = [
-    "PlantParams", "Rotor", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "Controller", "Estimator", "Baseline", "Sensor", "Disturbance", "Reference", "Envelope",
+    "PlantParams", "Rotor", "Pivot", "Stops", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
+    "Observer", "Controller", "Estimator", "Baseline", "Excitation", "Sensor", "Disturbance", "Reference", "Envelope",
     "Simulation", "Scenario", "load_scenario",
 ]

@@ -10,7 +10,7 @@ from typing import Literal
 from .coerce import PerChannel, Section, State
 from .defaults import CORE, section
 
-__all__ = ["Network", "Rbf", "Observer", "Controller", "Estimator", "Baseline"]
+__all__ = ["Network", "Rbf", "Observer", "Controller", "Estimator", "Baseline", "Excitation"]
 
 _Truth = Literal["truth", "innovation"]
 _TruthOrZero = Literal["truth", "zero"]
@@ -66,7 +66,7 @@ class Observer(Section):
 class Controller(Section):
     """Backstepping controller (43)-(57); comparison controller (65)-(67)."""
 
-    kind: Literal["proposed", "comparison", "no_fault_compensation", "lqr", "pid"] = CORE
+    kind: Literal["proposed", "comparison", "no_fault_compensation", "lqr", "pid", "excitation"] = CORE
     c1: PerChannel = CORE
     c2: PerChannel = CORE
     lambda3: float = CORE
@@ -124,3 +124,21 @@ class Baseline(Section):
     kd: PerChannel = CORE
     decoupler: bool = CORE
     antiwindup: float = CORE
+
+
+@section("excitation")
+class Excitation(Section):
+    """An identification experiment's voltages, open loop
+    (``controller.kind = "excitation"``, docs/identification.md): each rotor
+    gets ``offset + amplitude s(t)`` from ``start`` on, s a step, a chirp, a
+    PRBS, or 0 V throughout ("none", a free decay)."""
+
+    signal: Literal["step", "chirp", "prbs", "none"] = CORE
+    amplitude: PerChannel = CORE
+    offset: PerChannel = CORE
+    start: float = CORE
+    f0: float = CORE
+    f1: float = CORE
+    sweep: float = CORE
+    hold: float = CORE
+    seed: int = CORE

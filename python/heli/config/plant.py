@@ -4,13 +4,14 @@ saturation and the dead zone (8). Defaults: the core's (:mod:`.defaults`)."""
 
 from __future__ import annotations
 
-import dataclasses
+import json
 from typing import Literal
 
+from .. import _core
 from .coerce import PerChannel, Section
 from .defaults import CORE, section
 
-__all__ = ["Rotor", "PlantParams", "DeadZone", "Saturation"]
+__all__ = ["Rotor", "Pivot", "Stops", "PlantParams", "DeadZone", "Saturation"]
 
 
 @section("plant.rotor")
@@ -32,6 +33,34 @@ class Rotor(Section):
     b: float = CORE
     amp_tau: float = CORE
     i_peak: float = CORE
+    propeller: Literal["linear", "quadratic"] = CORE
+    c2: float = CORE
+    thrust_gain: float = CORE
+    slew: float = CORE
+
+
+@section("plant.pivot")
+class Pivot(Section):
+    """Pitch torques a real pivot shows beyond (1), ``[plant.pivot]``
+    (docs/identification.md): gravity about a centre of mass below the
+    pivot, a constant bias, quadratic damping. None by default."""
+
+    KG: float = CORE
+    theta0: float = CORE
+    bias: float = CORE
+    Dq: float = CORE
+
+
+@section("plant.stops")
+class Stops(Section):
+    """The pitch travel's hard limits, ``[plant.stops]``: a one-sided,
+    critically damped spring-damper past each stop. Off by default."""
+
+    enabled: bool = CORE
+    lower: float = CORE
+    upper: float = CORE
+    stiffness: float = CORE
+    damping: float = CORE
 
 
 @section("plant")
@@ -53,13 +82,23 @@ class PlantParams(Section):
     gravity: bool = CORE
     uncertainty: float = CORE
     rotor: Rotor = CORE
+    pivot: Pivot = CORE
+    stops: Stops = CORE
+    yaw_lock: bool = CORE
+
+    @classmethod
+    def named(cls, name: str) -> PlantParams:
+        """One of the core's named parameter sets (``PlantParams::named``):
+        ``"paper"``, ``"aero2"``, ``"aero2_twin"``, ``"aero2_identified"``,
+        ``"aero2_identified_twin"``; each is also a class method here."""
+        return cls.from_dict(json.loads(_core.plant_params(name)))
 
     @classmethod
     def paper(cls) -> PlantParams:
         """The paper's simulation set, Section IV (first paragraph): m, Jp, Jy, l
         of the Aero 2, Kpp..Kyy, Dpp, Dyy of the first-generation Aero (docs/errata.md);
         no stiffness, gravity term -m G l cos(theta) as printed in (1)."""
-        return cls()
+        return cls.named("paper")
 
     @classmethod
     def aero2(cls) -> PlantParams:
@@ -67,15 +106,27 @@ class PlantParams(Section):
         ``aero2_parameters_id.m``, Quanser_Academic_Resources; see
         docs/errata.md): Mb, Dm as l, CAD inertias, identified thrust
         and damping gains and pitch stiffness Ksp, which replaces gravity."""
-        return cls(m=1.07, G=9.81, l=0.0024, Jp=0.0232, Jy=0.0238, Kpp=0.00321,
-                   Kpy=0.00137, Kyp=-0.00319, Kyy=0.00610, Dpp=0.00199,
-                   Dyy=0.00192, Ksp=0.00744, gravity=False)
+        return cls.named("aero2")
 
     @classmethod
     def aero2_twin(cls) -> PlantParams:
         """:meth:`aero2` with its rotors modelled (``rotor.model = "motor"``,
         docs/twin.md): the virtual Aero 2 that behaves like the machine."""
-        return dataclasses.replace(cls.aero2(), rotor=Rotor(model="motor"))
+        return cls.named("aero2_twin")
+
+    @classmethod
+    def aero2_identified(cls) -> PlantParams:
+        """A real Aero 2 identified from its own 8 V pitch recording
+        (docs/identification.md): pivot gravity, bias, damping and the pitch
+        rotor's thrust identified; Jp (CAD) and the stops held; the yaw axis
+        Quanser's (it was locked in the recording, so not identified)."""
+        return cls.named("aero2_identified")
+
+    @classmethod
+    def aero2_identified_twin(cls) -> PlantParams:
+        """:meth:`aero2_identified` with its identified rotors (slew-limited
+        amplifier, effective resistance, quadratic propeller)."""
+        return cls.named("aero2_identified_twin")
 
 
 @section("dead_zone")

@@ -10,6 +10,7 @@ import math
 from functools import cache
 from typing import Any
 
+from .experiments import EXPERIMENTS, IDENT
 from .plant import PlantParams
 from .scenario import Scenario
 from .signals import Disturbance
@@ -88,6 +89,9 @@ _NOTE = {
           "(PlantParams.aero2), model = the Section IV set the paper says it "
           "used, 55 diagonal RBF nodes, 24 V saturation, lambda = 0.7; no "
           "wind (the fan's wind: the presets exp_*_wind, docs/wind.md)."),
+    "ident": ("Identification experiment (docs/identification.md) on the identified twin of a real "
+              "Aero 2 (PlantParams.aero2_identified_twin) in its recorded configuration: yaw locked, at "
+              "rest on its lower stop, sampled at 500 Hz, Aero 2 encoders, 0.1 mrad noise."),
     "V+wind": ("Section V experiment, simulated, as the exp_* preset without _wind, with "
                f"the fan's wind: gusts of {Disturbance().amplitude[0]:g} N m RMS per channel, "
                f"{Disturbance().bandwidth:g} Hz bandwidth, seed {Disturbance().seed} (docs/wind.md)."),
@@ -167,6 +171,10 @@ _PRESETS.update({f"{name}_wind": ("V+wind", description, overrides)
                  if section == "V" and name.startswith("exp_")})
 
 
+_PRESETS.update({name: ("ident", description, overrides) for name, (description, overrides)
+                 in EXPERIMENTS.items()})
+
+
 @cache
 def _base(section: str) -> Scenario:
     """The validated Section IV or Section V base scenario (with the wind: "V+wind")."""
@@ -176,6 +184,8 @@ def _base(section: str) -> Scenario:
         return _base("V").with_(TWIN)
     if section == "V+wind":
         return _base("V").with_(_WIND)
+    if section == "ident":
+        return _base("IV").with_(IDENT)
     return _base("IV").with_(_SECTION_V)
 
 
@@ -185,12 +195,14 @@ _MEASURED = "_measured"
 def presets() -> list[str]:
     """Names of every preset: the paper's cases in its order, then each in
     measured-signal form."""
-    return list(_PRESETS) + [name + _MEASURED for name in _PRESETS]
+    return list(_PRESETS) + [name + _MEASURED for name, (section, _, _) in _PRESETS.items()
+                             if section != "ident"]
 
 
 def preset(name: str) -> Scenario:
     """The scenario of one paper case (see :func:`presets` for the names)."""
-    if name.endswith(_MEASURED) and name.removesuffix(_MEASURED) in _PRESETS:
+    if name.endswith(_MEASURED) and name.removesuffix(_MEASURED) in _PRESETS \
+            and _PRESETS[name.removesuffix(_MEASURED)][0] != "ident":
         return measured(preset(name.removesuffix(_MEASURED)))
     if name not in _PRESETS:
         raise ConfigError("preset", name, f"unknown preset {name!r}; expected one of: "

@@ -16,7 +16,7 @@ from ..io.atomic import atomic_open
 from ..io.loading import read_toml, reading
 from ..io.paths import NAME_RULE, is_safe_name
 from .coerce import Section, plain
-from .control import Baseline, Controller, Estimator, Observer, Rbf
+from .control import Baseline, Controller, Estimator, Excitation, Observer, Rbf
 from .defaults import CORE, section
 from .plant import DeadZone, PlantParams, Saturation
 from .signals import Disturbance, Fault, Reference, Sensor
@@ -43,6 +43,7 @@ class Scenario(Section):
     controller: Controller = CORE
     estimator: Estimator = CORE
     baseline: Baseline = CORE
+    excitation: Excitation = CORE
     sensor: Sensor = CORE
     disturbance: Disturbance = CORE
     reference: Reference = CORE

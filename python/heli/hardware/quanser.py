@@ -93,12 +93,16 @@ class QuanserAero2(Backend):
     ``overflow`` is "overwrite" (Quanser's choice on hardware: a late loop
     skips samples) or "wait" (their choice for the digital twin); the default
     picks by board id. ``signs`` flips pitch/yaw if the unit's convention
-    differs from the model's (positive u1 raising the nose)."""
+    differs from the model's (positive u1 raising the nose). ``origin``: the
+    pose (pitch, yaw in rad, heli's frame: 0 = level) at which the encoders
+    are reset when the card opens: ``(-0.8585, 0)`` for a body resting on
+    its lower stop (docs/identification.md); the readings are origin plus
+    the counted angle."""
 
     name = "quanser"
 
     def __init__(self, board_id: str = "0", *, buffer_s: float = 0.1, overflow: str | None = None,
-                 signs: tuple[int, int] = (1, 1)) -> None:
+                 signs: tuple[int, int] = (1, 1), origin: tuple[float, float] = (0.0, 0.0)) -> None:
         if overflow not in (None, "overwrite", "wait"):
             raise HardwareError(f"overflow must be 'overwrite' or 'wait', got {overflow!r}")
         if not (math.isfinite(buffer_s) and buffer_s > 0):
@@ -109,6 +113,9 @@ class QuanserAero2(Backend):
         self.buffer_s = float(buffer_s)
         self.overflow = overflow or ("wait" if "tcpip" in self.board_id else "overwrite")
         self.signs = (int(signs[0]), int(signs[1]))
+        if len(origin) != 2 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in origin):
+            raise HardwareError(f"origin must be two finite angles (rad), got {origin!r}")
+        self.origin = (float(origin[0]), float(origin[1]))
         self._card: Any = None  # quanser.hardware.HIL, untyped
         self._task: Any = None
         self._watchdog = False
@@ -170,7 +177,8 @@ class QuanserAero2(Backend):
         self._samples += n
         t = (self._samples + self._overflows - 1) / self._rate
         sp, sy = self.signs
-        return Reading(t, sp * self._enc[0] * _SCALE[0], sy * self._enc[1] * _SCALE[1],
+        return Reading(t, self.origin[0] + sp * self._enc[0] * _SCALE[0],
+                       self.origin[1] + sy * self._enc[1] * _SCALE[1],
                        sp * self._other[0] * _SCALE[0], sy * self._other[1] * _SCALE[1],
                        (self._ai[0], self._ai[1]), True,
                        (self._other[2] * _ROTOR_SCALE, self._other[3] * _ROTOR_SCALE))
@@ -236,7 +244,7 @@ class QuanserAero2(Backend):
 
     def describe(self) -> dict:
         return {**super().describe(), "card": CARD_TYPE, "board_id": self.board_id,
-                "overflow": self.overflow, "signs": list(self.signs),
+                "overflow": self.overflow, "signs": list(self.signs), "origin": list(self.origin),
                 "encoder_counts_per_rev": [PITCH_COUNTS_PER_REV, YAW_COUNTS_PER_REV]}
 
     def _require(self, what: str):

@@ -6,8 +6,9 @@ What it models:
   order, as the core's actuator does (``PlantSim``: saturation, then O(u));
 - the scenario's wind (``[disturbance]``, docs/wind.md), from the core: the
   gusts on their own grid, restarted from their seed at each ``open``;
-- encoder quantisation, 2880 (pitch) and 4096 (yaw) counts/rev, the count
-  being the nearest to the (noisy) true angle;
+- encoder quantisation, 2880 (pitch) and 4096 (yaw) counts/rev, counted
+  from the pose at ``open`` (where a real card's encoders are reset), the
+  count being the nearest to the (noisy) true angle;
 - rates: by default (``rates="model"``) the plant's true rates plus noise,
   standing in for the Aero 2's tachometer channels 14002/14003, which the
   card derives from encoder edge timing; ``rates="difference"`` gives the
@@ -126,6 +127,7 @@ class VirtualAero2(Backend):
             raise HardwareError("the virtual Aero 2 is closed; make a new one")
         self._plant = _core.PlantSim(self._json)
         self._reset_outputs()
+        self._origin = self._plant.state[:2]  # the encoders are reset here, as the card's are
         self._watchdog_s = float(watchdog_s)
         now = self._clock()
         self._t_open = self._t_plant = self._t_fed = now
@@ -142,8 +144,9 @@ class VirtualAero2(Backend):
         noise_p, noise_r = self.position_noise, self.rate_noise
         if noise_p != (0.0, 0.0):
             theta, psi = theta + self._rng.normal(0.0, noise_p[0]), psi + self._rng.normal(0.0, noise_p[1])
-        theta = round(theta / _RAD_PER_COUNT[0]) * _RAD_PER_COUNT[0]
-        psi = round(psi / _RAD_PER_COUNT[1]) * _RAD_PER_COUNT[1]
+        # the encoders count from where they were reset, the pose at open
+        theta = self._origin[0] + round((theta - self._origin[0]) / _RAD_PER_COUNT[0]) * _RAD_PER_COUNT[0]
+        psi = self._origin[1] + round((psi - self._origin[1]) / _RAD_PER_COUNT[1]) * _RAD_PER_COUNT[1]
         assert self._t_open is not None  # _now_open checked it
         t = now - self._t_open
         if self.rates == "difference":

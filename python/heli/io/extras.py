@@ -20,6 +20,7 @@ EXTRAS: dict[str, tuple[str, ...]] = {
     "sweep": ("pandas", "pyarrow", "xarray", "zarr", "h5netcdf", "h5py", "dask"),
     "mat": ("scipy",),
     "control": ("control", "scipy"),
+    "identify": ("scipy",),
 }
 
 

@@ -17,7 +17,7 @@ from typing import Any
 
 from ..errors import ConfigError, FileError, HeliError
 
-__all__ = ["READ_ERRORS", "reading", "read_toml"]
+__all__ = ["READ_ERRORS", "reading", "read_toml", "regular_file"]
 
 #: What reading a damaged or foreign file raises (OSError: missing, a
 #: directory, unreadable; the rest: contents that are not what they should be;
@@ -26,6 +26,29 @@ READ_ERRORS = (OSError, EOFError, ValueError, KeyError, IndexError, TypeError, A
                NotImplementedError, zipfile.BadZipFile, zlib.error,
                # numpy parses a damaged .npy member's header with tokenize
                tokenize.TokenError, SyntaxError)
+
+
+def regular_file(path: str | os.PathLike, what: str, max_bytes: int) -> int:
+    """The size of ``path`` once checked that it is a regular file of at most
+    ``max_bytes`` (so that reading it neither blocks on a FIFO nor fills the
+    memory from a device); FileError naming it otherwise."""
+    import stat
+
+    name = os.fspath(path)
+    try:
+        st = os.stat(name)
+    except FileNotFoundError:
+        raise FileError(name, f"no such {what}: {name!r}") from None
+    except OSError as e:
+        raise FileError(name, f"{name!r} is not a readable {what}: {e.strerror or e}") from e
+    if not stat.S_ISREG(st.st_mode):
+        from .atomic import file_kind
+
+        raise FileError(name, f"{name!r} is {file_kind(st.st_mode)}, not a {what} (a regular file)")
+    if st.st_size > max_bytes:
+        raise FileError(name, f"{name!r} holds {st.st_size} bytes, more than a {what} may "
+                        f"({max_bytes} bytes)")
+    return st.st_size
 
 
 @contextmanager

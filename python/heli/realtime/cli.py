@@ -83,7 +83,7 @@ def _backend(args: argparse.Namespace, scenario, clock=None):
     if args.backend == "quanser":
         from ..hardware.quanser import QuanserAero2
 
-        return QuanserAero2(args.board)
+        return QuanserAero2(args.board, origin=(args.start_pitch, 0.0))
     from ..hardware.virtual import VirtualAero2
 
     # With a software dead zone the virtual machine has none of its own: O(u) acts once.
@@ -194,6 +194,9 @@ def register(sub) -> None:
                    "an existing file is refused unless --force")
     s.add_argument("--force", action="store_true", help="overwrite an existing --log file")
     s.add_argument("--tf", type=float, help="override the fault time fault.Tf, s")
+    s.add_argument("--start-pitch", type=float, default=0.0, metavar="RAD",
+                   help="quanser: the pitch at start-up, where the encoders are reset (rad, 0 = level; "
+                   "-0.8585 for a body resting on its lower stop)")
     s.add_argument("--inject-dead-zone", action="store_true",
                    help="apply the scenario's saturation and dead zone (8) in software before the write")
     s.add_argument("--voltage-limit", type=float, help="rotor voltage limit, V (<= 24; default: the scenario's)")

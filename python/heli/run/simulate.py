@@ -61,15 +61,22 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
     return result
 
 
-def open_loop(plant: PlantParams, x0, u, dt: float) -> np.ndarray:
+def open_loop(plant: PlantParams, x0, u, dt: float, rotor_outputs: bool = False):
     """The plant (1)-(2) alone under voltages ``u`` (n, 2) applied directly (no
     dead zone or saturation), each held over one RK4 step ``dt``; returns x of
     shape (n + 1, 4) with x[0] = x0. The rotors of ``plant.rotor``
-    (docs/twin.md) start at rest and lag the voltages when modelled."""
+    (docs/twin.md) start at rest and lag the voltages when modelled. With
+    ``rotor_outputs``, returns ``(x, rotor)``: ``rotor["speed"]`` (rad/s) and
+    ``rotor["current"]`` (A), each (n + 1, 2), row k under the voltage of the
+    step that starts there (the motor model's; the speeds of the steady state
+    of what the plant receives, and zero currents, without it). A state that
+    becomes non-finite is a :class:`~heli.errors.DivergedError`."""
+    if not isinstance(plant, PlantParams):
+        raise TypeError(f"open_loop needs a heli.PlantParams, got {type(plant).__name__}")
     u = np.ascontiguousarray(u, dtype=float)
     if u.ndim != 2 or u.shape[1] != 2:
         raise ConfigError("u", u.shape, f"u must have shape (n, 2), got {u.shape}")
     x0 = np.asarray(x0, dtype=float)
     if x0.shape != (4,):
         raise ConfigError("x0", x0.tolist(), f"x0 must have 4 entries, got {x0.tolist()}")
-    return _core.open_loop(plant.to_json(), tuple(x0), u, float(dt))
+    return _core.open_loop(plant.to_json(), tuple(x0), u, float(dt), bool(rotor_outputs))

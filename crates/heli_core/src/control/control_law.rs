@@ -24,6 +24,9 @@ pub enum ControllerKind {
     /// A PID per axis with a derivative filter, anti-windup and a decoupler
     /// (`[baseline]`, `docs/baselines.md`).
     Pid,
+    /// No feedback: the voltages of `[excitation]`, an identification
+    /// experiment (`docs/identification.md`).
+    Excitation,
 }
 
 impl ControllerKind {
@@ -31,6 +34,11 @@ impl ControllerKind {
     /// fault estimate or backstepping.
     pub fn is_baseline(self) -> bool {
         matches!(self, Self::Lqr | Self::Pid)
+    }
+
+    /// One of the paper's observer-based controllers, (43)-(57) or (65)-(67).
+    pub fn is_paper_scheme(self) -> bool {
+        !matches!(self, Self::Lqr | Self::Pid | Self::Excitation)
     }
 }
 

@@ -28,6 +28,7 @@ use crate::control::control_law::{
     Alpha1Dot, ControllerConfig, ControllerKind, NetworkInput, VelocityError, YfRate, Z1Dot, Z1Source,
 };
 use crate::control::estimator::{EstimatorConfig, FaultLaw};
+use crate::control::excitation::ExcitationConfig;
 use crate::control::observer::{DeadZoneSignal, ObserverConfig, ObserverVelocityError, PositionError};
 use crate::control::rbf::{Rbf, RbfConfig};
 use crate::control::state::ControllerState;
@@ -52,6 +53,8 @@ pub struct Controller<const N: usize> {
     reference: Reference,
     /// The baselines' options, their gain K and anti-windup map `k_b K_I^-1`.
     baseline: BaselineConfig,
+    /// The identification experiment's voltages (`controller.kind = "excitation"`).
+    excitation: ExcitationConfig,
     gain: Gain,
     antiwindup: Mat2,
     net_obs: Rbf<N, 4>,
@@ -84,6 +87,7 @@ pub struct ControllerSetup<'a> {
     pub(crate) controller: &'a ControllerConfig,
     pub(crate) reference: &'a Reference,
     pub(crate) baseline: &'a BaselineConfig,
+    pub(crate) excitation: &'a ExcitationConfig,
 }
 
 /// What the controller is given at one instant.
@@ -123,8 +127,8 @@ pub fn oracle_signals(
     e: &EstimatorConfig,
     b: &BaselineConfig,
 ) -> impl Iterator<Item = (&'static str, bool)> {
-    let ours = !c.kind.is_baseline();
-    let observer = ours || b.rate == RateSource::Observer;
+    let ours = c.kind.is_paper_scheme();
+    let observer = ours || (c.kind.is_baseline() && b.rate == RateSource::Observer);
     let paper_law = ours && e.law == FaultLaw::Paper && c.kind != ControllerKind::NoFaultCompensation;
     let reads_yf_rate = ours
         && c.alpha1_dot == Alpha1Dot::Analytic
@@ -206,6 +210,7 @@ impl<const N: usize> Controller<N> {
             ctrl: *setup.controller,
             reference: *setup.reference,
             baseline: *baseline,
+            excitation: *setup.excitation,
             gain,
             antiwindup: baseline.antiwindup_map(&gain),
             net_obs: Rbf::from_valid_config(&rbf.observer, rbf.exp),
@@ -295,6 +300,9 @@ impl<const N: usize> Controller<N> {
     ) -> ControlOutput {
         if self.ctrl.kind.is_baseline() {
             return self.evaluate_baseline(t, c, inp, held, dc);
+        }
+        if self.ctrl.kind == ControllerKind::Excitation {
+            return self.evaluate_excitation(t, held, dc);
         }
         // The numbered steps of docs/model.md, "One evaluation of the controller".
         let xd = self.reference.eval(t); // 1

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::ConfigError;
 use crate::integrate::ode::OdeState;
 use crate::linalg::{Mat2, Vec2, Vec4};
+use crate::model::pivot::{PivotConfig, StopsConfig};
 use crate::model::rotor::RotorConfig;
 use crate::validate::{finite, non_negative, positive, Check};
 
@@ -59,6 +60,15 @@ pub struct PlantParams {
     /// The rotors between the actuator and (1)-(2), `[plant.rotor]` (off: the
     /// inputs of (1)-(2) are O(sat(u)) at once; `docs/twin.md`).
     pub rotor: RotorConfig,
+    /// Pitch torques a real pivot shows beyond (1): gravity about a centre of
+    /// mass below it, a bias, quadratic damping (`[plant.pivot]`; none by
+    /// default; `docs/identification.md`).
+    pub pivot: PivotConfig,
+    /// The pitch travel's hard limits (`[plant.stops]`; off by default).
+    pub stops: StopsConfig,
+    /// The 1-DOF configuration: yaw locked, psi and psi' held at their
+    /// initial values (false: the 2-DOF helicopter of (1)-(2)).
+    pub yaw_lock: bool,
 }
 
 impl PlantParams {
@@ -81,6 +91,9 @@ impl PlantParams {
             gravity: true,
             uncertainty: 0.0,
             rotor: RotorConfig::off(),
+            pivot: PivotConfig::none(),
+            stops: StopsConfig::off(),
+            yaw_lock: false,
         }
     }
 
@@ -105,6 +118,9 @@ impl PlantParams {
             gravity: false,
             uncertainty: 0.0,
             rotor: RotorConfig::off(),
+            pivot: PivotConfig::none(),
+            stops: StopsConfig::off(),
+            yaw_lock: false,
         }
     }
 
@@ -112,6 +128,54 @@ impl PlantParams {
     /// its rotors modelled (motor, amplifier, propeller; `docs/twin.md`).
     pub const fn aero2_twin() -> Self {
         Self { rotor: RotorConfig::aero2_twin(), ..Self::aero2() }
+    }
+
+    /// A real Aero 2 identified from its own recording (`docs/identification.md`,
+    /// `heli identify`): the 8 V pitch run of one machine with its yaw locked.
+    /// Identified: the pivot's gravity `KG`, the bias holding the body on its
+    /// lower stop, the viscous `Dpp` and quadratic `Dq` damping and the pitch
+    /// rotor's thrust (here its 8 V secant, torque per volt); held: the CAD
+    /// inertia Jp (the pitch data identify torques over Jp, not Jp) and the
+    /// stops at half the measured travel. Not identified, Quanser's
+    /// [`Self::aero2`] values: everything of the yaw axis and of the yaw-side
+    /// rotor (Jy, Kpy, Kyp, Kyy, Dyy). The yaw is free here (a 2-DOF machine);
+    /// the recording's 1-DOF configuration is `yaw_lock = true`. The values are
+    /// `heli identify`'s on the shipped recording (`tests/test_identify.py`
+    /// checks that it gives them again); the thrust and the bias are
+    /// identified only in combination there (their correlation is 0.998: the
+    /// lift-off time splits them), the rest within a few per cent.
+    pub const fn aero2_identified() -> Self {
+        Self {
+            l: 0.0027474,
+            kpp: 0.0074966,
+            dpp: 0.0012501,
+            ksp: 0.0,
+            pivot: PivotConfig { kg: 0.028839, theta0: 0.0, bias: 0.068169, dq: 0.016531 },
+            stops: StopsConfig { enabled: true, lower: -0.8585, upper: 0.8585, ..StopsConfig::off() },
+            ..Self::aero2()
+        }
+    }
+
+    /// [`Self::aero2_identified`] with its identified rotors: the motor model
+    /// with the amplifier's slew limit, an effective armature resistance and
+    /// a quadratic propeller (`docs/identification.md`).
+    pub const fn aero2_identified_twin() -> Self {
+        Self { rotor: RotorConfig::aero2_identified(), ..Self::aero2_identified() }
+    }
+
+    /// The names of [`Self::named`].
+    pub const NAMES: [&'static str; 5] = ["paper", "aero2", "aero2_twin", "aero2_identified", "aero2_identified_twin"];
+
+    /// A named parameter set: the paper's, Quanser's, the twins' ([`Self::NAMES`]).
+    pub fn named(name: &str) -> Option<Self> {
+        Some(match name {
+            "paper" => Self::paper(),
+            "aero2" => Self::aero2(),
+            "aero2_twin" => Self::aero2_twin(),
+            "aero2_identified" => Self::aero2_identified(),
+            "aero2_identified_twin" => Self::aero2_identified_twin(),
+            _ => return None,
+        })
     }
 
     /// The section's rules; `at` names it in errors (`"plant"` or `"model"`).
@@ -130,6 +194,8 @@ impl PlantParams {
         non_negative(&f("Ksp"), self.ksp)?;
         non_negative(&f("uncertainty"), self.uncertainty)?;
         self.rotor.validate(at)?;
+        self.pivot.validate(at)?;
+        self.stops.validate(at)?;
         // B(x) of (6) is invertible for every theta iff the thrust matrix is.
         let det = self.kpp * self.kyy - self.kpy * self.kyp;
         if det == 0.0 {
@@ -172,7 +238,10 @@ impl PlantParams {
         let (theta, theta_dot, psi_dot) = (x[0], x[2], x[3]);
         let ml2 = self.m * self.l * self.l;
         let gravity = if self.gravity { self.m * self.g * self.l * c } else { 0.0 };
-        let a11 = -gravity - self.ksp * theta - self.dpp * theta_dot - ml2 * psi_dot * psi_dot * s * c;
+        let mut a11 = -gravity - self.ksp * theta - self.dpp * theta_dot - ml2 * psi_dot * psi_dot * s * c;
+        if self.pivot.is_on() {
+            a11 += self.pivot.torque(theta, theta_dot);
+        }
         let a21 = -self.dyy * psi_dot + 2.0 * ml2 * theta_dot * psi_dot * s * c;
         let (a12, a22) = self.inertia(c);
         Vec2::new(a11 / a12, a21 / a22)
@@ -194,7 +263,8 @@ impl PlantParams {
     /// at every sensor scale (`docs/measured-signals.md` §2.2).
     pub fn linear_part(&self) -> (Vec2, Vec2) {
         let (a12, a22) = self.inertia(1.0);
-        (Vec2::new(self.dpp / a12, self.dyy / a22), Vec2::new(self.ksp / a12, 0.0))
+        let ksp = if self.pivot.is_on() { self.ksp + self.pivot.stiffness() } else { self.ksp };
+        (Vec2::new(self.dpp / a12, self.dyy / a22), Vec2::new(ksp / a12, 0.0))
     }
 
     /// A(x), B(x), B(x)^-1 at x, (6)-(7).
@@ -236,6 +306,12 @@ impl PlantParams {
         if *tau != Vec2::zeros() {
             let (a12, a22) = self.inertia(c);
             acc += Vec2::new(tau[0] / a12, tau[1] / a22);
+        }
+        if self.stops.enabled {
+            acc[0] += self.stops.torque(x[0], x[2]) / self.inertia(c).0;
+        }
+        if self.yaw_lock {
+            return Vec4::new(x[2], 0.0, acc[0], 0.0);
         }
         Vec4::new(x[2], x[3], acc[0], acc[1])
     }

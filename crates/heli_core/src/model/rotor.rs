@@ -46,6 +46,18 @@ impl RotorModel {
     }
 }
 
+/// How the propeller turns speed into thrust, and how the air drags on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Propeller {
+    /// Drag `b w`; the plant receives `w / w_per_volt` (thrust linear in w,
+    /// scaled so that a held o gives o at steady state).
+    Linear,
+    /// Drag `c2 w |w|`; the plant receives `thrust_gain w |w|` (thrust
+    /// quadratic in w, as a propeller's is; `docs/identification.md`).
+    Quadratic,
+}
+
 /// The `[plant.rotor]` section: one parameter set for both rotors (the Aero 2's
 /// two motors and propellers are alike). Defaults: off; the numbers are the
 /// Aero 2 manual's (Rm, kt, km, Lm, Jm, i_peak) and the fit to the measured
@@ -83,6 +95,21 @@ pub struct RotorConfig {
     pub amp_tau: f64,
     /// The amplifier's peak current (A), Aero 2 manual: `|i| <= i_peak`.
     pub i_peak: f64,
+    /// The propeller's law (motor model): "linear" (drag `b w`, thrust linear
+    /// in w) or "quadratic" (drag `c2 w |w|`, thrust `thrust_gain w |w|`).
+    pub propeller: Propeller,
+    /// Quadratic drag of the propeller (N m s^2/rad^2), `propeller = "quadratic"`:
+    /// identified on a real Aero 2 (`docs/identification.md`).
+    pub c2: f64,
+    /// What (1)-(2) receive per w |w| (V s^2/rad^2), `propeller = "quadratic"`:
+    /// the equivalent voltage of the thrust, so that Kpp, Kpy, Kyp, Kyy stay
+    /// torques per volt (the default makes the identified rotor's 8 V steady
+    /// state 8 V).
+    pub thrust_gain: f64,
+    /// The amplifier's slew-rate limit (V/s), `|v'| <= slew` (motor model);
+    /// 0 = none. A real Aero 2's current ramps at a constant rate for its
+    /// first 30 ms (`docs/identification.md`).
+    pub slew: f64,
 }
 
 impl RotorConfig {
@@ -100,12 +127,34 @@ impl RotorConfig {
             b: 3.03e-5,
             amp_tau: 0.0081,
             i_peak: 2.0,
+            propeller: Propeller::Linear,
+            c2: 1.9245e-7,
+            thrust_gain: 3.0446e-4,
+            slew: 0.0,
         }
     }
 
     /// The Aero 2's motors and propellers (the `aero2_twin` set).
     pub const fn aero2_twin() -> Self {
         Self { model: RotorModel::Motor, ..Self::off() }
+    }
+
+    /// The rotors identified on a real Aero 2's 8 V step (the
+    /// `aero2_identified_twin` set, `docs/identification.md`): an effective
+    /// armature resistance (motor and amplifier), the amplifier's slew limit,
+    /// a quadratic propeller.
+    pub const fn aero2_identified() -> Self {
+        Self {
+            model: RotorModel::Motor,
+            rm: 9.9678,
+            j_prop: 3.2922e-5,
+            amp_tau: 0.0015,
+            propeller: Propeller::Quadratic,
+            c2: 1.9247e-7,
+            thrust_gain: 3.0446e-4,
+            slew: 329.06,
+            ..Self::off()
+        }
     }
 
     /// The section's rules; `at` names the plant section (`"plant"`, `"model"`).
@@ -121,6 +170,9 @@ impl RotorConfig {
         non_negative(&f("b"), self.b)?;
         positive(&f("amp_tau"), self.amp_tau)?;
         positive(&f("i_peak"), self.i_peak)?;
+        non_negative(&f("c2"), self.c2)?;
+        positive(&f("thrust_gain"), self.thrust_gain)?;
+        non_negative(&f("slew"), self.slew)?;
         if self.model == RotorModel::Motor && self.lm / self.rm > self.amp_tau / 10.0 {
             return Err(ConfigError::new(
                 f("Lm"),
@@ -175,7 +227,30 @@ impl RotorConfig {
         match self.model {
             RotorModel::Off => *o,
             RotorModel::Lag => Vec2::new(r[0], r[1]),
-            RotorModel::Motor => Vec2::new(r[2], r[3]) / self.speed_per_volt(),
+            RotorModel::Motor => match self.propeller {
+                Propeller::Linear => Vec2::new(r[2], r[3]) / self.speed_per_volt(),
+                Propeller::Quadratic => Vec2::new(r[2] * r[2].abs(), r[3] * r[3].abs()) * self.thrust_gain,
+            },
+        }
+    }
+
+    /// The propeller's drag torque (N m) at speed w.
+    #[inline]
+    fn drag(&self, w: f64) -> f64 {
+        match self.propeller {
+            Propeller::Linear => self.b * w,
+            Propeller::Quadratic => self.c2 * w * w.abs(),
+        }
+    }
+
+    /// The amplifier voltage's rate towards o, within the slew limit.
+    #[inline]
+    fn amplifier(&self, o: f64, v: f64) -> f64 {
+        let rate = (o - v) / self.amp_tau;
+        if self.slew > 0.0 {
+            rate.clamp(-self.slew, self.slew)
+        } else {
+            rate
         }
     }
 
@@ -189,10 +264,10 @@ impl RotorConfig {
                 let i = self.current(r);
                 let j = self.jm + self.j_prop;
                 Vec4::new(
-                    (o[0] - r[0]) / self.amp_tau,
-                    (o[1] - r[1]) / self.amp_tau,
-                    (self.kt * i[0] - self.b * r[2]) / j,
-                    (self.kt * i[1] - self.b * r[3]) / j,
+                    self.amplifier(o[0], r[0]),
+                    self.amplifier(o[1], r[1]),
+                    (self.kt * i[0] - self.drag(r[2])) / j,
+                    (self.kt * i[1] - self.drag(r[3])) / j,
                 )
             }
         }

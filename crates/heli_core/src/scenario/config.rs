@@ -16,6 +16,7 @@ use crate::control::baseline_design::BaselineConfig;
 use crate::control::control_law::ControllerConfig;
 use crate::control::controller::ControllerSetup;
 use crate::control::estimator::{EstimatorConfig, FaultLaw};
+use crate::control::excitation::ExcitationConfig;
 use crate::control::observer::ObserverConfig;
 use crate::control::rbf::RbfConfig;
 use crate::error::ConfigError;
@@ -57,6 +58,8 @@ pub struct Scenario {
     pub estimator: EstimatorConfig,
     /// The baselines' options and gains (`controller.kind = "lqr"`, `"pid"`).
     pub baseline: BaselineConfig,
+    /// The identification experiment's voltages (`controller.kind = "excitation"`).
+    pub excitation: ExcitationConfig,
     /// The position sensors' rounding and noise.
     pub sensor: SensorConfig,
     /// The wind: a torque added to (1)-(2) (`docs/wind.md`).
@@ -100,6 +103,20 @@ impl Scenario {
                 "must be \"off\": the controller's model has no rotor states (the rotors are the plant's, [plant.rotor])",
             ));
         }
+        if self.model.stops.enabled {
+            return Err(ConfigError::new(
+                "model.stops.enabled",
+                true,
+                "must be false: the stops are the plant's ([plant.stops]); the controller's model is smooth",
+            ));
+        }
+        if self.model.yaw_lock {
+            return Err(ConfigError::new(
+                "model.yaw_lock",
+                true,
+                "must be false: a locked yaw is the plant's configuration ([plant] yaw_lock)",
+            ));
+        }
         self.dead_zone.validate("dead_zone")?;
         self.model_dead_zone.validate("model_dead_zone")?;
         self.saturation.validate()?;
@@ -109,6 +126,7 @@ impl Scenario {
         self.controller.validate()?;
         self.estimator.validate()?;
         self.baseline.validate()?;
+        self.excitation.validate()?;
         self.baseline.validate_for(self.controller.kind, &self.model, self.simulation.step())?;
         self.sensor.validate()?;
         self.disturbance.validate()?;
@@ -133,6 +151,7 @@ impl Scenario {
             controller: &self.controller,
             reference: &self.reference,
             baseline: &self.baseline,
+            excitation: &self.excitation,
         }
     }
 
