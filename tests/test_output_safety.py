@@ -199,7 +199,7 @@ def test_a_crash_while_saving_a_result_scenario_or_figure_keeps_the_old_files(tm
 
 
 def test_a_crash_while_writing_the_reproduce_tables_keeps_the_old_ones(tmp_path) -> None:
-    from heli.reproduce.tables import write_csv, write_markdown
+    from heli.reproduce.writing.tables import write_csv, write_markdown
 
     unwritable = "\udc80"  # a lone surrogate: the text write fails halfway, like a full disk
     for write, name in ((write_csv, "metrics.csv"), (lambda p, r: write_markdown(p, r, "t"), "metrics.md")):

@@ -62,7 +62,7 @@ def test_drawing_never_switches_the_backend() -> None:
     code = """
 import matplotlib
 before = matplotlib.get_backend()
-import heli, heli.run.plotting, heli.sweep, heli.cli, heli.reproduce.figures
+import heli, heli.run.plotting, heli.sweep, heli.cli, heli.reproduce.writing.figures
 import numpy as np, pandas as pd
 r = heli.simulate(heli.preset("case_b_proposed").with_({"fault.Tf": 0.05, "simulation.t_end": 0.1}))
 fig = r.plot()
@@ -133,7 +133,7 @@ def test_reproduce_figures_tell_the_fault_instant_from_every_line(result) -> Non
     """The hardware-faithful figure draws four run sets (the fourth, "sampled
     500 Hz", in C3 = red, dotted) and the fault instant: once both were red
     dotted lines."""
-    from heli.reproduce.figures import _panel_pair, _u
+    from heli.reproduce.writing.figures import _panel_pair, _u
 
     fig = Figure()
     axes = fig.subplots(1, 2)

@@ -14,10 +14,10 @@ import pytest
 import heli
 from heli.cli import main
 from heli.reproduce import FIGURES, FILES, load_runfile, plan
-from heli.reproduce.claims import CLAIMS
-from heli.reproduce.figures import pixel_size
-from heli.reproduce.measures import _excursions, recovery_time
-from heli.reproduce.rules import FAILS, HOLDS, PARTLY, VERDICTS, tally
+from heli.reproduce.judging.claims import CLAIMS
+from heli.reproduce.judging.rules import FAILS, HOLDS, PARTLY, VERDICTS, tally
+from heli.reproduce.running.measures import _excursions, recovery_time
+from heli.reproduce.writing.figures import pixel_size
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 #: A figure with lines, labels and a caption is tens of kB; an empty or
@@ -40,7 +40,7 @@ def png_size(path) -> tuple[int, int]:
 
 
 def test_every_file_is_written(quick) -> None:
-    from heli.reproduce.design_report import FIGURE
+    from heli.reproduce.writing.design import FIGURE
 
     expected = set(FILES) | {f"{name}.{ext}" for name in (*FIGURES, FIGURE) for ext in ("png", "svg")}
     written = {p.name for p in quick.iterdir()}
@@ -80,7 +80,7 @@ def test_report_sets_each_measured_run_beside_its_oracle_twin(quick) -> None:
     # the numbers are this run's: the measured B proposed row carries its metrics
     import csv
 
-    from heli.reproduce.cases import plan
+    from heli.reproduce.planning.assemble import plan
     rid = plan(quick=True).index[("measured", "case_b_proposed")]
     with open(quick / "metrics.csv") as f:
         row = next(r for r in csv.DictReader(f) if r["run"] == rid)
@@ -166,7 +166,8 @@ def test_verdict_table_has_a_design_space_column(quick) -> None:
 
 
 def test_the_baselines_claim_is_judged_from_this_runs_numbers(quick) -> None:
-    from heli.reproduce.baselines import CLAIM, RULE, SETS
+    from heli.reproduce.judging.lqr_pid import CLAIM, RULE
+    from heli.reproduce.planning.lqr_pid import SETS
 
     report = (quick / "REPORT.md").read_text()
     section = report.split("## Baselines", 1)[1].split("\n## ", 1)[0]

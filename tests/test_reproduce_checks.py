@@ -8,15 +8,19 @@ from __future__ import annotations
 import collections
 
 import heli
-from heli.reproduce.audit import NO_NUMBER, SECTION_IV_MAP, Entry, Finding, num, shown
-from heli.reproduce.cases import SECTION_IV, ORDER_STEPS, plan
-from heli.reproduce.claims import CLAIMS
-from heli.reproduce.convergence import GRID_SUFFIX, compare
-from heli.reproduce.design import (CONTROL_CLAIMS, FACTORS, SIZE, design_variants, point_of,
-                                   points, singles, summarise, used_overrides)
-from heli.reproduce.measures import measure
-from heli.reproduce.rules import FAILS, HOLDS, MIN_ORDER, PARTLY
-from heli.reproduce.tables import _cells
+from heli.reproduce.judging.claims import CLAIMS
+from heli.reproduce.judging.convergence import GRID_SUFFIX, compare
+from heli.reproduce.judging.design import CONTROL_CLAIMS, summarise
+from heli.reproduce.judging.finding import NO_NUMBER, Finding, num, shown
+from heli.reproduce.judging.rules import FAILS, HOLDS, MIN_ORDER, PARTLY
+from heli.reproduce.planning.assemble import plan
+from heli.reproduce.planning.cases import SECTION_IV, SECTION_IV_MAP
+from heli.reproduce.planning.convergence import ORDER_STEPS
+from heli.reproduce.planning.design import (FACTORS, SIZE, design_variants, point_of, points, singles,
+                                            used_overrides)
+from heli.reproduce.running.measures import measure
+from heli.reproduce.running.store import Entry
+from heli.reproduce.writing.tables import _cells
 
 #: Case B with the fault early and the run ending shortly after it: the three
 #: steps of the order check cost about a second in all.

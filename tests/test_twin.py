@@ -218,8 +218,9 @@ def test_the_twin_presets_are_stable_on_the_twin() -> None:
 
 def _fake_outcome(metrics_of):
     """A quick plan's twin sets with synthetic metrics from ``metrics_of(set, label)``."""
-    from heli.reproduce.cases import plan
-    from heli.reproduce.outcome import Outcome, Store
+    from heli.reproduce.judging.outcome import Outcome
+    from heli.reproduce.planning.assemble import plan
+    from heli.reproduce.running.store import Store
 
     p = plan(True)
     store = Store(p)
@@ -235,7 +236,8 @@ def _m(rms=None, t=None):
 
 
 def test_the_twin_section_judges_its_runs() -> None:
-    from heli.reproduce.twin import CLAIM, twin_section
+    from heli.reproduce.judging.twin import CLAIM
+    from heli.reproduce.writing.twin import twin_section
 
     def metrics_of(s, label):
         if s == "twin_lag":  # tracks at 0, stable only at 20 ms, diverged at 0.16 s

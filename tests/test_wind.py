@@ -17,7 +17,7 @@ from heli import _core
 from heli.config import Disturbance
 from heli.errors import ConfigError
 from heli.hardware import VirtualAero2
-from heli.reproduce.rules import VERDICTS
+from heli.reproduce.judging.rules import VERDICTS
 
 #: Short runs across the fault: every test here takes a fraction of a second.
 T_END, TF = 0.3, 0.15
@@ -160,16 +160,18 @@ def test_plantsim_holds_the_torque_on_the_grid() -> None:
 
 
 def test_reproduce_wind_sets_claim_sweep_and_figure(tmp_path) -> None:
-    from heli.reproduce.cases import EXPERIMENT_CASES, Plan, Variant, _add_set
-    from heli.reproduce.measures import measure
-    from heli.reproduce.outcome import Store
-    from heli.reproduce.runner import run_all
-    from heli.reproduce.wind import (FIGURE, QUICK_SWEEP_AMPLITUDES, SWEEP_CASES, SWEEP_SET, WIND_CASES,
-                                     WIND_CLAIM, WIND_SET, draw_wind_figure, judge_wind, sweep_label,
-                                     wind_rows, wind_section, wind_sets)
+    from heli.reproduce.judging.wind import WIND_CLAIM, judge_wind
+    from heli.reproduce.planning.cases import EXPERIMENT_CASES
+    from heli.reproduce.planning.plan import Plan, Variant, add_set
+    from heli.reproduce.planning.wind import (QUICK_SWEEP_AMPLITUDES, SWEEP_CASES, SWEEP_SET, WIND_CASES,
+                                              WIND_SET, sweep_label, wind_sets)
+    from heli.reproduce.running.measures import measure
+    from heli.reproduce.running.runner import run_all
+    from heli.reproduce.running.store import Store
+    from heli.reproduce.writing.wind import FIGURE, draw_wind_figure, wind_rows, wind_section
 
     p, keys = Plan(quick=True), {}
-    _add_set(p, keys, Variant("section_v", "Section V", {}, "baseline", "full", cases=EXPERIMENT_CASES),
+    add_set(p, keys, Variant("section_v", "Section V", {}, "baseline", "full", cases=EXPERIMENT_CASES),
              True)
     wind_sets(p, keys, True)
     assert all((WIND_SET, c) in p.index for c in WIND_CASES)

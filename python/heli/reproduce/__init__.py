@@ -10,11 +10,11 @@ regenerate one figure from run.toml."""
 
 from __future__ import annotations
 
-from .cases import plan
-from .figures import FIGURES
-from .outcome import Outcome
+from .judging.outcome import Outcome
 from .pipeline import FILES, reproduce, regenerate_figure
-from .runfile import RunFile, load_runfile
+from .planning.assemble import plan
+from .writing.figures import FIGURES
+from .writing.runfile import RunFile, load_runfile
 
 __all__ = ["reproduce", "regenerate_figure", "plan", "Outcome", "FIGURES", "FILES",
            "RunFile", "load_runfile"]

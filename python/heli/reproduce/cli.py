@@ -7,6 +7,14 @@ from __future__ import annotations
 import argparse
 import time
 
+from .judging.convergence import EXCLUDED
+from .judging.lqr_pid import baseline_findings
+from .judging.rules import MIN_ORDER
+from .pipeline import regenerate_figure, reproduce
+from .writing.design import design_column
+from .writing.signals import summary_line
+from .writing.timing import TARGET_S, time_by_set
+
 __all__ = ["register"]
 
 
@@ -17,8 +25,6 @@ def _verdict_lines(outcome) -> list[str]:
 
 
 def _design_lines(outcome) -> list[str]:
-    from .design_report import design_column
-
     width = max(len(k) for k in outcome.design_space)
     return [f"  {k:<{width}}  {design_column(outcome, k).replace('**', '')}"
             for k in outcome.design_space]
@@ -27,17 +33,11 @@ def _design_lines(outcome) -> list[str]:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     if args.figure:
-        from .pipeline import regenerate_figure
-
         runfile = args.source or f"{args.out}/run.toml"
         paths = regenerate_figure(args.figure, runfile, args.out, workers=args.workers)
         print(f"wrote {', '.join(str(p) for p in paths)} from {runfile} "
               f"({time.perf_counter() - start:.1f} s)")
         return 0
-    from .pipeline import reproduce
-    from .report import TARGET_S, time_by_set
-    from .signals import summary_line
-
     command = f"heli reproduce --out {args.out}" + (" --quick" if args.quick else "")
     outcome = reproduce(args.out, quick=args.quick, workers=args.workers, command=command)
     print(f"heli reproduce{' --quick' if args.quick else ''}: {len(outcome.store.plan.runs)} runs, "
@@ -47,19 +47,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if outcome.design_space:
         print("design space of the unstated options:")
         print("\n".join(_design_lines(outcome)))
-    from .convergence import EXCLUDED
-    from .rules import MIN_ORDER
-
     judged = [r for r in outcome.convergence if r.status not in EXCLUDED]
     low = sum(not r.passed for r in judged)
     conv = "pass" if not low else f"FAIL: {low} of {len(judged)} below {MIN_ORDER:g} (see REPORT.md)"
     print(f"order check (dt x 2, x 1, x 1/2, and x 1/4 for a low order): {conv}")
     print(summary_line(outcome))
-    from .baselines import baseline_findings
-
     print("proposed vs LQR / PID after the fault: " + "; ".join(
-        f"{name}: {f.verdict}" for name, f in baseline_findings(outcome).items()))
-    for f in outcome.wind.values():  # Section V's wind (wind.py)
+        f"{name}: {f.verdict}" for name, f in baseline_findings(outcome.store).items()))
+    for f in outcome.wind.values():  # Section V's wind (judging/wind.py)
         print(f"wind (Section V): {f.verdict}: {f.summary}")
     wall = time.perf_counter() - start
     target = "within" if wall <= TARGET_S else "OVER"

@@ -1,6 +1,8 @@
-"""``reproduce()``: plan the runs, simulate them, reduce each to its metrics
-and trajectory measures, then write the figures, tables, run.toml and the
-report into one directory."""
+"""``reproduce()``: the four layers in order. Plan the runs (:mod:`.planning`);
+run them, each reduced as it ends to its metrics and trajectory measures,
+while the figures that draw whole runs are drawn beside (:mod:`.running`);
+judge the claims on those numbers (:mod:`.judging`); write the report,
+tables, figures and run.toml into one directory (:mod:`.writing`)."""
 
 from __future__ import annotations
 
@@ -11,19 +13,28 @@ from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 from .. import __version__
+from ..errors import HeliError
 from ..io.paths import output_directory
 from ..run.result import Result
-from .audit import SECTION_IV_MAP, SECTION_V_MAP
-from .claims import audit
-from .cases import Plan, plan
-from .convergence import order_rows
-from .design import judge, summarise
-from .figures import FIGURES, FigureSpec, draw
-from .measures import measure
-from .outcome import Outcome, Store
-from .runfile import RunFile, load_runfile, write_runfile
-from .runner import progress, run_all
-from .wind import draw_wind_figure, judge_wind
+from .judging.claims import audit
+from .judging.convergence import order_rows
+from .judging.design import judge, summarise
+from .judging.outcome import Outcome
+from .judging.wind import judge_wind
+from .planning.assemble import plan
+from .planning.cases import SECTION_IV_MAP, SECTION_V_MAP
+from .planning.plan import Plan, Run
+from .running.measures import measure
+from .running.runner import progress, run_all
+from .running.store import Store
+from .writing.design import draw_design_figure
+from .writing.figures import FIGURES, FigureSpec, draw
+from .writing.networks import write_networks
+from .writing.report import write_report
+from .writing.runfile import RunFile, load_runfile, write_runfile
+from .writing.tables import row_of, write_csv, write_markdown
+from .writing.twin import draw_twin_figure
+from .writing.wind import draw_wind_figure
 
 __all__ = ["reproduce", "regenerate_figure", "figure_inputs", "FILES"]
 
@@ -48,22 +59,13 @@ def _runfile(p: Plan, command: str) -> RunFile:
         figures={name: figure_inputs(spec, p) for name, spec in FIGURES.items()})
 
 
-def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
-              workers: int | None = None, show_progress: bool | None = None,
-              command: str = "heli reproduce") -> Outcome:
-    """Run every case and variant and write every output into ``out``."""
-    from .design_report import draw_design_figure
-    from .twin import draw_twin_figure
-    from .inert import write_networks
-    from .report import write_report
-    from .tables import row_of, write_csv, write_markdown
-
-    start, cpu0 = time.perf_counter(), time.process_time()
-    out = output_directory(out)
-    p = plan(quick)
+def _simulate(p: Plan, out: Path, workers: int | None, show_progress: bool | None,
+              start: float) -> tuple[Store, list[Path], dict[str, float]]:
+    """Run the plan, keeping each run's metrics and measures (and, until its
+    figures are drawn, the whole result of a run a figure draws): the store,
+    the figures' paths and the phases' seconds."""
     needed = {rid for spec in FIGURES.values() for rid in figure_inputs(spec, p).values()}
     store = Store(p)
-
     # Figures are drawn on one thread as soon as their runs are in, while the
     # other runs simulate (the core releases the interpreter lock).
     waiting = {name: figure_inputs(spec, p) for name, spec in FIGURES.items()}
@@ -76,7 +78,7 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
         draw_seconds.append(time.perf_counter() - t)
         return paths
 
-    def keep(run, result: Result, seconds: float) -> None:
+    def keep(run: Run, result: Result, seconds: float) -> None:
         store.metrics[run.id] = result.metrics
         store.measures[run.id] = measure(result)
         store.seconds[run.id] = seconds
@@ -88,8 +90,6 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
                 drawing.append(painter.submit(
                     timed_draw, FIGURES[name], {k: store.results[r] for k, r in inputs.items()}))
 
-    logger.info("reproduce%s: %d runs, %d figures, into %s", " --quick" if quick else "", len(p.runs),
-                len(FIGURES), out)
     with ThreadPoolExecutor(max_workers=1) as painter:
         run_all(p.runs.values(), keep, workers, show_progress, first=needed)
         phases = {"simulation": time.perf_counter() - start}
@@ -102,7 +102,12 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
     phases["figures (after the simulations)"] = time.perf_counter() - start - phases["simulation"]
     phases["figures (drawing, total)"] = sum(draw_seconds)
     store.results.clear()
+    return store, paths, phases
 
+
+def _judge(out: Path, store: Store, paths: list[Path], phases: dict[str, float]) -> Outcome:
+    """Every claim on the run sets it applies to, the order check, the design space, the wind."""
+    p = store.plan
     findings = {name: audit(store.lookup(name), SECTION_IV_MAP)
                 for name, v in p.sets.items() if v.kind in ("baseline", "hardware", "reading")
                 and name != "section_v"}
@@ -110,21 +115,39 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
     convergence = order_rows(store.entry)
     variants = [v for v in p.sets.values() if v.kind == "design"]
     design = judge(store.lookup, lambda s, c: (s, c) in p.index, variants)
+    outcome = Outcome(out, store, findings, findings_v, convergence, paths, design,
+                      summarise(design, variants) if variants else {}, variants, phases=phases)
+    outcome.wind = judge_wind(store)
+    return outcome
 
-    rows = [row_of(rid, run.members, store.metrics[rid], run.scenario.simulation.t_end,
-                   store.seconds[rid]) for rid, run in p.runs.items()]
+
+def _write(o: Outcome, command: str) -> None:
+    """The metrics tables, run.toml, the figures drawn from the findings and networks.md."""
+    p, out = o.store.plan, o.out
+    rows = [row_of(rid, run.members, o.store.metrics[rid], run.scenario.simulation.t_end,
+                   o.store.seconds[rid]) for rid, run in p.runs.items()]
     write_csv(out / "metrics.csv", rows)
     write_markdown(out / "metrics.md", rows, "Metrics of every run of `heli reproduce`")
     write_runfile(out / "run.toml", _runfile(p, command))
+    if o.design_variants:
+        o.figures += draw_design_figure(o, out)
+    o.figures += draw_twin_figure(o, out)
+    o.figures += draw_wind_figure(o, out)
+    write_networks(out / "networks.md", o)
 
-    outcome = Outcome(out, store, findings, findings_v, convergence, paths, design,
-                      summarise(design, variants) if variants else {}, variants, phases=phases)
-    if variants:
-        outcome.figures += draw_design_figure(outcome, out)
-    outcome.figures += draw_twin_figure(outcome, out)
-    outcome.wind = judge_wind(store)
-    outcome.figures += draw_wind_figure(outcome, out)
-    write_networks(out / "networks.md", outcome)
+
+def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
+              workers: int | None = None, show_progress: bool | None = None,
+              command: str = "heli reproduce") -> Outcome:
+    """Run every case and variant and write every output into ``out``."""
+    start, cpu0 = time.perf_counter(), time.process_time()
+    out = output_directory(out)
+    p = plan(quick)
+    logger.info("reproduce%s: %d runs, %d figures, into %s", " --quick" if quick else "", len(p.runs),
+                len(FIGURES), out)
+    store, paths, phases = _simulate(p, out, workers, show_progress, start)
+    outcome = _judge(out, store, paths, phases)
+    _write(outcome, command)
     outcome.wall_s = time.perf_counter() - start
     outcome.cpu_s = time.process_time() - cpu0
     write_report(out / "REPORT.md", outcome)
@@ -135,11 +158,7 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
 def regenerate_figure(name: str, runfile: str | os.PathLike, out: str | os.PathLike,
                       workers: int | None = None, show_progress: bool | None = None) -> list[Path]:
     """Redraw one figure from the scenarios of a run.toml (simulated afresh)."""
-    from .cases import Run
-
     if name not in FIGURES:
-        from ..errors import HeliError
-
         raise HeliError(f"unknown figure {name!r}; expected one of: {', '.join(FIGURES)}")
     rf = load_runfile(runfile)
     out = output_directory(out)

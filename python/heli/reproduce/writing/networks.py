@@ -1,53 +1,27 @@
-"""Which RBF networks act in the runs behind a verdict (:mod:`heli.run.networks`):
-the flag the report sets beside every verdict that depends on an inert
-network, and ``networks.md``, the shares and activations of every distinct run
-of ``main`` and ``section_v``. Every number is read from the runs' metrics."""
+"""``networks.md``: the share and activation of each RBF network
+(:mod:`heli.run.networks`) in every distinct run of ``main`` and
+``section_v``, for docs to link to. Every number is read from the runs' metrics."""
 
 from __future__ import annotations
 
 import os
 
-from ..io.atomic import atomic_open
-from ..run.networks import INERT_SHARE, NETWORKS, inert_networks
-from .audit import CaseMap, Claim, Entry, Lookup, case_label, distinct, num
-from .outcome import Outcome
+from ...io.atomic import atomic_open
+from ...run.networks import INERT_SHARE, NETWORKS, inert_networks
+from ..judging.finding import case_label, distinct, num, percent
+from ..judging.outcome import Outcome
+from ..running.store import Entry
 from .tables import markdown_table
 
-
-__all__ = ["flags", "claim_flags", "write_networks", "NETWORK_SETS"]
+__all__ = ["write_networks", "NETWORK_SETS"]
 
 #: The run sets networks.md covers.
 NETWORK_SETS = ("main", "section_v")
 
 
-def _pct(v: float | None) -> str:
-    return "n/a" if v is None else f"{100 * v:.3g} %"
-
-
-def flags(entries: list[Entry], networks: tuple[str, ...]) -> str:
-    """"observer network inert in 6 of 6 runs (share <= 0.036 %)" for each of
-    ``networks`` inert (share below INERT_SHARE on both channels) in some of
-    ``entries``; runs without that network, or diverged, are not counted."""
-    parts = []
-    for name in networks:
-        having = [e for e in entries if not e.diverged and e.metrics.get(NETWORKS[name])
-                  and None not in e.metrics[NETWORKS[name]]]
-        inert = [inert_networks(e.metrics)[name] for e in having if name in inert_networks(e.metrics)]
-        if inert:
-            top = max(max(s) for s in inert)
-            parts.append(f"{name} network inert in {len(inert)} of {len(having)} runs "
-                         f"(share <= {_pct(top)})")
-    return "; ".join(parts)
-
-
-def claim_flags(get: Lookup, case_map: CaseMap, claim: Claim) -> str:
-    """The inert flags of the runs one claim read."""
-    return flags(distinct(get, claim.needs(case_map)), claim.networks)
-
-
 def _row(set_name: str, e: Entry) -> list[str]:
     m = e.metrics
-    cells = ["/".join(_pct(x) for x in m[k]) if m.get(k) and None not in m[k] else "none"
+    cells = ["/".join(percent(x) for x in m[k]) if m.get(k) and None not in m[k] else "none"
              for k in NETWORKS.values()]
     acts = [f"{m[f'{n}_activation_peak']:.3g} / {m[f'{n}_activation_mean']:.3g}"
             if m.get(f"{n}_activation_peak") is not None else "none" for n in NETWORKS]

@@ -1,37 +1,22 @@
 """The report's comparison of the measured-signal form with the oracle one
 (docs/measured-signals.md): lambda_hat's settling, tracking before and after
-the fault and peak voltage, set against set, and the lambda x Tf sweep. Every
-number is read from this run's metrics."""
+the fault and peak voltage, set against set (:data:`..planning.signals.PAIRS`),
+and the lambda x Tf sweep. Every number is read from this run's metrics."""
 
 from __future__ import annotations
 
-
-from .. import _core
-from ..run.result import describe_divergence
-from .audit import NO_NUMBER, case_label, fmt
-from .cases import SWEEP_CASE, SWEEP_LAM, SWEEP_TF, sweep_label
-from .outcome import Outcome
+from ... import _core
+from ...run.result import describe_divergence
+from ..judging.finding import NO_NUMBER, case_label, fmt
+from ..judging.outcome import Outcome
+from ..judging.signals import settles
+from ..planning.signals import FAILURES, PAIRS, SWEEP_CASE, SWEEP_LAM, SWEEP_TF, sweep_label
 from .tables import markdown_table
 
-
-__all__ = ["signals_section", "summary_line", "PAIRS", "FAILURES"]
+__all__ = ["signals_section", "summary_line"]
 
 #: The core's settle band (metrics.rs SETTLE_BAND), for the text.
 SETTLE_BAND = _core.SETTLE_BAND
-
-#: (oracle set, measured set, what differs), compared case by case.
-PAIRS = (
-    ("main", "measured", "as configured"),
-    ("sat24", "measured_sat24", "+-24 V saturation"),
-    ("encoders", "measured_encoders", "Aero 2 encoder resolution"),
-    ("noise", "measured_noise", "1 mrad white sensor noise"),
-    ("unequal", "measured_unequal", "lambda = (0.6, 0.8)"),
-    ("input_gain", "measured_input_gain", "actuator 10 % weaker than the model"),
-    ("section_v", "section_v_measured", "Section V settings, simulated"),
-)
-#: Measured-form variants without an oracle counterpart (the oracle uses none of it).
-FAILURES = ("measured_dead_zone", "measured_paper_gains", "measured_no_rate_limit",
-            "section_v_measured_matched")
 
 
 def _mrad(v: list | None) -> str:
@@ -90,18 +75,6 @@ def _distinct(o: Outcome, set_name: str, cases) -> list[str]:
     return out
 
 
-def _converged(o: Outcome, set_name: str) -> tuple[list[str], list[str]]:
-    """Cases of a set (with an estimator) whose lambda_hat settles, and those that do not."""
-    yes: list[str] = []
-    no: list[str] = []
-    for c in o.store.plan.cases(set_name):
-        e = o.store.entry(set_name, c)
-        if e.scenario.controller.kind == "no_fault_compensation":
-            continue
-        (yes if e.metrics.get("lambda_settle_time") is not None else no).append(case_label(c))
-    return yes, no
-
-
 def _sweep(o: Outcome) -> list[str]:
     p = o.store.plan
     lams = sorted({lam for lam in SWEEP_LAM if any(("sweep_oracle", sweep_label(lam, tf)) in p.index
@@ -148,7 +121,7 @@ def summary_line(o: Outcome) -> str:
     lines = []
     for name in ("measured", "measured_input_gain", "section_v_measured"):
         if name in o.store.plan.sets:
-            yes, no = _converged(o, name)
+            yes, no = settles(o.store, name)
             lines.append(f"{name}: {len(yes)} of {len(yes) + len(no)}")
     return "measured-signal form, lambda_hat settles in: " + ("; ".join(lines) or "not run")
 
@@ -158,7 +131,7 @@ def signals_section(o: Outcome) -> list[str]:
     p = o.store.plan
     if "measured" not in p.sets:
         return ["(not run)"]
-    yes, no = _converged(o, "measured")
+    yes, no = settles(o.store, "measured")
     lines = [
         "The paper's scheme reads signals that no sensor gives (docs/errata.md). The *measured* form "
         "(`heli.measured`, presets `<case>_measured`) replaces each of them and replaces the fault "

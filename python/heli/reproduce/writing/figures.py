@@ -16,13 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .._core import SETTLE_BAND
-from ..io.atomic import save_figure
-from ..io.paths import inside
-from ..run.plotting import FAULT_STYLE, TIME_LABEL
-from ..run.result import Result
-from .audit import case_label
-from .measures import ACCURATE_FRACTION, RAIL_V
+from ..._core import SETTLE_BAND
+from ...io.atomic import save_figure
+from ...io.paths import inside
+from ...run.plotting import FAULT_STYLE, TIME_LABEL
+from ...run.result import Result
+from ..judging.finding import case_label
+from ..judging.rules import ACCURATE_FRACTION, RAIL_V
 
 __all__ = ["FigureSpec", "FIGURES", "draw", "pixel_size", "DPI", "WIDTH_IN", "ZOOM"]
 
@@ -289,7 +289,8 @@ def draw(spec: FigureSpec, results: dict[str, Result], out_dir: str | os.PathLik
     """Write ``<name>.png`` and ``<name>.svg``; ``results`` maps each case (or,
     for kind "variants", each run set) to its result."""
     # The object-oriented API only (no pyplot state): safe to call from one
-    # drawing thread while the simulations run in others.
+    # drawing thread while the simulations run in others. Imported here, so
+    # that matplotlib loads only when a figure is drawn.
     from matplotlib.figure import Figure
 
     if spec.kind in ("variants", "signals"):

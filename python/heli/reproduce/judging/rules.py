@@ -4,7 +4,7 @@ numbers from here, so the rules stated and the rules applied are one."""
 
 from __future__ import annotations
 
-from .measures import ACCURATE_FRACTION, MERGE_S, QUICK_S, RAIL_V
+from ..running.measures import ACCURATE_FRACTION, MERGE_S, QUICK_S, RAIL_V
 
 __all__ = [
     "HOLDS", "PARTLY", "FAILS", "VERDICTS", "ACCURATE_FRACTION", "QUICK_S", "RAIL_V",

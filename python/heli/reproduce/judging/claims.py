@@ -10,8 +10,10 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-from .audit import (CaseMap, Claim, Entry, Finding, Lookup, case_label, distinct, fmt,
-                    normalised, num, pair, setting_label, shown)
+from ..planning.cases import CaseMap
+from ..running.store import Entry, Lookup
+from .finding import (Claim, Finding, case_label, distinct, fmt, normalised, num, pair,
+                      setting_label, shown)
 from .rules import (ACCURATE_FRACTION, FAILED_FRACTION, MARGIN, OVERSHOOT_RATIO,
                     PRECISE_FRACTION, QUICK_S, RAIL_V, UNSTABLE_U_RATIO, tally)
 

@@ -1,6 +1,6 @@
-"""The order check: each case of :data:`.cases.CONVERGENCE_CASES` at the steps
-of :data:`.cases.ORDER_STEPS` (2e-4, 1e-4, 5e-5, 2.5e-5 s), metric by metric,
-and the observed order p = log2(|m(2e-4) - m(1e-4)| / |m(1e-4) - m(5e-5)|).
+"""The order check: each case of :data:`..planning.convergence.CONVERGENCE_CASES`
+at the steps of :data:`..planning.convergence.ORDER_STEPS` (2e-4, 1e-4, 5e-5,
+2.5e-5 s), metric by metric, and the observed order p = log2(|m(2e-4) - m(1e-4)| / |m(1e-4) - m(5e-5)|).
 RK4 is fourth order; :data:`.rules.MIN_ORDER` is the least p accepted of a
 metric that is not set by a spike or located on a chord (those are shown,
 excluded). A metric whose p is low is judged again one halving further down
@@ -12,15 +12,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ..run.result import METRIC_TABLE
-from .audit import Entry, fmt
-from .cases import CONVERGENCE_CASES, HALF_STEP, ORDER_STEPS, dt_label
-from .outcome import Outcome
+from ...run.result import METRIC_TABLE
+from ..planning.convergence import CONVERGENCE_CASES, HALF_STEP, ORDER_STEPS, dt_label
+from ..running.store import Entry
+from .finding import fmt
 from .rules import MIN_ORDER, ROUND_OFF, ROUND_OFF_ABS, SPIKE_RATIO
-from .tables import markdown_table
 
-
-__all__ = ["COMPARED", "OrderRow", "compare", "order_rows", "convergence_section", "EXCLUDED"]
+__all__ = ["COMPARED", "OrderRow", "compare", "order_rows", "EXCLUDED", "GRID_SUFFIX", "show_order"]
 
 #: The metrics whose order is checked.
 _CHECKED = ("tracking_rms_pre", "tracking_rms_post", "tracking_max_post", "observer_rms_pre",
@@ -87,12 +85,12 @@ def _judged(v: tuple) -> tuple[float | None, str, str]:
         return p, status, ""
     p2, status2 = _order(*v[1:4])
     if status2 == "low order":
-        return p, status, f"on dt, dt / 2, dt / 4 too: p = {_p(p2)}"
+        return p, status, f"on dt, dt / 2, dt / 4 too: p = {show_order(p2)}"
     return p, "from dt", (f"2 dt lies outside the asymptotic range: on dt, dt / 2, dt / 4 "
-                          f"p = {_p(p2)} ({status2})")
+                          f"p = {show_order(p2)} ({status2})")
 
 
-def _p(p: float | None) -> str:
+def show_order(p: float | None) -> str:
     if p is None:
         return "n/a"
     return "inf" if math.isinf(p) else f"{p:.2f}"
@@ -166,36 +164,3 @@ def order_rows(entry) -> list[OrderRow]:
         rows += compare(case, [entry(HALF_STEP.name, dt_label(case, dt * f)) for f in ORDER_STEPS])
     return rows
 
-
-def convergence_section(o: Outcome) -> list[str]:
-    """REPORT.md's section on the order check, as lines."""
-    rows = o.convergence
-    judged = [r for r in rows if r.status not in EXCLUDED]
-    low = [r for r in judged if not r.passed]
-    # A record-grid row whose core twin is listed is in that row's note.
-    listed = {(r.case, r.metric + GRID_SUFFIX) for r in low}
-    shown_low = [r for r in low if (r.case, r.metric) not in listed]
-    dts = ", ".join(f"{f:g} dt" for f in ORDER_STEPS)
-    lines = [f"Rule: each metric of {', '.join(CONVERGENCE_CASES)} at {dts} (dt = `simulation.dt`, "
-             "the same horizon), observed order p = log2(|m(2 dt) - m(dt)| / |m(dt) - m(dt / 2)|), "
-             f"at least {MIN_ORDER:g} (RK4 is fourth order). Differences below {ROUND_OFF:g} of the "
-             f"value, or below {ROUND_OFF_ABS:g} in its unit, are round-off and count as converged. "
-             "A metric below the rule is judged again on dt, "
-             "dt / 2, dt / 4: if it meets the rule there, its status is \"from dt\" (2 dt is outside "
-             "the asymptotic range; dt, the presets' step, inside). Excluded, with the reason:", "",
-             *(f"- {k}: {v}." for k, v in EXCLUDED.items()), "",
-             "Rows marked (record grid) recompute an RMS metric on the recorded samples, the same "
-             "instants at every step, to tell the integration from the core's per-step sum.", "",
-             f"Result: **{'PASS' if not low else 'FAIL'}**: {len(judged) - len(low)} of {len(judged)} "
-             f"judged numbers meet the rule; {len(rows) - len(judged)} excluded.", ""]
-    if low:
-        lines.append(f"Observed order below {MIN_ORDER:g} (or not defined at every step):")
-        lines += [f"- {r.case} {r.metric}: p = {_p(r.order)}" + (f"; {r.note}" if r.note else "") for r in shown_low]
-        lines += ["", "What lowers an order here (the actuator's corners, located or not, and the crossings "
-                  "that the runs at each dt locate differently) and the low rows known on the presets: "
-                  "docs/model.md, \"Integration events\", and docs/reproduce.md, \"Convergence: the order check\".", ""]
-    lines += markdown_table(
-        ("case", "metric", "at 2 dt", "at dt", "at dt / 2", "at dt / 4", "p", "status", "note"),
-        [(r.case, r.metric + (f" ({r.unit})" if r.unit else ""), *(fmt(v, 6) for v in r.values), _p(r.order),
-          r.status if r.passed else f"**{r.status}**", r.note) for r in rows])
-    return lines

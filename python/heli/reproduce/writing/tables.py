@@ -9,10 +9,10 @@ import os
 from collections.abc import Iterable
 from typing import Any
 
-from ..io.atomic import atomic_open
-from ..run.result import METRIC_TABLE, describe_divergence
+from ...io.atomic import atomic_open
+from ...run.result import METRIC_TABLE, describe_divergence
 
-__all__ = ["COLUMNS", "row_of", "write_csv", "write_markdown"]
+__all__ = ["COLUMNS", "row_of", "write_csv", "write_markdown", "markdown_table"]
 
 #: metric -> suffixes of its columns ("" for a scalar): the component's index
 #: in the core's order (its metric table, metrics.rs), the same columns as a

@@ -10,17 +10,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.atomic import save_figure
-from ..io.paths import inside
-from .audit import SECTION_IV_MAP
-from .cases import DESIGN_AFTER_TF
-from .claims import CLAIMS
-from .design import CONTROL_CLAIMS, DESIGN_SEED, FACTORS, FIXED_CLAIMS, POOL, ClaimSpace, point_of
-from .inert import flags
-from .outcome import Outcome
-from .rules import FAILS, HOLDS, MARGIN, PARTLY
+from ...io.atomic import save_figure
+from ...io.paths import inside
+from ..judging.claims import CLAIMS
+from ..judging.design import CONTROL_CLAIMS, FIXED_CLAIMS, ClaimSpace
+from ..judging.inert import flags
+from ..judging.outcome import Outcome
+from ..judging.rules import FAILS, HOLDS, MARGIN, PARTLY
+from ..planning.cases import SECTION_IV_MAP
+from ..planning.design import DESIGN_SEED, FACTORS, POOL, point_of
+from ..planning.plan import DESIGN_AFTER_TF
 from .tables import markdown_table
-
 
 __all__ = ["design_column", "design_section", "draw_design_figure", "FIGURE"]
 
@@ -141,6 +141,7 @@ def _plane(o: Outcome) -> tuple[list, list, np.ndarray]:
 
 def draw_design_figure(o: Outcome, out_dir: str | os.PathLike) -> list[Path]:
     """``design_ratio.png`` / ``.svg``: the ratio per channel, the default boxed."""
+    # matplotlib loads only when a figure is drawn (figures.py).
     from matplotlib.colors import TwoSlopeNorm
     from matplotlib.figure import Figure
     from matplotlib.patches import Rectangle

@@ -5,29 +5,27 @@ from __future__ import annotations
 
 import os
 
-from .. import __version__
-from ..io.atomic import atomic_open
-from .audit import SECTION_IV_MAP, SECTION_V_MAP, CaseMap, Finding
-from .baselines import baselines_section
-from .claims import CLAIMS
-from .cases import SHORT_AFTER_TF
+from ... import __version__
+from ...io.atomic import atomic_open
+from ..judging.claims import CLAIMS
+from ..judging.finding import Finding
+from ..judging.inert import claim_flags
+from ..judging.outcome import Outcome
+from ..judging.rules import ACCURATE_FRACTION, THRESHOLDS
+from ..planning.cases import SECTION_IV_MAP, SECTION_V_MAP, CaseMap
+from ..planning.plan import SHORT_AFTER_TF
 from .convergence import convergence_section
-from .design_report import FIGURE as DESIGN_FIGURE, design_column, design_section
+from .design import FIGURE as DESIGN_FIGURE, design_column, design_section
 from .figures import FIGURES
-from .inert import claim_flags
-from .outcome import Outcome
+from .lqr_pid import baselines_section
 from .signals import signals_section
 from .tables import markdown_table
+from .timing import timing_section
 from .twin import FIGURE as TWIN_FIGURE, twin_section
-from .rules import ACCURATE_FRACTION, THRESHOLDS
 from .wind import FIGURE as WIND_FIGURE, wind_rows, wind_section
 
 
-__all__ = ["write_report", "time_by_set", "TARGET_S"]
-
-#: The target for the whole command on this 2-core machine (issue "A claims
-#: audit you can trust": within 4 minutes, with the design space).
-TARGET_S = 240.0
+__all__ = ["write_report"]
 
 
 def _amplitude(o: Outcome, fraction: float = 1.0) -> str:
@@ -128,51 +126,15 @@ def _peak_caveat(o: Outcome) -> list[str]:
             "resolved by this step.", ""]
 
 
-def time_by_set(o: Outcome) -> list[tuple[str, int, str, str]]:
-    """(run set, distinct runs, summed run seconds, share), largest first; a
-    run shared by several sets counts under the first."""
-    by_set: dict[str, list[float]] = {}
-    sets = o.store.plan.sets
-    design = sum(v.kind == "design" for v in sets.values())
-    for rid, run in o.store.plan.runs.items():
-        name = run.members[0][0]
-        if sets[name].kind == "design":  # the design points as one row
-            name = f"design_* ({design} points)"
-        by_set.setdefault(name, []).append(o.store.seconds[rid])
-    total = sum(sum(v) for v in by_set.values()) or 1.0
-    return sorted(((n, len(v), f"{sum(v):.1f}", f"{sum(v) / total:.0%}") for n, v in by_set.items()),
-                  key=lambda r: -float(r[2]))
-
-
-def _timing(o: Outcome) -> list[str]:
-    rows = time_by_set(o)
-    met = o.wall_s <= TARGET_S
-    ph = o.phases
-    lines = [f"Wall time of this run: **{o.wall_s:.1f} s** (CPU {o.cpu_s:.1f} s) on "
-             f"{os.cpu_count()} cores: simulations {ph.get('simulation', 0):.1f} s, then "
-             f"{ph.get('figures (after the simulations)', 0):.1f} s more for the figures still "
-             f"being drawn (drawing takes {ph.get('figures (drawing, total)', 0):.1f} s in all, on "
-             f"one thread beside the simulations). On average {o.cpu_s / o.wall_s:.2f} of the "
-             f"{os.cpu_count()} cores worked for this command (CPU / wall); the rest went to "
-             f"other work on the machine. Target {TARGET_S:g} s: "
-             f"**{'met' if met else 'not met'}**.", ""]
-    if not met:
-        top = ", ".join(f"{r[0]} {r[3]}" for r in rows[:3])
-        lines += [f"What dominates: the simulations, {o.phases.get('simulation', 0) / o.wall_s:.0%} "
-                  f"of the wall time; of the summed run seconds: {top}.", ""]
-    lines += ["Seconds per run are the wall time of each run on one thread; the runs share the "
-              "cores with each other (and with anything else on the machine).", "",
-              *markdown_table(("run set", "distinct runs", "summed run seconds", "share"), rows)]
-    return lines
-
-
-def write_report(path: str | os.PathLike, o: Outcome) -> None:
-    p = o.store.plan
-    quick = ["> **--quick run**: horizons of 3 s (fault at 0.15 Tf), fewer variants. The "
-             "verdicts below are for CI, not for reading against the paper.", ""] if p.quick else []
+def _section_iv(o: Outcome) -> list[str]:
+    """The head of the report and Section IV: the verdicts, the rules, every
+    verdict in every run set, and claim by claim on ``main``."""
+    quick = (["> **--quick run**: horizons of 3 s (fault at 0.15 Tf), fewer variants. The "
+              "verdicts below are for CI, not for reading against the paper.", ""]
+             if o.store.plan.quick else [])
     ref = "short" if "short" in o.findings else "main"
     short = (f"to {SHORT_AFTER_TF:g} s after Tf" if ref == "short" else "at the same horizon")
-    lines = [
+    return [
         "# heli reproduce: claims audit of Section IV", "",
         f"Written by `heli reproduce` (heli {__version__}) from the numbers of this run; nothing "
         "here about a result is written by hand. The paper gives figures, not numbers: each "
@@ -192,7 +154,12 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         f"Here the reference amplitude is {_amplitude(o)} rad (pitch, yaw), so 'accurate' is "
         f"an error below {_amplitude(o, ACCURATE_FRACTION)} rad.", "",
         "## Verdict of every claim in every run set", "", *_matrix(o), "",
-        "## Claim by claim (`main`)", "", *_claim_sections(o, o.findings["main"], True),
+        "## Claim by claim (`main`)", "", *_claim_sections(o, o.findings["main"], True)]
+
+
+def _section_v(o: Outcome) -> list[str]:
+    """The Section V settings, simulated: the verdict table (the wind's row too), claim by claim."""
+    return [
         "## Section V settings, SIMULATED (not hardware data)", "",
         "The experiment's settings (55 nodes, lambda = 0.7, the V.B gains, +-24 V, plant = "
         "Quanser's identified Aero 2, model = the paper's set, no wind) run as simulations. The "
@@ -201,7 +168,12 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         *markdown_table(("claim", "verdict", "measured", "inert networks (share < 1 %)"),
                 [(f.text, f.verdict, f.summary, _inert(o, "section_v", claim_id, SECTION_V_MAP))
                  for claim_id, f in o.findings_v.items()] + wind_rows(o)), "",
-        *_claim_sections(o, o.findings_v, False),
+        *_claim_sections(o, o.findings_v, False)]
+
+
+def _beyond(o: Outcome) -> list[str]:
+    """The sections of each topic beyond the paper's claims, the order check and the time."""
+    return [
         "## Baselines: LQR and PID under the same fault and dead zone (beyond the paper)", "",
         *baselines_section(o), "",
         "## Wind disturbance (Section V), SIMULATED", "", *wind_section(o), "",
@@ -210,7 +182,12 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         *twin_section(o), "",
         "## Design space of the unstated options", "", *design_section(o), "",
         "## Convergence: the order check", "", *convergence_section(o), "",
-        "## Runs and time", "", *_timing(o), "",
+        "## Runs and time", "", *timing_section(o), ""]
+
+
+def _files(o: Outcome) -> list[str]:
+    """How to regenerate a figure, and every file of the run."""
+    return [
         "## Regenerating a figure", "",
         "run.toml holds every run's complete scenario and, per figure, the runs it draws. To "
         "redraw one figure exactly (the runs are simulated again, deterministically):", "",
@@ -233,7 +210,11 @@ def write_report(path: str | os.PathLike, o: Outcome) -> None:
         f"- `{WIND_FIGURE}.png`, `{WIND_FIGURE}.svg`: the wind amplitude sweep, tracking RMS after "
         "the fault transient per controller (docs/wind.md)",
         "- `run.toml`: every run's scenario, the package version, the runs of each figure",
-        "- `REPORT.md`: this file", "",
-    ]
+        "- `REPORT.md`: this file", ""]
+
+
+def write_report(path: str | os.PathLike, o: Outcome) -> None:
+    """REPORT.md, from the findings of ``o``."""
+    lines = [*_section_iv(o), *_section_v(o), *_beyond(o), *_files(o)]
     with atomic_open(path, "w") as f:
         f.write("\n".join(lines))

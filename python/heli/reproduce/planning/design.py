@@ -4,28 +4,24 @@ width of the observer network (26) (both RBF networks of (16)), the sign of
 c2 z2 in (53), (66), the form of alpha1' (45) and the bracket of the fault
 law (33).
 
-Each design point is a :class:`~.cases.Variant` of kind "design", planned,
-shared and run like every other run set; :func:`judge` applies the claims to
-each point and :func:`summarise` counts, per claim, the points where it holds,
-holds in part and does not, and the option values that move it off the
-default's verdict. Nothing here is about a result: every count is computed."""
+Each design point is a :class:`~.plan.Variant` of kind "design", planned,
+shared and run like every other run set; :mod:`..judging.design` applies the
+claims to each point and counts them over the design."""
 
 from __future__ import annotations
 
 import random
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-from ..config import Scenario
-from ..config.presets import preset
-from .audit import SECTION_IV_MAP, Finding, Lookup
-from .cases import SECTION_IV, Variant
-from .claims import CLAIMS, audit
+from ...config import Scenario
+from ...config.presets import preset
+from .cases import SECTION_IV, SECTION_IV_MAP
+from .plan import Variant
 
 __all__ = ["Factor", "FACTORS", "DESIGN_SEED", "POOL", "SIZE", "Point", "points", "singles",
-           "observer_tier", "describe", "design_variants", "point_of", "judge", "ClaimSpace",
-           "summarise", "CONTROL_CLAIMS", "FIXED_CLAIMS", "fixed", "used_overrides"]
+           "observer_tier", "describe", "design_variants", "point_of", "fixed", "used_overrides"]
 
 #: The seed of the design (the draw of the other options, below).
 DESIGN_SEED = 20240611
@@ -78,14 +74,6 @@ SIZE, QUICK_SIZE = 48, 12
 #: differs from the default in two options or more, so no draw repeats a
 #: one-at-a-time point.
 POOL = 9
-#: Which points judge which claims (the cases a claim needs are run on its
-#: points only, to keep the command within its time): Case B's pair (Claims 7,
-#: 8) on every point; Case C's uncompensated run (Claim 9) on the fixed points
-#: (the default, the plane, the values one at a time); Cases 1-3 (the observer
-#: claims, five more runs a point) on the default and the other options one at
-#: a time.
-CONTROL_CLAIMS = ("proposed_better", "comparison_overshoot")
-FIXED_CLAIMS = ("no_compensation_fails",)
 
 Point = tuple  # one level per factor, in FACTORS order
 
@@ -158,9 +146,15 @@ def describe(point: Point) -> str:
     return ", ".join(parts) or "default"
 
 
-def _cases(claim_ids) -> tuple[str, ...]:
-    needed = {c for claim in CLAIMS if claim.id in claim_ids for c in claim.needs(SECTION_IV_MAP)}
-    return tuple(c for c in SECTION_IV if c in needed)
+def _cases(point: Point, fix: set[Point], tier: set[Point]) -> tuple[str, ...]:
+    """Which cases a point runs (each claim is judged on the points that ran
+    the cases it reads; the rest are left out to keep the command within its
+    time): Case B's pair on every point (Claims 7, 8); Case C's pair on the
+    fixed points (Claim 9); every case of the claims, Cases 1-3 too (the
+    observer claims, five more runs a point), on the observer tier."""
+    m = SECTION_IV_MAP
+    wanted = {*m.b_pair, *(m.c_pair if point in fix else ()), *(m.every() if point in tier else ())}
+    return tuple(c for c in SECTION_IV if c in wanted)
 
 
 #: Override prefixes a controller kind never reads: the comparison controller
@@ -186,10 +180,8 @@ def design_variants(quick: bool = False) -> list[Variant]:
         for f, level in zip(FACTORS, p):
             if level != f.default:
                 overrides.update(f.to_overrides(level))
-        claims = (set(CONTROL_CLAIMS) | (set(FIXED_CLAIMS) if p in fix else set())
-                  | ({c.id for c in CLAIMS} if p in tier else set()))
         out.append(Variant(f"design_{k:02d}", describe(p), overrides, "design", "design",
-                           cases=_cases(claims), adapt=used_overrides))
+                           cases=_cases(p, fix, tier), adapt=used_overrides))
     return out
 
 
@@ -202,65 +194,3 @@ def point_of(variant: Variant) -> Point:
                       and all(o.get(k) == v for k, v in f.to_overrides(lv).items())), f.default)
         out.append(level)
     return tuple(out)
-
-
-def judge(lookup: Callable[[str], Lookup], available: Callable[[str, str], bool],
-          variants: list[Variant]) -> dict[str, dict[str, Finding]]:
-    """Design point -> claim -> finding, for every claim whose cases the point ran."""
-    def ran_in(name: str) -> Callable[[str], bool]:
-        return lambda case: available(name, case)
-
-    return {v.name: audit(lookup(v.name), SECTION_IV_MAP, ran_in(v.name)) for v in variants}
-
-
-@dataclass
-class ClaimSpace:
-    """One claim over the design: its verdict per point, the counts, the default's."""
-
-    claim: str
-    verdicts: dict[str, str]            # point name -> verdict
-    default: str                         # the default point's verdict
-    counts: dict[str, int] = field(default_factory=dict)
-    #: (factor, level, points with that level whose verdict differs from the default's, points with it)
-    by_level: list[tuple[Factor, Any, int, int]] = field(default_factory=list)
-    #: (factor, level, verdict) of the one-at-a-time points whose verdict differs
-    moves: list[tuple[Factor, Any, str]] = field(default_factory=list)
-
-    @property
-    def n(self) -> int:
-        return len(self.verdicts)
-
-    @property
-    def flipped(self) -> int:
-        return sum(v != self.default for v in self.verdicts.values())
-
-
-def summarise(findings: dict[str, dict[str, Finding]], variants: list[Variant]) -> dict[str, ClaimSpace]:
-    """Claim -> its :class:`ClaimSpace` over the points that judged it. An
-    option value *moves* a claim when its one-at-a-time point (every other
-    option at the default) gives another verdict than the default point."""
-    from .rules import VERDICTS
-
-    pts = {v.name: point_of(v) for v in variants}
-    single = {p: n for n, p in pts.items() if sum(a != f.default for a, f in zip(p, FACTORS)) == 1}
-    default = variants[0].name
-    out: dict[str, ClaimSpace] = {}
-    for claim in CLAIMS:
-        verdicts = {n: f[claim.id].verdict for n, f in findings.items() if claim.id in f}
-        if default not in verdicts:
-            continue
-        s = ClaimSpace(claim.id, verdicts, verdicts[default],
-                       {v: sum(x == v for x in verdicts.values()) for v in VERDICTS})
-        for i, f in enumerate(FACTORS):
-            for level in f.levels:
-                if level == f.default:
-                    continue
-                names = [n for n in verdicts if pts[n][i] == level]
-                if names:
-                    s.by_level.append((f, level, sum(verdicts[n] != s.default for n in names), len(names)))
-                p = pts[default][:i] + (level,) + pts[default][i + 1:]
-                name = single.get(p)
-                if name in verdicts and verdicts[name] != s.default:
-                    s.moves.append((f, level, verdicts[name]))
-        out[claim.id] = s
-    return out

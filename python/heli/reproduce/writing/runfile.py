@@ -10,9 +10,9 @@ from dataclasses import dataclass, field
 
 import tomli_w
 
-from ..io.atomic import atomic_open
-from ..config import Scenario
-from ..io.loading import read_toml, reading
+from ...io.atomic import atomic_open
+from ...config import Scenario
+from ...io.loading import read_toml, reading
 
 __all__ = ["RunFile", "write_runfile", "load_runfile"]
 

@@ -1,7 +1,7 @@
-"""The vocabulary of the claims audit: what one case of a run set offers
-(:class:`Entry`), which presets play which part in each section's claims
-(:class:`CaseMap`), a claim and its finding, and the number formats of the
-report. The claims themselves are in :mod:`.claims`."""
+"""The vocabulary of the claims audit: a claim (:class:`Claim`) and its
+finding on one run set (:class:`Finding`), and the formats of the numbers a
+finding shows (a diverged run shows its divergence, never its numbers). The
+claims themselves are in :mod:`.claims`."""
 
 from __future__ import annotations
 
@@ -9,70 +9,11 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
-from ..config import Scenario
-from ..run.result import describe_divergence
-from .measures import Measures
+from ..planning.cases import CaseMap
+from ..running.store import Entry, Lookup
 
-__all__ = ["Entry", "CaseMap", "SECTION_IV_MAP", "SECTION_V_MAP", "Claim", "Finding", "Lookup",
-           "fmt", "pair", "case_label", "setting_label", "distinct", "normalised", "shown", "num", "NO_NUMBER"]
-
-
-@dataclass(frozen=True)
-class Entry:
-    """One case of one run set, as the audit sees it."""
-
-    case: str
-    run_id: str
-    aliases: tuple[str, ...]  # the cases of this set that are this same run
-    scenario: Scenario
-    metrics: dict
-    measures: Measures
-
-    @property
-    def diverged(self) -> bool:
-        return bool(self.metrics.get("diverged"))
-
-    @property
-    def divergence(self) -> str | None:
-        """"diverged at t = .. s (reason: value > bound)", or None."""
-        return describe_divergence(self.metrics)
-
-    @property
-    def amplitude(self) -> tuple[float, float]:
-        return self.scenario.reference.amplitude
-
-    @property
-    def lam(self) -> float:
-        return self.scenario.fault.lambda_target()
-
-
-@dataclass(frozen=True)
-class CaseMap:
-    """Which presets play which role in the claims of one section."""
-
-    section: str
-    observer: tuple[str, ...]
-    r2_sweep: tuple[str, str, str]
-    r1_sweep: tuple[str, str, str]
-    best: str
-    b_pair: tuple[str, str]  # proposed, comparison
-    c_pair: tuple[str, str]  # proposed, without fault compensation
-    r1_note: str = ""
-
-
-SECTION_IV_MAP = CaseMap(
-    "IV", ("case_1_1", "case_1_2", "case_1_3", "case_2_1", "case_2_2", "case_2_3",
-           "case_3_1", "case_3_2"),
-    ("case_1_1", "case_1_2", "case_1_3"), ("case_2_1", "case_2_2", "case_2_3"), "case_1_2",
-    ("case_b_proposed", "case_b_comparison"), ("case_c_proposed", "case_c_no_compensation"))
-SECTION_V_MAP = CaseMap(
-    "V", ("case_4_1", "case_4_2", "case_4_3", "case_5_1", "case_5_2", "case_5_3",
-          "case_6_1", "case_6_2"),
-    ("case_4_1", "case_4_2", "case_4_3"), ("case_5_1", "case_5_2", "case_5_3"), "case_4_2",
-    ("exp_b_proposed", "exp_b_comparison"), ("exp_c_proposed", "exp_c_no_compensation"),
-    r1_note="Case 5 as printed also changes r2 (1e-5, 1e-5, 1e-4): not a pure r1 sweep.")
-
-Lookup = Callable[[str], Entry]
+__all__ = ["Claim", "Finding", "fmt", "pair", "percent", "case_label", "setting_label", "distinct",
+           "normalised", "shown", "num", "NO_NUMBER"]
 
 
 @dataclass(frozen=True)
@@ -123,6 +64,11 @@ def fmt(v: float | None, digits: int = 3) -> str:
 
 def pair(v: list | None, digits: int = 3) -> str:
     return "n/a" if v is None else "/".join(fmt(x, digits) for x in v)
+
+
+def percent(v: float | None) -> str:
+    """A fraction as a percentage, 3 significant digits."""
+    return "n/a" if v is None else f"{100 * v:.3g} %"
 
 
 #: The cell beside a diverged run's description, where a number would be.

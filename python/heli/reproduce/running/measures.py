@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..run.result import Result
+from ...run.result import Result
 
 __all__ = [
     "Measures", "measure", "ACCURATE_FRACTION", "QUICK_S", "RAIL_V", "MERGE_S",

@@ -14,8 +14,10 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
 from typing import Any
 
-from ..run.result import Result
-from .cases import Run
+from ..._core import run_batch
+from ...run.result import Result
+from ...run.simulate import _metrics
+from ..planning.plan import Run
 
 __all__ = ["run_all", "progress", "to_result"]
 
@@ -25,8 +27,6 @@ logger = logging.getLogger(__name__)
 def to_result(run: Run, raw: dict) -> Result:
     """A batch outcome as a :class:`heli.Result` (diverged metrics None-d by
     :func:`heli.run.simulate._metrics`, as :func:`heli.simulate` does)."""
-    from ..run.simulate import _metrics
-
     if raw["status"] == "invalid":  # the plan's scenarios are validated: a bug if reached
         raise RuntimeError(f"{run.id}: {raw.get('field')}: {raw.get('message')}")
     return Result(scenario=run.scenario, metrics=_metrics(raw["metrics"]), **raw["trajectory"])
@@ -48,7 +48,8 @@ def progress(total: int, desc: str, unit: str, enabled: bool | None = None
 
 
 def _tqdm() -> Any:
-    """tqdm's bar class, or None without tqdm."""
+    """tqdm's bar class, or None without tqdm (imported here, only when a bar
+    is shown: tqdm.auto may load the notebook widgets)."""
     try:
         from tqdm.auto import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
@@ -57,8 +58,6 @@ def _tqdm() -> Any:
 
 
 def _one(run: Run) -> tuple[dict, float]:
-    from .._core import run_batch
-
     start = time.perf_counter()
     raw = run_batch([run.scenario.to_json()], trajectories=True, workers=1)[0]
     return raw, time.perf_counter() - start
