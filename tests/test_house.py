@@ -1,8 +1,9 @@
 """The house keeps its rooms small (issue 17): no Rust source of the core or
-the bindings over MAX_FILE_LINES lines, no Rust function there over
-MAX_FN_LINES, no function of the real-time loop's package over
-MAX_REALTIME_FN_LINES. The scanner is tools/house_counts.py's (the tool that
-prints the counts); it is checked first on sources whose answer is known."""
+the bindings and no Python file of the package over MAX_FILE_LINES lines, no
+Rust function there over MAX_FN_LINES, no function of the real-time loop's
+package over MAX_REALTIME_FN_LINES nor of ``heli reproduce`` over
+MAX_FN_LINES. The scanner is tools/house_counts.py's (the tool that prints
+the counts); it is checked first on sources whose answer is known."""
 
 from __future__ import annotations
 
@@ -18,6 +19,9 @@ MAX_FILE_LINES = 400
 MAX_FN_LINES = 60
 #: The real-time loop's functions: each period's steps are named, not inlined.
 MAX_REALTIME_FN_LINES = 60
+#: Python files over MAX_FILE_LINES when the package's check came in, each to
+#: be split along its concepts: the set may shrink, never grow.
+PYTHON_FILES_OVER = {"python/heli/realtime/loop.py"}
 
 
 def _tool():
@@ -123,3 +127,20 @@ def test_no_realtime_function_is_over_the_limit() -> None:
     spans = [s for p in files for s in house.python_functions(p.read_text(), p.name)]
     long = [f"{s.path}:{s.start} {s.name} ({s.lines} lines)" for s in spans if s.lines > MAX_REALTIME_FN_LINES]
     assert long == [], long
+
+
+def test_no_python_file_is_over_the_limit() -> None:
+    files = house.python_files(ROOT)
+    assert len(files) > 50, "the scan found the package"
+    long = {p.relative_to(ROOT).as_posix(): n for p in files
+            if (n := len(p.read_text().splitlines())) > MAX_FILE_LINES}
+    assert set(long) <= PYTHON_FILES_OVER, \
+        f"split these along their concepts (at most {MAX_FILE_LINES} lines): {long}"
+
+
+def test_no_reproduce_function_is_over_the_limit() -> None:
+    files = sorted((ROOT / "python" / "heli" / "reproduce").rglob("*.py"))
+    spans = [s for p in files for s in house.python_functions(p.read_text(), p.relative_to(ROOT).as_posix())]
+    assert len(spans) > 150, "the scan found the functions"
+    long = [f"{s.path}:{s.start} {s.name} ({s.lines} lines)" for s in spans if s.lines > MAX_FN_LINES]
+    assert long == [], f"split these into named steps (at most {MAX_FN_LINES} lines): {long}"

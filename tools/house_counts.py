@@ -19,7 +19,9 @@ Values passed positionally (control/rbf.rs's ``NetworkConfig::grid(obs, 0.4)``) 
 seen: a count is a lower bound. A metric name is declared where it is written
 as a string literal. Comments, docstrings, Rust ``#[cfg(test)]``
 modules and the test directories are not sources. tests/test_house.py keeps
-the limits (400 lines a file, 60 a Rust function) with the scanner below.
+the limits with the scanner below: 400 lines a file (the core, the bindings
+and the Python package), 60 a function (the core, the bindings, the
+real-time loop and ``heli reproduce``).
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: The Rust sources the limits apply to: the core and the bindings.
 RUST_DIRS = ("crates/heli_core/src", "crates/heli_py/src")
 PYTHON_DIR = "python/heli"
+#: ``heli reproduce``, whose functions keep the Rust sources' limit.
+REPRODUCE_DIR = "python/heli/reproduce"
 
 
 # --- Rust: comments and literals blanked, functions by brace matching -------
@@ -411,6 +415,8 @@ def report(root: Path, scenario: dict[str, Any]) -> str:
     spans = [s for p in python_files(root) for s in python_functions(p.read_text(), p.relative_to(root).as_posix())]
     s = longest(spans)
     lines.append(f"longest function (python): {s.path}:{s.start} {s.name} {s.lines} lines")
+    s = longest([s for s in spans if s.path.startswith(REPRODUCE_DIR + "/")])
+    lines.append(f"longest function (reproduce): {s.path}:{s.start} {s.name} {s.lines} lines")
 
     sources = declaration_sources(root)
     lines.append("")
