@@ -25,12 +25,14 @@ from .planning.assemble import plan
 from .planning.cases import SECTION_IV_MAP, SECTION_V_MAP
 from .planning.plan import Plan, Run
 from .running.measures import measure
+from .running.identification import start_identification
 from .running.runner import progress, run_all
 from .running.store import Store
 from .writing.design import draw_design_figure
 from .writing.figures import FIGURES, FigureSpec, draw
 from .writing.networks import write_networks
 from .writing.report import write_report
+from .writing.real import draw_real_figure
 from .writing.runfile import RunFile, load_runfile, write_runfile
 from .writing.tables import row_of, write_csv, write_markdown
 from .writing.twin import draw_twin_figure
@@ -91,6 +93,7 @@ def _simulate(p: Plan, out: Path, workers: int | None, show_progress: bool | Non
                     timed_draw, FIGURES[name], {k: store.results[r] for k, r in inputs.items()}))
 
     with ThreadPoolExecutor(max_workers=1) as painter:
+        identifying = start_identification(painter) if "identified_twin" in p.sets else None
         run_all(p.runs.values(), keep, workers, show_progress, first=needed)
         phases = {"simulation": time.perf_counter() - start}
         logger.info("reproduce: simulations done in %.1f s; drawing the figures", phases["simulation"])
@@ -99,6 +102,7 @@ def _simulate(p: Plan, out: Path, workers: int | None, show_progress: bool | Non
             for future in drawing:
                 paths += future.result()
                 update(1)
+        store.identification = None if identifying is None else identifying.result()
     phases["figures (after the simulations)"] = time.perf_counter() - start - phases["simulation"]
     phases["figures (drawing, total)"] = sum(draw_seconds)
     store.results.clear()
@@ -118,6 +122,7 @@ def _judge(out: Path, store: Store, paths: list[Path], phases: dict[str, float])
     outcome = Outcome(out, store, findings, findings_v, convergence, paths, design,
                       summarise(design, variants) if variants else {}, variants, phases=phases)
     outcome.wind = judge_wind(store)
+    outcome.identification = store.identification
     return outcome
 
 
@@ -132,6 +137,7 @@ def _write(o: Outcome, command: str) -> None:
     if o.design_variants:
         o.figures += draw_design_figure(o, out)
     o.figures += draw_twin_figure(o, out)
+    o.figures += draw_real_figure(o, out)
     o.figures += draw_wind_figure(o, out)
     write_networks(out / "networks.md", o)
 

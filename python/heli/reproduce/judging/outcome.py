@@ -32,6 +32,9 @@ class Outcome:
     design_space: dict[str, ClaimSpace] = field(default_factory=dict)    # claim -> over the points
     design_variants: list[Variant] = field(default_factory=list)
     wind: dict[str, Finding] = field(default_factory=dict)  # the wind claim (judging/wind.py)
+    #: The identification of the shipped recording (running/identification.py):
+    #: (Identification, Holdout, the 4 V check, Comparison), or None when not run.
+    identification: tuple | None = None
     wall_s: float = 0.0
     cpu_s: float = 0.0
     phases: dict[str, float] = field(default_factory=dict)

@@ -119,10 +119,12 @@ def largest(rows: list[LagRow]) -> tuple[str, str]:
     return out[0], out[1]
 
 
-def claim_finding(store: Store) -> tuple[str, str, list[tuple]]:
-    """(verdict, measured summary, rows) of :data:`CLAIM` on the twin's runs."""
+def claim_finding(store: Store, sets: tuple[tuple[str, str], ...] = (("oracle", "twin"), ("measured", "twin_measured"))
+                  ) -> tuple[str, str, list[tuple]]:
+    """(verdict, measured summary, rows) of :data:`CLAIM` on the twin's runs
+    (or on the (form, run set) pairs ``sets``: the identified twin's)."""
     rows, met = [], []
-    for form, set_name in (("oracle", "twin"), ("measured", "twin_measured")):
+    for form, set_name in sets:
         for case in TWIN_CASES:
             run = store.plan.run_of(set_name, case)
             m = store.metrics[run.id]

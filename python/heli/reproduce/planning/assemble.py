@@ -1,8 +1,8 @@
 """``plan()``: every run of ``heli reproduce``, its run sets added in a fixed
 order (the first set to add a configuration names its run): the audit's
 variants and the measured-signal sets, the lambda x Tf sweep, the Section V
-settings, the order check, the LQR / PID sets, the design space, the twin
-and the wind."""
+settings, the order check, the LQR / PID sets, the design space, the twin,
+the identified twin and the wind."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from .convergence import order_check_set
 from .design import design_variants
 from .lqr_pid import baseline_variants
 from .plan import Plan, add_set
+from .real import real_sets
 from .signals import sweep_sets
 from .twin import twin_sets
 from .variants import QUICK_VARIANTS, SECTION_V_SET, VARIANTS
@@ -35,5 +36,6 @@ def plan(quick: bool = False) -> Plan:
     for variant in design_variants(quick):  # the design space (design.py), a set per point
         add_set(out, keys, variant, quick)
     twin_sets(out, keys, quick)  # the twin (twin.py, docs/twin.md)
+    real_sets(out, keys, quick)  # the identified twin (real.py, docs/identification.md)
     wind_sets(out, keys, quick)  # Section V's wind (wind.py)
     return out

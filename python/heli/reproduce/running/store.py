@@ -58,6 +58,8 @@ class Store:
     measures: dict[str, Measures] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)
     results: dict[str, Result] = field(default_factory=dict)
+    #: The identification of the shipped recording (:mod:`.identification`), once done.
+    identification: tuple | None = None
 
     def entry(self, set_name: str, case: str) -> Entry:
         run = self.plan.run_of(set_name, case)

@@ -21,6 +21,7 @@ from .lqr_pid import baselines_section
 from .signals import signals_section
 from .tables import markdown_table
 from .timing import timing_section
+from .real import FIGURE as REAL_FIGURE, real_section
 from .twin import FIGURE as TWIN_FIGURE, twin_section
 from .wind import FIGURE as WIND_FIGURE, wind_rows, wind_section
 
@@ -180,6 +181,7 @@ def _beyond(o: Outcome) -> list[str]:
         "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",
         "## The twin: Section V on an Aero 2 with its rotor lag (beyond the paper)", "",
         *twin_section(o), "",
+        "## The twin against a real Aero 2 (beyond the paper)", "", *real_section(o), "",
         "## Design space of the unstated options", "", *design_section(o), "",
         "## Convergence: the order check", "", *convergence_section(o), "",
         "## Runs and time", "", *timing_section(o), ""]
@@ -205,6 +207,8 @@ def _files(o: Outcome) -> list[str]:
         "`section_v`",
         f"- `{TWIN_FIGURE}.png`, `{TWIN_FIGURE}.svg`: the twin's rotor-lag sweep, tracking "
         "after Tf against the lag per controller",
+        f"- `{REAL_FIGURE}.png`, `{REAL_FIGURE}.svg`: a real Aero 2's recording against Quanser's set and "
+        "the set identified from it (docs/identification.md)",
         f"- `{DESIGN_FIGURE}.png`, `{DESIGN_FIGURE}.svg`: the design space, proposed / comparison "
         "tracking RMS after Tf over the controller network's range x width",
         f"- `{WIND_FIGURE}.png`, `{WIND_FIGURE}.svg`: the wind amplitude sweep, tracking RMS after "
