@@ -4,7 +4,9 @@
   the plain numpy implementation of the same closed loop (tests/reference_impl.py);
 - scipy ``solve_ivp`` on the plant alone, against ``heli.open_loop``;
 - the cost of ``Controller.step()`` called from Python, beyond the Rust step
-  (``cargo bench``'s "real-time controller step").
+  (``cargo bench``'s "real-time controller step");
+- ``heli identify`` on the shipped recording (docs/identification.md: its
+  target is under 60 s on the 2-core machine).
 
     python benches/python_bench.py [--numpy-horizon 0.5] [--repeats 5]
 
@@ -109,6 +111,13 @@ def main() -> None:
 
         t_ctl = median_time(loop, args.repeats)
         rows.append((f"Controller.step() from Python, {name}, 1 kHz", t_ctl, t_ctl / len(samples)))
+
+    import heli.identify as hi
+
+    recording = hi.read_experiment("step_8V_pitch")
+    steps = len(recording.t) - 1
+    t_id = median_time(lambda: hi.fit([recording]), max(1, args.repeats // 2))
+    rows.append(("heli identify on the shipped 88.8 s recording (both stages; per sample)", t_id, t_id / steps))
 
     print(f"| what | total (s) | per step (us) |\n|---|---|---|")
     for what, total, per in rows:

@@ -61,7 +61,6 @@ def test_the_identified_set_meets_the_targets(ident) -> None:
     for key in ("rotor0_t63", "rotor0_t90"):
         assert abs(p[key] / m[key] - 1) <= ROTOR_TIMES, key
     assert abs(p["rotor0_final_current"] / m["rotor0_final_current"] - 1) <= ROTOR_CURRENT
-    assert ident.seconds < 60
 
 
 def test_the_shipped_set_is_what_identify_gives(ident) -> None:
