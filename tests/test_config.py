@@ -180,9 +180,11 @@ def test_with_unknown_path(path):
 
 def test_unknown_preset():
     with pytest.raises(ConfigError) as info:
-        preset("case_9_9")
-    assert "case_9_9" in str(info.value)
-    assert all(name in str(info.value) for name in NAMES)
+        preset("nope")
+    assert "unknown preset 'nope'" in str(info.value)
+    assert f"heli.presets() (or `heli scenarios`) lists the {len(presets())}" in str(info.value)
+    with pytest.raises(ConfigError, match="did you mean 'case_b_proposed'"):
+        preset("case_b_propsed")
 
 
 def test_errors_hierarchy():

@@ -13,6 +13,7 @@ import pytest
 
 import heli
 from heli.errors import HeliWarning, InertNetworkWarning, SuspiciousSettingWarning
+from heli.run.networks import inert_by_construction
 from heli.hardware import VirtualAero2
 from heli.realtime import SafetyLimits, run
 
@@ -20,9 +21,9 @@ BASE = heli.preset("case_b_proposed")
 
 
 def no_heli_warning(fn, *args, **kwargs):
-    """``fn(*args, **kwargs)``, failing on any SuspiciousSettingWarning."""
+    """``fn(*args, **kwargs)``, failing on any of heli's warnings."""
     with warnings.catch_warnings():
-        warnings.simplefilter("error", SuspiciousSettingWarning)
+        warnings.simplefilter("error", HeliWarning)
         return fn(*args, **kwargs)
 
 
@@ -50,10 +51,24 @@ def test_a_saturation_active_most_of_the_run_is_warned_about() -> None:
     no_heli_warning(heli.simulate, BASE.with_({**short, "saturation.enabled": False}))
 
 
-def test_an_inert_network_is_warned_about() -> None:
-    # Section IV: the observer's model is the plant, so its network has nothing to learn
+def test_an_inert_network_is_warned_about_only_where_a_setting_could_change_it() -> None:
+    short = {"simulation.t_end": 0.4, "fault.Tf": 0.2}
+    # Section IV: the observer's model is the plant, so its network has nothing
+    # to learn by construction: no warning (heli reproduce states it once)
+    assert inert_by_construction(BASE) == {"observer"}
+    no_heli_warning(heli.simulate, BASE.with_(short))
+    # the measured form's observer assumes a nominal dead zone: the plant's, so still exact
+    measured = heli.measured(BASE)
+    assert inert_by_construction(measured) == {"observer"}
+    assert inert_by_construction(measured.with_({"model_dead_zone.br": [1.2, 1.2]})) == set()
+    # a controller network whose centres its inputs never reach: worth a warning
+    with pytest.warns(InertNetworkWarning, match="the controller network is inert"):
+        heli.simulate(BASE.with_({**short, "rbf.controller.width": 1e-3}))
+    # a model that is not the plant leaves the observer something to learn
+    mismatched = BASE.with_({**short, "model.Dpp": 0.01, "rbf.observer.width": 1e-3})
+    assert inert_by_construction(mismatched) == set()
     with pytest.warns(InertNetworkWarning, match="the observer network is inert"):
-        heli.simulate(BASE.with_({"simulation.t_end": 0.4, "fault.Tf": 0.2}))
+        heli.simulate(mismatched)
 
 
 def test_a_sweep_warns_once_about_its_runs_without_a_fault() -> None:

@@ -1,9 +1,13 @@
 """The example notebooks of examples/ run from top to bottom without an error
 (nbclient, a fresh kernel each, in a temporary directory), together in well
-under a minute."""
+under a minute, and show each figure once: a cell that draws shows one
+image, every other cell none (a figure shown both as the cell's value and by
+pyplot at the cell's end would be two). The documentation site renders them
+(mkdocs-jupyter, tests/test_docs.py)."""
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -17,9 +21,14 @@ NOTEBOOKS = sorted(EXAMPLES.glob("*.ipynb"))
 CELL_TIMEOUT = 60
 
 
-def test_there_are_the_three_notebooks() -> None:
+#: What a cell calls to draw one figure.
+DRAWS = re.compile(r"\.plot\(|\bheatmap\(|\bhistogram\(|\bplt\.subplots\(")
+
+
+def test_there_are_the_notebooks() -> None:
     assert [p.name for p in NOTEBOOKS] == [
-        "01_first_simulation.ipynb", "02_sweep.ipynb", "03_virtual_rehearsal.ipynb"]
+        "01_first_simulation.ipynb", "02_sweep.ipynb", "03_virtual_rehearsal.ipynb",
+        "04_python_control.ipynb"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
@@ -32,6 +41,8 @@ def test_notebook_runs(path: Path, tmp_path) -> None:
                                      resources={"metadata": {"path": str(tmp_path)}})
     client.execute()  # raises CellExecutionError, with the cell and its traceback
     print(f"\n{path.name}: {time.perf_counter() - start:.1f} s")
-    images = [o for c in nb.cells if c.cell_type == "code" for o in c.outputs
-              if "image/png" in o.get("data", {})]
-    assert images, f"{path.name} shows no figure"
+    shown = [(c.source, sum("image/png" in o.get("data", {}) for o in c.outputs))
+             for c in nb.cells if c.cell_type == "code"]
+    assert any(n for _, n in shown), f"{path.name} shows no figure"
+    for source, n in shown:
+        assert n == (1 if DRAWS.search(source) else 0), f"{path.name}: {n} images from\n{source}"

@@ -107,21 +107,31 @@ def test_result_plot_returns_a_new_figure_with_units_on_every_axis(result) -> No
 
 def test_result_plot_draws_on_the_axes_given(result) -> None:
     fig, ax = plt.subplots()
-    assert result.plot(ax=ax, signals="u_applied") is ax
+    assert result.plot(ax=ax, panels="u_applied") is ax
     lines = {line.get_label(): line for line in ax.get_lines()}
     pitch = lines[r"$O(\mathrm{sat}(u_1))$ (pitch)"]
     np.testing.assert_array_equal(pitch.get_ydata(), result.u_applied[:, 0])
     assert UNIT.search(ax.get_ylabel()) and UNIT.search(ax.get_xlabel())
     fig, axes = plt.subplots(2, 2)
-    assert result.plot(ax=axes, signals=["theta", "psi", "u", "lambda_hat"]) is axes
+    assert result.plot(ax=axes, panels=["theta", "psi", "u", "lambda_hat"]) is axes
     with pytest.raises(heli.ConfigError, match="one Axes per panel"):
         result.plot(ax=ax)  # six panels, one Axes
-    with pytest.raises(heli.ConfigError, match="unknown panel 'voltage'"):
-        result.plot(signals=["voltage"])
+    with pytest.raises(heli.ConfigError, match="unknown panel 'voltage'; expected some of theta, psi"):
+        result.plot(panels=["voltage"])
+    with pytest.raises(heli.ConfigError, match="unknown panel 'lambda'; did you mean 'lambda_hat'"):
+        result.plot(panels="lambda")
+
+
+def test_the_former_name_of_panels_still_works_and_says_so(result) -> None:
+    with pytest.warns(DeprecationWarning, match=r"renamed plot\(panels=...\)"):
+        fig = result.plot(signals="theta")
+    assert len(fig.axes) == 1
+    with pytest.raises(TypeError, match="panels= only"):
+        result.plot(panels="theta", signals="psi")
 
 
 def test_every_panel_draws_distinct_lines_in_distinct_styles(result) -> None:
-    fig = result.plot(signals=list(PANELS))
+    fig = result.plot(panels=list(PANELS))
     for ax in fig.axes:
         styles = [(matplotlib.colors.to_hex(line.get_color()), dashes(line)) for line in ax.get_lines()]
         assert len(set(styles)) == len(styles), (ax.get_ylabel(), styles)

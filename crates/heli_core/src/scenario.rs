@@ -5,9 +5,11 @@
 //!   [`ScenarioRef`];
 //! - [`simulation`]: the `[simulation]` section (time grid, mode, integrator,
 //!   bounds, `[simulation.envelope]`);
-//! - [`measured_form`]: the scenario with only measured signals.
+//! - [`measured_form`]: the scenario with only measured signals;
+//! - [`inactive`]: the settings a scenario's modes leave inactive.
 
 pub mod config;
+pub mod inactive;
 pub mod measured_form;
 pub mod simulation;
 

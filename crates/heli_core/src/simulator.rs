@@ -30,5 +30,5 @@ pub mod sampled;
 pub use closed_loop::StepStats;
 pub use open_loop::open_loop;
 pub use record::{Record, Sample};
-pub use rollout::{Cancelled, CHECK_EVERY};
+pub use rollout::{Cancelled, Ended, CHECK_EVERY};
 pub use run::Simulator;

@@ -96,7 +96,11 @@ fn a_stop_pushes_never_pulls_and_holds_a_body_at_its_holding_torque() {
     let x = final_state(&p, Vec4::new(p.stops.lower, 0.0, 0.0, 0.0), [0.0, 0.0], 5.0, 1e-4);
     let hold = p.pivot.bias + p.pivot.kg * p.stops.lower.sin();
     let sunk = p.stops.lower - x[0];
-    assert!((sunk - hold / p.stops.stiffness).abs() < 1e-3 * sunk, "sunk {sunk}, expected {}", hold / p.stops.stiffness);
+    assert!(
+        (sunk - hold / p.stops.stiffness).abs() < 1e-3 * sunk,
+        "sunk {sunk}, expected {}",
+        hold / p.stops.stiffness
+    );
     assert!(x[2].abs() < 1e-9);
 }
 
@@ -122,7 +126,9 @@ fn the_quadratic_propeller_settles_where_its_closed_form_says() {
     let mut rk = Rk4::new(&s);
     for _ in 0..60_000 {
         rk.step(
-            |_, y: &PlantState, dy: &mut PlantState| *dy = PlantState { x: Vec4::zeros(), ..y.derivative(&p, &Vec2::new(volts, 0.0)) },
+            |_, y: &PlantState, dy: &mut PlantState| {
+                *dy = PlantState { x: Vec4::zeros(), ..y.derivative(&p, &Vec2::new(volts, 0.0)) }
+            },
             0.0,
             &mut s,
             1e-4,
@@ -164,16 +170,36 @@ fn the_model_refuses_the_plant_s_own_configuration() {
 
 #[test]
 fn an_excitation_is_its_signal_and_stays_inside_the_amplifier() {
-    let e = ExcitationConfig { signal: Signal::Step, amplitude: [8.0, 2.0], offset: [0.0, 1.0], start: 0.5, ..Default::default() };
+    let e = ExcitationConfig {
+        signal: Signal::Step,
+        amplitude: [8.0, 2.0],
+        offset: [0.0, 1.0],
+        start: 0.5,
+        ..Default::default()
+    };
     assert_eq!(e.command(0.4), Vec2::zeros());
     assert_eq!(e.command(0.6), Vec2::new(8.0, 3.0));
-    let chirp = ExcitationConfig { signal: Signal::Chirp, amplitude: [2.0, 0.0], offset: [8.0, 0.0], f0: 0.1, f1: 1.0, sweep: 10.0, ..Default::default() };
+    let chirp = ExcitationConfig {
+        signal: Signal::Chirp,
+        amplitude: [2.0, 0.0],
+        offset: [8.0, 0.0],
+        f0: 0.1,
+        f1: 1.0,
+        sweep: 10.0,
+        ..Default::default()
+    };
     // phase(tau) = f0 tau + (f1 - f0) tau^2 / (2 sweep)
     let tau: f64 = 3.0;
     let phase = 0.1 * tau + 0.9 * tau * tau / 20.0;
     assert!((chirp.command(tau)[0] - (8.0 + 2.0 * (2.0 * std::f64::consts::PI * phase).sin())).abs() < 1e-12);
     assert_eq!(chirp.command(10.5), Vec2::new(8.0, 0.0), "after the sweep: the offset");
-    let prbs = ExcitationConfig { signal: Signal::Prbs, amplitude: [2.0, 0.0], offset: [8.0, 0.0], hold: 0.5, ..Default::default() };
+    let prbs = ExcitationConfig {
+        signal: Signal::Prbs,
+        amplitude: [2.0, 0.0],
+        offset: [8.0, 0.0],
+        hold: 0.5,
+        ..Default::default()
+    };
     let levels: Vec<f64> = (0..200).map(|k| prbs.command(k as f64 * 0.5 + 0.25)[0]).collect();
     assert!(levels.iter().all(|&v| v == 6.0 || v == 10.0));
     let high = levels.iter().filter(|&&v| v == 10.0).count();

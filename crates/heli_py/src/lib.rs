@@ -53,6 +53,20 @@ mod _core {
 
     /// The core's default scenario as JSON: the only source of the defaults,
     /// which heli.config's dataclasses are tested against field by field.
+    /// The keys a JSON scenario sets away from their defaults that its own
+    /// modes make inactive: [(key, the setting that ignores it)].
+    #[pyfunction]
+    fn inactive_settings(json: &str) -> PyResult<Vec<(&'static str, String)>> {
+        let sc = heli_core::Scenario::from_json(json).map_err(errors::config_error)?;
+        Ok(sc.inactive_settings())
+    }
+
+    /// Every key the core's rule can find inactive (heli_core::scenario::inactive::RULES).
+    #[pyfunction]
+    fn inactive_keys() -> Vec<&'static str> {
+        heli_core::scenario::inactive::RULES.iter().flat_map(|r| r.keys.iter().copied()).collect()
+    }
+
     #[pyfunction]
     fn default_scenario() -> String {
         heli_core::Scenario::default().to_json()

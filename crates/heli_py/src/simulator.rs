@@ -3,13 +3,14 @@
 use heli_core::simulator::divergence::{Divergence, DivergenceReason};
 use heli_core::simulator::metric_table::{MetricValue, METRIC_TABLE};
 use heli_core::simulator::metrics::Metrics;
-use heli_core::simulator::{self, Record, Sample, Simulator as CoreSimulator};
+use heli_core::simulator::{Record, Sample, Simulator as CoreSimulator};
 use heli_core::{Scenario, Vec4};
-use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 use crate::errors::{config_error, heli_error};
 use crate::interrupt::SignalCheck;
@@ -166,10 +167,28 @@ pub fn metric_table<'py>(py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
         .collect()
 }
 
-/// A closed-loop simulation built from a validated JSON scenario.
-#[pyclass(module = "heli._core")]
+/// A closed-loop simulation built from a validated JSON scenario. One run,
+/// stepped by one thread at a time: a second thread that calls it while the
+/// first is inside is refused with a clear error (it never waits on, or
+/// corrupts, the run).
+#[pyclass(module = "heli._core", frozen)]
 pub struct Simulator {
-    inner: AnySim,
+    inner: Mutex<AnySim>,
+}
+
+impl Simulator {
+    /// The run, or the error a second thread gets.
+    fn run(&self) -> PyResult<MutexGuard<'_, AnySim>> {
+        match self.inner.try_lock() {
+            Ok(guard) => Ok(guard),
+            Err(TryLockError::Poisoned(p)) => Ok(p.into_inner()),
+            Err(TryLockError::WouldBlock) => Err(heli_error(
+                "this Simulator is in use by another thread: a Simulator steps one run; make one per thread \
+                 (heli.simulator(scenario))"
+                    .into(),
+            )),
+        }
+    }
 }
 
 #[pymethods]
@@ -178,47 +197,52 @@ impl Simulator {
     fn new(json: &str) -> PyResult<Self> {
         let sc = Scenario::from_json(json).map_err(config_error)?;
         let inner = AnySim::new(&sc).map_err(|e| build_error(e, sc.rbf.nodes))?;
-        Ok(Self { inner })
+        Ok(Self { inner: Mutex::new(inner) })
     }
 
     /// The current time (s).
     #[getter]
-    fn time(&self) -> f64 {
-        with_sim!(&self.inner, s => s.time())
+    fn time(&self) -> PyResult<f64> {
+        Ok(with_sim!(&*self.run()?, s => s.time()))
     }
 
     #[getter]
-    fn diverged(&self) -> bool {
-        with_sim!(&self.inner, s => s.diverged())
+    fn diverged(&self) -> PyResult<bool> {
+        Ok(with_sim!(&*self.run()?, s => s.diverged()))
     }
 
-    /// Records from now to t_end, the current instant included.
+    /// Records a rollout from now to t_end gives: the instants of the record
+    /// grid (every record_dt from t = 0) not yet handed out.
     #[getter]
-    fn records_remaining(&self) -> usize {
-        with_sim!(&self.inner, s => s.records_remaining())
+    fn records_remaining(&self) -> PyResult<usize> {
+        Ok(with_sim!(&*self.run()?, s => s.records_remaining()))
     }
 
     /// The sample at the current instant, then advance one step (dt, or one
-    /// sample period in sampled mode). None once the run has diverged.
-    fn step<'py>(&mut self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let sample = with_sim!(&mut self.inner, s => {
-            let sample = s.sample();
-            if sample.is_some() {
-                s.advance();
-            }
-            sample
-        });
+    /// sample period in sampled mode; never past t_end). None once the run
+    /// has diverged; after the sample at t_end, heli.HeliError.
+    fn step<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let mut guard = self.run()?;
+        let sample = with_sim!(&mut *guard, s => s.next_sample().map_err(|_| heli_error(format!(
+            "Simulator.step: the run has reached t_end = {} s and its last sample was handed out; \
+             make a new simulator to run again", s.time()))))?;
         sample.map(|s| sample_dict(py, &s)).transpose()
     }
 
-    /// Record `n` samples (default: to t_end) every record_dt, with the
-    /// interpreter lock released. Fewer rows come back if the run diverges;
-    /// Ctrl-C raises KeyboardInterrupt within a few thousand steps.
+    /// Record `n` samples on the record grid (default: every one left to
+    /// t_end), with the interpreter lock released; never more than remain
+    /// (`records_remaining`), never past t_end. Fewer rows come back if the
+    /// run diverges; Ctrl-C raises KeyboardInterrupt within a few thousand steps.
     #[pyo3(signature = (n=None))]
-    fn rollout<'py>(&mut self, py: Python<'py>, n: Option<usize>) -> PyResult<Bound<'py, PyDict>> {
-        let n = n.unwrap_or_else(|| with_sim!(&self.inner, s => s.records_remaining()));
+    fn rollout<'py>(&self, py: Python<'py>, n: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyDict>> {
+        let mut guard = self.run()?;
+        let remaining = with_sim!(&*guard, s => s.records_remaining());
+        let n = match n {
+            None => remaining,
+            Some(v) => record_count(v)?.min(remaining),
+        };
         let mut buffers = Buffers::new(n);
-        let inner = &mut self.inner;
+        let inner = &mut *guard;
         let mut check = SignalCheck::default();
         let written = py.detach(|| with_sim!(inner, s => s.rollout_checked(&mut buffers.record(), || check.stop())));
         // Ctrl-C: the handler's KeyboardInterrupt, the rows so far dropped
@@ -228,7 +252,22 @@ impl Simulator {
 
     /// The run's metrics so far (see heli.Result.metrics).
     fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        metrics_dict(py, &with_sim!(&self.inner, s => s.metrics()))
+        metrics_dict(py, &with_sim!(&*self.run()?, s => s.metrics()))
+    }
+}
+
+/// A rollout's record count: a Python int >= 0 (a bool or float is a
+/// TypeError; a negative or astronomically large one a ConfigError).
+fn record_count(v: &Bound<'_, PyAny>) -> PyResult<usize> {
+    if v.is_instance_of::<pyo3::types::PyBool>() || !v.is_instance_of::<pyo3::types::PyInt>() {
+        let kind = v.get_type().name()?;
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "Simulator.rollout(n): n must be an int (a count of records), got {kind}"
+        )));
+    }
+    match v.extract::<i128>() {
+        Ok(n) if n >= 0 => Ok(usize::try_from(n).unwrap_or(usize::MAX)),
+        _ => Err(config_error(heli_core::ConfigError::new("n", v, "must be a count of records >= 0"))),
     }
 }
 

@@ -14,6 +14,7 @@ from .experiments import EXPERIMENTS, IDENT
 from .plant import PlantParams
 from .scenario import Scenario
 from .signals import Disturbance
+from .suggestions import did_you_mean
 from ..errors import ConfigError
 from .measured_form import measured
 
@@ -52,13 +53,15 @@ _SECTION_V: dict[str, Any] = {
     "rbf.nodes": 55, "rbf.observer.layout": "diagonal",
     "rbf.controller.layout": "diagonal", "rbf.observer.width": 0.8, "rbf.controller.width": 1.4,
     **_at("observer", P11=450.0, P12=450.0, lambda1=0.8, lambda2=0.8, r1=0.15, r2=1e-4),
-    **_at("controller", c1=18.0, c2=19.0, lambda3=0.015, sigma3=0.01,
-          lambda4=10.0, sigma4=0.6, lambda5=10.0, sigma5=0.6),
+    **_at("controller", c1=18.0, c2=19.0, lambda3=0.015, sigma3=0.01, lambda4=10.0, sigma4=0.6),
 }
+#: The comparison controller's own gains of Section V (65)-(67), on its presets only (the
+#: proposed controller would ignore them: a setting that does nothing warns).
+_COMPARISON_V: dict[str, Any] = _at("controller", kind="comparison", lambda5=10.0, sigma5=0.6)
 
-# The twin (docs/twin.md): the Section V settings on a virtual Aero 2 with its
-# rotors modelled, sampled at 500 Hz (heli run's default rate), the Aero 2's
-# encoders, white sensor noise of 0.1 mrad per sample; applied on Section V.
+#: The twin (docs/twin.md): the Section V settings on a virtual Aero 2 with its
+#: rotors modelled, sampled at 500 Hz (heli run's default rate), the Aero 2's
+#: encoders, white sensor noise of 0.1 mrad per sample; applied on Section V.
 TWIN: dict[str, Any] = {
     "plant": PlantParams.aero2_twin(), "simulation.mode": "sampled",
     "simulation.sample_rate": 500.0, "simulation.record_dt": 2e-3,
@@ -138,7 +141,7 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
                  {"fault.Tf": 15.0}),
     "exp_b_proposed": ("V", "Experiment (Fig. 12): the proposed controller.", {}),
     "exp_b_comparison": ("V", "Experiment (Fig. 12): the adaptive dead-zone compensation "
-                         "controller of [40], (65)-(67).", {"controller.kind": "comparison"}),
+                         "controller of [40], (65)-(67).", _COMPARISON_V),
     "exp_c_proposed": ("V", "Experiment (Fig. 13): the proposed controller, with fault "
                        "compensation.", {}),
     "exp_c_no_compensation": ("V", "Experiment (Fig. 13): the proposed controller without "
@@ -148,7 +151,7 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
                             + _TWIN_NOTE, _twin_gains(1.0, 0.5, 1.0)),
     "exp_b_comparison_twin": ("twin", "Experiment (Fig. 12) on the twin: the comparison "
                               "controller of [40]." + _TWIN_NOTE,
-                              {"controller.kind": "comparison", **_twin_gains(1.0, 0.1, 0.3)}),
+                              {**_COMPARISON_V, **_twin_gains(1.0, 0.1, 0.3)}),
     "exp_c_proposed_twin": ("twin", "Experiment (Fig. 13) on the twin: the proposed controller, "
                             "with fault compensation." + _TWIN_NOTE, _twin_gains(1.0, 0.5, 1.0)),
     "exp_c_no_compensation_twin": ("twin", "Experiment (Fig. 13) on the twin: the proposed "
@@ -201,12 +204,15 @@ def presets() -> list[str]:
 
 def preset(name: str) -> Scenario:
     """The scenario of one paper case (see :func:`presets` for the names)."""
+    if not isinstance(name, str):
+        raise TypeError(f"heli.preset needs a preset name (a str; heli.presets() lists them), "
+                        f"got {type(name).__name__}")
     if name.endswith(_MEASURED) and name.removesuffix(_MEASURED) in _PRESETS \
             and _PRESETS[name.removesuffix(_MEASURED)][0] != "ident":
         return measured(preset(name.removesuffix(_MEASURED)))
     if name not in _PRESETS:
-        raise ConfigError("preset", name, f"unknown preset {name!r}; expected one of: "
-                          f"{', '.join(_PRESETS)} (each also with the suffix {_MEASURED!r})")
+        raise ConfigError("preset", name, f"unknown preset {name!r}" + (did_you_mean(name, presets()) or
+                          f"; heli.presets() (or `heli scenarios`) lists the {len(presets())}"))
     section, description, overrides = _PRESETS[name]
     return _base(section).with_(
         {**overrides, "name": name, "description": f"{description} {_NOTE[section]}"})

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Mapping
+from functools import cache
 from typing import Any
 
 import tomli_w
@@ -56,6 +57,38 @@ class Scenario(Section):
                               f"got {self.name!r}")
         _validate(self)
 
+    def differences(self) -> dict[str, Any]:
+        """The keys whose values differ from the defaults, dotted, with this
+        scenario's value (name and description left out)."""
+        out: dict[str, Any] = {}
+
+        def walk(mine: Any, default: Any, path: str) -> None:
+            if isinstance(mine, dict):
+                for k in mine:
+                    walk(mine[k], default.get(k) if isinstance(default, dict) else None,
+                         f"{path}.{k}" if path else k)
+            elif mine != default:
+                out[path] = mine
+        walk({k: v for k, v in self.to_dict().items() if k not in ("name", "description")}, _defaults(), "")
+        return out
+
+    def __repr__(self) -> str:
+        changed = self.differences()
+        listed = ", ".join(list(changed)[:4]) + (", ..." if len(changed) > 4 else "")
+        return (f"<heli.Scenario {self.name or '(unnamed)'}: controller {self.controller.kind}, "
+                f"{self.simulation.mode} to {self.simulation.t_end:g} s; {len(changed)} keys differ from "
+                f"the defaults{': ' + listed if changed else ''}>")
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the keys that differ from the defaults."""
+        import html
+
+        rows = "".join(f"<tr><td><code>{html.escape(k)}</code></td><td>{html.escape(repr(v))}</td></tr>"
+                       for k, v in self.differences().items())
+        return (f"<p><b>heli.Scenario</b> {html.escape(self.name or '(unnamed)')}: "
+                f"{html.escape(self.description[:200])}</p><table><tr><th>key</th><th>value (not the default)"
+                f"</th></tr>{rows}</table>")
+
     @property
     def oracle_signals(self) -> list[str]:
         """The options that select a signal no sensor gives, as the core
@@ -70,8 +103,14 @@ class Scenario(Section):
     def with_(self, overrides: Mapping[str, Any]) -> Scenario:
         """A new validated scenario with ``{"dotted.path": value}`` set; a section
         path ("plant") takes a section or a table, which replaces it whole."""
+        if not isinstance(overrides, Mapping):
+            raise TypeError(f"Scenario.with_ needs a mapping of dotted keys to values "
+                            f"({{'observer.r1': 0.8}}), got {type(overrides).__name__}")
         data = self.to_dict()
         for path, value in overrides.items():
+            if not isinstance(path, str):
+                raise ConfigError(str(path), value, f"Scenario.with_: a key must be a dotted path (a str), "
+                                  f"got {path!r}")
             *parents, leaf = path.split(".")
             node: Any = data
             for key in parents:
@@ -86,6 +125,12 @@ class Scenario(Section):
         """Write as TOML, every key present; ``load_scenario`` gives it back equal."""
         with atomic_open(path, "wb") as f:
             tomli_w.dump(self.to_dict(), f)
+
+
+@cache
+def _defaults() -> dict[str, Any]:
+    """The default scenario as plain data (what :meth:`Scenario.differences` compares with)."""
+    return Scenario().to_dict()
 
 
 def _validate(scenario: Scenario) -> None:

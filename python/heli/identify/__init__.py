@@ -20,7 +20,7 @@ import numpy as np
 from ..config import PlantParams
 from ..errors import ConfigError
 from .experiment import CHANNELS, Experiment
-from .fit import COLLINEAR, INSENSITIVE, StageFit, fit_stages
+from .stages import COLLINEAR, INSENSITIVE, StageFit, fit_stages
 from .formats import FORMATS, read_experiment
 from .identification import ExperimentFit, Identification, assess, nrmse
 from .metrics import step_metrics
@@ -48,7 +48,7 @@ def fit(experiments: Sequence[Experiment], plant: PlantParams | None = None, *,
     ``"current_lag"``; default :data:`ROTOR_DEFAULT` then
     :data:`BODY_DEFAULT`); ``fixed``: values to set before fitting;
     ``liftoff_weight``: the lift-off datum's weight (0: none;
-    :mod:`heli.identify.fit`). Without ``plant``, what the experiments'
+    :mod:`heli.identify.stages`). Without ``plant``, what the experiments'
     files say of the machine (their stops) is set first."""
     experiments = list(experiments)
     if not experiments or not all(isinstance(e, Experiment) for e in experiments):

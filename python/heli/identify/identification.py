@@ -18,7 +18,7 @@ import numpy as np
 from ..config import PlantParams, Scenario
 from ..io.atomic import atomic_paths
 from .experiment import Experiment
-from .fit import StageFit
+from .stages import StageFit
 from .metrics import step_metrics
 from .model import Prediction, Sensors, predict
 
@@ -74,7 +74,7 @@ def assess(plant: PlantParams, sensors: Sensors, experiment: Experiment) -> Expe
 @dataclass(frozen=True, eq=False)
 class Identification:
     """The identified ``plant`` and ``sensors``; ``stages`` (the rotors',
-    then the body's :class:`~heli.identify.fit.StageFit`); ``fits``, one
+    then the body's :class:`~heli.identify.stages.StageFit`); ``fits``, one
     :class:`ExperimentFit` per fitted experiment; ``seconds``, the fit's
     wall time; ``start``, the plant it started from."""
 

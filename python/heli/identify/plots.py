@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .fit import ROTOR_WINDOW
+from .stages import ROTOR_WINDOW
 
 __all__ = ["plot_identification", "panels_of"]
 

@@ -20,11 +20,12 @@ import warnings
 
 import numpy as np
 
+from .. import _core
 from ..config import Scenario
 from ..errors import SuspiciousSettingWarning
 
 __all__ = ["SATURATED_SHARE", "fault_never_happens", "saturated_share", "warn_if_fault_never_happens",
-           "warn_if_saturated"]
+           "warn_if_saturated", "inactive_settings", "warn_if_inactive"]
 
 #: Above this share of the samples clamped, on either channel, a run is
 #: "mostly saturated".
@@ -76,3 +77,19 @@ def warn_if_saturated(scenario: Scenario, u: np.ndarray, what: str, diverged: bo
                   f"of the run (pitch / yaw, limit {limit[0]:g} / {limit[1]:g} V): the controller "
                   "is mostly not acting as designed", SuspiciousSettingWarning,
                   stacklevel=stacklevel + 1)
+
+
+def inactive_settings(scenario: Scenario) -> list[tuple[str, str]]:
+    """The keys ``scenario`` sets away from their defaults that its own modes
+    make inactive, each with the setting that ignores it (the core's one
+    rule, ``heli_core::scenario::inactive``): ``plant.rotor.tau`` with
+    ``plant.rotor.model = "off"``, say."""
+    return _core.inactive_settings(scenario.to_json())
+
+
+def warn_if_inactive(scenario: Scenario, what: str, stacklevel: int = 2) -> None:
+    """A SuspiciousSettingWarning naming each key the scenario's modes ignore."""
+    found = inactive_settings(scenario)
+    if found:
+        listed = "; ".join(f"{key} (ignored with {why})" for key, why in found)
+        warnings.warn(f"{what}: set but inactive: {listed}", SuspiciousSettingWarning, stacklevel=stacklevel + 1)

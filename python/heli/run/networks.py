@@ -13,9 +13,14 @@ from __future__ import annotations
 import warnings
 from typing import Any
 
+from ..config import Scenario
 from ..errors import InertNetworkWarning
 
-__all__ = ["INERT_SHARE", "NETWORKS", "inert_networks", "warn_if_inert"]
+__all__ = ["INERT_SHARE", "NETWORKS", "inert_networks", "inert_by_construction", "warn_if_inert"]
+
+#: The plant keys that are the plant's own configuration, not dynamics a
+#: model could get wrong (the model may not carry them).
+_PLANT_ONLY = ("rotor", "stops", "yaw_lock")
 
 #: Below this share (1 %) on both channels a network counts as inert.
 INERT_SHARE = 0.01
@@ -38,10 +43,31 @@ def inert_networks(metrics: dict[str, Any]) -> dict[str, list[float]]:
     return out
 
 
-def warn_if_inert(metrics: dict[str, Any], what: str) -> None:
+def inert_by_construction(scenario: Scenario) -> set[str]:
+    """The networks a scenario leaves nothing to learn: the observer's, when
+    its model is the plant (no Delta A, no wind, and in (22)-(23) the dead
+    zone's true output or a nominal dead zone equal to the plant's): its
+    velocity error then has nothing systematic in it, as
+    in every Section IV case (docs/networks.md). Warning of those teaches
+    nothing; ``heli reproduce`` states it once."""
+    dynamics = {k: v for k, v in scenario.plant.to_dict().items() if k not in _PLANT_ONLY}
+    model = {k: v for k, v in scenario.model.to_dict().items() if k not in _PLANT_ONLY}
+    exact = (dynamics == model and scenario.plant.uncertainty == 0.0 and scenario.disturbance.kind == "none"
+             and (scenario.observer.dead_zone_signal == "truth"
+                  or (scenario.observer.dead_zone_signal == "nominal"
+                      and scenario.model_dead_zone == scenario.dead_zone)))
+    return {"observer"} if exact else set()
+
+
+def warn_if_inert(metrics: dict[str, Any], what: str, scenario: Scenario | None = None) -> None:
     """An :class:`~heli.errors.InertNetworkWarning` for each inert network of
-    a run (``what`` names it)."""
+    a run (``what`` names it) that is not inert by construction
+    (:func:`inert_by_construction`): a warning only where a setting could
+    make the network act."""
+    expected = inert_by_construction(scenario) if scenario is not None else set()
     for name, share in inert_networks(metrics).items():
+        if name in expected:
+            continue
         warnings.warn(
             f"{what}: the {name} network is inert (share {share[0]:.2%} / {share[1]:.2%} pitch / yaw, "
             f"below {INERT_SHARE:.0%}): its centres, width or learning rate leave it doing nothing "

@@ -42,6 +42,9 @@ SIGNALS: dict[str, tuple[str, ...]] = {
 METRIC_WIDTHS: dict[str, int] = {e["name"]: len(e["components"]) for e in METRIC_TABLE
                                  if e["kind"] in ("number", "outcome")}
 
+#: The unit of each metric, as one string (its components share it, or the first's).
+METRIC_UNITS: dict[str, str] = {e["name"]: (e["units"][0] if e["units"] else "") for e in METRIC_TABLE}
+
 #: Metrics that describe how a run diverged, or when it ended.
 _OUTCOME = tuple(e["name"] for e in METRIC_TABLE if e["kind"] == "outcome")
 
@@ -65,10 +68,13 @@ def describe_divergence(metrics: dict[str, Any]) -> str | None:
 
 @dataclass(frozen=True, eq=False)
 class Result:
-    """Arrays ``t`` (n,), ``x`` (n,4), ``x_hat`` (n,4), ``x_d`` (n,2), ``u`` (n,2,
+    """One run: its scenario, its trajectories, its metrics and its status.
+
+    Arrays ``t`` (n,), ``x`` (n,4), ``x_hat`` (n,4), ``x_d`` (n,2), ``u`` (n,2,
     the command), ``u_applied`` (n,2, after saturation and dead zone), ``y_f``
-    (n,2), ``lambda_hat`` (n,), ``zeta_hat`` (n,); ``metrics`` (see
-    ``docs/metrics`` in the README); ``status`` is ``"ok"`` or ``"diverged"``.
+    (n,2), ``lambda_hat`` (n,), ``zeta_hat`` (n,); ``metrics`` (every entry
+    on the metrics page, docs/metrics.md); ``status`` is ``"ok"`` or
+    ``"diverged"``.
 
     A diverged run keeps its trajectory up to the last sane sample, and its
     numeric metrics are ``None``: they are not numbers to compare."""
@@ -99,6 +105,37 @@ class Result:
         (simulation.envelope.pitch: 0.91 > 0.86)"), or None."""
         return describe_divergence(self.metrics)
 
+    def _summary_rows(self) -> list[tuple[str, str]]:
+        """(metric, its value as text) for the short views."""
+        rows = [("status", self.divergence or self.status)]
+        for key in ("tracking_rms_pre", "tracking_rms_post", "lambda_hat_final", "lambda_settle_time",
+                    "peak_u"):
+            value = self.metrics.get(key)
+            if isinstance(value, list):
+                text = " / ".join("n/a" if v is None else f"{v:.4g}" for v in value)
+            else:
+                text = "n/a" if value is None else f"{value:.4g}"
+            unit = METRIC_UNITS.get(key, "")
+            rows.append((key, f"{text} {unit}".strip()))
+        return rows
+
+    def __repr__(self) -> str:
+        name = self.scenario.name or "scenario"
+        span = f"{len(self.t)} records to t = {self.t[-1]:g} s" if len(self.t) else "no records"
+        rms = self.metrics.get("tracking_rms_post")
+        tracking = (f", tracking RMS after Tf {rms[0] * 1e3:.3g} / {rms[1] * 1e3:.3g} mrad"
+                    if isinstance(rms, list) and None not in rms else "")
+        return f"<heli.Result {name}: {self.divergence or self.status}, {span}{tracking}>"
+
+    def _repr_html_(self) -> str:
+        """A notebook's view: the run's name and a table of its main metrics."""
+        import html
+
+        cells = "".join(f"<tr><td><code>{html.escape(k)}</code></td><td>{html.escape(v)}</td></tr>"
+                        for k, v in self._summary_rows())
+        return (f"<p><b>heli.Result</b> {html.escape(self.scenario.name or 'scenario')}: "
+                f"{len(self.t)} records</p><table>{cells}</table>")
+
     @property
     def tracking_error(self) -> np.ndarray:
         """x1 - x_d, (n, 2)."""
@@ -109,15 +146,17 @@ class Result:
         """x - x_hat, (n, 4): e1..e4 of (27)."""
         return self.x - self.x_hat
 
-    def plot(self, ax=None, signals: str | Sequence[str] | None = None):
-        """Draw the run (:func:`heli.run.plotting.plot`): the panels ``signals``
+    def plot(self, ax: Any = None, panels: str | Sequence[str] | None = None, *,
+             signals: str | Sequence[str] | None = None) -> Any:
+        """Draw the run (:func:`heli.run.plotting.plot`): the panels ``panels``
         (default: theta, psi, observer error, lambda_hat, the command and the
         applied voltage; names in :data:`heli.run.plotting.PANELS`) on a new
         Figure, which is returned, or on the Axes ``ax`` (one per panel),
-        which are returned. The matplotlib backend is left as it is."""
-        from .plotting import DEFAULT_SIGNALS, plot
+        which are returned. The matplotlib backend is left as it is.
+        ``signals`` is the former name of ``panels``."""
+        from .plotting import plot
 
-        return plot(self, ax=ax, signals=DEFAULT_SIGNALS if signals is None else signals)
+        return plot(self, ax=ax, panels=panels, signals=signals)
 
     def arrays(self) -> dict[str, np.ndarray]:
         return {name: getattr(self, name) for name in SIGNALS}

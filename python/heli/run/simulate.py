@@ -9,7 +9,7 @@ import numpy as np
 
 from .. import _core
 from ..config import PlantParams, Scenario
-from .diagnostics import warn_if_fault_never_happens, warn_if_saturated
+from .diagnostics import warn_if_fault_never_happens, warn_if_inactive, warn_if_saturated
 from ..errors import ConfigError, DivergedError
 from .networks import warn_if_inert
 from .result import METRIC_NAMES, Result
@@ -19,9 +19,22 @@ __all__ = ["simulate", "simulator", "open_loop"]
 logger = logging.getLogger(__name__)
 
 
+def _scenario(scenario: object, what: str) -> Scenario:
+    """``scenario`` if it is one, else a TypeError saying what is wanted."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    hint = f" (heli.preset({scenario!r}) gives that preset)" if isinstance(scenario, str) else ""
+    raise TypeError(f"{what} needs a heli.Scenario{hint}, got {type(scenario).__name__}")
+
+
 def simulator(scenario: Scenario) -> _core.Simulator:
-    """A stepping simulator (``step()``, ``rollout(n)``, ``metrics()``) for a scenario."""
-    return _core.Simulator(scenario.to_json())
+    """A stepping simulator for a scenario: ``step()`` hands out the sample at
+    the current instant and advances one step (dt, or one sample period),
+    never past t_end (after t_end's sample, a HeliError); ``rollout(n)``
+    records ``n`` samples (default: all that remain) on the record grid,
+    every ``record_dt`` from t = 0 whatever steps came before, never more
+    than ``records_remaining``; ``metrics()``. One thread at a time."""
+    return _core.Simulator(_scenario(scenario, "heli.simulator").to_json())
 
 
 def _metrics(raw: dict) -> dict:
@@ -46,8 +59,10 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
     if on_divergence not in ("return", "raise"):
         raise ConfigError("on_divergence", on_divergence,
                           f"on_divergence must be 'return' or 'raise', got {on_divergence!r}")
+    scenario = _scenario(scenario, "heli.simulate")
     what = scenario.name or "scenario"
     warn_if_fault_never_happens(scenario, what)
+    warn_if_inactive(scenario, what)
     sim = simulator(scenario)
     start = time.perf_counter()
     arrays = sim.rollout()
@@ -56,7 +71,7 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
                 scenario.simulation.mode, time.perf_counter() - start, result.divergence or "ok")
     if result.diverged and on_divergence == "raise":
         raise DivergedError(f"{what} {result.divergence}")
-    warn_if_inert(result.metrics, what)
+    warn_if_inert(result.metrics, what, scenario)
     warn_if_saturated(scenario, result.u, what, result.diverged)
     return result
 

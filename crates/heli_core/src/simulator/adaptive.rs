@@ -16,6 +16,7 @@ use crate::simulator::closed_loop::{
 };
 use crate::simulator::divergence::{Divergence, DivergenceReason};
 use crate::simulator::metrics::raise_peaks;
+use crate::simulator::rollout::CHECK_EVERY;
 
 type State<const N: usize> = ClosedLoopState<N>;
 
@@ -57,10 +58,28 @@ pub struct Adaptive<const N: usize> {
     /// [|u1|, |u2|, |u_applied1|, |u_applied2|] at the current step start.
     start_abs: [f64; 4],
     pub stats: StepStats,
+    /// The most step attempts, accepted and rejected, of the whole run
+    /// (`simulation.max_steps`).
+    max_attempts: u64,
+}
+
+/// Why [`Adaptive::advance`] stopped short of its target.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Halt {
+    /// A bound was broken (the run has diverged).
+    Diverged(Divergence),
+    /// The caller asked to stop (a Ctrl-C), at a multiple of `CHECK_EVERY` attempts.
+    Cancelled,
+}
+
+impl From<Divergence> for Halt {
+    fn from(d: Divergence) -> Self {
+        Halt::Diverged(d)
+    }
 }
 
 impl<const N: usize> Adaptive<N> {
-    pub fn new(controller: Controller<N>, state: State<N>, h0: f64, tol: Tolerance) -> Self {
+    pub fn new(controller: Controller<N>, state: State<N>, h0: f64, tol: Tolerance, max_attempts: u64) -> Self {
         let b = || Box::new(state.clone());
         Self {
             controller,
@@ -80,6 +99,7 @@ impl<const N: usize> Adaptive<N> {
             peaks: [Vec2::zeros(); 2],
             start_abs: [0.0; 4],
             stats: StepStats::default(),
+            max_attempts,
         }
     }
 
@@ -121,7 +141,9 @@ impl<const N: usize> Adaptive<N> {
     /// Integrate until the record instant `t_target` is covered, each step
     /// on one side of Tf (`t > Tf` faulty) and ending by `t_stop` (t_end);
     /// `stop_at_target`: end a step on t_target (a sensor noise redrawn
-    /// there). Then put the state at t_target in `at`.
+    /// there). Then put the state at t_target in `at`. Every step attempt
+    /// counts toward `simulation.max_steps`, and every `CHECK_EVERY` of
+    /// them `cancel` is asked whether to give up.
     pub(crate) fn advance(
         &mut self,
         world: &World,
@@ -129,7 +151,8 @@ impl<const N: usize> Adaptive<N> {
         tf: f64,
         t_stop: f64,
         stop_at_target: bool,
-    ) -> Result<(), Divergence> {
+        cancel: &mut dyn FnMut() -> bool,
+    ) -> Result<(), Halt> {
         // A record instant past t_end by rounding is t_end's.
         let t_target = t_target.min(t_stop);
         while self.t < t_target {
@@ -143,10 +166,12 @@ impl<const N: usize> Adaptive<N> {
                 end = end.min(t_target);
             }
             let before = self.t;
-            self.step(world, end, faulty)?;
+            self.step(world, end, faulty, cancel)?;
             if !(self.t > before) {
                 // No progress (an interval of zero length): a bound, never a spin.
-                return Err(Divergence { reason: DivergenceReason::StepSize, value: self.t - before, bound: 0.0 });
+                return Err(
+                    Divergence { reason: DivergenceReason::StepSize, value: self.t - before, bound: 0.0 }.into()
+                );
             }
         }
         if self.t == t_target {
@@ -230,12 +255,26 @@ impl<const N: usize> Adaptive<N> {
         })
     }
 
+    /// The step budget and the cancellation, before each attempt.
+    fn may_attempt(&self, cancel: &mut dyn FnMut() -> bool) -> Result<(), Halt> {
+        let attempts = self.stats.accepted + self.stats.rejected;
+        if attempts >= self.max_attempts {
+            let bound = self.max_attempts as f64;
+            return Err(Divergence { reason: DivergenceReason::StepBudget, value: attempts as f64, bound }.into());
+        }
+        if attempts % CHECK_EVERY == CHECK_EVERY - 1 && cancel() {
+            return Err(Halt::Cancelled);
+        }
+        Ok(())
+    }
+
     /// One accepted step from t toward `end` (not beyond it).
-    fn step(&mut self, world: &World, end: f64, faulty: bool) -> Result<(), Divergence> {
+    fn step(&mut self, world: &World, end: f64, faulty: bool, cancel: &mut dyn FnMut() -> bool) -> Result<(), Halt> {
         self.first_stage(world, faulty);
         let mode = TraceMode::Off;
         let mut rejected = false;
         loop {
+            self.may_attempt(cancel)?;
             let (h, floor) = self.step_size(end)?;
             let t = self.t;
             let Self { controller, y, dp, .. } = self;

@@ -28,6 +28,10 @@ pub enum DivergenceReason {
     /// step, the bound the floor): the solution is no longer smooth enough to
     /// follow at `simulation.rtol`.
     StepSize,
+    /// The adaptive integrator tried more steps, accepted and rejected, than
+    /// `simulation.max_steps` allows (the value is the attempts): a stiff
+    /// loop that dp5 can only cross in ever shorter steps.
+    StepBudget,
 }
 
 impl DivergenceReason {
@@ -42,6 +46,7 @@ impl DivergenceReason {
             Self::YawError => "simulation.envelope.yaw_error",
             Self::Rate => "simulation.envelope.rate",
             Self::StepSize => "simulation.rtol (step size)",
+            Self::StepBudget => "simulation.max_steps",
         }
     }
 }

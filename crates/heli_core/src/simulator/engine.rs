@@ -43,7 +43,7 @@ impl<const N: usize> Engine<N> {
                     }
                     Integrator::Dp5 => {
                         let tol = Tolerance { rtol: sim.rtol, atol: sim.atol };
-                        Engine::Adaptive(Box::new(Adaptive::new(controller, state, sim.dt, tol)))
+                        Engine::Adaptive(Box::new(Adaptive::new(controller, state, sim.dt, tol, sim.max_steps)))
                     }
                 }
             }

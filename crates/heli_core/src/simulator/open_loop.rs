@@ -14,8 +14,14 @@ use crate::model::plant::{PlantParams, PlantState};
 /// under the voltage of the step that starts there (the last under the last
 /// voltage). Returns the number of rows written: n + 1, or the row of the
 /// first non-finite state (whose row is still written), where the run stops.
-pub fn open_loop(plant: &PlantParams, x0: &Vec4, u: &[f64], dt: f64, out: &mut [f64],
-                 mut rotor: Option<&mut [f64]>) -> usize {
+pub fn open_loop(
+    plant: &PlantParams,
+    x0: &Vec4,
+    u: &[f64],
+    dt: f64,
+    out: &mut [f64],
+    mut rotor: Option<&mut [f64]>,
+) -> usize {
     let n = u.len() / 2;
     assert_eq!(out.len(), 4 * (n + 1), "open_loop: out must hold n + 1 rows of 4");
     if let Some(r) = rotor.as_deref() {

@@ -13,12 +13,12 @@ impl<const N: usize> Simulator<N> {
     /// [`Self::run_to_end`], asking `stop` every [`CHECK_EVERY`] steps
     /// whether to give up (a Ctrl-C): `Err(Cancelled)` if it said so.
     pub fn run_to_end_checked(&mut self, mut stop: impl FnMut() -> bool) -> Result<(), Cancelled> {
-        let left = ((self.sim.t_end - self.time()) / self.sim.step()).round().max(0.0) as u64;
+        let left = self.end_index().saturating_sub(self.step_index);
         for k in 0..left {
             if k % CHECK_EVERY == CHECK_EVERY - 1 && stop() {
                 return Err(Cancelled);
             }
-            if !self.advance() {
+            if !self.advance_with(&mut stop)? {
                 return Ok(());
             }
         }
@@ -26,8 +26,10 @@ impl<const N: usize> Simulator<N> {
         Ok(())
     }
 
-    /// Fill `rec` with samples every `record_dt`, starting now, stopping early
-    /// on divergence; returns the number of rows written. Never allocates.
+    /// Fill `rec` with samples on the record grid (every `record_dt` from
+    /// t = 0), from the first instant not yet handed out, stopping early on
+    /// divergence or at t_end; returns the number of rows written. Never
+    /// allocates.
     pub fn rollout(&mut self, rec: &mut Record<'_>) -> usize {
         match self.rollout_checked(rec, || false) {
             Ok(n) => n,
@@ -43,21 +45,24 @@ impl<const N: usize> Simulator<N> {
         mut stop: impl FnMut() -> bool,
     ) -> Result<usize, Cancelled> {
         let per_record = self.sim.steps_per_record();
+        let first = self.next_record_index();
         let mut steps = 0u64;
         for i in 0..rec.len() {
-            if i > 0 {
-                for _ in 0..per_record {
-                    steps += 1;
-                    if steps % CHECK_EVERY == 0 && stop() {
-                        return Err(Cancelled);
-                    }
-                    if !self.advance() {
-                        return Ok(i);
-                    }
+            let target = first + i as u64 * per_record;
+            while self.step_index < target {
+                steps += 1;
+                if steps % CHECK_EVERY == 0 && stop() {
+                    return Err(Cancelled);
+                }
+                if !self.advance_with(&mut stop)? {
+                    return Ok(i);
                 }
             }
             match self.sample() {
-                Some(s) => rec.write(i, &s),
+                Some(s) => {
+                    rec.write(i, &s);
+                    self.handed_out = Some(self.step_index);
+                }
                 None => return Ok(i),
             }
         }
@@ -72,3 +77,7 @@ pub const CHECK_EVERY: u64 = 4096;
 /// A checked run was asked to stop before its end.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Cancelled;
+
+/// A run asked for a sample after the one at t_end was handed out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Ended;

@@ -12,11 +12,13 @@ use crate::model::plant::PlantState;
 use crate::model::signals::NoiseSource;
 use crate::scenario::config::ScenarioRef;
 use crate::scenario::simulation::{Integrator, Mode, SimulationConfig};
+use crate::simulator::adaptive::Halt;
 use crate::simulator::closed_loop::{StepStats, World};
 use crate::simulator::divergence::{self, Divergence, DivergenceReason};
 use crate::simulator::engine::Engine;
 use crate::simulator::metrics::{Metrics, MetricsAccumulator};
 use crate::simulator::record::Sample;
+use crate::simulator::rollout::{Cancelled, Ended};
 
 /// A closed-loop run with N nodes per network.
 pub struct Simulator<const N: usize> {
@@ -27,13 +29,15 @@ pub struct Simulator<const N: usize> {
     /// 1e-9 of a step), so that the step that starts there is the first faulty one.
     tf: f64,
     engine: Engine<N>,
-    step_index: u64,
+    pub(super) step_index: u64,
     noise: NoiseSource,
     /// The wind's generator, and the steps per interval of its grid.
     wind: Wind,
     wind_every: u64,
     /// The evaluation at the current instant, if already made.
     current: Option<Sample>,
+    /// The step index of the last sample handed out (`next_sample`, a rollout's record).
+    pub(super) handed_out: Option<u64>,
     metrics: MetricsAccumulator,
 }
 
@@ -73,6 +77,7 @@ impl<const N: usize> Simulator<N> {
             wind,
             wind_every,
             current: None,
+            handed_out: None,
             metrics: MetricsAccumulator::new(sc.fault.tf, sc.fault.lambda_target()),
         })
     }
@@ -109,14 +114,46 @@ impl<const N: usize> Simulator<N> {
         self.metrics.finish()
     }
 
-    /// Records a rollout from now to t_end produces (the current instant included).
+    /// The step index of t_end.
+    pub(super) fn end_index(&self) -> u64 {
+        (self.sim.t_end / self.sim.step()).round() as u64
+    }
+
+    /// The first record instant not yet handed out, as a step index on the
+    /// record grid anchored at t = 0 (whatever steps came before).
+    pub(super) fn next_record_index(&self) -> u64 {
+        let per = self.sim.steps_per_record();
+        let next = self.step_index.div_ceil(per) * per;
+        if self.handed_out == Some(next) {
+            next + per
+        } else {
+            next
+        }
+    }
+
+    /// Records a rollout from now to t_end produces: the instants of the
+    /// record grid from now on not yet handed out (0 once t_end's is).
     pub fn records_remaining(&self) -> usize {
-        let left = self.sim.t_end - self.time();
-        if left < -1e-9 * self.sim.t_end {
+        let (next, end, per) = (self.next_record_index(), self.end_index(), self.sim.steps_per_record());
+        if next > end {
             0
         } else {
-            self.sim.records_over(left)
+            ((end - next) / per + 1) as usize
         }
+    }
+
+    /// The sample now, handed out once, then one step on (never past t_end):
+    /// `Ok(None)` once diverged, `Err(Ended)` once t_end's sample was handed out.
+    pub fn next_sample(&mut self) -> Result<Option<Sample>, Ended> {
+        if self.handed_out == Some(self.step_index) && self.step_index >= self.end_index() {
+            return Err(Ended);
+        }
+        let sample = self.sample();
+        if sample.is_some() {
+            self.handed_out = Some(self.step_index);
+            self.advance();
+        }
+        Ok(sample)
     }
 
     /// The plant state now.
@@ -228,6 +265,10 @@ impl<const N: usize> Simulator<N> {
     /// The first bound that the sample, or the controller state, breaks.
     fn broken_bound(&self, s: &Sample) -> Option<Divergence> {
         let limit = self.sim.divergence_limit;
+        if !(s.lambda_hat.is_finite() && s.zeta_hat.is_finite() && s.u_applied.iter().all(|v| v.is_finite())) {
+            // an ok run's trajectories are finite: the estimates too (h_hat = 5e-324 is an inf lambda_hat)
+            return Some(Divergence { reason: DivergenceReason::NonFinite, value: s.lambda_hat, bound: limit });
+        }
         divergence::check(&self.sim, &s.x, &s.x_d, &s.u).or_else(|| {
             (!self.controller_state().is_sane(limit)).then_some(Divergence {
                 reason: DivergenceReason::ControllerState,
@@ -244,9 +285,20 @@ impl<const N: usize> Simulator<N> {
         t > self.tf
     }
 
-    /// Advance one step (dt, or one sample period). Returns false once diverged.
+    /// Advance one step (dt, or one sample period). Returns false once
+    /// diverged, and at t_end: a run never goes past it.
     pub fn advance(&mut self) -> bool {
-        let Some(s) = self.sample() else { return false };
+        self.advance_with(&mut || false).unwrap_or(false)
+    }
+
+    /// [`Self::advance`], the adaptive engine asking `cancel` every
+    /// [`crate::simulator::CHECK_EVERY`] step attempts whether to give up
+    /// (one of its steps may take many attempts): `Err(Cancelled)` if it said so.
+    pub fn advance_with(&mut self, cancel: &mut dyn FnMut() -> bool) -> Result<bool, Cancelled> {
+        if self.step_index >= self.end_index() {
+            return Ok(false);
+        }
+        let Some(s) = self.sample() else { return Ok(false) };
         let (t, h) = (self.time(), self.sim.dt);
         let world = self.world;
         match &mut self.engine {
@@ -266,11 +318,15 @@ impl<const N: usize> Simulator<N> {
                 } else {
                     self.sim.t_end
                 };
-                let done = e.advance(&world, t1, self.tf, stop, noisy);
+                let done = e.advance(&world, t1, self.tf, stop, noisy, cancel);
                 self.metrics.add_peaks(&e.take_peaks());
-                if let Err(why) = done {
-                    self.metrics.mark_diverged(t, why);
-                    return false;
+                match done {
+                    Ok(()) => {}
+                    Err(Halt::Cancelled) => return Err(Cancelled),
+                    Err(Halt::Diverged(why)) => {
+                        self.metrics.mark_diverged(t, why);
+                        return Ok(false);
+                    }
                 }
             }
             Engine::Sampled { p, rk, substeps, .. } => {
@@ -295,7 +351,7 @@ impl<const N: usize> Simulator<N> {
             self.next_wind();
         }
         self.current = None;
-        true
+        Ok(true)
     }
 
     /// The wind's next grid interval: a new held torque, so no stage made

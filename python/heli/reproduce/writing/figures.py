@@ -74,6 +74,7 @@ class FigureSpec:
         return ZOOM if self.kind == "observer" else ZOOM_CONTROL
 
 
+#: Every figure ``heli reproduce`` draws, by file name: what it shows and of which runs.
 FIGURES: dict[str, FigureSpec] = {f.name: f for f in (
     FigureSpec("fig3_case1", "Fig. 3", "Case 1: observer accuracy, r1 = 0.8, r2 varied", "main",
                ("case_1_1", "case_1_2", "case_1_3"), "observer"),

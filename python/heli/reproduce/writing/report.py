@@ -7,6 +7,7 @@ import os
 
 from ... import __version__
 from ...io.atomic import atomic_open
+from ...run.networks import inert_by_construction
 from ..judging.claims import CLAIMS
 from ..judging.finding import Finding
 from ..judging.inert import claim_flags
@@ -127,6 +128,20 @@ def _peak_caveat(o: Outcome) -> list[str]:
             "resolved by this step.", ""]
 
 
+def _inert_by_construction(o: Outcome) -> list[str]:
+    """The networks inert by construction in ``main``, said once here (a run
+    of heli.simulate does not warn of them: no setting would change it)."""
+    p = o.store.plan
+    expected = sorted({n for (s, _), rid in p.index.items() if s == "main"
+                       for n in inert_by_construction(p.runs[rid].scenario)})
+    if not expected:
+        return []
+    return [f"The {' and '.join(expected)} network{'s are' if len(expected) > 1 else ' is'} inert by "
+            "construction in Section IV: there the model is the plant (no Delta A, no wind, the dead zone's "
+            "true output in (22)-(23)), so (34)-(35) have nothing to learn (docs/networks.md). The "
+            "verdicts below say nothing about it; heli.simulate does not warn of it.", ""]
+
+
 def _section_iv(o: Outcome) -> list[str]:
     """The head of the report and Section IV: the verdicts, the rules, every
     verdict in every run set, and claim by claim on ``main``."""
@@ -148,6 +163,7 @@ def _section_iv(o: Outcome) -> list[str]:
         + (" (the first part of a run does not depend on its length: a short run is the start "
            "of the full one)." if ref == "short" else "."), "",
         *_verdicts(o), "",
+        *_inert_by_construction(o),
         "## Rules and thresholds", "",
         "A claim that is judged per setting or per measure holds when every setting (measure) "
         "meets it, holds in part when some do, and does not hold when none do.", "",

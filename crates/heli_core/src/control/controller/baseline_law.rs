@@ -75,12 +75,25 @@ impl<const N: usize> Controller<N> {
 impl<const N: usize> Controller<N> {
     /// The excitation's evaluation at t (`[excitation]`): its voltages, or
     /// `held`; every state held.
-    pub(super) fn evaluate_excitation(&mut self, t: f64, held: Option<&Vec2>, dc: &mut ControllerState<N>) -> ControlOutput {
+    pub(super) fn evaluate_excitation(
+        &mut self,
+        t: f64,
+        held: Option<&Vec2>,
+        dc: &mut ControllerState<N>,
+    ) -> ControlOutput {
         let u = held.copied().unwrap_or_else(|| self.excitation.command(t));
         hold_all(dc);
         let xd = self.reference.eval(t);
         let nan2 = Vec2::repeat(f64::NAN);
-        ControlOutput { u, z1: nan2, z2: nan2, alpha1: xd.xd_dot, alpha1_dot: xd.xd_ddot, gamma: nan2, networks: NetworkTerms::unmeasured() }
+        ControlOutput {
+            u,
+            z1: nan2,
+            z2: nan2,
+            alpha1: xd.xd_dot,
+            alpha1_dot: xd.xd_ddot,
+            gamma: nan2,
+            networks: NetworkTerms::unmeasured(),
+        }
     }
 }
 
