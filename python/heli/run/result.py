@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from .. import _core
 from ..io.atomic import atomic_open
 from ..config import Scenario
 from ..errors import FileError
@@ -163,9 +164,7 @@ class Result:
 
     def save(self, path: str | os.PathLike) -> None:
         """Write arrays, metrics and scenario to one ``.npz`` file."""
-        from .. import __version__
-
-        meta = {"scenario": self.scenario.to_dict(), "metrics": self.metrics, "version": __version__}
+        meta = {"scenario": self.scenario.to_dict(), "metrics": self.metrics, "version": _core.__version__}
         arrays: dict[str, Any] = {**self.arrays(), "meta": np.array(json.dumps(meta))}
         with atomic_open(path, "wb") as f:
             np.savez_compressed(f, **arrays)
