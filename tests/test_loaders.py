@@ -79,7 +79,7 @@ def test_load_scenario_errors_name_the_file(tmp_path, content, words) -> None:
 def test_a_missing_or_directory_scenario_file(tmp_path) -> None:
     with pytest.raises(FileError, match="no such scenario file"):
         heli.load_scenario(tmp_path / "nope.toml")
-    with pytest.raises(FileError, match="is not a readable scenario file: IsADirectoryError"):
+    with pytest.raises(FileError, match="is a directory, not a scenario file"):
         heli.load_scenario(tmp_path)
 
 
@@ -151,11 +151,11 @@ def _damaged(data: bytes) -> dict[str, tuple[bytes, str]]:
     start = data.index(b"x.npy") + 40  # inside the compressed bytes of x
     zipped[start:start + 64] = bytes(64)
     return {
-        "empty": (b"", "EOFError"),
+        "empty": (b"", "BadZipFile"),
         "truncated": (data[: len(data) // 2], "BadZipFile"),
-        "text": (b"hello, this is not numpy\n" * 4, "ValueError"),
+        "text": (b"hello, this is not numpy\n" * 4, "BadZipFile"),
         "damaged deflate stream": (bytes(zipped), ""),
-        "a pickle": (b"\x80\x04\x95" + bytes(40), "ValueError"),
+        "a pickle": (b"\x80\x04\x95" + bytes(40), "BadZipFile"),  # never unpickled
     }
 
 
@@ -237,7 +237,7 @@ def test_a_crafted_end_record_alone_leaves_the_log_incomplete(tmp_path, header) 
 
 
 @pytest.mark.parametrize(("make", "words"), [
-    (lambda h: frame(b"H", b"{not json"), "the header frame is not valid JSON"),
+    (lambda h: frame(b"H", b"{not json"), "the header frame: it is not valid JSON"),
     (lambda h: frame(b"H", b'{"rate_hz": 500}'), "the header has no list of distinct column names"),
     (lambda h: frame(b"H", json.dumps({"columns": ["t", "t"]}).encode()), "distinct column names"),
     (lambda h: frame(b"H", json.dumps({"columns": ["t", "theta"]}).encode()),
@@ -258,7 +258,7 @@ def test_a_log_without_a_usable_header_is_a_file_error(tmp_path, header, make, w
 def test_a_missing_log_and_a_directory(tmp_path) -> None:
     with pytest.raises(FileError, match="no such heli log"):
         load_log(tmp_path / "nope.helilog")
-    with pytest.raises(FileError, match="IsADirectoryError"):
+    with pytest.raises(FileError, match="is a directory, not a heli log"):
         load_log(tmp_path)
 
 

@@ -30,7 +30,7 @@ def log(tmp_path):
         row = rng.normal(size=len(COLUMNS)) * 10.0 ** rng.integers(-12, 12, size=len(COLUMNS))
         row[0] = k / 500.0
         if k == 7:
-            row[COLUMNS.index("current_0")] = np.nan
+            row[COLUMNS.index("rotor_speed_0")] = np.nan  # a backend without tachometers
         writer.append(tuple(row))
     writer.close({"reason": "completed", "periods": 60})
     return path

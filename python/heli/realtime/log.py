@@ -16,7 +16,9 @@ kernel's page cache and survives the death of the process. Rows are buffered
 for at most ``flush_interval`` (0.1 s) of samples, so a kill loses at most
 that. A reader stops at the first incomplete or corrupt frame (length or
 CRC); a whole frame whose contents make no sense (a CRC-valid frame of bad
-JSON, or rows of the wrong width) is skipped and counted.
+JSON, rows of the wrong width, or a value that is not finite where the loop's
+guards make every value finite) is skipped and counted. The header's column
+names are names (letters, digits, '_'), so every export keeps them as they are.
 
 A log is never overwritten unless asked (``overwrite``, ``heli run
 --force``): :func:`check_log_path` says why a path cannot take a new log."""
@@ -26,6 +28,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import stat
 import struct
 import zlib
@@ -38,7 +41,7 @@ import numpy as np
 from ..io.atomic import file_kind
 from ..config import Scenario
 from ..errors import FileError
-from ..io.loading import reading
+from ..io.loading import parse_json, reading, regular_file
 from ..run.result import Result
 from .metrics import null_if_diverged, run_metrics, timing_stats
 
@@ -147,27 +150,50 @@ class LogWriter:
 _NEEDED = frozenset(COLUMNS) - {"rotor_speed_0", "rotor_speed_1"}  # logs before them lack them
 
 
+#: The largest log :func:`read_log` reads, bytes (an hour at 500 Hz is 0.4 GB).
+MAX_LOG_BYTES = 4 * 1024**3
+#: A column name: an ASCII identifier that CSV, Parquet and MATLAB all keep
+#: as it is (no comma, quote or line break; a letter first; at most 63).
+_COLUMN = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,62}")
+#: Columns a backend may lack (NaN throughout, :class:`heli.hardware.Reading`);
+#: every other logged value is finite, as the loop's guards make it.
+_MAY_BE_NAN = ("rotor_speed_0", "rotor_speed_1")
+
+
 def _header(path: str, payload: bytes) -> dict:
     """The header frame's JSON, checked for what reading the rows needs."""
-    try:
-        header = json.loads(payload)
-    except ValueError as e:
-        raise FileError(path, f"{path!r}: the header frame is not valid JSON ({e})") from None
+    header = parse_json(payload, path, "the header frame")
     columns = header.get("columns") if isinstance(header, dict) else None
     if not (isinstance(columns, list) and columns and all(isinstance(c, str) for c in columns)
             and len(set(columns)) == len(columns)):
         raise FileError(path, f"{path!r}: the header has no list of distinct column names")
+    bad = [c for c in columns if not _COLUMN.fullmatch(c)]
+    if bad:
+        raise FileError(path, f"{path!r}: the header's column names {', '.join(map(repr, bad[:5]))} are "
+                        "not names (ASCII letters, digits and '_', a letter first, at most 63)")
     missing = sorted(_NEEDED - set(columns))
     if missing:
         raise FileError(path, f"{path!r}: the header lacks the columns {', '.join(missing)}")
     return header
 
 
+def _rows_make_sense(payload: bytes, columns: list[str]) -> bool:
+    """Whether a data frame's rows are all finite (NaN allowed where a backend
+    may lack the signal)."""
+    rows = np.frombuffer(payload, dtype="<f8").reshape(-1, len(columns))
+    finite = np.isfinite(rows)
+    if finite.all():
+        return True
+    lacking = [k for k, c in enumerate(columns) if c in _MAY_BE_NAN]
+    finite[:, lacking] |= np.isnan(rows[:, lacking])
+    return bool(finite.all())
+
+
 def _end(payload: bytes) -> dict | None:
     """The end record, or None if it makes no sense (the frame is skipped)."""
     try:
-        end = json.loads(payload)
-    except ValueError:
+        end = parse_json(payload, "", "the end record")
+    except FileError:
         return None
     if not (isinstance(end, dict) and isinstance(end.get("reason"), str)):
         return None
@@ -179,8 +205,9 @@ def _end(payload: bytes) -> dict | None:
 def _scan(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bool, int]:
     """(header, rows, end, intact, frames skipped): see :func:`read_log`."""
     name = os.fspath(path)
+    regular_file(name, "heli log", MAX_LOG_BYTES)
     with reading(name, "heli log"), open(name, "rb") as f:
-        data = f.read()
+        data = f.read(MAX_LOG_BYTES + 1)
     if not data.startswith(MAGIC):
         raise FileError(name, f"{name!r} is not a heli log: it does not start with {MAGIC!r}")
     pos, header, end, chunks, intact, skipped = len(MAGIC), None, None, [], True, 0
@@ -199,11 +226,11 @@ def _scan(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bool,
                 raise FileError(name, f"{name!r}: the first frame is {kind!r}, not the header")
             header = _header(name, payload)
             width = len(header["columns"])
-        elif kind == DATA and length % (8 * width) == 0:
+        elif kind == DATA and length % (8 * width) == 0 and _rows_make_sense(payload, header["columns"]):
             chunks.append(payload)
         elif kind == END and end is None and (record := _end(payload)) is not None:
             end = record
-        else:  # a second header or end record, rows of another width, an unknown kind
+        else:  # a second header or end record, rows of another width or not finite, an unknown kind
             skipped += 1
     if header is None:
         raise FileError(name, f"{name!r}: the log has no complete header")

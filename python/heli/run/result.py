@@ -15,7 +15,9 @@ from ..io.atomic import atomic_open
 from ..config import Scenario
 from ..errors import FileError
 from ..io.extras import require
-from ..io.loading import reading
+from ..io.loading import _bounded_int, plain_problem, reading
+from ..io.npz import read_npz
+from .schema import metrics_problem, trajectory_problem
 from .units import METRIC_TABLE, SIGNAL_UNITS, STATE_UNITS, signal_attrs
 
 __all__ = ["Result", "load_result", "describe_divergence", "SIGNALS", "CHANNELS", "METRIC_NAMES",
@@ -190,14 +192,20 @@ def _units_of(name: str) -> tuple[str, ...]:
     return STATE_UNITS if len(columns) == 4 else (SIGNAL_UNITS[name][1],) * len(columns)
 
 
+#: The largest result file :func:`load_result` reads, and the most its arrays
+#: may hold once read, bytes (an hour's run at 1 kHz is about 0.7 GB).
+MAX_RESULT_BYTES = 4 * 1024**3
+
+
 def _problem(z: dict[str, np.ndarray]) -> str | None:
-    """What is wrong with the arrays of a result file, or None."""
+    """What is wrong with the arrays of a result file, or None (its shapes
+    here, its values and metrics by :mod:`heli.run.schema`)."""
     missing = [name for name in ("meta", *SIGNALS) if name not in z]
     if missing:
         return f"it has no {', '.join(missing)}"
     if z["meta"].shape != () or z["meta"].dtype.kind != "U":
         return "meta is not a text"
-    meta = json.loads(str(z["meta"]))
+    meta = json.loads(str(z["meta"]), parse_int=_bounded_int)
     if not isinstance(meta, dict) or not isinstance(meta.get("scenario"), dict) \
             or not isinstance(meta.get("metrics"), dict):
         return "meta must be a JSON object with the tables 'scenario' and 'metrics'"
@@ -209,29 +217,28 @@ def _problem(z: dict[str, np.ndarray]) -> str | None:
         if a.dtype.kind != "f" or a.shape != shape:
             want = "(n,)" if name == "t" else str(shape).replace(" ", "")
             return f"{name} is {a.dtype} of shape {a.shape}, expected float of shape {want}"
-        if a.size and np.isnan(a).all():
-            return f"{name} is all NaN"
-    if n == 0 and not meta["metrics"].get("diverged"):
+    problem = plain_problem(meta) or next(filter(None, (trajectory_problem(name, z[name])
+                                                        for name in SIGNALS)), None)
+    if problem:
+        return problem
+    if n == 0 and meta["metrics"].get("diverged") is not True:
         return "it holds no samples"  # only a run that diverged at t = 0 has none
-    if not (np.isfinite(t).all() and (np.diff(t) > 0).all()):
+    if not (np.diff(t) > 0).all():
         return "t is not finite and increasing"
-    return None
+    return metrics_problem(meta["metrics"])
 
 
 def load_result(path: str | os.PathLike) -> Result:
     """Read a result written by :meth:`Result.save`; a file that is not one
-    (damaged, foreign, or with arrays of the wrong shape or all NaN) is a
-    :class:`heli.FileError` naming it and what is wrong."""
+    (not a regular file or over :data:`MAX_RESULT_BYTES`, damaged, foreign,
+    with arrays of the wrong shape or not finite, metrics that are not the
+    core's or an outcome they contradict: :mod:`heli.run.schema`) is a
+    :class:`heli.FileError` naming it and what is wrong. Nothing is
+    allocated before its size is checked (:mod:`heli.io.npz`)."""
+    contents, problem = read_npz(path, "heli result", ("meta", *SIGNALS), MAX_RESULT_BYTES)
     with reading(path, "heli result"):
-        with open(path, "rb") as f:  # closed whatever np.load raises
-            z = np.load(f, allow_pickle=False)
-            if not isinstance(z, np.lib.npyio.NpzFile):
-                contents: dict[str, np.ndarray] = {}
-                problem: str | None = "it is one .npy array, not an .npz archive"
-            else:
-                with z:
-                    contents = {name: z[name] for name in ("meta", *SIGNALS) if name in z.files}
-                problem = _problem(contents)
+        if problem is None:
+            problem = _problem(contents)
         if problem is not None:
             raise FileError(path, f"{os.fspath(path)!r} is not a heli result: {problem}")
         meta = json.loads(str(contents.pop("meta")))
