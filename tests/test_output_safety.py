@@ -96,9 +96,9 @@ def test_inside_keeps_a_path_in_its_directory(tmp_path) -> None:
             inside(tmp_path / "out", name)
 
 
-def test_plot_sweep_default_figure_stays_beside_the_results(tmp_path, capsys) -> None:
+def test_plot_sweep_default_figure_stays_beside_the_results(tmp_path, capsys, frame) -> None:
     results = tmp_path / "r.parquet"
-    hs.save(pd.DataFrame({"status": ["ok"], "m": [1.0]}), results)
+    hs.save(frame, results)
     assert main(["plot-sweep", str(results), "--hist", "../../../escaped"]) == 2
     assert "not inside the output directory" in capsys.readouterr().err
 

@@ -98,7 +98,7 @@ def log(tmp_path_factory) -> Path:
 @pytest.fixture(scope="module")
 def sweep_table(tmp_path_factory) -> Path:
     path = tmp_path_factory.mktemp("sweep") / "r.parquet"
-    hs.save(pd.DataFrame({"status": ["ok", "ok"], "m": [1.0, 2.0]}), path)
+    hs.save(hs.sweep(heli.preset("case_b_proposed").with_(TINY), {"observer.r1": [0.8, 1.0]}), path)
     return path
 
 
@@ -127,7 +127,7 @@ def writers(result: heli.Result, log: Path, sweep_table: Path) -> dict[str, Call
         "export_log csv": lambda p: export_log(log, "csv", p),
         "heli log export parquet": lambda p: cli("log", "export", str(log), "--to", "parquet",
                                                  "--out", str(p)),
-        "heli plot-sweep": lambda p: cli("plot-sweep", str(sweep_table), "--hist", "m", "--out", str(p)),
+        "heli plot-sweep": lambda p: cli("plot-sweep", str(sweep_table), "--hist", "t_last", "--out", str(p)),
     }
 
 

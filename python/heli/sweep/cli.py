@@ -1,6 +1,7 @@
 """The sweep subcommands of ``heli``:
 
-- ``heli sweep spec.toml --out results.parquet [--workers N] [--scheduler ADDRESS] [--resume]``
+- ``heli sweep spec.toml --out results.parquet [--workers N] [--scheduler ADDRESS] [--resume]
+  [--max-runs N]``
 - ``heli plot-sweep results.parquet [--x PATH --y PATH --metric NAME] [--hist NAME] [--out fig.png]``
 
 Registered through ``heli.cli._SUBCOMMANDS`` as ``heli.sweep.cli:register``.
@@ -9,12 +10,31 @@ Registered through ``heli.cli._SUBCOMMANDS`` as ``heli.sweep.cli:register``.
 from __future__ import annotations
 
 import argparse
+import re
 from pathlib import Path
 
-from ..errors import HeliError
+from ..errors import ConfigError, HeliError
 from ..io.extras import require
 
-__all__ = ["register"]
+__all__ = ["register", "SCHEDULER_TIMEOUT_S"]
+
+#: How long ``--scheduler`` waits for the scheduler to answer, s.
+SCHEDULER_TIMEOUT_S = 10.0
+#: A scheduler's address: [protocol://]host:port, the host a name, IPv4 or [IPv6].
+_ADDRESS = re.compile(r"^(?:(?:tcp|tls|ws|wss|ucx)://)?(?:[A-Za-z0-9.-]+|\[[0-9A-Fa-f:.]+\]):\d{1,5}$")
+
+
+def _client(address: str):
+    """A Dask client of the scheduler at ``address``, or a HeliError saying why not."""
+    if not _ADDRESS.match(address):
+        raise ConfigError("--scheduler", address, f"--scheduler {address!r} is not a scheduler's "
+                          "address: [tcp://]HOST:PORT, e.g. tcp://10.0.0.5:8786")
+    from dask.distributed import Client
+
+    try:
+        return Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, ValueError, TimeoutError) as e:
+        raise HeliError(f"--scheduler {address}: cannot reach the scheduler ({e})") from None
 
 
 def _summary(frame) -> str:
@@ -42,13 +62,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     check_target(out, directory=require_format(out) == "zarr")  # before the first run
     parts = checkpoint_dir(out)
     resumed = parts.exists()
-    options = {"workers": args.workers, "checkpoint": parts, "resume": args.resume}
+    options = {"workers": args.workers, "checkpoint": parts, "resume": args.resume,
+               "max_runs": args.max_runs}
     if args.scheduler is None:
         result = sweep(**spec.kwargs(), **options)
     else:
-        from dask.distributed import Client
-
-        with Client(args.scheduler) as client:
+        with _client(args.scheduler) as client:
             result = sweep(**spec.kwargs(), executor=client.get_executor(), **options)
     save(result, out)
     discard(parts)  # the results are written: the checkpoint has done its work
@@ -79,6 +98,8 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 def register(sub) -> None:
     """Add ``sweep`` and ``plot-sweep`` to the ``heli`` subparsers."""
+    from .plan import MAX_RUNS
+
     s = sub.add_parser("sweep", help="run a parameter sweep from a spec file (docs/sweeps.md)")
     s.add_argument("spec", help="sweep spec .toml")
     s.add_argument("--out", required=True, help="results file: .parquet (keep = 'metrics'), "
@@ -90,6 +111,8 @@ def register(sub) -> None:
     s.add_argument("--resume", action="store_true",
                    help="continue an interrupted sweep from its checkpoint (OUT.parts/): "
                    "run only the missing runs")
+    s.add_argument("--max-runs", type=int, default=MAX_RUNS, metavar="N",
+                   help=f"refuse a sweep of more runs than this (default {MAX_RUNS:,})")
     s.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("plot-sweep", help="heat map / histogram of sweep results")

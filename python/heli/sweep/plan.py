@@ -9,6 +9,11 @@ distributions are drawn, in ``vary`` order, from
 ``numpy.random.default_rng(run_seed(seed, i))``. A run's values therefore
 depend on nothing but ``(seed, i)``: not on the executor, the workers or the
 chunks.
+
+:func:`plan` counts the runs before it makes any (a product of the axes'
+lengths and ``n``) and refuses more than ``max_runs`` (:data:`MAX_RUNS` by
+default) with a ConfigError naming the count; the :class:`Plan` it returns
+makes each run, its draws included, only when it is asked for, chunk by chunk.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from __future__ import annotations
 import json
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,7 +32,16 @@ from ..errors import ConfigError
 from ..config.suggestions import did_you_mean
 from .distributions import LAWS, Distribution, Grid, is_law_table, parse
 
-__all__ = ["Run", "flatten_paths", "normalise", "plan", "run_seed", "configure", "column_value"]
+__all__ = ["Run", "Plan", "MAX_RUNS", "flatten_paths", "normalise", "plan", "run_seed", "configure",
+           "column_value"]
+
+#: The most runs a sweep plans unless told more (``max_runs=``, ``heli sweep
+#: --max-runs``): about 0.5 GB of metrics table, and days of a 2-core machine.
+MAX_RUNS = 10**6
+#: For the refusal's estimate of the table: bytes per cell (float64), and the
+#: columns beside the varied ones (run, seed, 37 metrics, status, field, message).
+_CELL = 8
+_FIXED_COLUMNS = 42
 
 _PATH = re.compile(r"^(?P<path>[A-Za-z_]\w*(?:\.[A-Za-z_]\w*)*)(?:\[(?P<index>\d+)\])?$")
 
@@ -113,23 +127,54 @@ def _count(n: Any, has_draws: bool) -> int:
     return n
 
 
-def plan(vary: dict[str, Distribution | Grid], n: int | None, seed: int) -> list[Run]:
-    """Every run of the sweep, in run order (see the module docstring)."""
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ConfigError("seed", seed, f"seed must be an integer >= 0, got {seed!r}")
-    axes = [(path, spec) for path, spec in vary.items() if isinstance(spec, Grid)]
-    reps = _count(n, any(isinstance(spec, Distribution) for spec in vary.values()))
-    points = math.prod(len(spec) for _, spec in axes)
-    runs = []
-    for index in range(points * reps):
-        point = np.unravel_index(index // reps, [len(spec) for _, spec in axes]) if axes else ()
-        cell = {path: spec.values[int(k)] for (path, spec), k in zip(axes, point)}
-        s = run_seed(seed, index)
+class Plan(Sequence):
+    """The runs of a sweep in run order (module docstring), each made when it
+    is asked for: ``plan[i]`` is run ``i``, ``len(plan)`` the count."""
+
+    def __init__(self, vary: dict[str, Distribution | Grid], reps: int, seed: int, count: int) -> None:
+        self.vary, self.reps, self.seed, self.count = vary, reps, seed, count
+        self.axes = [(path, spec) for path, spec in vary.items() if isinstance(spec, Grid)]
+
+    def __len__(self) -> int:
+        return self.count
+
+    def __getitem__(self, index):  # type: ignore[override]
+        if isinstance(index, slice):
+            return [self[i] for i in range(*index.indices(self.count))]
+        if not 0 <= index < self.count:
+            raise IndexError(index)
+        point = np.unravel_index(index // self.reps, [len(spec) for _, spec in self.axes]) if self.axes else ()
+        cell = {path: spec.values[int(k)] for (path, spec), k in zip(self.axes, point)}
+        s = run_seed(self.seed, index)
         rng = np.random.default_rng(s)
         values = {path: cell[path] if isinstance(spec, Grid) else spec.draw(rng)
-                  for path, spec in vary.items()}
-        runs.append(Run(index, s, values))
-    return runs
+                  for path, spec in self.vary.items()}
+        return Run(index, s, values)
+
+
+def _positive_int(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(name, value, f"{name} must be an integer >= 1, got {value!r}")
+    return value
+
+
+def plan(vary: dict[str, Distribution | Grid], n: int | None, seed: int,
+         max_runs: int = MAX_RUNS) -> Plan:
+    """Every run of the sweep, in run order (see the module docstring), once
+    counted: more than ``max_runs`` is a ConfigError naming the count."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ConfigError("seed", seed, f"seed must be an integer >= 0, got {seed!r}")
+    max_runs = _positive_int("max_runs", max_runs)
+    reps = _count(n, any(isinstance(spec, Distribution) for spec in vary.values()))
+    lengths = [len(spec) for spec in vary.values() if isinstance(spec, Grid)]
+    count = math.prod(lengths) * reps
+    if count > max_runs:
+        grid = " x ".join(map(str, lengths)) or "1"
+        table = count * (len(vary) + _FIXED_COLUMNS) * _CELL
+        raise ConfigError("max_runs", count, f"the sweep has {count:,} runs (grid {grid}, {reps:,} "
+                          f"draws each; a table of about {table / 1e9:.3g} GB), more than max_runs = "
+                          f"{max_runs:,}: narrow it, or raise max_runs (heli sweep --max-runs) to run it")
+    return Plan(vary, reps, seed, count)
 
 
 def configure(base: Scenario, values: Mapping[str, Any]) -> Scenario:

@@ -22,7 +22,7 @@ from ..errors import ConfigError, SuspiciousSettingWarning
 from ..io.extras import require
 from .checkpoint import Checkpoint
 from .chunks import invalid, run_chunk
-from .plan import Run, configure, normalise, plan
+from .plan import MAX_RUNS, Plan, configure, normalise, plan
 from .table import describe, to_dataset, to_frame
 
 __all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
@@ -62,7 +62,7 @@ def _progress(total: int, enabled: bool | None) -> Iterator[Callable[[int], None
         yield bar.update
 
 
-def _chunks(base: Scenario, runs: list[Run], size: int, outcomes: list,
+def _chunks(base: Scenario, runs: Plan, size: int, outcomes: list,
             update: Callable[[int], None], no_fault: list[int]) -> Iterator[tuple[list[int], list[str]]]:
     """(run positions, JSON scenarios) of each chunk, configured lazily so that
     only the chunks in flight are held; a configuration the scenario rules
@@ -134,7 +134,7 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
           executor: Executor | None = None, keep: str = "metrics",
           chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
           progress: bool | None = None, checkpoint: str | os.PathLike | None = None,
-          resume: bool = False):
+          resume: bool = False, max_runs: int = MAX_RUNS):
     """Run ``base`` with the dotted paths of ``vary`` set, once per run.
 
     ``vary`` maps a path (``"observer.r1"``, ``"fault.lam[0]"`` for one channel)
@@ -159,6 +159,10 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     result is bit-identical to an uninterrupted sweep's; without ``resume``
     an existing checkpoint is a FileError. The directory is left in place:
     delete it (:func:`heli.sweep.checkpoint.discard`) once the result is saved.
+
+    The runs are counted before any is made: more than ``max_runs`` (default
+    :data:`heli.sweep.plan.MAX_RUNS`, 10**6) is a ConfigError naming the count;
+    each run's draws are made when its chunk is configured.
 
     Returns a pandas DataFrame, one row per run (:mod:`heli.sweep.table`), or
     with ``keep="trajectories"`` an xarray Dataset that also holds each run's
@@ -185,7 +189,7 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     if trajectories and any(p.startswith("simulation.record_dt") for p in specs):
         raise ConfigError("simulation.record_dt", vary.get("simulation.record_dt"),
                           "keep='trajectories' needs one time grid: simulation.record_dt cannot be swept")
-    runs = plan(specs, n, seed)
+    runs = plan(specs, n, seed, max_runs)
     info = describe(base, specs, n, seed)
 
     outcomes: list[dict | None] = [None] * len(runs)
@@ -193,8 +197,23 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     if checkpoint is not None:
         store = Checkpoint(checkpoint, {"sweep": json.loads(info), "keep": keep, "runs": len(runs)},
                            resume)
-        for k, outcome in store.restore().items():
-            outcomes[k] = outcome
+    try:
+        if store is not None:
+            for k, outcome in store.restore().items():
+                outcomes[k] = outcome
+        _run_all(base, runs, chunk_size, outcomes, executor, trajectories, workers, progress, store,
+                 checkpoint)
+    finally:
+        if store is not None:
+            store.close()
+    build = to_dataset if trajectories else to_frame
+    return build(list(runs), cast(list[dict], outcomes), list(specs), info)  # every run has its outcome now
+
+
+def _run_all(base: Scenario, runs: Plan, chunk_size: int, outcomes: list, executor: Executor | None,
+             trajectories: bool, workers: int | None, progress: bool | None, store: Checkpoint | None,
+             checkpoint: Any) -> None:
+    """Every run whose outcome is not known yet, chunk by chunk, with a progress bar."""
     restored = sum(o is not None for o in outcomes)
     logger.info("sweep: %d runs of %s in chunks of %d%s%s", len(runs), base.name or "the base",
                 chunk_size, "" if executor is None else f" on {type(executor).__name__}",
@@ -211,6 +230,4 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     if no_fault:
         warnings.warn(f"sweep: {len(no_fault)} of {len(runs)} runs end at or before their fault.Tf "
                       f"(the first: run {no_fault[0]}): their fault never happens",
-                      SuspiciousSettingWarning, stacklevel=2)
-    build = to_dataset if trajectories else to_frame
-    return build(runs, cast(list[dict], outcomes), list(specs), info)  # every run has its outcome now
+                      SuspiciousSettingWarning, stacklevel=3)

@@ -13,6 +13,14 @@ as a different number. heli writes page checksums (which the reader
 verifies) and, in the file's metadata, a SHA-256 digest of the whole table
 (column names, types, values and ``DataFrame.attrs``), checked on load: a
 damaged table is a :class:`heli.FileError`, never different data.
+
+What is loaded is checked against what heli writes (:mod:`heli.sweep.schema`)
+before it is returned, and its size before it is read: a file over
+:data:`MAX_SWEEP_BYTES` (or a NetCDF or Zarr store declaring more), a column
+of an extension type, a Parquet without heli's digest or a store without the
+sweep's description (a file heli did not write), a status or metrics that are
+not heli's, all are FileErrors. ``load(path, foreign=True)`` reads a table
+heli did not write (still bounded, still without extension types).
 """
 
 from __future__ import annotations
@@ -27,7 +35,9 @@ import numpy as np
 from ..io.atomic import atomic_path
 from ..errors import ConfigError
 from ..io.extras import require
-from ..io.loading import reading
+from ..errors import FileError
+from ..io.loading import reading, regular_file
+from .schema import arrow_problem, frame_problem
 
 __all__ = ["save", "load", "format_of", "require_format", "NETCDF_ENGINE"]
 
@@ -39,6 +49,10 @@ _MODULES = {"parquet": ("pandas", "pyarrow"), "netcdf": ("pandas", "xarray", NET
 #: Parquet metadata keys: the table's digest, and where pandas keeps DataFrame.attrs.
 _DIGEST = b"heli.sha256"
 _ATTRS = b"PANDAS_ATTRS"
+#: The most a results file may be, on disk and once read into memory, bytes.
+MAX_SWEEP_BYTES = 4 * 1024**3
+#: What a foreign file's refusal tells.
+_FOREIGN = "heli.sweep.load(path, foreign=True) reads it anyway"
 
 
 def _digest(frame) -> bytes:
@@ -65,17 +79,36 @@ def _save_parquet(frame, tmp) -> None:
     pq.write_table(table.replace_schema_metadata(meta), tmp, write_page_checksum=True)
 
 
-def _load_parquet(path: Path):
+def _load_parquet(path: Path, foreign: bool):
     import pyarrow.parquet as pq
 
+    regular_file(path, "results file", MAX_SWEEP_BYTES)
+    schema = pq.read_schema(path)
+    meta = schema.metadata or {}
+    problem = arrow_problem(schema)
+    if problem is None and _DIGEST not in meta and not foreign:
+        problem = f"it has no digest, so heli did not write it ({_FOREIGN})"
+    if problem is not None:
+        raise FileError(path, f"{str(path)!r} is not a sweep table: {problem}")
     table = pq.read_table(path, page_checksum_verification=True)
     frame = table.to_pandas()
-    meta = table.schema.metadata or {}
     if _ATTRS in meta:
         frame.attrs = json.loads(meta[_ATTRS])
     if _DIGEST in meta and meta[_DIGEST] != _digest(frame):
         raise ValueError("its contents do not match the digest written with them (the file is damaged)")
     return frame
+
+
+def _open_store(path: Path, kind: str):
+    """A NetCDF or Zarr store opened lazily, once checked to be what it should be."""
+    import xarray as xr
+
+    if kind == "zarr":
+        if not path.is_dir():
+            raise FileError(path, f"{str(path)!r} is not a Zarr store (a directory)")
+        return xr.open_zarr(path, consolidated=False)
+    regular_file(path, "results file", MAX_SWEEP_BYTES)
+    return xr.open_dataset(path, engine=NETCDF_ENGINE)
 
 
 def format_of(path: Path) -> str:
@@ -97,7 +130,9 @@ def require_format(path: str | os.PathLike) -> str:
 
 def save(result, path: str | os.PathLike) -> None:
     """Write sweep results: a DataFrame to ``.parquet``, a Dataset to ``.nc``
-    or ``.zarr`` (replaced if it exists); :func:`load` gives them back equal."""
+    or ``.zarr`` (replaced if it exists); :func:`load` gives them back equal.
+    A DataFrame that is not a table of sweep results (its rows a subset of
+    one's, in order, are) is a ConfigError: load would refuse it."""
     path = Path(path)
     kind = require_format(path)
     import pandas as pd
@@ -105,6 +140,9 @@ def save(result, path: str | os.PathLike) -> None:
     if isinstance(result, pd.DataFrame):
         if kind != "parquet":
             raise ConfigError("path", str(path), f"a DataFrame of results is saved as .parquet, got {str(path)!r}")
+        problem = frame_problem(result)  # what load checks, so that it loads what is saved
+        if problem is not None:
+            raise ConfigError("result", type(result).__name__, f"not a table of sweep results: {problem}")
         with atomic_path(path) as tmp:
             _save_parquet(result, tmp)
         return
@@ -119,25 +157,37 @@ def save(result, path: str | os.PathLike) -> None:
         result.to_netcdf(tmp, engine=NETCDF_ENGINE)
 
 
-def load(path: str | os.PathLike):
+def load(path: str | os.PathLike, *, foreign: bool = False):
     """Read results written by :func:`save`: a DataFrame from Parquet, a Dataset
-    (fully loaded into memory) from NetCDF or Zarr; a missing, damaged or
-    foreign file is a :class:`heli.FileError` naming it."""
+    (fully loaded into memory) from NetCDF or Zarr; a missing, damaged,
+    oversized or foreign file, or one whose contents are not what heli writes,
+    is a :class:`heli.FileError` naming it (module docstring). ``foreign``:
+    read a table heli did not write, unchecked but for its size and types."""
     path = Path(path)
     kind = require_format(path)
     with reading(path, "results file"):
         if not path.exists():
             raise FileNotFoundError(path)
-        return _load(path, kind)
+        result = _load(path, kind, foreign)
+        if not foreign:
+            from .table import frame_of
+
+            problem = frame_problem(frame_of(result))
+            if problem is not None:
+                raise FileError(path, f"{str(path)!r} is not a sweep table: {problem}")
+        return result
 
 
-def _load(path: Path, kind: str):
+def _load(path: Path, kind: str, foreign: bool):
     if kind == "parquet":
-        return _load_parquet(path)
-    import xarray as xr
+        return _load_parquet(path, foreign)
+    from .table import ATTR
 
-    if kind == "zarr":
-        with xr.open_zarr(path, consolidated=False) as ds:
-            return ds.load()
-    with xr.open_dataset(path, engine=NETCDF_ENGINE) as ds:
+    with _open_store(path, kind) as ds:
+        if ds.nbytes > MAX_SWEEP_BYTES:
+            raise FileError(path, f"{str(path)!r} declares {ds.nbytes} bytes of data, more than a "
+                            f"results file may ({MAX_SWEEP_BYTES} bytes)")
+        if ATTR not in ds.attrs and not foreign:
+            raise FileError(path, f"{str(path)!r} is not a sweep table: it has no description "
+                            f"({ATTR!r}), so heli did not write it ({_FOREIGN})")
         return ds.load()
