@@ -5,6 +5,7 @@ sweeps (``sweep``, ``plot-sweep``); ``-v`` shows progress on stderr."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
 import os
@@ -19,15 +20,10 @@ __all__ = ["main", "configure_logging", "headless_matplotlib"]
 
 
 def _scenario(spec: str):
-    """A preset name or a path to a scenario TOML file."""
-    from .config import load_scenario
-    from .config.presets import preset, presets
+    """A preset name or a path to a scenario TOML file (:func:`heli.config.presets.scenario_of`)."""
+    from .config.presets import scenario_of
 
-    if spec in presets():
-        return preset(spec)
-    if os.path.exists(spec):
-        return load_scenario(spec)
-    raise HeliError(f"{spec!r} is neither a preset (see `heli scenarios`) nor a file")
+    return scenario_of(spec)
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
@@ -167,6 +163,11 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+#: The exit status of a command whose standard output was closed early
+#: (``heli scenarios | head -1``): a Unix tool's, killed by SIGPIPE (128 + 13).
+EXIT_BROKEN_PIPE = 141
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     with configure_logging(args.verbose):
@@ -175,6 +176,12 @@ def main(argv: list[str] | None = None) -> int:
         except HeliError as e:
             print(f"heli: error: {e}", file=sys.stderr)
             return 2
+        except BrokenPipeError:
+            # the reader is gone: stop quietly, as Unix tools do; what is still
+            # buffered goes nowhere, so the interpreter's exit does not complain
+            with contextlib.suppress(OSError, ValueError):
+                os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -7,7 +7,9 @@ wind, ``exp_*_wind`` (docs/wind.md)."""
 from __future__ import annotations
 
 import math
+import os
 from functools import cache
+from pathlib import Path
 from typing import Any
 
 from .experiments import EXPERIMENTS, IDENT
@@ -17,7 +19,7 @@ from .signals import Disturbance
 from ..errors import ConfigError
 from .measured_form import measured
 
-__all__ = ["presets", "preset", "TWIN"]
+__all__ = ["presets", "preset", "scenario_of", "PRESET_PREFIX", "TWIN"]
 
 
 def _at(section: str, **values: Any) -> dict[str, Any]:
@@ -210,3 +212,28 @@ def preset(name: str) -> Scenario:
     section, description, overrides = _PRESETS[name]
     return _base(section).with_(
         {**overrides, "name": name, "description": f"{description} {_NOTE[section]}"})
+
+
+#: Names a preset explicitly where a file of the same name exists (``preset:NAME``).
+PRESET_PREFIX = "preset:"
+
+
+def scenario_of(spec: str, root: str | os.PathLike = ".") -> Scenario:
+    """The scenario ``spec`` names on a command line or in a sweep spec: a
+    preset name (``preset:NAME`` says so explicitly) or a scenario file
+    (relative to ``root``). A name that is both a preset and a file is a
+    ConfigError saying how to choose (``./NAME`` for the file), never a guess."""
+    from .scenario import load_scenario
+
+    if spec.startswith(PRESET_PREFIX):
+        return preset(spec[len(PRESET_PREFIX):])
+    path = Path(spec) if Path(spec).is_absolute() else Path(root) / spec
+    is_file = os.path.lexists(path)
+    if spec in presets():
+        if is_file and spec == os.path.basename(spec):
+            raise ConfigError("scenario", spec, f"{spec!r} is both a preset and the file {str(path)!r}: "
+                              f"write ./{spec} for the file, or {PRESET_PREFIX}{spec} for the preset")
+        return preset(spec)
+    if is_file:
+        return load_scenario(path)
+    raise ConfigError("scenario", spec, f"{spec!r} is neither a preset (see `heli scenarios`) nor a file")

@@ -6,12 +6,11 @@ NRMSE and step metrics (docs/identification.md)."""
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError, HeliError
+from ..errors import ConfigError, FileError, HeliError
 
 __all__ = ["register", "format_fit"]
 
@@ -104,7 +103,7 @@ def _cmd_identify(args: argparse.Namespace) -> int:
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     from ..config import load_scenario
-    from ..io.loading import reading, regular_file
+    from ..io.loading import read_json, reading
     from . import validate
     from .model import Sensors
 
@@ -114,10 +113,14 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     side = Path(args.params).with_name(Path(args.params).stem + ".identification.json")
     sensors = Sensors()
     if side.exists():
-        regular_file(side, "identification report", 64 * 1024**2)
+        report = read_json(side, "identification report")
         with reading(side, "identification report"):
-            s = json.loads(side.read_text())["sensors"]
-            sensors = Sensors(float(s["speed_unit"]), float(s["current_lag"]))
+            s = report["sensors"]
+            values = (float(s["speed_unit"]), float(s["current_lag"]))
+        if not all(math.isfinite(v) and v >= 0 for v in values):
+            raise FileError(side, f"{str(side)!r}: the report's sensors must be finite numbers >= 0, "
+                            f"got {s!r}")
+        sensors = Sensors(*values)
     args.files = [args.validate]
     for experiment in _experiments(args):
         print(format_fit(validate(plant, experiment, sensors)))

@@ -146,8 +146,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if status is not None and sys.stderr.isatty():
         sys.stderr.write("\n")
     if _stamp(log_path) not in (None, before):  # this run wrote it
-        print(_summary(name, load_log(log_path)))
-        print(f"  log: {log_path}")
+        try:
+            print(_summary(name, load_log(log_path)))
+            print(f"  log: {log_path}")
+        except HeliError as e:  # a log cut short may not load: the failure says why
+            failure = failure or e
     if isinstance(failure, SafeStopError):
         print(f"heli: SAFE STOP FAILED: {failure}", file=sys.stderr)
         return EXIT_UNSAFE_STOP
@@ -159,7 +162,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_log_export(args: argparse.Namespace) -> int:
     from .export import export_log
 
-    print(f"wrote {export_log(args.log, args.to, args.out)}")  # a torn log: a warning on stderr
+    print(f"wrote {export_log(args.log, args.to, args.out, force=args.force)}")  # a torn log: a warning
     return 0
 
 
@@ -176,6 +179,7 @@ def _register_log(sub) -> None:
     e.add_argument("log", help="the .helilog file")
     e.add_argument("--to", required=True, choices=tuple(FORMATS), help="output format")
     e.add_argument("--out", help="output file (default: the log's path with the format's suffix)")
+    e.add_argument("--force", action="store_true", help="replace --out even if it is a run log")
     e.set_defaults(func=_cmd_log_export)
 
 

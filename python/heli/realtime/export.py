@@ -32,7 +32,7 @@ from ..io.atomic import atomic_open, atomic_path
 from ..errors import ConfigError, FileError
 from ..io.extras import require
 from ..run.units import column_unit
-from .log import read_log
+from .log import MAGIC, read_log
 
 __all__ = ["FORMATS", "export_log"]
 
@@ -74,11 +74,23 @@ def _mat(out: Path, columns: list[str], rows: np.ndarray, meta: dict[str, str]) 
         scipy.io.savemat(f, variables, do_compression=True, oned_as="column")
 
 
-def export_log(path: str | os.PathLike, to: str, out: str | os.PathLike | None = None) -> Path:
+def _is_log(path: Path) -> bool:
+    """Whether ``path`` is a file that starts as a run log does."""
+    try:
+        with open(path, "rb") as f:
+            return f.read(len(MAGIC)) == MAGIC
+    except OSError:
+        return False
+
+
+def export_log(path: str | os.PathLike, to: str, out: str | os.PathLike | None = None,
+               force: bool = False) -> Path:
     """Write the rows of the log ``path`` as ``to`` ("parquet", "csv" or
     "mat") to ``out`` (default: the log's path with the format's suffix) and
     return that path. A missing module is a MissingDependencyError naming
-    the extra, before the log is read; an unreadable log a FileError."""
+    the extra, before the log is read; an unreadable log a FileError; so is
+    an ``out`` that is a run log already, unless ``force`` (``heli log export
+    --force``), as ``heli run`` never overwrites a log unasked."""
     if to not in FORMATS:
         raise ConfigError("to", to, f"--to must be one of {', '.join(FORMATS)}, got {to!r}")
     suffix, extra, modules = FORMATS[to]
@@ -88,6 +100,9 @@ def export_log(path: str | os.PathLike, to: str, out: str | os.PathLike | None =
     target = source.with_suffix(suffix) if out is None else Path(out)
     if target.resolve() == source.resolve():
         raise FileError(target, f"{str(target)!r} is the log itself: refusing to overwrite it")
+    if not force and target.is_file() and _is_log(target):
+        raise FileError(target, f"{str(target)!r} is a run log: refusing to overwrite it "
+                        "(heli log export --force, or force=True, replaces it)")
     header, rows, end, intact = read_log(source)
     columns = list(header["columns"])
     if to == "mat":

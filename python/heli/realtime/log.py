@@ -11,140 +11,41 @@ Format (``docs/realtime.md``, "The log")::
       kind b"D": float64 LE rows, len(columns) values each, row-major
       kind b"E": JSON end record (reason, error, periods, ...), last; absent if killed
 
-Each frame goes to the file in one ``os.write``: once written it is in the
-kernel's page cache and survives the death of the process. Rows are buffered
-for at most ``flush_interval`` (0.1 s) of samples, so a kill loses at most
-that. A reader stops at the first incomplete or corrupt frame (length or
+The writer (:mod:`heli.realtime.writer`) sends each frame in one
+``os.write``, rows buffered for at most ``flush_interval`` (0.1 s), so a kill
+loses at most that; a failed write is a FileError and the end record says
+how the log was cut. A reader stops at the first incomplete or corrupt frame (length or
 CRC); a whole frame whose contents make no sense (a CRC-valid frame of bad
 JSON, rows of the wrong width, or a value that is not finite where the loop's
 guards make every value finite) is skipped and counted. The header's column
 names are names (letters, digits, '_'), so every export keeps them as they are.
+A log larger than :data:`MAX_LOG_BYTES` or not a regular file is a
+FileError before anything is read.
 
 A log is never overwritten unless asked (``overwrite``, ``heli run
 --force``): :func:`check_log_path` says why a path cannot take a new log."""
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
-import stat
-import struct
 import zlib
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..io.atomic import file_kind
 from ..config import Scenario
 from ..errors import FileError
 from ..io.loading import parse_json, reading, regular_file
 from ..run.result import Result
+from .frames import COLUMNS, DATA, END, FLUSH_INTERVAL, FRAME as _FRAME, HEADER, MAGIC
 from .metrics import null_if_diverged, run_metrics, timing_stats
+from .writer import LogWriter, check_log_path
 
-__all__ = ["COLUMNS", "MAGIC", "LogWriter", "check_log_path", "read_log", "load_log",
+__all__ = ["COLUMNS", "MAGIC", "FLUSH_INTERVAL", "LogWriter", "check_log_path", "read_log", "load_log",
            "RealtimeResult"]
-
-MAGIC = b"HELILOG\x01"
-_FRAME = struct.Struct("<cII")
-HEADER, DATA, END = b"H", b"D", b"E"
-
-#: One row per period. The measurement is the healthy one (before software
-#: fault injection); u is the controller's command, u_applied what was written.
-COLUMNS = (
-    "t", "theta", "psi", "theta_dot", "psi_dot", "y_f_theta", "y_f_psi",
-    "x_hat_theta", "x_hat_psi", "x_hat_theta_dot", "x_hat_psi_dot", "x_d_theta", "x_d_psi",
-    "u_pitch", "u_yaw", "u_applied_pitch", "u_applied_yaw", "lambda_hat", "zeta_hat",
-    "current_0", "current_1", "rotor_speed_0", "rotor_speed_1", "start_error", "compute_time", "work_time", "overrun", "missed",
-)
-#: Default time span of buffered rows before they are written out, s.
-FLUSH_INTERVAL = 0.1
-
-
-def _frame(kind: bytes, payload: bytes) -> bytes:
-    return _FRAME.pack(kind, len(payload), zlib.crc32(payload)) + payload
-
-
-def check_log_path(path: str | os.PathLike, overwrite: bool = False) -> None:
-    """FileError unless ``path`` can take a new log: its directory exists,
-    it is not a directory, and it is not a file already (unless ``overwrite``)."""
-    p = Path(path)
-    try:
-        mode: int | None = os.stat(p).st_mode
-    except OSError:
-        mode = None
-    if mode is not None and not stat.S_ISREG(mode):
-        problem = f"is {file_kind(mode)}, not a regular file: a log is a file heli reads back"
-    elif mode is not None and not overwrite:
-        problem = ("already exists: refusing to overwrite it (heli run --force, or "
-                   "overwrite_log=True, replaces it)")
-    elif not p.parent.is_dir():
-        problem = f"cannot be created: its directory {str(p.parent)!r} does not exist"
-    else:
-        return
-    raise FileError(p, f"log {str(p)!r} {problem}")
-
-
-class LogWriter:
-    """Streams rows (tuples in :data:`COLUMNS` order) to ``path``; the rows of
-    one frame span less than ``flush_interval`` s including the period that
-    follows them. ``close(end)`` writes the end record (idempotent). An
-    existing file is a FileError unless ``overwrite``."""
-
-    def __init__(self, path: str | os.PathLike, header: dict[str, Any], rate_hz: float,
-                 flush_interval: float = FLUSH_INTERVAL, overwrite: bool = False) -> None:
-        check_log_path(path, overwrite)
-        self.path = os.fspath(path)
-        self._period = 1.0 / rate_hz
-        self._span = flush_interval - self._period  # buffered rows + the next period <= interval
-        capacity = max(1, math.floor(flush_interval * rate_hz + 1e-9))
-        self._rows = np.empty((capacity, len(COLUMNS)), dtype="<f8")
-        self._n = 0
-        self._t_first = 0.0
-        # O_EXCL: a file created since the check is not overwritten either;
-        # O_NONBLOCK: a FIFO put there since the check fails instead of blocking
-        flags = os.O_WRONLY | os.O_CREAT | os.O_NONBLOCK | (os.O_TRUNC if overwrite else os.O_EXCL)
-        try:
-            self._fd: int | None = os.open(self.path, flags, 0o644)
-        except OSError as e:
-            raise FileError(self.path, f"log {self.path!r} cannot be created: {e.strerror}") from e
-        mode = os.fstat(self._fd).st_mode
-        if not stat.S_ISREG(mode):
-            os.close(self._fd)
-            self._fd = None
-            raise FileError(self.path, f"log {self.path!r} is {file_kind(mode)}, not a regular file")
-        os.set_blocking(self._fd, True)
-        head = json.dumps({**header, "columns": list(COLUMNS), "flush_interval": flush_interval},
-                          allow_nan=False).encode()
-        os.write(self._fd, MAGIC + _frame(HEADER, head))
-
-    def append(self, row: tuple[float, ...]) -> None:
-        if self._n == 0:
-            self._t_first = row[0]
-        self._rows[self._n] = row
-        self._n += 1
-        if self._n == len(self._rows) or row[0] - self._t_first >= self._span - 1e-12:
-            self.flush()
-
-    def flush(self) -> None:
-        if self._n and self._fd is not None:
-            os.write(self._fd, _frame(DATA, self._rows[: self._n].tobytes()))
-            self._n = 0
-
-    def close(self, end: dict[str, Any]) -> None:
-        if self._fd is None:
-            return
-        try:
-            self.flush()
-            os.write(self._fd, _frame(END, json.dumps(end, default=str).encode()))
-            os.fsync(self._fd)
-        finally:
-            os.close(self._fd)
-            self._fd = None
-
 
 #: The columns :func:`load_log` reads, which a header must list.
 _NEEDED = frozenset(COLUMNS) - {"rotor_speed_0", "rotor_speed_1"}  # logs before them lack them

@@ -411,6 +411,8 @@ class _Loop:
                                 "error": None if error is None else f"{type(error).__name__}: {error}",
                                 "timing": self.stats, "final_state": self.final, "stop": stopped.to_dict(),
                                 "shutdown_errors": stopped.errors, "signal": stop.signum})
+                if self.log.failure is not None and self.error is None:  # close never raises
+                    self.error, self.reason = self.log.failure, "error"
         return stopped
 
     def _report(self, stopped: StopRecord) -> RunReport:

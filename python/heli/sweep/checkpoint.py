@@ -45,7 +45,7 @@ from ..errors import FileError, HeliError
 from ..io.atomic import atomic_open, atomic_path
 from ..io.loading import READ_ERRORS, read_json
 from ..run.result import SIGNALS
-from .schema import METRIC_COLUMNS, arrow_problem, outcomes_problem
+from .schema import arrow_problem, outcomes_problem
 
 __all__ = ["Checkpoint", "checkpoint_dir", "discard", "MANIFEST", "LOCK"]
 

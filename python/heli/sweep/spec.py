@@ -54,18 +54,18 @@ class Spec:
 
 
 def _base(value: Any, root: Path) -> Scenario:
-    """A preset name or a scenario file (relative paths from the spec's folder)."""
-    from ..config import load_scenario
-    from ..config.presets import preset, presets
+    """A preset name or a scenario file (relative paths from the spec's folder):
+    :func:`heli.config.presets.scenario_of`, whose errors name the field base."""
+    from ..config.presets import scenario_of
 
     if not isinstance(value, str):
         raise ConfigError("base", value, f"base must be a preset name or a scenario file, got {value!r}")
-    if value in presets():
-        return preset(value)
-    path = Path(value) if Path(value).is_absolute() else root / value
-    if path.exists():
-        return load_scenario(path)
-    raise ConfigError("base", value, f"base {value!r} is neither a preset (see `heli scenarios`) nor a file")
+    try:
+        return scenario_of(value, root)
+    except ConfigError as e:
+        if e.field != "scenario":
+            raise
+        raise ConfigError("base", value, f"base {e.message}") from None
 
 
 def parse_spec(data: Mapping[str, Any], root: str | os.PathLike = ".") -> Spec:
