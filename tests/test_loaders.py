@@ -119,7 +119,7 @@ def _variants(arrays) -> dict[str, tuple[dict, str]]:
         "no samples": ({**a, **{k: v[:0] for k, v in a.items() if k != "meta"}}, "no samples"),
         "no meta": (without("meta"), "it has no meta"),
         "no zeta_hat": (without("zeta_hat"), "it has no zeta_hat"),
-        "meta not JSON": ({**a, "meta": np.array("{not json")}, "JSONDecodeError"),
+        "meta not JSON": ({**a, "meta": np.array("{not json")}, "meta: it is not valid JSON"),
         "meta a number": ({**a, "meta": np.array(3.0)}, "meta is not a text"),
         "meta a list": ({**a, "meta": np.array("[1, 2]")}, "meta must be a JSON object"),
         "metrics missing": ({**a, "meta": _meta(a, metrics=None)}, "meta must be a JSON object"),
@@ -328,14 +328,15 @@ def test_a_damaged_sweep_table_never_loads_as_other_data(tmp_path) -> None:
 
     import heli.sweep as hs
 
-    frame = pd.DataFrame({"run": [0, 1, 2], "status": ["ok", "ok", "diverged"],
-                          "tracking_rms_post_0": [0.1, 0.2, float("nan")]})
-    frame.attrs = {"description": "three runs"}
+    frame = hs.sweep(heli.preset("case_b_proposed").with_(TINY),
+                     {"simulation.divergence_limit": [1000.0, 0.05], "observer.r1": [0.8, -1.0]})
+    assert sorted(set(frame["status"])) == ["diverged", "invalid", "ok"]
     path = tmp_path / "r.parquet"
     hs.save(frame, path)
     data = path.read_bytes()
     silent = 0
-    for k in range(0, len(data), 7):  # one byte in seven, one bit each
+    stride = max(7, len(data) // 600)  # about 600 loads, a bit each, spread over the file
+    for k in range(0, len(data), stride):
         damaged = bytearray(data)
         damaged[k] ^= 1 << (k % 8)
         path.write_bytes(bytes(damaged))

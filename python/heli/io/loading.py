@@ -27,7 +27,7 @@ from typing import Any
 from ..errors import ConfigError, FileError, HeliError
 
 __all__ = ["READ_ERRORS", "MAX_TEXT_BYTES", "MAX_DEPTH", "MAX_DIGITS", "reading", "read_toml",
-           "read_json", "parse_json", "plain_problem", "regular_file"]
+           "read_json", "parse_json", "json_problem", "plain_problem", "regular_file"]
 
 #: The largest TOML or JSON file a loader reads, bytes (a scenario with every
 #: RBF centre written out is a few tens of kB).
@@ -113,18 +113,24 @@ def _bounded_int(text: str) -> int:
     return int(text)
 
 
+def json_problem(data: str | bytes) -> tuple[Any, str | None]:
+    """(value, None) of a JSON document within the bounds of
+    :func:`plain_problem`, or (None, what is wrong)."""
+    try:
+        value = json.loads(data, parse_int=_bounded_int)
+    except RecursionError:
+        return None, f"it is nested deeper than {MAX_DEPTH} levels"
+    except (ValueError, TypeError) as e:  # JSONDecodeError, bad UTF-8, an over-long integer
+        return None, f"it is not valid JSON ({e})"
+    problem = plain_problem(value)
+    return (None, problem) if problem else (value, None)
+
+
 def parse_json(data: str | bytes, name: str, what: str) -> Any:
     """A JSON document of the file ``name`` (the whole file, or a part such
     as a log's header frame, said by ``what``), within the bounds of
     :func:`plain_problem`; FileError naming the file otherwise."""
-    try:
-        value = json.loads(data, parse_int=_bounded_int)
-    except RecursionError:
-        problem: str | None = f"it is nested deeper than {MAX_DEPTH} levels"
-    except (ValueError, TypeError) as e:  # JSONDecodeError, bad UTF-8, an over-long integer
-        problem = f"it is not valid JSON ({e})"
-    else:
-        problem = plain_problem(value)
+    value, problem = json_problem(data)
     if problem is not None:
         raise FileError(name, f"{name!r}: {what}: {problem}")
     return value

@@ -15,7 +15,7 @@ from ..io.atomic import atomic_open
 from ..config import Scenario
 from ..errors import FileError
 from ..io.extras import require
-from ..io.loading import _bounded_int, plain_problem, reading
+from ..io.loading import json_problem, reading
 from ..io.npz import read_npz
 from .schema import metrics_problem, trajectory_problem
 from .units import METRIC_TABLE, SIGNAL_UNITS, STATE_UNITS, signal_attrs
@@ -205,7 +205,9 @@ def _problem(z: dict[str, np.ndarray]) -> str | None:
         return f"it has no {', '.join(missing)}"
     if z["meta"].shape != () or z["meta"].dtype.kind != "U":
         return "meta is not a text"
-    meta = json.loads(str(z["meta"]), parse_int=_bounded_int)
+    meta, problem = json_problem(str(z["meta"]))
+    if problem is not None:
+        return f"meta: {problem}"
     if not isinstance(meta, dict) or not isinstance(meta.get("scenario"), dict) \
             or not isinstance(meta.get("metrics"), dict):
         return "meta must be a JSON object with the tables 'scenario' and 'metrics'"
@@ -217,8 +219,7 @@ def _problem(z: dict[str, np.ndarray]) -> str | None:
         if a.dtype.kind != "f" or a.shape != shape:
             want = "(n,)" if name == "t" else str(shape).replace(" ", "")
             return f"{name} is {a.dtype} of shape {a.shape}, expected float of shape {want}"
-    problem = plain_problem(meta) or next(filter(None, (trajectory_problem(name, z[name])
-                                                        for name in SIGNALS)), None)
+    problem = next(filter(None, (trajectory_problem(name, z[name]) for name in SIGNALS)), None)
     if problem:
         return problem
     if n == 0 and meta["metrics"].get("diverged") is not True:
