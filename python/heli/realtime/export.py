@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..io.atomic import atomic_open, atomic_path
+from ..io.atomic import atomic_open, atomic_path, check_target
 from ..errors import ConfigError, FileError
 from ..io.extras import require
 from ..run.units import column_unit
@@ -98,6 +98,7 @@ def export_log(path: str | os.PathLike, to: str, out: str | os.PathLike | None =
         require(f"heli log export --to {to}", extra, *modules)
     source = Path(path)
     target = source.with_suffix(suffix) if out is None else Path(out)
+    check_target(target)  # a path that cannot take the output: a FileError, before the log is read
     if target.resolve() == source.resolve():
         raise FileError(target, f"{str(target)!r} is the log itself: refusing to overwrite it")
     if not force and target.is_file() and _is_log(target):

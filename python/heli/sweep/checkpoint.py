@@ -31,6 +31,7 @@ one is a FileError naming the holder's pid.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
@@ -185,10 +186,12 @@ class Checkpoint:
             raise FileError(where, f"cannot write {where!r}: {e.strerror or e}") from e
         if not fresh and not self.directory.is_dir():
             raise FileError(where, f"refusing to write {where!r}: it is not a directory")
-        self._hold()
         try:
+            self._hold()
             self._open(fresh, resume)
         except BaseException:
+            if fresh and self._lock is not None:  # ours: nothing of it is left
+                shutil.rmtree(self.directory, ignore_errors=True)
             self.close()
             raise
 
@@ -209,9 +212,10 @@ class Checkpoint:
             os.close(fd)
             raise FileError(where, f"the checkpoint {where!r} is in use by process {holder} (another "
                             "heli sweep on the same output?): wait for it to end, or stop it") from None
-        os.ftruncate(fd, 0)
-        os.write(fd, f"{os.getpid()}\n".encode())
         self._lock = fd
+        with contextlib.suppress(OSError):  # the pid only informs a second process
+            os.ftruncate(fd, 0)
+            os.write(fd, f"{os.getpid()}\n".encode())
 
     def _open(self, fresh: bool, resume: bool) -> None:
         where = str(self.directory)
