@@ -271,3 +271,62 @@ def test_dask_cluster_gives_the_local_results_exactly(base, mixed, cluster, tmp_
     assert out.returncode == 0, out.stderr
     pd.testing.assert_frame_equal(hs.load(tmp_path / "d.parquet"), hs.load(tmp_path / "l.parquet"),
                                   check_exact=True)
+
+
+# -- planning counts before it allocates (issue 29) ------------------------------------------------
+
+HUGE = {
+    "a 1000 x 1000 grid": ({"observer.r1": list(np.linspace(0.1, 1.0, 1000)),
+                            "observer.P11": list(np.linspace(1.0, 300.0, 1000))}, None, 10**6),
+    "10**9 draws": ({"observer.P11": uniform(1.0, 300.0)}, 10**9, 10**9),
+    "20 axes x 3 values": ({f"plant.{k}": [1.0, 1.1, 1.2] for k in
+                            ("m", "G", "l", "Jp", "Jy", "Kpp", "Kpy", "Kyp", "Kyy")}
+                           | {f"observer.{k}": [1.0, 2.0, 3.0] for k in ("r1", "r2", "P11", "P12")}
+                           | {f"controller.{k}": [1.0, 2.0, 3.0] for k in ("c1", "c2", "c3", "c4", "c5",
+                                                                        "c6", "c7")}, None, 3**20),
+}
+
+
+@pytest.mark.parametrize("case", list(HUGE))
+def test_a_sweep_over_max_runs_is_refused_before_anything_is_made(base, case) -> None:
+    from heli.errors import ConfigError
+
+    vary, n, count = HUGE[case]
+    if count <= 10**6:  # the 1000 x 1000 grid is exactly the default: one more draw is over
+        n = 2
+        count *= 2
+    assert case != "20 axes x 3 values" or len(vary) == 20
+    with pytest.raises(ConfigError) as e:
+        hs.sweep(base, vary, n=n)
+    assert e.value.field == "max_runs" and e.value.value == count
+    assert f"{count:,} runs" in str(e.value) and "max_runs" in str(e.value)
+
+
+def test_max_runs_raises_the_bound(base) -> None:
+    from heli.errors import ConfigError
+
+    vary = {"observer.r1": [0.8, 1.2, 1.6]}
+    with pytest.raises(ConfigError, match="3 runs"):
+        hs.sweep(base.with_({"simulation.t_end": 0.05, "fault.Tf": 0.02}), vary, max_runs=2)
+    assert len(hs.sweep(base.with_({"simulation.t_end": 0.05, "fault.Tf": 0.02}), vary, max_runs=3)) == 3
+    with pytest.raises(ConfigError, match="max_runs must be an integer >= 1"):
+        hs.sweep(base, vary, max_runs=0)
+
+
+def test_the_plan_makes_each_run_when_asked(base) -> None:
+    """A plan of 10**6 runs is made at once; a run is the same made alone or in order."""
+    specs = normalise(base, {"observer.r1": [0.8, 1.2], "observer.P11": normal(300.0, 30.0)})
+    runs = plan(specs, 500_000, 7)
+    assert len(runs) == 10**6
+    last = runs[10**6 - 1]
+    assert last.values["observer.r1"] == 1.2 and last.seed == run_seed(7, 10**6 - 1)
+    first = list(runs[:6])
+    assert [runs[i] for i in (5, 3, 1)] == [first[5], first[3], first[1]]
+
+
+def test_heli_sweep_refuses_n_1e12(tmp_path) -> None:
+    (tmp_path / "spec.toml").write_text('n = 1000000000000\n[vary]\n"observer.P11" = { uniform = [1.0, 300.0] }\n')
+    out = subprocess.run([sys.executable, "-m", "heli.cli", "sweep", str(tmp_path / "spec.toml"), "--out",
+                          str(tmp_path / "r.parquet")], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 2 and "1,000,000,000,000 runs" in out.stderr and "--max-runs" in out.stderr
+    assert out.stderr.count("\n") == 1 and not (tmp_path / "r.parquet.parts").exists()
