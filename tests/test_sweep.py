@@ -279,11 +279,10 @@ HUGE = {
     "a 1000 x 1000 grid": ({"observer.r1": list(np.linspace(0.1, 1.0, 1000)),
                             "observer.P11": list(np.linspace(1.0, 300.0, 1000))}, None, 10**6),
     "10**9 draws": ({"observer.P11": uniform(1.0, 300.0)}, 10**9, 10**9),
-    "20 axes x 3 values": ({f"plant.{k}": [1.0, 1.1, 1.2] for k in
-                            ("m", "G", "l", "Jp", "Jy", "Kpp", "Kpy", "Kyp", "Kyy")}
-                           | {f"observer.{k}": [1.0, 2.0, 3.0] for k in ("r1", "r2", "P11", "P12")}
-                           | {f"controller.{k}": [1.0, 2.0, 3.0] for k in ("c1", "c2", "c3", "c4", "c5",
-                                                                        "c6", "c7")}, None, 3**20),
+    "20 axes x 3 values": ({f"plant.{k}": [1.0, 1.1, 1.2] for k in ("m", "G", "l", "Jp", "Jy", "Kpp", "Kpy",
+                                                                    "Kyp", "Kyy", "Dpp", "Dyy", "Ksp")}
+                           | {f"observer.{k}": [1.0, 2.0, 3.0] for k in ("r1", "r2", "P11", "P12", "P21", "P22")}
+                           | {f"controller.{k}": [1.0, 2.0, 3.0] for k in ("c1", "c2")}, None, 3**20),
 }
 
 
