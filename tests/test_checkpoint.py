@@ -190,3 +190,18 @@ def test_two_heli_sweep_resume_on_one_checkpoint(tmp_path, capsys) -> None:
         holder.wait()
         holder.stdout.close()
     assert main(["sweep", str(spec), "--out", str(out), "--resume"]) == 0
+
+
+def test_a_stray_part_claiming_a_run_never_run(reference, tmp_path, caplog) -> None:
+    """Run 5 is invalid (never run, never saved): a part claiming it is not
+    taken, since every restored run is configured again."""
+    parts = copy(reference, tmp_path)
+    last = sorted(parts.glob("part-*.parquet"))[-1]  # run 4
+    stray = parts / "part-000000005.parquet"
+    shutil.copy(last, stray)
+    rewrite(stray, lambda t: _set(t, "run", [5]), redigest=True)
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="heli.sweep"):
+        back = hs.sweep(**ARGS, checkpoint=parts, resume=True)
+    pd.testing.assert_frame_equal(back, reference[0], check_exact=True)
+    assert any("run 5 restored from the checkpoint is invalid" in r.getMessage() for r in caplog.records)

@@ -67,8 +67,26 @@ def checkpoint_dir(out: str | os.PathLike) -> Path:
 
 
 def discard(directory: str | os.PathLike) -> None:
-    """Delete a checkpoint directory, once the results it led to are written."""
-    shutil.rmtree(directory, ignore_errors=True)
+    """Delete a checkpoint directory, once the results it led to are written;
+    one another process holds (it resumed the checkpoint since) is its to
+    delete, and is left."""
+    import fcntl
+
+    try:
+        fd = os.open(Path(directory) / LOCK, os.O_RDWR | os.O_NOFOLLOW)
+    except FileNotFoundError:
+        shutil.rmtree(directory, ignore_errors=True)
+        return
+    except OSError:
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        return
+    else:
+        shutil.rmtree(directory, ignore_errors=True)
+    finally:
+        os.close(fd)
 
 
 def _table(positions: list[int], outcomes: list[dict]):

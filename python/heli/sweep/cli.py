@@ -26,7 +26,7 @@ _ADDRESS = re.compile(r"^(?:(?:tcp|tls|ws|wss|ucx)://)?(?:[A-Za-z0-9.-]+|\[[0-9A
 
 def _client(address: str):
     """A Dask client of the scheduler at ``address``, or a HeliError saying why not."""
-    if not _ADDRESS.match(address):
+    if not _ADDRESS.match(address) or not 0 < int(address.rsplit(":", 1)[1]) < 65536:
         raise ConfigError("--scheduler", address, f"--scheduler {address!r} is not a scheduler's "
                           "address: [tcp://]HOST:PORT, e.g. tcp://10.0.0.5:8786")
     from dask.distributed import Client

@@ -67,18 +67,23 @@ def _chunks(base: Scenario, runs: Plan, size: int, outcomes: list,
     """(run positions, JSON scenarios) of each chunk, configured lazily so that
     only the chunks in flight are held; a configuration the scenario rules
     refuse is recorded in ``outcomes`` as an invalid run and not sent; runs
-    whose outcome is already known are skipped. The runs that end before
+    whose outcome is already known are skipped once configured (a restored
+    outcome of a run the rules refuse is replaced by the refusal). The runs that end before
     their fault are added to ``no_fault``."""
     for start in range(0, len(runs), size):
         positions, jsons = [], []
         for k in range(start, min(start + size, len(runs))):
-            if outcomes[k] is not None:  # restored from a checkpoint
-                continue
+            restored = outcomes[k] is not None  # from a checkpoint: configured again, not run
             try:
                 scenario = configure(base, runs[k].values)
             except ConfigError as e:
+                if restored:  # a part claims a run that was never run: it is not taken
+                    logger.warning("sweep: run %d restored from the checkpoint is invalid (%s): its "
+                                   "saved outcome is dropped", k, e.message)
                 outcomes[k] = invalid(e.field, e.message)
-                update(1)
+                update(0 if restored else 1)
+                continue
+            if restored:
                 continue
             if fault_never_happens(scenario):
                 no_fault.append(k)
