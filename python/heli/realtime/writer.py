@@ -195,7 +195,7 @@ class LogWriter:
             self._lost += rows
             self._last_data = None
         assert self.failure is not None
-        told = {"log_cut": {"why": self.failure.message, "rows_lost": self._lost + self._n}}
+        told: dict[str, Any] = {"log_cut": {"why": self.failure.message, "rows_lost": self._lost + self._n}}
         if end.get("error") is None:  # the log's failure is what ended the run
             told |= {"reason": "error", "error": f"FileError: {self.failure}"}
         return {**end, **told}

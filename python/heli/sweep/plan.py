@@ -132,16 +132,16 @@ class Plan(Sequence):
     is asked for: ``plan[i]`` is run ``i``, ``len(plan)`` the count."""
 
     def __init__(self, vary: dict[str, Distribution | Grid], reps: int, seed: int, count: int) -> None:
-        self.vary, self.reps, self.seed, self.count = vary, reps, seed, count
+        self.vary, self.reps, self.seed, self.runs = vary, reps, seed, count
         self.axes = [(path, spec) for path, spec in vary.items() if isinstance(spec, Grid)]
 
     def __len__(self) -> int:
-        return self.count
+        return self.runs
 
-    def __getitem__(self, index):  # type: ignore[override]
+    def __getitem__(self, index):
         if isinstance(index, slice):
-            return [self[i] for i in range(*index.indices(self.count))]
-        if not 0 <= index < self.count:
+            return [self[i] for i in range(*index.indices(self.runs))]
+        if not 0 <= index < self.runs:
             raise IndexError(index)
         point = np.unravel_index(index // self.reps, [len(spec) for _, spec in self.axes]) if self.axes else ()
         cell = {path: spec.values[int(k)] for (path, spec), k in zip(self.axes, point)}

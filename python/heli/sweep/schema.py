@@ -36,15 +36,15 @@ def outcomes_problem(status: Sequence[str], metrics: Mapping[str, np.ndarray]) -
     unknown = sorted(c for c in metrics if c not in METRIC_COLUMNS)
     if unknown:
         return f"it has the metric columns {', '.join(unknown[:5])}, which are not heli's"
-    status = np.asarray(status, dtype=object)
-    bad = sorted({repr(s) for s in status if s not in STATUSES})
+    states = np.asarray(status, dtype=object)
+    bad = sorted({repr(s) for s in states if s not in STATUSES})
     if bad:
         return f"status holds {', '.join(bad[:5])}, not one of {', '.join(STATUSES)}"
     values = {c: np.asarray(v, dtype=float) for c, v in metrics.items()}
     infinite = [c for c, v in values.items() if np.isinf(v).any()]
     if infinite:
         return f"the metrics {', '.join(infinite[:5])} are infinite"
-    diverged, invalid = status == "diverged", status == "invalid"
+    diverged, invalid = states == "diverged", states == "invalid"
     told = [c for c in _DIVERGENCE if not np.isnan(values[c][~diverged]).all()]
     if told:
         return f"runs that did not diverge have {', '.join(told)}"
