@@ -5,6 +5,7 @@ and the public loaders, each as a call on a path."""
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import stat
@@ -50,6 +51,18 @@ def fifo(directory: Path, suffix: str = "") -> Path:
     path = directory / f"pipe{suffix}"
     os.mkfifo(path)
     return path
+
+
+def fill(directory: Path) -> None:
+    """Fill the filesystem of ``directory`` to its last byte (a file ``filler``)."""
+    fd = os.open(directory / "filler", os.O_WRONLY | os.O_CREAT)
+    try:
+        for block in (4096, 1):
+            with contextlib.suppress(OSError):
+                while True:
+                    os.write(fd, bytes(block))
+    finally:
+        os.close(fd)
 
 
 def sparse(directory: Path, suffix: str, size: int) -> Path:

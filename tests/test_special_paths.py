@@ -26,6 +26,7 @@ import heli
 import heli.sweep as hs
 from heli import FileError
 from heli.cli import main
+from special_files import device, fifo
 
 TINY = {"simulation.t_end": 0.05, "fault.Tf": 0.02, "simulation.record_dt": 0.01, "rbf.nodes": 55,
         "rbf.observer.layout": "diagonal", "rbf.controller.layout": "diagonal"}
@@ -43,24 +44,6 @@ def no_hang() -> Iterator[None]:
     yield
     signal.alarm(0)
     signal.signal(signal.SIGALRM, previous)
-
-
-def device(tmp_path: Path, name: str, suffix: str = "") -> Path:
-    """A character device like /dev/``name`` (null: 1,3; full: 1,7), named
-    with ``suffix`` (from which some writers take the format): a node made
-    with mknod as root, else a link to the system's device."""
-    system, path = Path("/dev") / name, tmp_path / f"{name}{suffix}"
-    if os.geteuid() == 0:
-        os.mknod(path, 0o666 | stat.S_IFCHR, os.stat(system).st_rdev)
-    else:
-        path.symlink_to(system)
-    return path
-
-
-def fifo(tmp_path: Path, suffix: str = "") -> Path:
-    path = tmp_path / f"pipe{suffix}"
-    os.mkfifo(path)
-    return path
 
 
 @pytest.fixture

@@ -31,6 +31,7 @@ from heli.cli import main
 from heli.hardware import VirtualAero2
 from heli.realtime import run
 from heli.realtime.simclock import SimulatedClock
+from special_files import fill
 
 TINY = {"simulation.t_end": 0.05, "fault.Tf": 0.02, "simulation.record_dt": 0.01, "rbf.nodes": 55,
         "rbf.observer.layout": "diagonal", "rbf.controller.layout": "diagonal"}
@@ -125,18 +126,6 @@ def tmpfs(where: Path, size: str = "64k") -> Iterator[Path]:
         yield where
     finally:
         subprocess.run(["umount", "-l", str(where)], check=False)
-
-
-def fill(directory: Path) -> None:
-    """Fill the filesystem of ``directory`` to its last byte."""
-    fd = os.open(directory / "filler", os.O_WRONLY | os.O_CREAT)
-    try:
-        for block in (4096, 1):
-            with contextlib.suppress(OSError):
-                while True:
-                    os.write(fd, bytes(block))
-    finally:
-        os.close(fd)
 
 
 @pytest.mark.parametrize("name", list(SUFFIX))
@@ -300,7 +289,19 @@ def test_a_log_write_failure_safe_stops_then_reports(case, tmp_path, monkeypatch
     assert end["log_cut"]["why"] == e.value.message
     assert len(rows) + end["log_cut"]["rows_lost"] == end["periods"]
     # full: the 4 frames before the failed 5th, less the last, given up for the end record
-    assert len(rows) == (3 if code == errno.ENOSPC else 4) * 50
+    assert data_frames(log) == (3 if code == errno.ENOSPC else 4)
+
+
+def data_frames(path: Path) -> int:
+    """How many data frames a log holds (docs/realtime.md, "The log")."""
+    from heli.realtime.frames import DATA, FRAME, MAGIC
+
+    data, pos, n = path.read_bytes(), len(MAGIC), 0
+    while pos + FRAME.size <= len(data):
+        kind, length, _ = FRAME.unpack_from(data, pos)
+        n += kind == DATA
+        pos += FRAME.size + length
+    return n
 
 
 EFBIG_RUN = """

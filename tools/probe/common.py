@@ -4,10 +4,13 @@ and the ``heli`` command in a subprocess."""
 
 from __future__ import annotations
 
+import inspect
 import math
 import random
+import struct
 import subprocess
 import sys
+import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -135,3 +138,20 @@ def finish(p: subprocess.Popen, timeout: float) -> tuple[int | None, str, str]:
 def error_names(e: BaseException, path: Path) -> bool:
     """Whether a HeliError names ``path`` (or its file name) in its message."""
     return str(path) in str(e) or path.name in str(e)
+
+
+#: The log's bytes as docs/realtime.md documents them (the probe writes its
+#: own, not through heli's writer).
+LOG_MAGIC = b"HELILOG\x01"
+LOG_FRAME = struct.Struct("<cII")
+
+
+def log_frame(kind: bytes, payload: bytes) -> bytes:
+    return LOG_FRAME.pack(kind, len(payload), zlib.crc32(payload)) + payload
+
+
+def call_with(function, *args, **options):
+    """``function(*args, **options)``, leaving out the options it does not
+    take (so that the probe runs on earlier versions of heli too)."""
+    known = inspect.signature(function).parameters
+    return function(*args, **{k: v for k, v in options.items() if k in known})

@@ -61,13 +61,22 @@ def task_file(payload, tmp: Path):
         path.unlink(missing_ok=True)
 
 
-def _judge_npz(original, path):
+def _load(load, path):
+    """(what ``load(path)`` gives, None), or (None, the outcome of its refusal)."""
     import heli
 
     try:
-        r = heli.load_result(path)
+        return load(path), None
     except heli.HeliError as e:
-        return ("clean", "FileError") if str(path) in str(e) else ("crash", f"error not naming the file: {e}")
+        return None, ("clean", "FileError") if str(path) in str(e) else ("crash", f"error not naming the file: {e}")
+
+
+def _judge_npz(original, path):
+    import heli
+
+    r, refused = _load(heli.load_result, path)
+    if refused:
+        return refused
     o = _original("npz", original)
     for name in ("t", "x", "x_hat", "x_d", "u", "u_applied", "y_f", "lambda_hat", "zeta_hat"):
         if not same(getattr(r, name), getattr(o, name)):
@@ -80,13 +89,11 @@ def _judge_npz(original, path):
 def _judge_parquet(original, path):
     import pandas as pd
 
-    import heli
     import heli.sweep as hs
 
-    try:
-        df = hs.load(path)
-    except heli.HeliError as e:
-        return ("clean", "FileError") if str(path) in str(e) else ("crash", f"error not naming the file: {e}")
+    df, refused = _load(hs.load, path)
+    if refused:
+        return refused
     o = _original("parquet", original)
     try:
         pd.testing.assert_frame_equal(df, o, check_exact=True)

@@ -18,7 +18,7 @@ import random
 import zipfile
 from pathlib import Path
 
-from .common import error_names
+from .common import LOG_FRAME, call_with, error_names, log_frame
 
 HOSTILE = [math.nan, math.inf, -math.inf, "nan", "0", True, False, None, [], [1.0], [[1.0]], {}, 10**400,
            [math.nan, math.nan], [math.inf, 0.0], "yes", 1e308]
@@ -108,14 +108,13 @@ def _result(rng: random.Random, original: str, path: Path) -> str:
 def _log(rng: random.Random, original: str, path: Path) -> str:
     import numpy as np
 
-    from heli.realtime.frames import DATA, FRAME, frame
-
     data = Path(original).read_bytes()
     frames, pos = [], 8
-    while pos + FRAME.size <= len(data):
-        kind, length, _ = FRAME.unpack_from(data, pos)
-        frames.append([kind, data[pos + FRAME.size:pos + FRAME.size + length]])
-        pos += FRAME.size + length
+    size = LOG_FRAME.size
+    while pos + size <= len(data):
+        kind, length, _ = LOG_FRAME.unpack_from(data, pos)
+        frames.append([kind, data[pos + size:pos + size + length]])
+        pos += size + length
     header = json.loads(frames[0][1])
     width, done = len(header["columns"]), []
     if rng.random() < 0.4:
@@ -123,7 +122,7 @@ def _log(rng: random.Random, original: str, path: Path) -> str:
         header["columns"][k] = rng.choice(NAMES)
         frames[0][1] = json.dumps(header).encode()
         done.append(f"column {k} named {header['columns'][k]!r}")
-    data_frames = [f for f in frames if f[0] == DATA]
+    data_frames = [f for f in frames if f[0] == b"D"]
     for f in rng.sample(data_frames, min(len(data_frames), rng.randint(0 if done else 1, 3))):
         rows = np.frombuffer(f[1], "<f8").reshape(-1, width).copy()
         if rng.random() < 0.2:
@@ -134,7 +133,7 @@ def _log(rng: random.Random, original: str, path: Path) -> str:
             rows[rng.randrange(len(rows)), col] = rng.choice([math.nan, math.inf, -math.inf])
             done.append(f"a non-finite {header['columns'][col]}")
         f[1] = rows.astype("<f8").tobytes()
-    path.write_bytes(data[:8] + b"".join(frame(k, p) for k, p in frames))
+    path.write_bytes(data[:8] + b"".join(log_frame(k, p) for k, p in frames))
     return "; ".join(done)
 
 
@@ -160,10 +159,10 @@ def _log_sane(path: Path, tmp: Path) -> str | None:
     for k, v in r.metrics.items():
         if isinstance(v, float) and not math.isfinite(v):
             return f"metric {k} = {v}"
-    csv = export_log(path, "csv", tmp / "e.csv", force=True)
+    csv = call_with(export_log, path, "csv", tmp / "e.csv", force=True)
     if csv.read_text().splitlines()[0].split(",") != names:
         return "the CSV header is not the column names"
-    mat = scipy.io.loadmat(export_log(path, "mat", tmp / "e.mat", force=True))
+    mat = scipy.io.loadmat(call_with(export_log, path, "mat", tmp / "e.mat", force=True))
     if not set(names) <= set(mat):
         return f"the MAT file lacks columns {sorted(set(names) - set(mat))}"
     return None

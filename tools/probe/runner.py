@@ -55,7 +55,9 @@ def filesystems(tmp: Path) -> Iterator[dict]:
                 made.append(where)
                 env[name] = str(where)
             if len(made) == 2:
-                writes_fill(Path(env["full"]))
+                from special_files import fill  # tests/, on the path (common)
+
+                fill(Path(env["full"]))
                 for writer, suffix in writes.WRITERS.items():
                     if writer not in writes.DIRECTORIES and writer not in ("LogWriter", "heli run --log"):
                         (Path(env["ro"]) / f"out-{writes.slug(writer)}{suffix}").write_bytes(b"old")
@@ -66,17 +68,6 @@ def filesystems(tmp: Path) -> Iterator[dict]:
     finally:
         for where in made:
             subprocess.run(["umount", "-l", str(where)], check=False)
-
-
-def writes_fill(where: Path) -> None:
-    fd = os.open(where / "filler", os.O_WRONLY | os.O_CREAT)
-    try:
-        for block in (4096, 1):
-            with contextlib.suppress(OSError):
-                while True:
-                    os.write(fd, bytes(block))
-    finally:
-        os.close(fd)
 
 
 def setup(tmp: Path) -> dict:

@@ -20,7 +20,7 @@ import struct
 import zipfile
 from pathlib import Path
 
-from .common import error_names
+from .common import LOG_MAGIC, error_names, log_frame
 
 #: The loaders, each with the suffix of its files and the documents it parses.
 LOADERS = {"heli.load_scenario": (".toml", "toml"), "heli.load_result": (".npz", "npz"),
@@ -47,15 +47,12 @@ def gen_special(rng: random.Random, n: int) -> list:
     return out
 
 
-def _limit(loader: str) -> int:
-    from heli.io.loading import MAX_TEXT_BYTES
-    from heli.realtime.log import MAX_LOG_BYTES
-    from heli.run.result import MAX_RESULT_BYTES
-    from heli.sweep.storage import MAX_SWEEP_BYTES
+#: The size limits of docs/scenario.md, "Loading a file", bytes.
+TEXT_LIMIT, DATA_LIMIT = 16 * 1024**2, 4 * 1024**3
 
-    suffix = LOADERS[loader][0]
-    return {".toml": MAX_TEXT_BYTES, ".json": MAX_TEXT_BYTES, ".npz": MAX_RESULT_BYTES,
-            ".helilog": MAX_LOG_BYTES}.get(suffix, MAX_SWEEP_BYTES)
+
+def _limit(loader: str) -> int:
+    return TEXT_LIMIT if LOADERS[loader][0] in (".toml", ".json") else DATA_LIMIT
 
 
 def _deep(rng: random.Random, json_: bool) -> str:
@@ -128,10 +125,8 @@ def _npz(rng: random.Random, kind: str, original: str) -> bytes:
 
 
 def _log(rng: random.Random, kind: str) -> bytes:
-    from heli.realtime.frames import HEADER, MAGIC, frame
-
     payload = _deep(rng, True) if kind == "deep JSON" else '{"columns": ' + _digits(rng) + "}"
-    return MAGIC + frame(HEADER, payload.encode())
+    return LOG_MAGIC + log_frame(b"H", payload.encode())
 
 
 def _store(path: Path) -> None:

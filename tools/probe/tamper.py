@@ -59,11 +59,16 @@ def gen_tamper(rng: random.Random, n: int) -> list:
 def _rewrite(part: Path, change, redigest: bool = True) -> None:
     import pyarrow.parquet as pq
 
-    from heli.sweep.checkpoint import _digest
-
+    try:
+        from heli.sweep.checkpoint import _digest
+    except ImportError:  # a heli whose parts carry no digest
+        _digest = None
     table = pq.read_table(part)
     old = table.schema.metadata or {}
     new = change(table.replace_schema_metadata(None))
+    if _digest is None:
+        pq.write_table(new, part)
+        return
     pq.write_table(new.replace_schema_metadata({b"heli.sha256": _digest(new) if redigest
                                                 else old.get(b"heli.sha256", b"")}), part)
 

@@ -97,7 +97,7 @@ def _call(writer: str, target: Path, env: dict) -> None:
         for k in range(500):
             w.append((k / 500.0,) + (0.0,) * (len(COLUMNS) - 1))
         w.close({"reason": "completed"})
-        if w.failure:
+        if getattr(w, "failure", None):
             raise w.failure
     elif writer == "sweep checkpoint":
         hs.sweep(m["scenario"], {"observer.r1": [0.8, 1.0]}, checkpoint=target)
