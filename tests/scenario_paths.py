@@ -1,5 +1,5 @@
 """Walking a scenario's plain dict by dotted paths: what the fuzz test
-(tests/test_fuzz.py) and the probe (tools/probe.py) both draw overrides
+(tests/test_fuzz.py) and the probe (tools/probe/config.py) both draw overrides
 from. Not a test module."""
 
 from __future__ import annotations

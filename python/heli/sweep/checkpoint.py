@@ -24,8 +24,10 @@ digest and against what heli writes (its columns and types, distinct run
 indices of this sweep, the part's name its first run, outcomes consistent
 with their metrics: :mod:`heli.sweep.schema`), and a run claimed by two parts
 is claimed by neither. A part that fails is deleted, with a warning, and its
-runs are run again. A checkpoint is used by one process at a time: it holds
-an exclusive lock (``fcntl.flock``) on ``_lock`` while it runs, and a second
+runs are run again; a restored run whose configuration the scenario rules
+refuse is recorded as refused (:mod:`heli.sweep.runner` configures every
+run). A checkpoint is used by one process at a time: it holds an exclusive
+lock (``fcntl.flock``) on ``_lock`` while it runs, and a second
 one is a FileError naming the holder's pid.
 """
 
