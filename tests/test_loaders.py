@@ -79,7 +79,7 @@ def test_load_scenario_errors_name_the_file(tmp_path, content, words) -> None:
 def test_a_missing_or_directory_scenario_file(tmp_path) -> None:
     with pytest.raises(FileError, match="no such scenario file"):
         heli.load_scenario(tmp_path / "nope.toml")
-    with pytest.raises(FileError, match="is not a readable scenario file: IsADirectoryError"):
+    with pytest.raises(FileError, match="is a directory, not a scenario file"):
         heli.load_scenario(tmp_path)
 
 
@@ -119,7 +119,7 @@ def _variants(arrays) -> dict[str, tuple[dict, str]]:
         "no samples": ({**a, **{k: v[:0] for k, v in a.items() if k != "meta"}}, "no samples"),
         "no meta": (without("meta"), "it has no meta"),
         "no zeta_hat": (without("zeta_hat"), "it has no zeta_hat"),
-        "meta not JSON": ({**a, "meta": np.array("{not json")}, "JSONDecodeError"),
+        "meta not JSON": ({**a, "meta": np.array("{not json")}, "meta: it is not valid JSON"),
         "meta a number": ({**a, "meta": np.array(3.0)}, "meta is not a text"),
         "meta a list": ({**a, "meta": np.array("[1, 2]")}, "meta must be a JSON object"),
         "metrics missing": ({**a, "meta": _meta(a, metrics=None)}, "meta must be a JSON object"),
@@ -151,11 +151,11 @@ def _damaged(data: bytes) -> dict[str, tuple[bytes, str]]:
     start = data.index(b"x.npy") + 40  # inside the compressed bytes of x
     zipped[start:start + 64] = bytes(64)
     return {
-        "empty": (b"", "EOFError"),
+        "empty": (b"", "BadZipFile"),
         "truncated": (data[: len(data) // 2], "BadZipFile"),
-        "text": (b"hello, this is not numpy\n" * 4, "ValueError"),
+        "text": (b"hello, this is not numpy\n" * 4, "BadZipFile"),
         "damaged deflate stream": (bytes(zipped), ""),
-        "a pickle": (b"\x80\x04\x95" + bytes(40), "ValueError"),
+        "a pickle": (b"\x80\x04\x95" + bytes(40), "BadZipFile"),  # never unpickled
     }
 
 
@@ -237,7 +237,7 @@ def test_a_crafted_end_record_alone_leaves_the_log_incomplete(tmp_path, header) 
 
 
 @pytest.mark.parametrize(("make", "words"), [
-    (lambda h: frame(b"H", b"{not json"), "the header frame is not valid JSON"),
+    (lambda h: frame(b"H", b"{not json"), "the header frame: it is not valid JSON"),
     (lambda h: frame(b"H", b'{"rate_hz": 500}'), "the header has no list of distinct column names"),
     (lambda h: frame(b"H", json.dumps({"columns": ["t", "t"]}).encode()), "distinct column names"),
     (lambda h: frame(b"H", json.dumps({"columns": ["t", "theta"]}).encode()),
@@ -258,7 +258,7 @@ def test_a_log_without_a_usable_header_is_a_file_error(tmp_path, header, make, w
 def test_a_missing_log_and_a_directory(tmp_path) -> None:
     with pytest.raises(FileError, match="no such heli log"):
         load_log(tmp_path / "nope.helilog")
-    with pytest.raises(FileError, match="IsADirectoryError"):
+    with pytest.raises(FileError, match="is a directory, not a heli log"):
         load_log(tmp_path)
 
 
@@ -328,14 +328,15 @@ def test_a_damaged_sweep_table_never_loads_as_other_data(tmp_path) -> None:
 
     import heli.sweep as hs
 
-    frame = pd.DataFrame({"run": [0, 1, 2], "status": ["ok", "ok", "diverged"],
-                          "tracking_rms_post_0": [0.1, 0.2, float("nan")]})
-    frame.attrs = {"description": "three runs"}
+    frame = hs.sweep(heli.preset("case_b_proposed").with_(TINY),
+                     {"simulation.divergence_limit": [1000.0, 0.05], "observer.r1": [0.8, -1.0]})
+    assert sorted(set(frame["status"])) == ["diverged", "invalid", "ok"]
     path = tmp_path / "r.parquet"
     hs.save(frame, path)
     data = path.read_bytes()
     silent = 0
-    for k in range(0, len(data), 7):  # one byte in seven, one bit each
+    stride = max(7, len(data) // 600)  # about 600 loads, a bit each, spread over the file
+    for k in range(0, len(data), stride):
         damaged = bytearray(data)
         damaged[k] ^= 1 << (k % 8)
         path.write_bytes(bytes(damaged))
