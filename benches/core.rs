@@ -100,7 +100,7 @@ fn benches() -> Vec<Bench> {
     let y = Vec2::new(0.1, -0.05);
     let c = ctl.initial_state(0.0, &y, &x);
     let mut dc = ControllerState::<256>::zeros();
-    let inputs = Inputs { y_f: y, y_f_rate: Vec2::new(x[2], x[3]), truth: x };
+    let inputs = Inputs { y_f: y, y_f_rate: Vec2::new(x[2], x[3]), truth: x, rotor_speed: Vec2::zeros() };
     out.push((
         "controller evaluation (observer + control, 256 + 256)",
         timed(move || {

@@ -9,6 +9,9 @@
 //!   what is designed from it (gain, anti-windup, feed-forward, decoupler);
 //! - [`excitation`]: the identification experiments' open-loop voltages,
 //!   `[excitation]` (`controller.kind = "excitation"`);
+//! - [`ftc`]: the lag-aware fault-tolerant controllers (`controller.kind =
+//!   "ftc"`, `"ftlqr"`), sampled designs with their own per-sample state,
+//!   `[ftc]`, `[ftlqr]`;
 //! - [`state`]: the controller's integrated states;
 //! - [`controller`]: one evaluation, step by step (`docs/model.md`).
 
@@ -17,6 +20,7 @@ pub mod control_law;
 pub mod controller;
 pub mod estimator;
 pub mod excitation;
+pub mod ftc;
 pub mod observer;
 pub mod rbf;
 pub mod state;

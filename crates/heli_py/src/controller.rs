@@ -1,5 +1,6 @@
 //! `Controller`: the observer and controller for a real-time loop, one
-//! `step(t, y_measured, truth=None) -> (u1, u2)` per sample.
+//! `step(t, y_measured, truth=None, hold=None, rotor_speeds=None) -> (u1, u2)`
+//! per sample.
 
 use heli_core::simulator::sampled::{SampledController, StepError};
 use heli_core::{Scenario, Vec2, Vec4};
@@ -56,13 +57,18 @@ impl Controller {
     /// `hold = (u1, u2)`: the plant still has this command (a loop crossing a
     /// stall in period-sized steps); the controller advances under it and
     /// returns it unchanged.
-    #[pyo3(signature = (t, y_measured, truth=None, hold=None))]
+    ///
+    /// `rotor_speeds = (w1, w2)`: the tachometers (rad/s), which the
+    /// lag-aware controllers (`controller.kind = "ftc"`, `"ftlqr"`) read; a
+    /// NaN (or None) makes them estimate the speed from the model.
+    #[pyo3(signature = (t, y_measured, truth=None, hold=None, rotor_speeds=None))]
     fn step(
         &mut self,
         t: f64,
         y_measured: (f64, f64),
         truth: Option<[f64; 4]>,
         hold: Option<(f64, f64)>,
+        rotor_speeds: Option<(f64, f64)>,
     ) -> PyResult<(f64, f64)> {
         let truth = match (self.needs_truth, truth) {
             (true, Some(x)) => Vec4::from(x),
@@ -79,17 +85,17 @@ impl Controller {
             }
         };
         let y = Vec2::new(y_measured.0, y_measured.1);
-        let result = match hold {
-            None => with_ctl!(&mut self.inner, c => c.step(t, &y, &truth)),
-            Some((u1, u2)) => with_ctl!(&mut self.inner, c => c.step_held(t, &y, &truth, &Vec2::new(u1, u2))),
-        };
+        let w = rotor_speeds.map_or(Vec2::repeat(f64::NAN), |(a, b)| Vec2::new(a, b));
+        let held = hold.map(|(u1, u2)| Vec2::new(u1, u2));
+        let result = with_ctl!(&mut self.inner, c => c.step_sensed(t, &y, &truth, &w, held.as_ref()));
         match result {
             Ok(out) => Ok((out.u[0], out.u[1])),
             Err(StepError::TimeNotIncreasing(prev, now)) => {
                 Err(heli_error(format!("t must increase: got t = {now} after t = {prev}")))
             }
             Err(StepError::NonFiniteInput) => Err(heli_error(format!(
-                "non-finite input to step(): t = {t}, y_measured = {y_measured:?}, hold = {hold:?}"
+                "non-finite input to step(): t = {t}, y_measured = {y_measured:?}, hold = {hold:?}, \
+                 rotor_speeds = {rotor_speeds:?}"
             ))),
             Err(StepError::NonFiniteOutput) => Err(diverged_error(format!("the controller diverged at t = {t}"))),
         }
@@ -137,6 +143,8 @@ impl Controller {
             d.set_item("x_hat", s.x_hat.as_slice().to_vec())?;
             d.set_item("h_hat", c.h_hat())?;
             d.set_item("lambda_hat", c.lambda_hat())?;
+            let per_channel = c.lambda_hat_channels();
+            d.set_item("lambda_hat_channels", vec![per_channel[0], per_channel[1]])?;
             d.set_item("zeta_hat", s.zeta_hat)?;
             d.set_item("omega_f", s.omega_f)?;
             d.set_item("integral", s.integral.as_slice().to_vec())?;

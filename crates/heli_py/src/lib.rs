@@ -5,6 +5,7 @@
 
 mod batch;
 mod controller;
+mod design;
 mod errors;
 mod interrupt;
 mod nodes;
@@ -21,6 +22,8 @@ mod _core {
     use crate::batch::run_batch;
     #[pymodule_export]
     use crate::controller::Controller;
+    #[pymodule_export]
+    use crate::design::ftc_design_model;
     #[pymodule_export]
     use crate::interrupt::cancel_batches;
     #[pymodule_export]

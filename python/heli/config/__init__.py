@@ -5,6 +5,7 @@ cases as presets (:mod:`heli.config.presets`) and their measured-signal form
 (:mod:`heli.config.measured_form`)."""
 
 from .control import Baseline, Controller, Estimator, Excitation, Network, Observer, Rbf
+from .lag_aware import FaultEstimator, Ftc, Ftlqr
 from .plant import DeadZone, Pivot, PlantParams, Rotor, Saturation, Stops
 from .scenario import Scenario, load_scenario
 from .signals import Disturbance, Fault, Reference, Sensor
@@ -12,6 +13,7 @@ from .simulation import Envelope, Simulation
 
 __all__ = [
     "PlantParams", "Rotor", "Pivot", "Stops", "DeadZone", "Saturation", "Fault", "Network", "Rbf",
-    "Observer", "Controller", "Estimator", "Baseline", "Excitation", "Sensor", "Disturbance", "Reference", "Envelope",
+    "Observer", "Controller", "Estimator", "Baseline", "Excitation", "Ftc", "FaultEstimator", "Ftlqr",
+    "Sensor", "Disturbance", "Reference", "Envelope",
     "Simulation", "Scenario", "load_scenario",
 ]

@@ -66,7 +66,8 @@ class Observer(Section):
 class Controller(Section):
     """Backstepping controller (43)-(57); comparison controller (65)-(67)."""
 
-    kind: Literal["proposed", "comparison", "no_fault_compensation", "lqr", "pid", "excitation"] = CORE
+    kind: Literal["proposed", "comparison", "no_fault_compensation", "lqr", "pid", "excitation", "ftc",
+                  "ftlqr"] = CORE
     c1: PerChannel = CORE
     c2: PerChannel = CORE
     lambda3: float = CORE

@@ -18,6 +18,7 @@ from ..io.paths import NAME_RULE, is_safe_name
 from .coerce import Section, plain
 from .control import Baseline, Controller, Estimator, Excitation, Observer, Rbf
 from .defaults import CORE, section
+from .lag_aware import Ftc, Ftlqr
 from .plant import DeadZone, PlantParams, Saturation
 from .signals import Disturbance, Fault, Reference, Sensor
 from .simulation import Simulation
@@ -44,6 +45,8 @@ class Scenario(Section):
     estimator: Estimator = CORE
     baseline: Baseline = CORE
     excitation: Excitation = CORE
+    ftc: Ftc = CORE
+    ftlqr: Ftlqr = CORE
     sensor: Sensor = CORE
     disturbance: Disturbance = CORE
     reference: Reference = CORE

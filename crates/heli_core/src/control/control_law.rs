@@ -27,6 +27,13 @@ pub enum ControllerKind {
     /// No feedback: the voltages of `[excitation]`, an identification
     /// experiment (`docs/identification.md`).
     Excitation,
+    /// The lag-aware backstepping controller: three steps (body position,
+    /// body rate, rotor thrust) on an extended-state observer
+    /// (`[ftc]`, `docs/ftc-machine.md`).
+    Ftc,
+    /// The fault-tolerant LQ servo with integral action on the plant, rotor
+    /// and amplifier model and a Kalman filter (`[ftlqr]`, `docs/ftc-machine.md`).
+    Ftlqr,
 }
 
 impl ControllerKind {
@@ -38,7 +45,13 @@ impl ControllerKind {
 
     /// One of the paper's observer-based controllers, (43)-(57) or (65)-(67).
     pub fn is_paper_scheme(self) -> bool {
-        !matches!(self, Self::Lqr | Self::Pid | Self::Excitation)
+        !matches!(self, Self::Lqr | Self::Pid | Self::Excitation | Self::Ftc | Self::Ftlqr)
+    }
+
+    /// One of the lag-aware controllers (`crate::control::ftc`): sampled
+    /// designs that read the rotor speeds and the model's rotor constants.
+    pub fn is_lag_aware(self) -> bool {
+        matches!(self, Self::Ftc | Self::Ftlqr)
     }
 }
 

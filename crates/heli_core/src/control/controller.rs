@@ -99,6 +99,9 @@ pub struct Inputs {
     pub y_f_rate: Vec2,
     /// The true state, for the options that read it (oracle signals).
     pub truth: Vec4,
+    /// The rotor speeds (rad/s) the tachometers give ([`crate::model::rotor::RotorConfig::speed`]),
+    /// read by the lag-aware controllers; NaN where a loop has none.
+    pub rotor_speed: Vec2,
 }
 
 /// What an evaluation produces besides the derivative.
@@ -303,6 +306,12 @@ impl<const N: usize> Controller<N> {
         }
         if self.ctrl.kind == ControllerKind::Excitation {
             return self.evaluate_excitation(t, held, dc);
+        }
+        if self.ctrl.kind.is_lag_aware() {
+            // Sampled designs, stepped by `crate::control::ftc::lag_aware`
+            // (the simulator's sampled mode refuses no sample of them; the
+            // continuous modes refuse the kinds): here they hold u.
+            return self.evaluate_held(t, held, dc);
         }
         // The numbered steps of docs/model.md, "One evaluation of the controller".
         let xd = self.reference.eval(t); // 1

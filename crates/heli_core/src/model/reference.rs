@@ -58,4 +58,21 @@ impl Reference {
         }
         r
     }
+
+    /// x_d and its first four derivatives at t (the lag-aware controllers
+    /// differentiate through the rotor: `docs/ftc-machine.md`).
+    #[inline]
+    pub fn jet(&self, t: f64) -> [Vec2; 5] {
+        let mut jet = [Vec2::zeros(); 5];
+        for j in 0..2 {
+            let (w, a) = (self.omega[j], self.amplitude[j]);
+            let (s, c) = (w * t + self.phase[j]).sin_cos();
+            jet[0][j] = self.offset[j] + a * s;
+            jet[1][j] = a * w * c;
+            jet[2][j] = -a * w * w * s;
+            jet[3][j] = -a * w * w * w * c;
+            jet[4][j] = a * w * w * w * w * s;
+        }
+        jet
+    }
 }

@@ -13,10 +13,13 @@
 use serde::{Deserialize, Serialize};
 
 use crate::control::baseline_design::BaselineConfig;
-use crate::control::control_law::ControllerConfig;
+use crate::control::control_law::{ControllerConfig, ControllerKind};
 use crate::control::controller::ControllerSetup;
 use crate::control::estimator::{EstimatorConfig, FaultLaw};
 use crate::control::excitation::ExcitationConfig;
+use crate::control::ftc::config::FtcConfig;
+use crate::control::ftc::lag_aware::LagAwareSetup;
+use crate::control::ftc::lqi_config::FtLqrConfig;
 use crate::control::observer::ObserverConfig;
 use crate::control::rbf::RbfConfig;
 use crate::error::ConfigError;
@@ -24,8 +27,9 @@ use crate::model::actuator::{DeadZone, Saturation};
 use crate::model::disturbance::DisturbanceConfig;
 use crate::model::plant::PlantParams;
 use crate::model::reference::Reference;
+use crate::model::rotor::RotorModel;
 use crate::model::signals::{Fault, SensorConfig};
-use crate::scenario::simulation::SimulationConfig;
+use crate::scenario::simulation::{Mode, SimulationConfig};
 use crate::validate::Check;
 
 /// Everything a run needs.
@@ -60,6 +64,11 @@ pub struct Scenario {
     pub baseline: BaselineConfig,
     /// The identification experiment's voltages (`controller.kind = "excitation"`).
     pub excitation: ExcitationConfig,
+    /// The lag-aware controllers' limits and fault estimator, and the
+    /// backstepping controller's rules (`controller.kind = "ftc"`, `"ftlqr"`).
+    pub ftc: FtcConfig,
+    /// The fault-tolerant LQ servo's design (`controller.kind = "ftlqr"`).
+    pub ftlqr: FtLqrConfig,
     /// The position sensors' rounding and noise.
     pub sensor: SensorConfig,
     /// The wind: a torque added to (1)-(2) (`docs/wind.md`).
@@ -96,13 +105,7 @@ impl Scenario {
     pub fn validate(&self) -> Check {
         self.plant.validate("plant")?;
         self.model.validate("model")?;
-        if self.model.rotor.is_on() {
-            return Err(ConfigError::new(
-                "model.rotor.model",
-                self.model.rotor.model.name(),
-                "must be \"off\": the controller's model has no rotor states (the rotors are the plant's, [plant.rotor])",
-            ));
-        }
+        self.validate_model_rotor()?;
         if self.model.stops.enabled {
             return Err(ConfigError::new(
                 "model.stops.enabled",
@@ -127,6 +130,9 @@ impl Scenario {
         self.estimator.validate()?;
         self.baseline.validate()?;
         self.excitation.validate()?;
+        self.ftc.validate(self.simulation.step())?;
+        self.ftlqr.validate()?;
+        self.validate_lag_aware()?;
         self.baseline.validate_for(self.controller.kind, &self.model, self.simulation.step())?;
         self.sensor.validate()?;
         self.disturbance.validate()?;
@@ -153,6 +159,81 @@ impl Scenario {
             baseline: &self.baseline,
             excitation: &self.excitation,
         }
+    }
+
+    /// The sections a lag-aware controller is built from (validated).
+    pub(crate) fn lag_aware_setup(&self) -> LagAwareSetup<'_> {
+        LagAwareSetup {
+            kind: self.controller.kind,
+            model: &self.model,
+            saturation: self.saturation,
+            model_dead_zone: self.model_dead_zone,
+            reference: &self.reference,
+            ftc: &self.ftc,
+            ftlqr: &self.ftlqr,
+            period: self.simulation.step(),
+        }
+    }
+
+    /// `[model.rotor]`: off for the controllers whose model has no rotor
+    /// states; the motor model for the lag-aware ones, whose designs need the
+    /// rotors' constants (`docs/ftc-machine.md`).
+    fn validate_model_rotor(&self) -> Check {
+        let model = self.model.rotor.model;
+        if self.controller.kind.is_lag_aware() {
+            if model != RotorModel::Motor {
+                return Err(ConfigError::new(
+                    "model.rotor.model",
+                    model.name(),
+                    &format!(
+                        "must be \"motor\" for controller.kind = {}: the design needs the rotors' constants",
+                        kind_name(self)
+                    ),
+                ));
+            }
+            return Ok(());
+        }
+        if model != RotorModel::Off {
+            return Err(ConfigError::new(
+                "model.rotor.model",
+                model.name(),
+                "must be \"off\": the controller's model has no rotor states (the rotors are the plant's, [plant.rotor]; \
+                 the lag-aware controller.kind = \"ftc\", \"ftlqr\" model them)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The lag-aware controllers are sampled designs: the sampled mode, and
+    /// the LQ servo at the rate its gains were designed for.
+    fn validate_lag_aware(&self) -> Check {
+        let kind = self.controller.kind;
+        if !kind.is_lag_aware() {
+            return Ok(());
+        }
+        let sim = &self.simulation;
+        if sim.mode != Mode::Sampled {
+            return Err(ConfigError::new(
+                "simulation.mode",
+                "\"continuous\"",
+                &format!(
+                    "must be \"sampled\" for controller.kind = {}: a sampled design (its states step once per sample)",
+                    kind_name(self)
+                ),
+            ));
+        }
+        let designed = self.ftlqr.sample_rate;
+        if kind == ControllerKind::Ftlqr && (sim.sample_rate - designed).abs() > 1e-9 * designed {
+            return Err(ConfigError::new(
+                "ftlqr.sample_rate",
+                designed,
+                &format!(
+                    "must be simulation.sample_rate = {} Hz: the gains are designed for their rate (heli.design.ftlqr)",
+                    sim.sample_rate
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// The wind's grid points fall on the simulator's steps (`docs/wind.md`).
@@ -205,6 +286,11 @@ impl Scenario {
         }
         Ok(())
     }
+}
+
+/// The controller kind as the configuration spells it, quoted.
+fn kind_name(sc: &Scenario) -> String {
+    serde_json::to_string(&sc.controller.kind).unwrap_or_default()
 }
 
 /// A scenario that has passed [`Scenario::validate`]. Only

@@ -25,18 +25,25 @@ pub(crate) struct World {
     pub(crate) reference: Reference,
     /// The wind torque (N m) held over the current grid interval (`docs/wind.md`).
     pub(crate) wind: Vec2,
+    /// What the actuator gave over the last sample interval (O(sat(u)) of
+    /// the last sample): what a rotor that is off passes to the plant, so
+    /// what its tachometer reads ([`crate::model::rotor::RotorConfig::speed`]).
+    pub(crate) held_input: Vec2,
 }
 
 impl World {
     /// What the controller is given with the fault on (`faulty`) or off: the
-    /// measurement (18), its true rate `lam x2` and the true state.
+    /// measurement (18), its true rate `lam x2`, the true state and the
+    /// rotor speeds at the rotor state r.
     #[inline]
-    pub(crate) fn inputs(&self, faulty: bool, x: &Vec4) -> Inputs {
+    pub(crate) fn inputs(&self, faulty: bool, x: &Vec4, r: &Vec4) -> Inputs {
         let gain = self.fault.gain_in(faulty);
+        let rotor = &self.plant.rotor;
         Inputs {
             y_f: gain.component_mul(&self.sensor.read(x, &self.noise)),
             y_f_rate: gain.component_mul(&Vec2::new(x[2], x[3])),
             truth: *x,
+            rotor_speed: rotor.speed(r, &rotor.output(r, &self.held_input)),
         }
     }
 
@@ -72,7 +79,7 @@ pub(crate) fn closed_loop_rhs<const N: usize>(
     ds: &mut ClosedLoopState<N>,
 ) -> (ControlOutput, Vec2, Vec2) {
     controller.trace().begin(mode);
-    let inputs = world.inputs(faulty, &s.x);
+    let inputs = world.inputs(faulty, &s.x, &s.r);
     let out = controller.evaluate(t, &s.c, &inputs, &mut ds.c);
     let u_applied = controller.plant_input(&out.u);
     // The rotors between O(sat(u)) and (1)-(2) ([plant.rotor]; o itself when off),

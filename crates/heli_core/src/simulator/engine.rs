@@ -29,7 +29,7 @@ impl<const N: usize> Engine<N> {
         Ok(match sc.simulation.mode {
             Mode::Continuous => {
                 let controller = Controller::<N>::new(sc.controller_setup())?;
-                let y0 = world.inputs(sc.fault.active(0.0), &x0).y_f;
+                let y0 = world.inputs(sc.fault.active(0.0), &x0, &Vec4::zeros()).y_f;
                 let c = controller.initial_state(0.0, &y0, &x0);
                 let state = ClosedLoopState { x: x0, c, r: Vec4::zeros() };
                 // Sensor noise redrawn every step makes the input jump at

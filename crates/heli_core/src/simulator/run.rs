@@ -52,6 +52,7 @@ impl<const N: usize> Simulator<N> {
             noise: noise.draw(&sc.sensor),
             reference: sc.reference,
             wind: wind.torque(),
+            held_input: Vec2::zeros(),
         };
         let x0 = Vec4::from(sc.simulation.x0);
         let engine = Engine::build(sc, &world, x0)?;
@@ -189,9 +190,10 @@ impl<const N: usize> Simulator<N> {
             }
             Engine::Sampled { controller, p, .. } => {
                 let x = &p.x;
-                let y_f = world.inputs(faulty, x).y_f;
+                let inputs = world.inputs(faulty, x, &p.r);
+                let y_f = inputs.y_f;
                 controller.set_diagnostics(record);
-                let step = controller.step(t, &y_f, x);
+                let step = controller.step_sensed(t, &y_f, x, &inputs.rotor_speed, None);
                 controller.set_diagnostics(false);
                 let Ok(out) = step else {
                     let why = Divergence { reason: DivergenceReason::NonFinite, value: f64::NAN, bound: f64::NAN };
@@ -290,6 +292,7 @@ impl<const N: usize> Simulator<N> {
             }
         }
         self.step_index += 1;
+        self.world.held_input = s.u_applied;
         self.world.noise = self.noise.draw(&self.world.sensor);
         if self.wind.active() && self.step_index % self.wind_every == 0 {
             self.next_wind();

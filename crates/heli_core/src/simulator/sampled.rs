@@ -1,8 +1,12 @@
 //! The controller as a real-time loop runs it: evaluated once per sample on
 //! the measurement, its state advanced by forward Euler over the interval that
-//! actually elapsed. The simulator's sampled mode uses this same type.
+//! actually elapsed; or, for the lag-aware kinds (`controller.kind = "ftc"`,
+//! `"ftlqr"`), a sampled design stepped once per sample
+//! ([`crate::control::ftc::lag_aware`]). The simulator's sampled mode uses
+//! this same type.
 
 use crate::control::controller::{ControlOutput, Controller, Inputs};
+use crate::control::ftc::lag_aware::LagAware;
 use crate::control::state::ControllerState;
 use crate::error::ConfigError;
 use crate::integrate::ode::OdeState;
@@ -29,6 +33,9 @@ pub struct SampledController<const N: usize> {
     /// Derivative at the previous sample, applied over the next interval.
     rate: ControllerState<N>,
     t_prev: Option<f64>,
+    /// The lag-aware controller of those kinds (then `controller` is unused,
+    /// and `state` mirrors its estimates).
+    lag_aware: Option<LagAware>,
 }
 
 /// Why a sample was refused.
@@ -61,6 +68,7 @@ impl<const N: usize> SampledController<N> {
             state: ControllerState::zeros(),
             rate: ControllerState::zeros(),
             t_prev: None,
+            lag_aware: sc.controller.kind.is_lag_aware().then(|| LagAware::new(sc.lag_aware_setup())),
         })
     }
 
@@ -72,14 +80,32 @@ impl<const N: usize> SampledController<N> {
         &self.state
     }
 
-    /// lambda_hat as the controller uses it (projected for the regressor law).
+    /// lambda_hat as the controller uses it (projected for the regressor
+    /// law; the mean of the channels' for a lag-aware controller).
     pub fn lambda_hat(&self) -> f64 {
-        self.controller.lambda_hat(&self.state)
+        match &self.lag_aware {
+            Some(l) => 0.5 * (l.lambda()[0] + l.lambda()[1]),
+            None => self.controller.lambda_hat(&self.state),
+        }
+    }
+
+    /// lambda_hat per channel (both the same but for a lag-aware controller's
+    /// per-channel estimate).
+    pub fn lambda_hat_channels(&self) -> Vec2 {
+        self.lag_aware.as_ref().map_or_else(|| Vec2::repeat(self.lambda_hat()), LagAware::lambda)
     }
 
     /// h_hat as the controller uses it (projected for the regressor law).
     pub fn h_hat(&self) -> f64 {
-        self.controller.h_hat(&self.state)
+        match &self.lag_aware {
+            Some(_) => 1.0 / self.lambda_hat(),
+            None => self.controller.h_hat(&self.state),
+        }
+    }
+
+    /// The lag-aware controller, for those kinds.
+    pub fn lag_aware(&self) -> Option<&LagAware> {
+        self.lag_aware.as_ref()
     }
 
     /// See [`Controller::oracle_signals`].
@@ -123,37 +149,78 @@ impl<const N: usize> SampledController<N> {
     /// (forward Euler), then evaluate the control at `t` on the measurement
     /// `y_f` and, for oracle signals, the true state.
     pub fn step(&mut self, t: f64, y_f: &Vec2, truth: &Vec4) -> Result<ControlOutput, StepError> {
-        self.step_with(t, y_f, truth, None)
+        self.step_sensed(t, y_f, truth, &Vec2::repeat(f64::NAN), None)
     }
 
     /// A sample at which the plant still has the command `u` (crossing a
     /// stall): the state advances as in [`Self::step`], and the next interval's
     /// rate is evaluated under `u`, which is returned.
     pub fn step_held(&mut self, t: f64, y_f: &Vec2, truth: &Vec4, u: &Vec2) -> Result<ControlOutput, StepError> {
-        if !u.iter().all(|v| v.is_finite()) {
-            return Err(StepError::NonFiniteInput);
-        }
-        self.step_with(t, y_f, truth, Some(u))
+        self.step_sensed(t, y_f, truth, &Vec2::repeat(f64::NAN), Some(u))
     }
 
-    fn step_with(&mut self, t: f64, y_f: &Vec2, truth: &Vec4, held: Option<&Vec2>) -> Result<ControlOutput, StepError> {
-        if !(t.is_finite() && y_f.iter().all(|v| v.is_finite()) && truth.iter().all(|v| v.is_finite())) {
+    /// [`Self::step`] (or, with `held`, [`Self::step_held`]) with the rotor
+    /// speeds (rad/s) of the tachometers, which the lag-aware controllers
+    /// read (NaN where there are none: they estimate them from the model).
+    pub fn step_sensed(
+        &mut self,
+        t: f64,
+        y_f: &Vec2,
+        truth: &Vec4,
+        rotor_speed: &Vec2,
+        held: Option<&Vec2>,
+    ) -> Result<ControlOutput, StepError> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if held.is_some_and(|u| !finite(u.as_slice())) || rotor_speed.iter().any(|v| v.is_infinite()) {
             return Err(StepError::NonFiniteInput);
         }
-        match self.t_prev {
-            None => self.state = self.controller.initial_state(t, y_f, truth),
-            Some(t_prev) if t > t_prev => self.state.add_scaled(t - t_prev, &self.rate),
-            Some(t_prev) => return Err(StepError::TimeNotIncreasing(t_prev, t)),
+        if !(t.is_finite() && finite(y_f.as_slice()) && finite(truth.as_slice())) {
+            return Err(StepError::NonFiniteInput);
         }
+        let interval = match self.t_prev {
+            None => None,
+            Some(t_prev) if t > t_prev => Some(t - t_prev),
+            Some(t_prev) => return Err(StepError::TimeNotIncreasing(t_prev, t)),
+        };
         self.t_prev = Some(t);
-        // The true rate of y_f = lam(t) y: the gain the loop applied at t.
-        let y_f_rate = self.fault.gain(t).component_mul(&Vec2::new(truth[2], truth[3]));
-        let inputs = Inputs { y_f: *y_f, y_f_rate, truth: *truth };
-        let out = self.controller.evaluate_with(t, &self.state, &inputs, held, &mut self.rate);
+        let out = match &mut self.lag_aware {
+            Some(l) => {
+                if interval.is_none() {
+                    l.reset();
+                }
+                let out = l.step(t, y_f, rotor_speed, held);
+                (self.state.x_hat, self.state.integral) = (l.x_hat(), l.integral());
+                self.state.h_hat = 2.0 / (l.lambda()[0] + l.lambda()[1]);
+                out
+            }
+            None => self.evaluate_continuous_design(t, interval, y_f, truth, rotor_speed, held),
+        };
         if out.u.iter().all(|v| v.is_finite()) {
             Ok(out)
         } else {
             Err(StepError::NonFiniteOutput)
         }
+    }
+
+    /// The observer-based controllers and the baselines: the state advanced
+    /// over the interval since the last sample by forward Euler (started at
+    /// the first), then evaluated.
+    fn evaluate_continuous_design(
+        &mut self,
+        t: f64,
+        interval: Option<f64>,
+        y_f: &Vec2,
+        truth: &Vec4,
+        rotor_speed: &Vec2,
+        held: Option<&Vec2>,
+    ) -> ControlOutput {
+        match interval {
+            None => self.state = self.controller.initial_state(t, y_f, truth),
+            Some(h) => self.state.add_scaled(h, &self.rate),
+        }
+        // The true rate of y_f = lam(t) y: the gain the loop applied at t.
+        let y_f_rate = self.fault.gain(t).component_mul(&Vec2::new(truth[2], truth[3]));
+        let inputs = Inputs { y_f: *y_f, y_f_rate, truth: *truth, rotor_speed: *rotor_speed };
+        self.controller.evaluate_with(t, &self.state, &inputs, held, &mut self.rate)
     }
 }

@@ -77,6 +77,17 @@ impl<const N: usize> Controller<N> {
     /// `held`; every state held.
     pub(super) fn evaluate_excitation(&mut self, t: f64, held: Option<&Vec2>, dc: &mut ControllerState<N>) -> ControlOutput {
         let u = held.copied().unwrap_or_else(|| self.excitation.command(t));
+        self.output_holding(t, u, dc)
+    }
+
+    /// A lag-aware kind's evaluation here: `held`, or 0 V; every state held
+    /// (their laws are sampled, `crate::control::ftc`).
+    pub(super) fn evaluate_held(&mut self, t: f64, held: Option<&Vec2>, dc: &mut ControllerState<N>) -> ControlOutput {
+        self.output_holding(t, held.copied().unwrap_or_else(Vec2::zeros), dc)
+    }
+
+    /// The output of a command u that reads no state, every state held.
+    fn output_holding(&self, t: f64, u: Vec2, dc: &mut ControllerState<N>) -> ControlOutput {
         hold_all(dc);
         let xd = self.reference.eval(t);
         let nan2 = Vec2::repeat(f64::NAN);
