@@ -128,13 +128,13 @@ class FakeController:
     def needs_truth(self) -> bool:
         return self.real.needs_truth
 
-    def step(self, t, y, truth=None, hold=None):
+    def step(self, t, y, truth=None, hold=None, rotor_speeds=None):
         self.n += 1
         if self.n >= 20:
             if self.how == "nan":
                 return (math.nan, 0.0)
             raise DivergedError(f"the controller diverged at t = {t}")
-        return self.real.step(t, y, truth, hold=hold)
+        return self.real.step(t, y, truth, hold=hold, rotor_speeds=rotor_speeds)
 
     def __getattr__(self, name):  # the rest of the controller's interface
         return getattr(self.real, name)

@@ -73,6 +73,40 @@ def _twin_gains(c1: float, c2: float, p: float) -> dict[str, Any]:
             **_at("observer", P11=450.0 * p, P12=450.0 * p, P21=1.0 * p, P22=1.0 * p)}
 
 
+# The lag-aware controllers (docs/ftc-machine.md) on the twin: its settings,
+# the controller's model the twin's own parameter set with its rotor
+# constants (the designs need them); applied on the twin. On the identified
+# twin of a real Aero 2 (docs/identification.md) with its yaw free and its
+# stops on: the model is the identified set, smooth (the stops are the
+# plant's).
+_IDENTIFIED = PlantParams.aero2_identified_twin()
+_MACHINE: dict[str, Any] = {"model": PlantParams.aero2_twin(), "controller.kind": "ftc"}
+_MACHINE_IDENTIFIED: dict[str, Any] = {
+    "plant": _IDENTIFIED, "controller.kind": "ftc",
+    "model": _IDENTIFIED.to_dict() | {"stops": _IDENTIFIED.stops.to_dict() | {"enabled": False}},
+}
+#: heli.design.ftlqr's design for the identified model at 500 Hz (tests/test_ftc.py
+#: re-designs it); the twin's is the core's default [ftlqr].
+_FTLQR_IDENTIFIED: dict[str, Any] = {
+    "ftlqr.k": ((44.09714438, -13.13186684, 18.29458727, -4.965631715, 0.6, -0.01915320628,
+                 0.02346511626, -0.000232250278),
+                (16.29584806, 47.82087178, 7.868892799, 20.56635031, -0.01611012462, 0.4991082414,
+                 -0.0002679431105, 0.01719711773)),
+    "ftlqr.ki": ((51.01193452, -14.05587205), (17.85173249, 46.58900331)),
+    "ftlqr.kalman": ((0.05840305601, -7.689302303e-06, 7.464408616e-09, 1.365924561e-09),
+                     (-3.897083167e-06, 0.05846423041, -3.095973233e-09, 5.927876717e-09),
+                     (0.8785715946, -0.0002348954779, 7.720860639e-06, 1.412987412e-06),
+                     (-0.0001191634279, 0.8804357652, -3.202538904e-06, 6.132669448e-06),
+                     (1.147276893e-05, -9.388955916e-06, 0.9877992823, 4.247173538e-14),
+                     (2.099421089e-06, 1.797708474e-05, 4.247173538e-14, 0.9877995557),
+                     (-1.340576934e-17, -2.605804691e-16, 6.975560103e-16, 1.72956072e-20),
+                     (1.288757692e-16, 5.172885567e-16, 1.824994842e-21, 5.047196673e-16),
+                     (6.674884142, 2.890326625e-05, -5.355951687e-08, -9.80087827e-09),
+                     (1.297773992e-05, 6.674667311, 2.221540102e-08, -4.253618533e-08)),
+}
+#: The LQ servo: no change detector (it hurts it, docs/ftc-machine.md).
+_FTLQR: dict[str, Any] = {"controller.kind": "ftlqr", "ftc.estimator.detect": False}
+
 _TWIN_NOTE = (" Gains: the least-cost stable setting of heli reproduce's twin_gains sweep on the "
               "twin (docs/twin.md); they keep the loop stable but do not track within 10 % of the "
               "amplitude: a starting point for a hardware run, not a result.")
@@ -89,6 +123,14 @@ _NOTE = {
           "(PlantParams.aero2), model = the Section IV set the paper says it "
           "used, 55 diagonal RBF nodes, 24 V saturation, lambda = 0.7; no "
           "wind (the fan's wind: the presets exp_*_wind, docs/wind.md)."),
+    "machine": ("On the twin (PlantParams.aero2_twin, docs/twin.md) with the twin's settings (500 Hz, "
+                "Aero 2 encoders, 0.1 mrad noise, +-24 V, 2 A, lambda = 0.7 at Tf = 10 s); the "
+                "controller's model is the twin's parameter set with its rotor constants "
+                "(docs/ftc-machine.md)."),
+    "machine_identified": ("On the identified twin of a real Aero 2 (PlantParams.aero2_identified_twin, "
+                           "docs/identification.md: quadratic propeller, pivot gravity, bias and "
+                           "damping), yaw free, stops on, with the twin's settings; the controller's "
+                           "model is the identified set without the stops (docs/ftc-machine.md)."),
     "ident": ("Identification experiment (docs/identification.md) on the identified twin of a real "
               "Aero 2 (PlantParams.aero2_identified_twin) in its recorded configuration: yaw locked, at "
               "rest on its lower stop, sampled at 500 Hz, Aero 2 encoders, 0.1 mrad noise."),
@@ -155,6 +197,18 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
                                    "controller without fault compensation." + _TWIN_NOTE,
                                    {"controller.kind": "no_fault_compensation",
                                     **_twin_gains(0.5, 0.1, 1.0)}),
+    "exp_b_ftc_twin": ("machine", "Experiment (Fig. 12) settings with the lag-aware backstepping "
+                       "controller (controller.kind = \"ftc\": the rotor thrust as a third step, an "
+                       "extended-state observer, the fault estimated on the measured thrust).",
+                       {"controller.kind": "ftc"}),
+    "exp_b_ftlqr_twin": ("machine", "Experiment (Fig. 12) settings with the fault-tolerant LQ servo "
+                         "(controller.kind = \"ftlqr\": plant + rotor + amplifier, Kalman filter, the "
+                         "same fault estimate; gains of heli.design.ftlqr).", _FTLQR),
+    "exp_b_ftc_identified": ("machine_identified", "The lag-aware backstepping controller on the "
+                             "identified twin.", {"controller.kind": "ftc"}),
+    "exp_b_ftlqr_identified": ("machine_identified", "The fault-tolerant LQ servo on the identified "
+                               "twin (gains of heli.design.ftlqr for its model).",
+                               {**_FTLQR, **_FTLQR_IDENTIFIED}),
     **{f"{case}_{kind}": (section, f"{what} settings with the {label} baseline instead of the "
                           "paper's controllers (gains of heli.design.baseline_gains, docs/baselines.md).",
                           {"controller.kind": kind})
@@ -186,23 +240,29 @@ def _base(section: str) -> Scenario:
         return _base("V").with_(_WIND)
     if section == "ident":
         return _base("IV").with_(IDENT)
+    if section == "machine":
+        return _base("twin").with_(_MACHINE)
+    if section == "machine_identified":
+        return _base("twin").with_(_MACHINE_IDENTIFIED)
     return _base("IV").with_(_SECTION_V)
 
 
 _MEASURED = "_measured"
+#: Sections whose presets read measured signals only, so have no measured form.
+_MEASURED_ONLY = ("ident", "machine", "machine_identified")
 
 
 def presets() -> list[str]:
     """Names of every preset: the paper's cases in its order, then each in
     measured-signal form."""
     return list(_PRESETS) + [name + _MEASURED for name, (section, _, _) in _PRESETS.items()
-                             if section != "ident"]
+                             if section not in _MEASURED_ONLY]
 
 
 def preset(name: str) -> Scenario:
     """The scenario of one paper case (see :func:`presets` for the names)."""
     if name.endswith(_MEASURED) and name.removesuffix(_MEASURED) in _PRESETS \
-            and _PRESETS[name.removesuffix(_MEASURED)][0] != "ident":
+            and _PRESETS[name.removesuffix(_MEASURED)][0] not in _MEASURED_ONLY:
         return measured(preset(name.removesuffix(_MEASURED)))
     if name not in _PRESETS:
         raise ConfigError("preset", name, f"unknown preset {name!r}; expected one of: "

@@ -9,7 +9,8 @@ Per period k (t is the sample time, relative to the first sample):
 2. ``y_f = lam(t) y`` with ``lam(t) = 1`` for t <= Tf and ``fault.lam`` after,
    the sensor fault (18) injected in software on the healthy encoders, as the
    paper's experiment does.
-3. ``u = controller.step(t, y_f, truth)``; where the scenario asks for oracle
+3. ``u = controller.step(t, y_f, truth, rotor_speeds=r.rotor_speeds)`` (the
+   tachometers, which the lag-aware controllers read); where the scenario asks for oracle
    signals (``controller.needs_truth``) the healthy measurement
    ``(theta, psi, theta_dot, psi_dot)`` stands in for the true state, as in the
    paper's experiment; the log's metadata says so. Guard: u finite.
@@ -164,16 +165,18 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     duration, rate_hz = _check_rates(backend, duration, rate_hz, status_interval, clock)
     # The core checks the estimator against the simulation's step; here the
     # step is the loop's period (the rule of config.rs, sampled mode).
+    # A lag-aware controller is a sampled design, one period per step: it is
+    # built at the loop's rate (an LQ servo designed for another is an error).
     period = 1.0 / rate_hz
-    scenario.with_({"simulation.mode": "sampled", "simulation.sample_rate": rate_hz,
-                    "simulation.dt": period, "simulation.record_dt": period,
-                    "simulation.t_end": period})
+    at_rate = scenario.with_({"simulation.mode": "sampled", "simulation.sample_rate": rate_hz,
+                              "simulation.dt": period, "simulation.record_dt": period,
+                              "simulation.t_end": period})
     limits = safety or SafetyLimits.for_scenario(scenario)
     check_rate(rate_hz, limits.watchdog_s)  # the physical bounds, before the log or the machine
     warn_if_fault_never_happens(scenario, scenario.name or "run", duration)
     logger.info("run %s on %s: %g s at %g Hz, log %s", scenario.name or "scenario",
                 type(backend).__name__, duration, rate_hz, log_path)
-    ctl = heli.controller(scenario)
+    ctl = heli.controller(at_rate if scenario.controller.kind in ("ftc", "ftlqr") else scenario)
     options = _Options(duration, rate_hz, log_path, limits,
                        inject_dead_zone, spin_s, status, status_interval, handle_signals,
                        realtime_priority, substep_gaps, overwrite_log, clock)
@@ -308,7 +311,7 @@ class _Loop:
         truth = (r.theta, r.psi, r.theta_dot, r.psi_dot) if self.needs_truth else None
         c0 = self.clock()
         reading = (r.theta, r.psi, r.theta_dot, r.psi_dot)
-        u = self._control(t, y_f, truth, reading)
+        u = self._control(t, y_f, truth, reading, r.rotor_speeds)
         compute = self.clock() - c0
         self.t_prev, self.reading_prev, self.u_last = t, reading, u
         guard_command(u[0], u[1], t)
@@ -323,18 +326,19 @@ class _Loop:
         self.budget.add(overran, t)
 
     def _control(self, t: float, y_f: tuple[float, float], truth: tuple[float, ...] | None,
-                 reading: tuple[float, ...]) -> tuple[float, float]:
-        """The controller's command at t (step 3), a stall's gap crossed first."""
+                 reading: tuple[float, ...], speeds: tuple[float, float]) -> tuple[float, float]:
+        """The controller's command at t (step 3; the rotor speeds for the
+        lag-aware controllers), a stall's gap crossed first."""
         try:
             if self.o.substep_gaps and self.t_prev is not None and t - self.t_prev > GAP * self.period:
-                self._cross_gap(t, reading)
-            u1, u2 = self.ctl.step(t, y_f, truth)
+                self._cross_gap(t, reading, speeds)
+            u1, u2 = self.ctl.step(t, y_f, truth, rotor_speeds=speeds)
         except DivergedError:
             self.t_diverged = t
             raise
         return u1, u2
 
-    def _cross_gap(self, t: float, reading: tuple[float, ...]) -> None:
+    def _cross_gap(self, t: float, reading: tuple[float, ...], speeds: tuple[float, float]) -> None:
         """A stall: cross the gap in steps of about one period, not in one
         forward-Euler step the observer cannot take, on the reading
         interpolated linearly from the last one (a held reading would be a
@@ -349,7 +353,7 @@ class _Loop:
             rj = [a + w * (b - a) for a, b in zip(self.reading_prev, reading)]
             gj = ctl.fault_gain(tj)
             ctl.step(tj, (gj[0] * rj[0], gj[1] * rj[1]), tuple(rj) if self.needs_truth else None,
-                     hold=self.u_last)
+                     hold=self.u_last, rotor_speeds=speeds)
 
     def _check_divergence(self, t: float, reading: tuple[float, ...], u: tuple[float, float]) -> None:
         """The simulator's divergence bounds (docs/model.md): SafetyError if one is broken."""

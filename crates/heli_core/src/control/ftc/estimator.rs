@@ -4,11 +4,13 @@
 //! for the regression it extends).
 //!
 //! In measured coordinates `y = lam x1`, per channel,
-//! `y_i'' + d_i y_i' + k_i y_i = lam_i ((B0 f)_i + a0_i) + eps_i`, with the
+//! `y_i'' + d_i y_i' + k_i y_i = lam_i ((B0 f)_i + p_i) + eps_i`, with the
 //! measured thrust f: the dead zone, the amplifier and the rotor's lag are
-//! not in it. Filtered by `F(s) = wf^3 / (s + wf)^3` (third order: `s^2 F`
+//! not in it; p is the drift at rest A(0) and, with `[model.pivot]`, the
+//! pivot's torques beyond their linear part at the controller's estimate of
+//! the state. Filtered by `F(s) = wf^3 / (s + wf)^3` (third order: `s^2 F`
 //! is strictly proper, so the encoders' rounding does not pass at gain
-//! wf^2), `z_i = F[s^2 + d_i s + k_i] y_i`, `psi_i = F[(B0 f)_i] + a0_i`.
+//! wf^2), `z_i = F[s^2 + d_i s + k_i] y_i`, `psi_i = F[(B0 f)_i + p_i]`.
 //! After the calibration ([`Calibration`]), `z~ = lam psi~` is fitted by an
 //! exponentially weighted least squares per channel (or summed over both:
 //! the paper's single h), projected on `[lam_min, lam_max]`;
@@ -26,6 +28,7 @@ use nalgebra::Vector4;
 use crate::control::ftc::calibration::Calibration;
 use crate::control::ftc::config::{FaultEstimatorConfig, JumpMode};
 use crate::linalg::{Mat2, Vec2, Vec4};
+use crate::model::pivot::PivotConfig;
 use crate::model::plant::PlantParams;
 
 /// A third-order filter's state `[F u, s F u, s^2 F u]`.
@@ -51,6 +54,8 @@ struct State {
     qy: [Filter; 2],
     qp: [Filter; 2],
     qxi: [Filter; 2],
+    /// The filters of the drift terms p.
+    qd: [Filter; 2],
     xi_on: [bool; 2],
     xi_until: Vec2,
     lam_old: Vec2,
@@ -82,6 +87,7 @@ impl State {
             qy: [[0.0; 3]; 2],
             qp: [[0.0; 3]; 2],
             qxi: [[0.0; 3]; 2],
+            qd: [[0.0; 3]; 2],
             xi_on: [false; 2],
             xi_until: Vec2::zeros(),
             lam_old: Vec2::repeat(1.0),
@@ -117,6 +123,9 @@ pub struct FaultEstimator {
     d: Vec2,
     k: Vec2,
     a0: Vec2,
+    /// The pitch pivot's torques of the model (`[model.pivot]`, none when
+    /// off), its linear stiffness and the pitch inertia a12 of (7).
+    pivot: Option<(PivotConfig, f64, f64)>,
     st: State,
 }
 
@@ -135,6 +144,7 @@ impl FaultEstimator {
             d,
             k,
             a0: hover.a,
+            pivot: model.pivot.is_on().then(|| (model.pivot, model.pivot.stiffness(), model.jp + model.m * model.l * model.l)),
             st: State::initial(),
         }
     }
@@ -184,13 +194,27 @@ impl FaultEstimator {
     fn psi_tilde(&self, i: usize) -> f64 {
         let th = &self.st.cal.theta[i];
         let ff = [self.st.qp[0][0], self.st.qp[1][0]];
-        th[0] * self.b0[(i, 0)] * ff[0] + th[1] * self.b0[(i, 1)] * ff[1] + self.a0[i]
+        th[0] * self.b0[(i, 0)] * ff[0] + th[1] * self.b0[(i, 1)] * ff[1] + self.st.qd[i][0]
     }
 
-    /// One sample at t: y_f and the measured thrust f (V). Returns lambda_hat.
-    pub fn step(&mut self, t: f64, y: &Vec2, f: &Vec2) -> Vec2 {
+    /// The drift terms p at the state estimate x_hat: A(0), and the pitch
+    /// pivot's torques less their linear part and their value at rest.
+    #[inline]
+    fn drift_terms(&self, x_hat: &Vec4) -> Vec2 {
+        let mut p = self.a0;
+        if let Some((pivot, stiffness, a12)) = &self.pivot {
+            let (theta, rate) = (x_hat[0], x_hat[2]);
+            p[0] += (pivot.torque(theta, rate) - pivot.torque(0.0, 0.0) + stiffness * theta) / a12;
+        }
+        p
+    }
+
+    /// One sample at t: y_f, the measured thrust f (V) and the controller's
+    /// state estimate x_hat (of the last sample). Returns lambda_hat.
+    pub fn step(&mut self, t: f64, y: &Vec2, f: &Vec2, x_hat: &Vec4) -> Vec2 {
+        let p = self.drift_terms(x_hat);
         if !self.st.started {
-            self.start(y);
+            self.start(y, &p);
         }
         self.st.ratio_event = [false; 2];
         let pred = Vec2::from_fn(|i, _| self.st.y_prev[i] + self.period * self.st.qy[i][1]);
@@ -219,18 +243,20 @@ impl FaultEstimator {
             filter_step(&mut self.st.qy[i], wf, h, y[i]);
             filter_step(&mut self.st.qp[i], wf, h, f[i]);
             filter_step(&mut self.st.qxi[i], wf, h, 0.0);
+            filter_step(&mut self.st.qd[i], wf, h, p[i]);
         }
         self.st.lam
     }
 
-    /// The filters at rest at the first reading: `B0 f + a0 = k y`.
-    fn start(&mut self, y: &Vec2) {
+    /// The filters at rest at the first reading: `B0 f + p = k y`.
+    fn start(&mut self, y: &Vec2, p: &Vec2) {
         let st = &mut self.st;
         st.started = true;
-        let f_rest = self.b0_inv * (self.k.component_mul(y) - self.a0);
+        let f_rest = self.b0_inv * (self.k.component_mul(y) - p);
         for i in 0..2 {
             st.qy[i][0] = y[i];
             st.qp[i][0] = f_rest[i];
+            st.qd[i][0] = p[i];
         }
         st.y_prev = *y;
     }
@@ -239,7 +265,7 @@ impl FaultEstimator {
     fn accumulate(&mut self) {
         for i in 0..2 {
             let q = self.st.qy[i];
-            let z = q[2] + self.d[i] * q[1] + self.k[i] * q[0] - self.a0[i];
+            let z = q[2] + self.d[i] * q[1] + self.k[i] * q[0] - self.st.qd[i][0];
             let phi = Vector4::new(self.b0[(i, 0)] * self.st.qp[0][0], self.b0[(i, 1)] * self.st.qp[1][0], q[0], q[1]);
             self.st.cal.add(i, &phi, z);
         }

@@ -118,10 +118,13 @@ impl LagAware {
     /// are none: the model's estimate then) and, with `held`, the command the
     /// plant kept (the law's states then advance under it, and it is returned).
     pub fn step(&mut self, t: f64, y_f: &Vec2, rotor_speed: &Vec2, held: Option<&Vec2>) -> ControlOutput {
+        if !self.started {
+            self.x_hat = Vec4::new(y_f[0], y_f[1], 0.0, 0.0);
+        }
         let estimate = self.thrust.estimated_speed();
         self.speed = Vec2::from_fn(|j, _| if rotor_speed[j].is_finite() { rotor_speed[j] } else { estimate[j] });
         let (w, f) = (self.speed, self.thrust.thrust(&self.speed));
-        let lam = self.estimator.step(t, y_f, &f);
+        let lam = self.estimator.step(t, y_f, &f, &self.x_hat);
         let y_c = y_f.component_mul(&lam.map(|l| 1.0 / l)); // h_hat y_f, (21)
         self.start_or_rescale(&y_c, &f, &lam);
         let quarantined = [0, 1].map(|i| self.estimator.quarantined(i));
