@@ -1,11 +1,11 @@
 //! A step and a rollout never touch the heap: a counting global allocator
 //! proves it for both modes, both network sizes and the real-time controller,
-//! for the paper's controllers and the baselines.
+//! for the paper's controllers, the baselines and the lag-aware controllers.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use heli_core::scenario::{ControllerKind, Layout as Centres, Mode, RateSource, Scenario};
+use heli_core::scenario::{ControllerKind, Layout as Centres, Mode, PlantParams, RateSource, Scenario};
 use heli_core::simulator::sampled::SampledController;
 use heli_core::{Record, Simulator, Vec2, Vec4};
 
@@ -96,11 +96,37 @@ fn baselines(sc: Scenario) -> impl Iterator<Item = Scenario> {
     })
 }
 
+/// The lag-aware controllers (`docs/ftc-machine.md`) on the twin, sampled
+/// at 500 Hz (their LQ servo's design rate), with the sensor's noise and
+/// rounding, crossing the calibration's solve and the fault.
+fn lag_aware(nodes: usize) -> impl Iterator<Item = Scenario> {
+    [ControllerKind::Ftc, ControllerKind::Ftlqr].into_iter().map(move |kind| {
+        let mut sc = measured(scenario(Mode::Sampled, nodes));
+        sc.disturbance.kind = heli_core::scenario::DisturbanceKind::None;
+        sc.plant = PlantParams::aero2_twin();
+        sc.model = PlantParams::aero2_twin();
+        sc.controller.kind = kind;
+        sc.saturation.enabled = true;
+        sc.simulation.sample_rate = 500.0;
+        sc.simulation.record_dt = 2e-3;
+        sc.simulation.t_end = 0.1;
+        sc.fault.tf = 0.06;
+        sc.ftc.estimator.t_cal0 = 0.01;
+        sc.ftc.estimator.t_cal1 = 0.04;
+        sc
+    })
+}
+
 fn check_simulator<const N: usize>(mode: Mode) {
     check_scenario::<N>(scenario(mode, N));
     check_scenario::<N>(measured(scenario(mode, N)));
     for sc in baselines(scenario(mode, N)) {
         check_scenario::<N>(sc);
+    }
+    if mode == Mode::Sampled {
+        for sc in lag_aware(N) {
+            check_scenario::<N>(sc);
+        }
     }
 }
 
@@ -157,16 +183,17 @@ fn sampled_step_and_rollout_do_not_allocate() {
 #[test]
 fn realtime_controller_step_does_not_allocate() {
     let all = [scenario(Mode::Sampled, 256), measured(scenario(Mode::Sampled, 256))];
-    for sc in all.into_iter().chain(baselines(scenario(Mode::Sampled, 256))) {
+    for sc in all.into_iter().chain(baselines(scenario(Mode::Sampled, 256))).chain(lag_aware(256)) {
         let mut ctl = Box::new(SampledController::<256>::new(&sc).unwrap());
         let n = allocations_during(|| {
             for k in 0..100 {
                 let t = k as f64 * 1e-3;
                 let x = Vec4::new(0.01 * t, 0.0, 0.0, 0.0);
+                let speeds = if k % 3 == 0 { Vec2::repeat(f64::NAN) } else { Vec2::new(100.0, -50.0) };
                 if k % 10 == 5 {
                     ctl.step_held(t, &Vec2::new(x[0], x[1]), &x, &Vec2::new(1.0, -1.0)).unwrap();
                 } else {
-                    ctl.step(t, &Vec2::new(x[0], x[1]), &x).unwrap();
+                    ctl.step_sensed(t, &Vec2::new(x[0], x[1]), &x, &speeds, None).unwrap();
                 }
             }
         });

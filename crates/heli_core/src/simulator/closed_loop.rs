@@ -175,3 +175,33 @@ pub struct StepStats {
     /// Corner crossings located (the fixed-step engine).
     pub crossings: u64,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::rotor::RotorModel;
+
+    /// What every engine gives the controller as the tachometers' reading:
+    /// the motor's speeds, the lag's output, and, with the rotors off, what
+    /// the plant received over the last sample, each in rad/s.
+    #[test]
+    fn the_inputs_carry_the_rotor_speeds() {
+        let mut world = World {
+            plant: PlantParams::aero2_twin(),
+            actuator: Actuator { saturation: Default::default(), dead_zone: Default::default() },
+            fault: Fault::default(),
+            sensor: SensorConfig::default(),
+            noise: Vec2::zeros(),
+            reference: Reference::default(),
+            wind: Vec2::zeros(),
+            held_input: Vec2::new(3.0, -2.0),
+        };
+        let (x, r) = (Vec4::zeros(), Vec4::new(1.0, 2.0, 50.0, -40.0));
+        assert_eq!(world.inputs(false, &x, &r).rotor_speed, Vec2::new(50.0, -40.0));
+        let wpv = world.plant.rotor.speed_per_volt();
+        world.plant.rotor.model = RotorModel::Lag;
+        assert_eq!(world.inputs(false, &x, &r).rotor_speed, Vec2::new(1.0, 2.0) * wpv);
+        world.plant.rotor.model = RotorModel::Off;
+        assert_eq!(world.inputs(false, &x, &r).rotor_speed, Vec2::new(3.0, -2.0) * wpv);
+    }
+}
