@@ -7,6 +7,7 @@ every case it runs) at a horizon; every (set, case) pair maps to one
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -96,7 +97,9 @@ class Plan:
         key = config_key(scenario)
         if key not in keys:
             run_id = f"{set_name}.{case}"
-            named = scenario.with_({"name": run_id})
+            # replace(), not with_(): only the name is new (still checked and
+            # validated), so the sections need no conversion again.
+            named = dataclasses.replace(scenario, name=run_id)
             self.runs[run_id] = Run(run_id, named)
             keys[key] = run_id
         run = self.runs[keys[key]]
