@@ -24,6 +24,8 @@ from .judging.wind import judge_wind
 from .planning.assemble import plan
 from .planning.cases import SECTION_IV_MAP, SECTION_V_MAP
 from .planning.plan import Plan, Run
+from .planning.machine import REPLAYED
+from .running.machine import machine_measures
 from .running.measures import measure
 from .running.runner import progress, run_all
 from .running.store import Store
@@ -81,6 +83,8 @@ def _simulate(p: Plan, out: Path, workers: int | None, show_progress: bool | Non
     def keep(run: Run, result: Result, seconds: float) -> None:
         store.metrics[run.id] = result.metrics
         store.measures[run.id] = measure(result)
+        if any(s in REPLAYED for s, _ in run.members):
+            store.machine[run.id] = machine_measures(result)
         store.seconds[run.id] = seconds
         if run.id in needed:
             store.results[run.id] = result

@@ -1,14 +1,15 @@
 """``plan()``: every run of ``heli reproduce``, its run sets added in a fixed
 order (the first set to add a configuration names its run): the audit's
 variants and the measured-signal sets, the lambda x Tf sweep, the Section V
-settings, the order check, the LQR / PID sets, the design space, the twin
-and the wind."""
+settings, the order check, the LQR / PID sets, the design space, the twin,
+the wind and what works on the machine."""
 
 from __future__ import annotations
 
 from .convergence import order_check_set
 from .design import design_variants
 from .lqr_pid import baseline_variants
+from .machine import machine_sets
 from .plan import Plan, add_set
 from .signals import sweep_sets
 from .twin import twin_sets
@@ -36,4 +37,5 @@ def plan(quick: bool = False) -> Plan:
         add_set(out, keys, variant, quick)
     twin_sets(out, keys, quick)  # the twin (twin.py, docs/twin.md)
     wind_sets(out, keys, quick)  # Section V's wind (wind.py)
+    machine_sets(out, keys, quick)  # what works on the machine (machine.py, docs/ftc-machine.md)
     return out

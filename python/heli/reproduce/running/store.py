@@ -1,5 +1,6 @@
 """What is kept of each run while the plan runs (:class:`Store`): its metrics
-and trajectory measures always, its whole result only if a figure draws it;
+and trajectory measures always (the machine's too for the runs that replay
+their rotors), its whole result only if a figure draws it;
 and one case of one run set as the judging reads it (:class:`Entry`)."""
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from dataclasses import dataclass, field
 from ...config import Scenario
 from ...run.result import Result, describe_divergence
 from ..planning.plan import Plan
+from .machine import MachineMeasures
 from .measures import Measures
 
 __all__ = ["Entry", "Lookup", "Store"]
@@ -58,6 +60,8 @@ class Store:
     measures: dict[str, Measures] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)
     results: dict[str, Result] = field(default_factory=dict)
+    #: The machine's measures (running/machine.py) of the runs that replay their rotors.
+    machine: dict[str, MachineMeasures] = field(default_factory=dict)
 
     def entry(self, set_name: str, case: str) -> Entry:
         run = self.plan.run_of(set_name, case)

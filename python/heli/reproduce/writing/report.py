@@ -18,6 +18,7 @@ from .convergence import convergence_section
 from .design import FIGURE as DESIGN_FIGURE, design_column, design_section
 from .figures import FIGURES
 from .lqr_pid import baselines_section
+from .machine import machine_section
 from .signals import signals_section
 from .tables import markdown_table
 from .timing import timing_section
@@ -180,6 +181,7 @@ def _beyond(o: Outcome) -> list[str]:
         "## Measured signals against the oracle (beyond the paper)", "", *signals_section(o), "",
         "## The twin: Section V on an Aero 2 with its rotor lag (beyond the paper)", "",
         *twin_section(o), "",
+        "## What works on the machine (beyond the paper)", "", *machine_section(o.store), "",
         "## Design space of the unstated options", "", *design_section(o), "",
         "## Convergence: the order check", "", *convergence_section(o), "",
         "## Runs and time", "", *timing_section(o), ""]
