@@ -27,6 +27,7 @@ nav:
   - The real-time loop: realtime.md
   - The virtual Aero 2 (twin): twin.md
   - Identify your own Aero 2: identification.md
+  - Fault-tolerant control that works on the machine: ftc-machine.md
   - API reference: api.md
 
 markdown_extensions:
