@@ -27,6 +27,8 @@ NAMES = [
 #: (they read no signal at all).
 EXPERIMENTS = ["ident_step_rotor0", "ident_step_rotor1", "ident_free_decay", "ident_prbs_rotor0",
                "ident_chirp_rotor0"]
+# The lag-aware controllers (docs/ftc-machine.md): measured signals only, no measured form.
+MACHINE = ["exp_b_ftc_twin", "exp_b_ftlqr_twin", "exp_b_ftc_identified", "exp_b_ftlqr_identified"]
 
 # The string options and their allowed values, as docs/scenario.md lists them.
 ENUMS = {
@@ -34,7 +36,8 @@ ENUMS = {
     "observer.e_pos": ["truth", "innovation"],
     "observer.e_vel": ["truth", "zero"],
     "observer.dead_zone_signal": ["truth", "command"],
-    "controller.kind": ["proposed", "comparison", "no_fault_compensation", "lqr", "pid", "excitation"],
+    "controller.kind": ["proposed", "comparison", "no_fault_compensation", "lqr", "pid", "excitation", "ftc",
+                        "ftlqr"],
     "baseline.rate": ["dirty_derivative", "observer"],
     "baseline.feedforward": ["model", "hover", "none"],
     "controller.c2_sign": ["lyapunov", "printed"],
@@ -79,7 +82,7 @@ def raises_config(path, value, fn, *args):
 
 
 def test_presets_lists_all_names():
-    assert presets() == NAMES + EXPERIMENTS + [f"{n}_measured" for n in NAMES]
+    assert presets() == NAMES + EXPERIMENTS + MACHINE + [f"{n}_measured" for n in NAMES]
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -111,7 +114,8 @@ def test_defaults_and_to_dict_keys():
     d = s.to_dict()
     assert list(d) == ["name", "description", "plant", "model", "dead_zone", "model_dead_zone",
                        "saturation", "fault", "rbf", "observer", "controller", "estimator",
-                       "baseline", "excitation", "sensor", "disturbance", "reference", "simulation"]
+                       "baseline", "excitation", "ftc", "ftlqr", "sensor", "disturbance", "reference",
+                       "simulation"]
     assert d["rbf"]["observer"]["centres"] == [] and d["fault"]["lam"] == [0.6, 0.6]
     assert d["simulation"]["dt"] == 1e-4 and d["controller"]["alpha1_iterations"] == 3
     json.dumps(d)

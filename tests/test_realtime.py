@@ -215,8 +215,8 @@ class RecordingController:
     def needs_truth(self) -> bool:
         return self.real.needs_truth
 
-    def step(self, t, y, truth=None, hold=None):
-        u = self.real.step(t, y, truth, hold=hold)
+    def step(self, t, y, truth=None, hold=None, rotor_speeds=None):
+        u = self.real.step(t, y, truth, hold=hold, rotor_speeds=rotor_speeds)
         self.calls.append((t, y, hold, u))
         return u
 

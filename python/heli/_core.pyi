@@ -12,7 +12,8 @@ import numpy as np
 __all__ = [
     "run_batch", "Controller", "cancel_batches", "PlantSim", "metrics_of", "open_loop", "Simulator",
     "validate_scenario", "plant_params", "oracle_signals", "measured_form", "MEASURED_OMEGA_O", "SUPPORTED_NODES",
-    "build_info", "default_scenario", "lambda_target", "metric_table", "SETTLE_BAND", "__version__",
+    "build_info", "default_scenario", "lambda_target", "metric_table", "SETTLE_BAND", "ftc_design_model",
+    "__version__",
 ]
 
 __version__: str

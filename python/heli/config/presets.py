@@ -197,18 +197,6 @@ _PRESETS: dict[str, tuple[str, str, dict[str, Any]]] = {
                                    "controller without fault compensation." + _TWIN_NOTE,
                                    {"controller.kind": "no_fault_compensation",
                                     **_twin_gains(0.5, 0.1, 1.0)}),
-    "exp_b_ftc_twin": ("machine", "Experiment (Fig. 12) settings with the lag-aware backstepping "
-                       "controller (controller.kind = \"ftc\": the rotor thrust as a third step, an "
-                       "extended-state observer, the fault estimated on the measured thrust).",
-                       {"controller.kind": "ftc"}),
-    "exp_b_ftlqr_twin": ("machine", "Experiment (Fig. 12) settings with the fault-tolerant LQ servo "
-                         "(controller.kind = \"ftlqr\": plant + rotor + amplifier, Kalman filter, the "
-                         "same fault estimate; gains of heli.design.ftlqr).", _FTLQR),
-    "exp_b_ftc_identified": ("machine_identified", "The lag-aware backstepping controller on the "
-                             "identified twin.", {"controller.kind": "ftc"}),
-    "exp_b_ftlqr_identified": ("machine_identified", "The fault-tolerant LQ servo on the identified "
-                               "twin (gains of heli.design.ftlqr for its model).",
-                               {**_FTLQR, **_FTLQR_IDENTIFIED}),
     **{f"{case}_{kind}": (section, f"{what} settings with the {label} baseline instead of the "
                           "paper's controllers (gains of heli.design.baseline_gains, docs/baselines.md).",
                           {"controller.kind": kind})
@@ -227,6 +215,22 @@ _PRESETS.update({f"{name}_wind": ("V+wind", description, overrides)
 
 _PRESETS.update({name: ("ident", description, overrides) for name, (description, overrides)
                  in EXPERIMENTS.items()})
+
+#: The lag-aware controllers (docs/ftc-machine.md), on the twin and on the identified twin.
+_PRESETS.update({
+    "exp_b_ftc_twin": ("machine", "Experiment (Fig. 12) settings with the lag-aware backstepping "
+                       "controller (controller.kind = \"ftc\": the rotor thrust as a third step, an "
+                       "extended-state observer, the fault estimated on the measured thrust).",
+                       {"controller.kind": "ftc"}),
+    "exp_b_ftlqr_twin": ("machine", "Experiment (Fig. 12) settings with the fault-tolerant LQ servo "
+                         "(controller.kind = \"ftlqr\": plant + rotor + amplifier, Kalman filter, the "
+                         "same fault estimate; gains of heli.design.ftlqr).", _FTLQR),
+    "exp_b_ftc_identified": ("machine_identified", "The lag-aware backstepping controller on the "
+                             "identified twin.", {"controller.kind": "ftc"}),
+    "exp_b_ftlqr_identified": ("machine_identified", "The fault-tolerant LQ servo on the identified "
+                               "twin (gains of heli.design.ftlqr for its model).",
+                               {**_FTLQR, **_FTLQR_IDENTIFIED}),
+})
 
 
 @cache
