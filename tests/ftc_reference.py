@@ -7,8 +7,8 @@ for the imports, and a closed loop in heli's sampled semantics
 (:func:`run_closed_loop`) in place of the prototype's own twin
 (``twin.py``): the plant (1)-(2) with the aero2 set and the motor model of
 docs/twin.md, RK4 sub-steps with zero-order hold, the encoders' rounding
-(half away from zero), heli's seeded noise (SplitMix64 + Box-Muller of
-tests/reference_impl.py) drawn once per sample, the fault y_f = lam y for
+(half away from zero), heli's seeded noise (SplitMix64 + Box-Muller,
+tests/reference_impl.py's) drawn once per sample, the fault y_f = lam y for
 t > Tf, the tachometers the motor's speeds.
 
 The prototype's domain is the one it was written for: the aero2 model with a
@@ -66,6 +66,8 @@ import math
 
 import numpy as np
 import scipy.linalg as sla
+
+from reference_impl import SplitMix64  # heli's noise generator (tests/ is on the path)
 
 # ---------------------------------------------------------------- twin.py: parameters
 
@@ -744,31 +746,6 @@ class LqiFTC:
 
 
 # ---------------------------------------------------------------- the closed loop, heli's sampled mode
-
-_MASK64 = (1 << 64) - 1
-
-
-class SplitMix64:
-    """heli's noise generator (docs/model.md; as tests/reference_impl.py)."""
-
-    def __init__(self, seed: int):
-        self.state = int(seed) & _MASK64
-
-    def next(self) -> int:
-        self.state = (self.state + 0x9E3779B97F4A7C15) & _MASK64
-        z = self.state
-        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
-        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
-        return z ^ (z >> 31)
-
-    def uniform(self) -> float:
-        return ((self.next() >> 11) + 1) / 9007199254740992.0
-
-    def normal_pair(self) -> np.ndarray:
-        u1, u2 = self.uniform(), self.uniform()
-        r = math.sqrt(-2.0 * math.log(u1))
-        return np.array([r * math.cos(2.0 * math.pi * u2), r * math.sin(2.0 * math.pi * u2)])
-
 
 _PLANT_KEYS = ("m", "G", "l", "Jp", "Jy", "Kpp", "Kpy", "Kyp", "Kyy", "Dpp", "Dyy", "Ksp")
 _ROTOR_KEYS = ("tau", "Rm", "kt", "km", "Jm", "J_prop", "b", "amp_tau", "i_peak")

@@ -18,9 +18,7 @@ const NODES: usize = 256;
 /// The twin's settings (`exp_b_ftc_twin`, `exp_b_ftlqr_twin`): the twin as
 /// plant and model, +-24 V, lambda = 0.7 at 10 s, 500 Hz, encoders, noise.
 fn twin(kind: ControllerKind, t_end: f64) -> Scenario {
-    let mut sc = Scenario::default();
-    sc.plant = PlantParams::aero2_twin();
-    sc.model = PlantParams::aero2_twin();
+    let mut sc = Scenario { plant: PlantParams::aero2_twin(), model: PlantParams::aero2_twin(), ..Default::default() };
     sc.saturation.enabled = true;
     sc.fault.lam = [0.7; 2];
     sc.simulation.mode = Mode::Sampled;
@@ -123,36 +121,40 @@ fn rms_from(trace: &Trace, from: f64) -> Vec2 {
 const TRACK_FRACTION: f64 = 0.02;
 const SETTLE_BAND: f64 = 0.02;
 
+/// The run of `kind` on the twin to 20 s (with the tachometers or without),
+/// after checking that it tracks within TRACK_FRACTION from Tf + 1 s.
+fn tracking_run(kind: ControllerKind, tachometers: bool) -> (Scenario, Trace) {
+    let sc = twin(kind, 20.0);
+    let trace = hand_loop(&sc, tachometers);
+    let amp = Vec2::from(sc.reference.amplitude);
+    let rms = rms_from(&trace, sc.fault.tf + 1.0);
+    assert!(rms[0] <= TRACK_FRACTION * amp[0] && rms[1] <= TRACK_FRACTION * amp[1], "{kind:?}: {rms:?}");
+    (sc, trace)
+}
+
+/// Each channel's lambda_hat within SETTLE_BAND of lambda from `from` on.
+fn settled_from(sc: &Scenario, trace: &Trace, from: f64) -> bool {
+    trace
+        .t
+        .iter()
+        .zip(&trace.lambda)
+        .filter(|(t, _)| **t >= from)
+        .all(|(_, lam)| (0..2).all(|j| (lam[j] - sc.fault.lam[j]).abs() <= SETTLE_BAND * sc.fault.lam[j]))
+}
+
 #[test]
 fn both_track_on_the_twin_with_each_channels_estimate_settled() {
     for kind in [ControllerKind::Ftc, ControllerKind::Ftlqr] {
-        let sc = twin(kind, 20.0);
-        let trace = hand_loop(&sc, true);
-        let amp = Vec2::from(sc.reference.amplitude);
-        let rms = rms_from(&trace, sc.fault.tf + 1.0);
-        assert!(rms[0] <= TRACK_FRACTION * amp[0] && rms[1] <= TRACK_FRACTION * amp[1], "{kind:?}: {rms:?}");
-        for (t, lam) in trace.t.iter().zip(&trace.lambda) {
-            if *t >= sc.fault.tf + 2.0 {
-                for j in 0..2 {
-                    assert!(
-                        (lam[j] - sc.fault.lam[j]).abs() <= SETTLE_BAND * sc.fault.lam[j],
-                        "{kind:?} at {t}: {lam:?}"
-                    );
-                }
-            }
-        }
+        let (sc, trace) = tracking_run(kind, true);
+        assert!(settled_from(&sc, &trace, sc.fault.tf + 2.0), "{kind:?}");
     }
 }
 
 #[test]
 fn without_tachometers_the_model_estimates_the_rotor_speeds() {
     for kind in [ControllerKind::Ftc, ControllerKind::Ftlqr] {
-        let sc = twin(kind, 20.0);
-        let trace = hand_loop(&sc, false);
-        let amp = Vec2::from(sc.reference.amplitude);
-        let rms = rms_from(&trace, sc.fault.tf + 1.0);
-        assert!(rms[0] <= TRACK_FRACTION * amp[0] && rms[1] <= TRACK_FRACTION * amp[1], "{kind:?}: {rms:?}");
-        let last = trace.lambda.last().unwrap();
-        assert!((last[0] - 0.7).abs() < 0.014 && (last[1] - 0.7).abs() < 0.014, "{kind:?}: {last:?}");
+        let (sc, trace) = tracking_run(kind, false);
+        let end = trace.t.last().copied().unwrap_or(0.0);
+        assert!(settled_from(&sc, &trace, end), "{kind:?}: {:?}", trace.lambda.last());
     }
 }

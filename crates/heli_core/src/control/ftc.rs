@@ -2,8 +2,9 @@
 //! sampled designs that put the rotors' dynamics in the design, read the
 //! rotor speeds (tachometers) beside y_f, and share a fault estimator that
 //! regresses on the measured thrust. Measured signals only.
-//! - [`config`]: `[ftc]` (the limits, the backstepping controller's rules)
-//!   and `[ftc.estimator]`; [`lqi_config`]: `[ftlqr]`, the LQ servo's stored design;
+//! - [`config`] holds `[ftc]` (the limits, the backstepping controller's
+//!   rules) and `[ftc.estimator]`, [`lqi_config`] `[ftlqr]` (the LQ servo's
+//!   stored design);
 //! - [`thrust`]: the controller's model of its rotors;
 //! - [`estimator`] and [`calibration`]: the fault estimate h_hat = 1/lambda_hat;
 //! - [`backstepping`]: `controller.kind = "ftc"`, three-step backstepping on

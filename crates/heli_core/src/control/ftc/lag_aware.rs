@@ -35,10 +35,10 @@ pub struct LagAwareSetup<'a> {
     pub period: f64,
 }
 
-/// The law of the kind.
+/// The law of the kind (boxed: allocated once, at the build).
 #[derive(Debug, Clone)]
 enum Law {
-    Backstepping(Backstepping),
+    Backstepping(Box<Backstepping>),
     Lqi(Box<Lqi>),
 }
 
@@ -62,7 +62,7 @@ impl LagAware {
         let thrust = ThrustModel::new(s.model, s.saturation, s.model_dead_zone, s.ftc.i_max, s.ftc.dz_smooth);
         let law = match s.kind {
             ControllerKind::Ftlqr => Law::Lqi(Box::new(Lqi::new(s.ftlqr, s.model, &thrust, s.period))),
-            _ => Law::Backstepping(Backstepping::new(s.ftc, s.model, &thrust)),
+            _ => Law::Backstepping(Box::new(Backstepping::new(s.ftc, s.model, &thrust))),
         };
         Self {
             period: s.period,
