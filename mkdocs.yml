@@ -37,6 +37,7 @@ nav:
   - Identify your own Aero 2:
       - identification.md
       - The fit to a real Aero 2: identification/fit.md
+  - Fault-tolerant control that works on the machine: ftc-machine.md
   - The command line: cli.md
   - Metrics: metrics.md
   - Notebooks:

@@ -12,7 +12,8 @@ import numpy as np
 __all__ = [
     "run_batch", "Controller", "cancel_batches", "PlantSim", "metrics_of", "open_loop", "Simulator",
     "validate_scenario", "plant_params", "oracle_signals", "measured_form", "MEASURED_OMEGA_O", "SUPPORTED_NODES",
-    "build_info", "default_scenario", "inactive_settings", "inactive_keys", "lambda_target", "metric_table", "SETTLE_BAND", "__version__",
+    "build_info", "default_scenario", "inactive_settings", "inactive_keys", "lambda_target", "metric_table", "SETTLE_BAND",
+    "ftc_design_model", "__version__",
 ]
 
 __version__: str
@@ -48,7 +49,7 @@ class Controller:
     def needs_truth(self) -> bool: ...
     def step(
         self, t: float, y_measured: tuple[float, float], truth: tuple[float, float, float, float] | None = None,
-        hold: tuple[float, float] | None = None,
+        hold: tuple[float, float] | None = None, rotor_speeds: tuple[float, float] | None = None,
     ) -> tuple[float, float]: ...
     @property
     def oracle_signals(self) -> list[str]: ...
@@ -82,6 +83,8 @@ def run_batch(
 ) -> list[dict[str, Any]]: ...
 
 def cancel_batches() -> None: ...
+
+def ftc_design_model(model_json: str) -> dict[str, Any]: ...
 
 def build_info() -> dict[str, str]: ...
 
