@@ -10,8 +10,10 @@
 //! - the engines: `continuous.rs` (RK4 with its events), `adaptive.rs`
 //!   (Dormand–Prince 5(4)) and [`sampled`] (the real-time controller, also
 //!   run alone by a hardware loop); `engine.rs` picks one;
+//! - `stopping.rs`: how a run stops short ([`Cancelled`], [`Ended`],
+//!   [`CHECK_EVERY`]);
 //! - `run.rs`: the run itself, [`Simulator`]; `rollout.rs`: a run carried to
-//!   its end or into a record ([`Cancelled`], [`CHECK_EVERY`]);
+//!   its end or into a record;
 //! - `open_loop.rs`: the plant alone under given voltages ([`open_loop()`]).
 
 mod adaptive;
@@ -25,10 +27,11 @@ mod open_loop;
 mod record;
 mod rollout;
 mod run;
+mod stopping;
 pub mod sampled;
 
 pub use closed_loop::StepStats;
 pub use open_loop::open_loop;
 pub use record::{Record, Sample};
-pub use rollout::{Cancelled, Ended, CHECK_EVERY};
+pub use stopping::{Cancelled, Ended, CHECK_EVERY};
 pub use run::Simulator;

@@ -16,7 +16,7 @@ use crate::simulator::closed_loop::{
 };
 use crate::simulator::divergence::{Divergence, DivergenceReason};
 use crate::simulator::metrics::raise_peaks;
-use crate::simulator::rollout::CHECK_EVERY;
+use crate::simulator::stopping::{Halt, CHECK_EVERY};
 
 type State<const N: usize> = ClosedLoopState<N>;
 
@@ -61,21 +61,6 @@ pub struct Adaptive<const N: usize> {
     /// The most step attempts, accepted and rejected, of the whole run
     /// (`simulation.max_steps`).
     max_attempts: u64,
-}
-
-/// Why [`Adaptive::advance`] stopped short of its target.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Halt {
-    /// A bound was broken (the run has diverged).
-    Diverged(Divergence),
-    /// The caller asked to stop (a Ctrl-C), at a multiple of `CHECK_EVERY` attempts.
-    Cancelled,
-}
-
-impl From<Divergence> for Halt {
-    fn from(d: Divergence) -> Self {
-        Halt::Diverged(d)
-    }
 }
 
 impl<const N: usize> Adaptive<N> {

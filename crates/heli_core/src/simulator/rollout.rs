@@ -3,6 +3,7 @@
 
 use crate::simulator::record::Record;
 use crate::simulator::run::Simulator;
+use crate::simulator::stopping::{Cancelled, CHECK_EVERY};
 
 impl<const N: usize> Simulator<N> {
     /// Run to t_end without recording (the metrics still see every step).
@@ -69,15 +70,3 @@ impl<const N: usize> Simulator<N> {
         Ok(rec.len())
     }
 }
-
-/// Steps between two questions of a checked run to its caller (about 30 ms of
-/// a 256-node run on one core): short enough for Ctrl-C to feel immediate.
-pub const CHECK_EVERY: u64 = 4096;
-
-/// A checked run was asked to stop before its end.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Cancelled;
-
-/// A run asked for a sample after the one at t_end was handed out.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Ended;

@@ -12,13 +12,12 @@ use crate::model::plant::PlantState;
 use crate::model::signals::NoiseSource;
 use crate::scenario::config::ScenarioRef;
 use crate::scenario::simulation::{Integrator, Mode, SimulationConfig};
-use crate::simulator::adaptive::Halt;
 use crate::simulator::closed_loop::{StepStats, World};
 use crate::simulator::divergence::{self, Divergence, DivergenceReason};
 use crate::simulator::engine::Engine;
 use crate::simulator::metrics::{Metrics, MetricsAccumulator};
 use crate::simulator::record::Sample;
-use crate::simulator::rollout::{Cancelled, Ended};
+use crate::simulator::stopping::{Cancelled, Ended, Halt};
 
 /// A closed-loop run with N nodes per network.
 pub struct Simulator<const N: usize> {

@@ -90,7 +90,7 @@ impl Lqi {
         self.integral = Vec2::zeros();
     }
 
-    /// Scale the angle, rate and disturbance estimates of channel i by s[i]
+    /// Scale the angle, rate and disturbance estimates of channel i by `s[i]`
     /// (bumpless change of lambda_hat).
     pub fn rescale(&mut self, s: &Vec2) {
         for j in 0..2 {
