@@ -27,11 +27,11 @@ mod open_loop;
 mod record;
 mod rollout;
 mod run;
-mod stopping;
 pub mod sampled;
+mod stopping;
 
 pub use closed_loop::StepStats;
 pub use open_loop::open_loop;
 pub use record::{Record, Sample};
-pub use stopping::{Cancelled, Ended, CHECK_EVERY};
 pub use run::Simulator;
+pub use stopping::{Cancelled, Ended, CHECK_EVERY};

@@ -7,8 +7,8 @@ use heli_core::model::actuator::Actuator;
 use heli_core::model::disturbance::Wind;
 use heli_core::model::plant::PlantState;
 use heli_core::scenario::PlantParams;
-use heli_core::{Scenario, Vec2, Vec4};
 use heli_core::simulator::open_loop as open_loop_core;
+use heli_core::{Scenario, Vec2, Vec4};
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -151,7 +151,11 @@ pub fn open_loop<'py>(
     }
     let shape = u.shape();
     if shape[1] != 2 {
-        return Err(config_error(heli_core::ConfigError::new("u", format!("shape {shape:?}"), "must have shape (n, 2)")));
+        return Err(config_error(heli_core::ConfigError::new(
+            "u",
+            format!("shape {shape:?}"),
+            "must have shape (n, 2)",
+        )));
     }
     let u = u.as_slice().map(<[f64]>::to_vec).unwrap_or_else(|_| u.as_array().iter().copied().collect());
     if let Some(bad) = u.iter().find(|v| !v.is_finite()) {
@@ -161,9 +165,8 @@ pub fn open_loop<'py>(
     let mut out = vec![0.0; 4 * (n + 1)];
     let mut rotor = if rotor_outputs { vec![0.0; 4 * (n + 1)] } else { Vec::new() };
     let x0 = Vec4::from(x0);
-    let rows = py.detach(|| {
-        open_loop_core(&plant, &x0, &u, dt, &mut out, rotor_outputs.then_some(rotor.as_mut_slice()))
-    });
+    let rows =
+        py.detach(|| open_loop_core(&plant, &x0, &u, dt, &mut out, rotor_outputs.then_some(rotor.as_mut_slice())));
     if rows < n + 1 {
         return Err(diverged_error(format!(
             "open_loop: the state became non-finite at t = {} s (step {} of {n})",

@@ -144,7 +144,10 @@ impl FaultEstimator {
             d,
             k,
             a0: hover.a,
-            pivot: model.pivot.is_on().then(|| (model.pivot, model.pivot.stiffness(), model.jp + model.m * model.l * model.l)),
+            pivot: model
+                .pivot
+                .is_on()
+                .then(|| (model.pivot, model.pivot.stiffness(), model.jp + model.m * model.l * model.l)),
             st: State::initial(),
         }
     }
