@@ -167,6 +167,8 @@ fn main() {
         })
         .collect();
 
+    let paired = step_against_kernel(31, 2000);
+
     criterion.final_summary();
     println!("\n{:<62} {:>10} {:>12} {:>12}", "median per call", "us", "of 1 kHz", "of 500 Hz");
     for (name, s) in medians {
@@ -175,6 +177,57 @@ fn main() {
     for (name, secs) in rollouts {
         println!("{name:<62} {secs:>10.3} s");
     }
+    let Paired { step, kernel, ratio } = paired;
+    println!("\nRK4 step against the C kernel of its networks and laws (thread CPU time, {} pairs):", ratio.len());
+    println!("  closed-loop RK4 step, Case B  {:>8.3} us (median)", step * 1e6);
+    println!("  C kernel, one RK4 step        {:>8.3} us (median)", kernel * 1e6);
+    let [lo, mid, hi] = [ratio[0], ratio[ratio.len() / 2], ratio[ratio.len() - 1]];
+    println!("  step / kernel                 {mid:>8.3} (median of the pairs; {lo:.3} to {hi:.3})");
+}
+
+/// The closed-loop step against the C kernel, per call (s), and the pairs' ratios sorted.
+struct Paired {
+    step: f64,
+    kernel: f64,
+    ratio: Vec<f64>,
+}
+
+/// The closed-loop RK4 step of Case B against the C kernel of the same
+/// step's networks and laws (`benches/kernel/kernel.c`): blocks of `steps`
+/// calls of each in turn, A B A B, timed by the thread's CPU clock, so that
+/// the two share whatever the machine's other jobs do; the ratio pair by pair.
+fn step_against_kernel(pairs: usize, steps: u64) -> Paired {
+    use heli_c_kernel::thread_cpu_seconds;
+    let mut sc = case_b();
+    sc.simulation.t_end = 1000.0; // never reached here: every call a step of Case B
+    let mut sim = Box::new(Simulator::<256>::new(&sc).expect("valid"));
+    heli_c_kernel::init();
+    let h = sc.simulation.dt;
+    let timed = |f: &mut dyn FnMut()| {
+        let t = thread_cpu_seconds();
+        f();
+        (thread_cpu_seconds() - t) / steps as f64
+    };
+    let (mut a, mut b, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..=pairs {
+        let ta = timed(&mut || {
+            for _ in 0..steps {
+                black_box(sim.advance());
+            }
+        });
+        let tb = timed(&mut || {
+            black_box(heli_c_kernel::rk4_steps(steps, h));
+        });
+        a.push(ta);
+        b.push(tb);
+        ratio.push(ta / tb);
+    }
+    // The first pair warms the caches up.
+    for v in [&mut a, &mut b, &mut ratio] {
+        v.remove(0);
+        v.sort_by(f64::total_cmp);
+    }
+    Paired { step: a[a.len() / 2], kernel: b[b.len() / 2], ratio }
 }
 
 /// Case B under RK4 at dt 1e-4 (300 000 steps) and 1e-3, and the adaptive
