@@ -159,6 +159,11 @@ impl RbfConfig {
 /// Most grid levels per input the factorised path handles (more: direct path).
 pub const MAX_GRID_LEVELS: usize = 16;
 
+/// Most nodes of the outer product of the second half of the inputs on the
+/// factorised path (more: direct path): 16 on the paper's 4^4 and 2^8 grids.
+/// The first half's is built in the output itself.
+pub const MAX_GRID_HALF: usize = 64;
+
 /// A tensor grid's per-input levels: input k's centre coordinates are
 /// `values[k][0..levels]`, the first input varying slowest over the nodes.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -208,7 +213,7 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
         let mut net = Self::new(centres, cfg.width, exp);
         if cfg.layout == Layout::Grid {
             let levels = grid_levels(N, I);
-            if levels <= MAX_GRID_LEVELS {
+            if levels <= MAX_GRID_LEVELS && levels.pow((I - first_half(I)) as u32) <= MAX_GRID_HALF {
                 let mut values = [[0.0; MAX_GRID_LEVELS]; I];
                 for (k, row) in values.iter_mut().enumerate() {
                     for (j, v) in row[..levels].iter_mut().enumerate() {
@@ -268,12 +273,21 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
                 factors[k][j] = (-d * d * self.inv_width2).exp();
             }
         }
-        let half = (I / 2).max(1);
-        let (mut first, mut second) = ([0.0; N], [0.0; N]);
-        let n1 = outer_product(&factors[..half], levels, &mut first);
+        // The first half's outer product in out's head, then spread over out
+        // by the second's (no buffer of N nodes to clear at each call).
+        let half = first_half(I);
+        let out = out.as_mut_slice();
+        let n1 = outer_product(&factors[..half], levels, out);
+        let mut second = [0.0; MAX_GRID_HALF];
         let n2 = outer_product(&factors[half..], levels, &mut second);
-        kernels::outer_rows(&first[..n1], &second[..n2], out.as_mut_slice());
+        kernels::outer_rows_in_place(out, n1, &second[..n2]);
     }
+}
+
+/// How many of a grid's I inputs make the first factor of its outer
+/// product (the rest make the second).
+fn first_half(inputs: usize) -> usize {
+    (inputs / 2).max(1)
 }
 
 /// The outer product of `factors` (each `levels` long, the first slowest)

@@ -8,17 +8,20 @@ use crate::linalg::Vec4;
 
 /// A state viewed as `P` contiguous parts of f64, for the pair's
 /// one-pass linear combinations (the weights matrices are most of it).
+/// Part by part, not as an array of all P: an array of slices rebuilt for
+/// every stage and read back at once stalls on its own stores.
 pub trait Flat<const P: usize>: Clone {
-    fn parts(&self) -> [&[f64]; P];
-    fn parts_mut(&mut self) -> [&mut [f64]; P];
+    /// Part `p` (< P).
+    fn part(&self, p: usize) -> &[f64];
+    fn part_mut(&mut self, p: usize) -> &mut [f64];
 }
 
 impl Flat<1> for Vec4 {
-    fn parts(&self) -> [&[f64]; 1] {
-        [self.as_slice()]
+    fn part(&self, _: usize) -> &[f64] {
+        self.as_slice()
     }
-    fn parts_mut(&mut self) -> [&mut [f64]; 1] {
-        [self.as_mut_slice()]
+    fn part_mut(&mut self, _: usize) -> &mut [f64] {
+        self.as_mut_slice()
     }
 }
 
@@ -61,10 +64,8 @@ const WEIGHTED: [usize; 6] = [0, 2, 3, 4, 5, 6];
 /// `y = base + h sum_j c_j k_j` over every part, in one pass.
 #[inline]
 pub fn lincomb<S: Flat<P>, const P: usize, const K: usize>(y: &mut S, base: &S, h: f64, c: [f64; K], k: [&S; K]) {
-    let kp: [[&[f64]; P]; K] = k.map(|s| s.parts());
-    let bp = base.parts();
-    for (p, y) in y.parts_mut().into_iter().enumerate() {
-        crate::integrate::kernels::lincomb(y, bp[p], h, c, kp.map(|parts| parts[p]));
+    for p in 0..P {
+        crate::integrate::kernels::lincomb(y.part_mut(p), base.part(p), h, c, k.map(|s| s.part(p)));
     }
 }
 
@@ -137,20 +138,15 @@ impl<S: Flat<P>, const P: usize> Dp5<S, P> {
     }
 
     fn error(&self, y: &S, h: f64, tol: Tolerance) -> f64 {
-        let kp: [[&[f64]; P]; 6] = WEIGHTED.map(|j| self.k[j].parts());
+        let ks: [&S; 6] = WEIGHTED.map(|j| &*self.k[j]);
         let e: [f64; 6] = WEIGHTED.map(|j| E[j]);
-        let (y0, y1) = (y.parts(), self.y_new.parts());
-        let mut worst = 0.0_f64;
-        for p in 0..P {
-            for i in 0..y0[p].len() {
-                let mut sum = 0.0;
-                for j in 0..6 {
-                    sum += e[j] * kp[j][p][i];
-                }
-                let scale = tol.atol + tol.rtol * y0[p][i].abs().max(y1[p][i].abs());
-                worst = worst.max((h * sum).abs() / scale);
-            }
-        }
+        let tol = [tol.rtol, tol.atol];
+        let worst = (0..P)
+            .map(|p| {
+                let k = ks.map(|s| s.part(p));
+                crate::integrate::kernels::scaled_error(y.part(p), self.y_new.part(p), h, e, k, tol)
+            })
+            .fold(0.0_f64, f64::max);
         if worst.is_nan() {
             f64::INFINITY
         } else {

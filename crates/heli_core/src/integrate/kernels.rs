@@ -57,15 +57,38 @@ fn squared_distance<const N: usize, const I: usize>(x: &[f64; I], cols: &[&[f64;
     d2
 }
 
-/// The outer product of two factor vectors into consecutive rows of `out`:
-/// `out[r n2 + c] = first[r] second[c]` (the tensor grid's last pass, (16)).
+/// The outer product of `out[..rows]` and `second`, spread over `out` in
+/// place: `out[r n2 + c] = out[r] second[c]` (the tensor grid's last pass,
+/// (16)). Rows are written last first, so that each `out[r]` is read before
+/// any row overwrites it (row r starts at `r n2 >= r`).
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-pub fn outer_rows(first: &[f64], second: &[f64], out: &mut [f64]) {
-    for (a, row) in first.iter().zip(out.chunks_exact_mut(second.len())) {
-        for (o, b) in row.iter_mut().zip(second) {
+pub fn outer_rows_in_place(out: &mut [f64], rows: usize, second: &[f64]) {
+    let n2 = second.len();
+    for r in (0..rows).rev() {
+        let a = out[r];
+        for (o, b) in out[r * n2..(r + 1) * n2].iter_mut().zip(second) {
             *o = a * b;
         }
     }
+}
+
+/// `max(0, max_i s_i)`, a NaN passed over as `f64::max` passes it, in eight
+/// lanes: a maximum is exact, so the lanes change no bit of the sequential
+/// fold (a network's largest activation, `docs/networks.md`).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn largest(s: &[f64]) -> f64 {
+    let blocks = s.chunks_exact(8);
+    let mut best = blocks.remainder().iter().fold(0.0_f64, |a, &b| a.max(b));
+    let mut lanes = [0.0_f64; 8];
+    for block in blocks {
+        for k in 0..8 {
+            lanes[k] = lanes[k].max(block[k]);
+        }
+    }
+    for lane in lanes {
+        best = best.max(lane);
+    }
+    best
 }
 
 /// The leaky-gradient law of (34)-(35) and (57), per column j of a weight
@@ -163,6 +186,39 @@ pub fn lincomb<const K: usize>(y: &mut [f64], base: &[f64], h: f64, c: [f64; K],
     }
 }
 
+/// The largest scaled error of an explicit pair's step over one part of the
+/// state: `max_i |h sum_j e_j k_j,i| / (atol + rtol max(|y0_i|, |y1_i|))`, a
+/// NaN passed over as `f64::max` passes it, in eight lanes (a maximum is
+/// exact: the lanes change no bit of the sequential fold).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn scaled_error<const K: usize>(y0: &[f64], y1: &[f64], h: f64, e: [f64; K], k: [&[f64]; K], tol: [f64; 2]) -> f64 {
+    let [rtol, atol] = tol;
+    let err = |y0: f64, y1: f64, k: [f64; K]| {
+        let mut sum = 0.0;
+        for j in 0..K {
+            sum += e[j] * k[j];
+        }
+        (h * sum).abs() / (atol + rtol * y0.abs().max(y1.abs()))
+    };
+    // Blocks of eight as fixed-size arrays, so that the lanes need no bounds
+    // check and vectorise; the tail one by one.
+    let n = y0.len();
+    let blocks = n / 8;
+    let mut best = (8 * blocks..n).fold(0.0_f64, |a, i| a.max(err(y0[i], y1[i], k.map(|s| s[i]))));
+    let mut lanes = [0.0_f64; 8];
+    for b in 0..blocks {
+        let at = |s: &[f64]| -> [f64; 8] { s[8 * b..8 * b + 8].try_into().expect("a block of 8") };
+        let (y0b, y1b, kb) = (at(y0), at(y1), k.map(at));
+        for q in 0..8 {
+            lanes[q] = lanes[q].max(err(y0b[q], y1b[q], kb.map(|v| v[q])));
+        }
+    }
+    for lane in lanes {
+        best = best.max(lane);
+    }
+    best
+}
+
 /// The instruction set the kernels run with on this CPU (for benchmarks and
 /// `heli.build_info()`): "avx512", "avx2" or "baseline".
 pub fn selected_path() -> &'static str {
@@ -187,7 +243,7 @@ mod tests {
     use super::*;
 
     /// The dispatched kernels against their plain loops: bit-identical, since
-    /// every clone sums in the same order.
+    /// every clone sums in the same order (and a maximum is exact in any order).
     #[test]
     fn dispatched_kernels_equal_the_plain_loops() {
         let x = [0.1, -0.2, 0.3];
@@ -230,5 +286,25 @@ mod tests {
         for i in 0..3 {
             assert_eq!(z[i], [1.0, 2.0, 3.0][i] + 0.5 * (k[0][i] - 2.0 * k[1][i]));
         }
+        // The maxima in lanes against the sequential folds they replace, NaNs included.
+        let mut v: Vec<f64> = (0..21).map(|i| (i as f64 * 0.7).sin().abs()).collect();
+        v[5] = f64::NAN;
+        assert_eq!(largest(&v).to_bits(), v.iter().fold(0.0_f64, |a, &b| a.max(b)).to_bits());
+        let (y0, y1): (Vec<f64>, Vec<f64>) = (a.iter().map(|x| x * 0.5).collect(), b.clone());
+        let (e, tol) = ([0.3, -0.1], [1e-6, 1e-9]);
+        let folded = (0..21).fold(0.0_f64, |worst, i| {
+            let mut sum = 0.0;
+            for (ej, kj) in e.iter().zip([&a, &b]) {
+                sum += ej * kj[i];
+            }
+            worst.max((0.01 * sum).abs() / (tol[1] + tol[0] * y0[i].abs().max(y1[i].abs())))
+        });
+        assert_eq!(scaled_error(&y0, &y1, 0.01, e, [&a, &b], tol).to_bits(), folded.to_bits());
+        // The in-place outer product against the product of two separate vectors.
+        let (first, second) = ([0.5, 2.0, -1.0], [3.0, 0.25]);
+        let mut out = [0.0; 6];
+        out[..3].copy_from_slice(&first);
+        outer_rows_in_place(&mut out, 3, &second);
+        assert_eq!(out, [1.5, 0.125, 6.0, 0.5, -3.0, -0.25]);
     }
 }

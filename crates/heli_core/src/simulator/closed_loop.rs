@@ -127,42 +127,44 @@ impl<const N: usize> OdeState for ClosedLoopState<N> {
 pub const CLOSED_LOOP_PARTS: usize = 13;
 
 impl<const N: usize> Flat<CLOSED_LOOP_PARTS> for ClosedLoopState<N> {
-    fn parts(&self) -> [&[f64]; CLOSED_LOOP_PARTS] {
+    fn part(&self, p: usize) -> &[f64] {
         let c = &self.c;
-        [
-            self.x.as_slice(),
-            c.x_hat.as_slice(),
-            std::slice::from_ref(&c.h_hat),
-            c.w_obs.as_slice(),
-            std::slice::from_ref(&c.zeta_hat),
-            c.w3.as_slice(),
-            c.alpha1_f.as_slice(),
-            std::slice::from_ref(&c.omega_f),
-            c.filt_y.as_slice(),
-            c.filt_phi.as_slice(),
-            c.integral.as_slice(),
-            c.rate_filter.as_slice(),
-            self.r.as_slice(),
-        ]
+        match p {
+            0 => self.x.as_slice(),
+            1 => c.x_hat.as_slice(),
+            2 => std::slice::from_ref(&c.h_hat),
+            3 => c.w_obs.as_slice(),
+            4 => std::slice::from_ref(&c.zeta_hat),
+            5 => c.w3.as_slice(),
+            6 => c.alpha1_f.as_slice(),
+            7 => std::slice::from_ref(&c.omega_f),
+            8 => c.filt_y.as_slice(),
+            9 => c.filt_phi.as_slice(),
+            10 => c.integral.as_slice(),
+            11 => c.rate_filter.as_slice(),
+            12 => self.r.as_slice(),
+            _ => unreachable!("a closed-loop state has {CLOSED_LOOP_PARTS} parts"),
+        }
     }
 
-    fn parts_mut(&mut self) -> [&mut [f64]; CLOSED_LOOP_PARTS] {
+    fn part_mut(&mut self, p: usize) -> &mut [f64] {
         let c = &mut self.c;
-        [
-            self.x.as_mut_slice(),
-            c.x_hat.as_mut_slice(),
-            std::slice::from_mut(&mut c.h_hat),
-            c.w_obs.as_mut_slice(),
-            std::slice::from_mut(&mut c.zeta_hat),
-            c.w3.as_mut_slice(),
-            c.alpha1_f.as_mut_slice(),
-            std::slice::from_mut(&mut c.omega_f),
-            c.filt_y.as_mut_slice(),
-            c.filt_phi.as_mut_slice(),
-            c.integral.as_mut_slice(),
-            c.rate_filter.as_mut_slice(),
-            self.r.as_mut_slice(),
-        ]
+        match p {
+            0 => self.x.as_mut_slice(),
+            1 => c.x_hat.as_mut_slice(),
+            2 => std::slice::from_mut(&mut c.h_hat),
+            3 => c.w_obs.as_mut_slice(),
+            4 => std::slice::from_mut(&mut c.zeta_hat),
+            5 => c.w3.as_mut_slice(),
+            6 => c.alpha1_f.as_mut_slice(),
+            7 => std::slice::from_mut(&mut c.omega_f),
+            8 => c.filt_y.as_mut_slice(),
+            9 => c.filt_phi.as_mut_slice(),
+            10 => c.integral.as_mut_slice(),
+            11 => c.rate_filter.as_mut_slice(),
+            12 => self.r.as_mut_slice(),
+            _ => unreachable!("a closed-loop state has {CLOSED_LOOP_PARTS} parts"),
+        }
     }
 }
 

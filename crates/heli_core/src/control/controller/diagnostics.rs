@@ -48,7 +48,7 @@ impl<const N: usize> Controller<N> {
         gamma: &Vec2,
         net: &Vec2,
     ) -> NetworkTerms {
-        let peak = |s: &SVector<f64, N>| s.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let peak = |s: &SVector<f64, N>| crate::integrate::kernels::largest(s.as_slice());
         let has_net = !net[0].is_nan();
         NetworkTerms {
             observer_term: ot.delta_a_hat,
