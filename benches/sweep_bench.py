@@ -5,6 +5,13 @@ localhost) against the local one. Prints medians of ``--repeats`` repeats and
 a Markdown table for BENCHMARKS.md.
 
     python benches/sweep_bench.py [--runs 4] [--repeats 3] [--t-end 30]
+    python benches/sweep_bench.py --monte-carlo [--runs 8] [--repeats 3]
+
+``--monte-carlo`` measures instead the metrics-only Monte Carlo of Case B:
+runs per CPU-second of a ``keep="metrics"`` sweep on one worker for each
+integrator setting of :data:`MONTE_CARLO`, and the largest relative error of
+any metric of its first run against RK4 at dt = 2.5e-5 (corners located),
+the reference of ``benches/integrator_bench.py``.
 
 Needs heli installed with the ``sweep`` extra (dask.distributed)."""
 
@@ -16,6 +23,7 @@ import platform
 import statistics
 import sys
 import time
+from functools import partial
 
 import heli
 from heli.sweep import sweep
@@ -39,13 +47,58 @@ def _timed(fn) -> tuple[float, float]:
     return time.perf_counter() - wall, time.process_time() - cpu
 
 
+#: The integrator settings of ``--monte-carlo``, over the preset's own.
+MONTE_CARLO = {
+    "RK4 dt 1e-4 (the preset)": {},
+    "dp5 rtol 1e-6": {"simulation.integrator": "dp5", "simulation.rtol": 1e-6},
+    "dp5 rtol 1e-5": {"simulation.integrator": "dp5", "simulation.rtol": 1e-5},
+}
+
+
+def monte_carlo(runs: int, repeats: int, t_end: float) -> None:
+    """Runs per CPU-second of a metrics-only sweep of Case B on one worker,
+    per integrator setting (median of the repeats, taken round-robin), and
+    each setting's worst metric error against RK4 at dt = 2.5e-5."""
+    import warnings
+
+    from integrator_bench import REFERENCES, components, errors, worst
+
+    warnings.simplefilter("ignore")  # the inert-network warnings are not the subject here
+    base = heli.preset("case_b_proposed").with_({"simulation.t_end": t_end})
+    r1 = base.observer.r1
+    vary = {"observer.r1": [r1 * (1 + 1e-9 * k) for k in range(runs)]}
+    ref = components(heli.simulate(base.with_(REFERENCES["RK4 dt 2.5e-5"])).metrics)
+    cpu: dict[str, list[float]] = {name: [] for name in MONTE_CARLO}
+    for _ in range(repeats):
+        for name, over in MONTE_CARLO.items():
+            scenario = base.with_(over)
+            cpu[name].append(_timed(partial(sweep, scenario, vary, workers=1, chunk_size=runs))[1] / runs)
+    # The first run of each sweep is the base itself (r1 unchanged).
+    first = {name: heli.simulate(base.with_(over)).metrics for name, over in MONTE_CARLO.items()}
+    print("| integrator (metrics only, 1 worker) | CPU s per run | runs per CPU-s | worst metric error vs RK4 dt 2.5e-5 |")
+    print("|---|---:|---:|---|")
+    for name in MONTE_CARLO:
+        c = statistics.median(cpu[name])
+        e, metric = worst(errors(components(first[name]), ref))
+        print(f"| {name} | {c:.3f} | {1 / c:.2f} | {e:.1e} ({metric}) |")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--runs", type=int, default=4, help="runs per measurement (default 4)")
     p.add_argument("--repeats", type=int, default=3, help="repeats per figure; medians are reported")
     p.add_argument("--t-end", type=float, default=30.0, help="horizon of each run, s (default 30)")
     p.add_argument("--tiny", type=int, default=40, help="1 ms runs for the per-run Dask overhead")
+    p.add_argument("--monte-carlo", action="store_true",
+                   help="runs per CPU-second of a metrics-only Case B sweep, per integrator setting")
     args = p.parse_args(argv)
+    if args.monte_carlo:
+        print(f"heli {heli.__version__}, Python {platform.python_version()}, {_cpu()}, {os.cpu_count()} logical "
+              f"cores, load average before {os.getloadavg()[0]:.2f}; Case B, t_end = {args.t_end:g} s, "
+              f"{args.runs} runs per sweep, median of {args.repeats}", flush=True)
+        monte_carlo(args.runs, args.repeats, args.t_end)
+        print(f"load average after {os.getloadavg()[0]:.2f}")
+        return 0
 
     base = heli.preset("case_b_proposed").with_({"simulation.t_end": args.t_end})
     # The same work in every run, but no two runs identical: Dask's executor is

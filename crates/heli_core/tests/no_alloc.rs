@@ -200,3 +200,29 @@ fn realtime_controller_step_does_not_allocate() {
         assert_eq!(n, 0, "{n} heap allocations in SampledController::step");
     }
 }
+
+/// A run that keeps no trajectory pays for none: run to its end it allocates
+/// nothing, and its metrics are those of the same run recorded row by row,
+/// to the bit (RK4 and the adaptive pair, whose records come from its dense
+/// output: a run without records still takes its samples on the metrics'
+/// grid, and nothing more).
+#[test]
+fn a_metrics_only_run_allocates_nothing_and_measures_what_a_recorded_run_does() {
+    use heli_core::scenario::simulation::Integrator;
+    for integrator in [Integrator::Rk4, Integrator::Dp5] {
+        let mut sc = scenario(Mode::Continuous, 256);
+        sc.simulation.integrator = integrator;
+        sc.simulation.t_end = 0.2;
+        sc.fault.tf = 0.1;
+        let mut metrics_only = Box::new(Simulator::<256>::new(&sc).unwrap());
+        let n = allocations_during(|| metrics_only.run_to_end());
+        assert_eq!(n, 0, "{n} heap allocations in a run to the end ({integrator:?})");
+        let mut recorded = Box::new(Simulator::<256>::new(&sc).unwrap());
+        let mut buffers = Buffers::new(recorded.records_remaining());
+        let rows = recorded.rollout(&mut buffers.record());
+        assert_eq!(rows, 201);
+        // Debug prints each float so that it reads back exactly (NaN included).
+        let (a, b) = (format!("{:?}", metrics_only.metrics()), format!("{:?}", recorded.metrics()));
+        assert_eq!(a, b, "{integrator:?}");
+    }
+}

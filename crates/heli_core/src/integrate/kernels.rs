@@ -191,7 +191,14 @@ pub fn lincomb<const K: usize>(y: &mut [f64], base: &[f64], h: f64, c: [f64; K],
 /// NaN passed over as `f64::max` passes it, in eight lanes (a maximum is
 /// exact: the lanes change no bit of the sequential fold).
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-pub fn scaled_error<const K: usize>(y0: &[f64], y1: &[f64], h: f64, e: [f64; K], k: [&[f64]; K], tol: [f64; 2]) -> f64 {
+pub fn scaled_error<'a, const K: usize>(
+    y0: &'a [f64],
+    y1: &'a [f64],
+    h: f64,
+    e: [f64; K],
+    k: [&'a [f64]; K],
+    tol: [f64; 2],
+) -> f64 {
     let [rtol, atol] = tol;
     let err = |y0: f64, y1: f64, k: [f64; K]| {
         let mut sum = 0.0;
@@ -207,7 +214,7 @@ pub fn scaled_error<const K: usize>(y0: &[f64], y1: &[f64], h: f64, e: [f64; K],
     let mut best = (8 * blocks..n).fold(0.0_f64, |a, i| a.max(err(y0[i], y1[i], k.map(|s| s[i]))));
     let mut lanes = [0.0_f64; 8];
     for b in 0..blocks {
-        let at = |s: &[f64]| -> [f64; 8] { s[8 * b..8 * b + 8].try_into().expect("a block of 8") };
+        let at = |s: &'a [f64]| -> &'a [f64; 8] { s[8 * b..8 * b + 8].try_into().expect("a block of 8") };
         let (y0b, y1b, kb) = (at(y0), at(y1), k.map(at));
         for q in 0..8 {
             lanes[q] = lanes[q].max(err(y0b[q], y1b[q], kb.map(|v| v[q])));
