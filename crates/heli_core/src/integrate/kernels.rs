@@ -168,10 +168,30 @@ pub fn add_rk4(y: &mut [f64], h: f64, k: [&[f64]; 4]) {
     }
 }
 
+/// Slices shorter than this are done inline, not through the dispatcher:
+/// for the state's small parts (1 to 4 numbers; the pair takes 13 parts at
+/// each of its combinations) the call costs more than the arithmetic. The
+/// same loop either way, so the same bits.
+const SHORT: usize = 8;
+
 /// `y_i = base_i + h sum_j c_j k_j,i`, the stage and solution combinations
 /// of an explicit Runge-Kutta pair, in one pass.
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+#[inline]
 pub fn lincomb<const K: usize>(y: &mut [f64], base: &[f64], h: f64, c: [f64; K], k: [&[f64]; K]) {
+    if y.len() < SHORT {
+        lincomb_loop(y, base, h, c, k)
+    } else {
+        lincomb_dispatched(y, base, h, c, k)
+    }
+}
+
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+fn lincomb_dispatched<const K: usize>(y: &mut [f64], base: &[f64], h: f64, c: [f64; K], k: [&[f64]; K]) {
+    lincomb_loop(y, base, h, c, k)
+}
+
+#[inline(always)]
+fn lincomb_loop<const K: usize>(y: &mut [f64], base: &[f64], h: f64, c: [f64; K], k: [&[f64]; K]) {
     // Every input cut to y's length, so that the indexing below needs no
     // bounds check and the loop vectorises over i (a shorter input panics here).
     let n = y.len();
@@ -190,8 +210,29 @@ pub fn lincomb<const K: usize>(y: &mut [f64], base: &[f64], h: f64, c: [f64; K],
 /// state: `max_i |h sum_j e_j k_j,i| / (atol + rtol max(|y0_i|, |y1_i|))`, a
 /// NaN passed over as `f64::max` passes it, in eight lanes (a maximum is
 /// exact: the lanes change no bit of the sequential fold).
+#[inline]
+pub fn scaled_error<const K: usize>(y0: &[f64], y1: &[f64], h: f64, e: [f64; K], k: [&[f64]; K], tol: [f64; 2]) -> f64 {
+    if y0.len() < SHORT {
+        scaled_error_loop(y0, y1, h, e, k, tol)
+    } else {
+        scaled_error_dispatched(y0, y1, h, e, k, tol)
+    }
+}
+
 #[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-pub fn scaled_error<'a, const K: usize>(
+fn scaled_error_dispatched<'a, const K: usize>(
+    y0: &'a [f64],
+    y1: &'a [f64],
+    h: f64,
+    e: [f64; K],
+    k: [&'a [f64]; K],
+    tol: [f64; 2],
+) -> f64 {
+    scaled_error_loop(y0, y1, h, e, k, tol)
+}
+
+#[inline(always)]
+fn scaled_error_loop<'a, const K: usize>(
     y0: &'a [f64],
     y1: &'a [f64],
     h: f64,
