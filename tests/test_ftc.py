@@ -173,7 +173,7 @@ def test_the_controller_reads_the_tachometers_or_estimates_them() -> None:
 
 
 def _rehearse(s: heli.Scenario, rate: float, duration: float, tmp_path: Path):
-    clock = SimulatedClock()
+    clock = SimulatedClock(tick=1e-6)  # the same run under any load
     v = VirtualAero2(s, clock=clock.now, position_noise=1e-4, seed=3)
     report = run(s, v, duration, rate, tmp_path / f"r{rate:g}.helilog", clock=clock, handle_signals=False)
     return report, load_log(tmp_path / f"r{rate:g}.helilog")

@@ -130,7 +130,7 @@ def virtual_logs(tmp_path_factory) -> list[hi.Experiment]:
 
     out = []
     for name in ("ident_step_rotor0", "ident_prbs_rotor0"):
-        s, clock = heli.preset(name), SimulatedClock()
+        s, clock = heli.preset(name), SimulatedClock(tick=1e-6)  # reproducible under any load
         path = tmp_path_factory.mktemp("logs") / f"{name}.helilog"
         run(s, VirtualAero2(s, clock=clock.now, position_noise=1e-4), s.simulation.t_end, 500.0, path,
             clock=clock)

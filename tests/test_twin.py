@@ -161,6 +161,23 @@ def test_a_rehearsal_on_a_simulated_clock_is_a_run_with_the_same_log(tmp_path) -
     assert log.metrics["lambda_hat_final"] == pytest.approx(0.7, abs=0.05)
 
 
+def test_a_ticking_simulated_clock_makes_a_rehearsal_reproducible(tmp_path) -> None:
+    """With ``tick`` the host's clock is never read: two rehearsals, jitter and
+    stalls included, write the same rows bit for bit whatever the load."""
+    from heli.errors import ConfigError
+    from heli.realtime.simclock import MAX_TICK_S, SimulatedClock
+
+    clock = {"tick": 2e-6, "latency": ("exponential", 5e-5), "stalls": (0.01, 0.02), "seed": 5}
+    runs = [rehearse(tmp_path, f"t{k}.helilog", 2.0, **clock) for k in range(2)]
+    (report, log, sim), (_, again, _) = runs
+    assert report.reason == "completed" and sim.stall_count > 0 and log.meta["clock"]["tick"] == 2e-6
+    assert np.array_equal(log.t, again.t) and np.array_equal(log.u, again.u) and np.array_equal(log.x, again.x)
+    assert np.array_equal(log.tracking_error, again.tracking_error)
+    for bad in (0.0, -1e-6, 2 * MAX_TICK_S, math.nan, True, "1e-6"):
+        with pytest.raises(ConfigError, match="tick"):
+            SimulatedClock(tick=bad)
+
+
 def test_injected_stalls_are_crossed_under_the_held_command(tmp_path) -> None:
     report, log, sim = rehearse(tmp_path, "s.helilog", 4.0, latency=("exponential", 5e-5),
                                 stalls=(0.01, 0.02), seed=5)

@@ -16,7 +16,13 @@ Timing jitter can be injected, seeded, into each wake-up:
   ``"uniform:MAX"`` (uniform on [0, MAX] s);
 - ``stalls``: ``"P:DURATION"``, each sleep stalls with probability P for a
   further DURATION s (a preempted or paged-out process), which the loop
-  crosses under the held command as it would on the machine."""
+  crosses under the held command as it would on the machine.
+
+Such a run depends on the host's load through the loop's own work. With
+``tick`` set, the host's clock is not read at all: each reading of the clock
+advances simulated time by ``tick`` s, so the loop's work takes a fixed
+time and a rehearsal is reproducible bit for bit, whatever else the machine
+is doing (what the tests that fit models to rehearsal logs use)."""
 
 from __future__ import annotations
 
@@ -28,7 +34,7 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["SimulatedClock", "parse_latency", "parse_stalls", "MAX_LATENCY_S", "MAX_STALL_S"]
+__all__ = ["SimulatedClock", "parse_latency", "parse_stalls", "MAX_LATENCY_S", "MAX_STALL_S", "MAX_TICK_S"]
 
 _LATENCY_KINDS = ("exponential", "uniform")
 
@@ -40,6 +46,9 @@ MAX_LATENCY_S = 1.0
 #: (heli.hardware.base.MAX_WATCHDOG_S), past which a stall only repeats the
 #: watchdog's expiry, at the cost of simulating it.
 MAX_STALL_S = 10.0
+#: The largest ``tick``, s: a clock reading that costs more than a millisecond
+#: would eat the period of any rate heli runs at.
+MAX_TICK_S = 1e-3
 
 
 def _number(name: str, text: str, value: str, upper: float = math.inf) -> float:
@@ -83,6 +92,10 @@ class SimulatedClock:
     latency: tuple[str, float] | None = None
     stalls: tuple[float, float] | None = None
     seed: int = 0
+    #: None: the loop's work takes its real time (the host's perf_counter);
+    #: a number of seconds: each reading of the clock advances it by that much
+    #: and the host's clock is never read (a reproducible rehearsal).
+    tick: float | None = None
 
     def __post_init__(self) -> None:
         if self.latency is not None:
@@ -90,12 +103,20 @@ class SimulatedClock:
             parse_latency(f"{kind}:{v!r}")  # the same bounds as the text form
         if self.stalls is not None:
             parse_stalls(f"{self.stalls[0]!r}:{self.stalls[1]!r}")
+        if self.tick is not None and (isinstance(self.tick, bool) or not isinstance(self.tick, (int, float))
+                                      or not 0 < self.tick <= MAX_TICK_S):
+            raise ConfigError("tick", self.tick, f"tick {self.tick!r} must be a number of seconds in "
+                                                 f"(0, {MAX_TICK_S:g}]")
         self._rng = np.random.default_rng(self.seed)
         self.slept = 0.0
         self.stall_count = 0
+        self._ticks = 0
 
     def now(self) -> float:
-        return time.perf_counter() + self.slept
+        if self.tick is None:
+            return time.perf_counter() + self.slept
+        self._ticks += 1
+        return self._ticks * self.tick + self.slept
 
     def sleep(self, seconds: float) -> None:
         """Skip ``seconds`` (and the injected lateness) of simulated time."""
@@ -113,4 +134,7 @@ class SimulatedClock:
     def describe(self) -> dict:
         """What the log's header records."""
         return {"kind": "simulated", "latency": self.latency, "stalls": self.stalls, "seed": self.seed,
-                "note": "simulated time = host perf_counter + skipped sleeps; work takes its real time"}
+                "tick": self.tick,
+                "note": ("simulated time = host perf_counter + skipped sleeps; work takes its real time"
+                         if self.tick is None else
+                         "simulated time = tick per clock reading + skipped sleeps; reproducible")}
