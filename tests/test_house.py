@@ -1,9 +1,12 @@
-"""The house keeps its rooms small (issue 17): no Rust source of the core or
-the bindings and no Python file of the package over MAX_FILE_LINES lines, no
-Rust function there over MAX_FN_LINES, no function of the real-time loop's
-package over MAX_REALTIME_FN_LINES nor of ``heli reproduce`` over
-MAX_FN_LINES. The scanner is tools/house_counts.py's (the tool that prints
-the counts); it is checked first on sources whose answer is known."""
+"""The house keeps its rooms small and its arrows one way (issues 17, 27):
+no Rust source of the core or the bindings and no Python file of the
+package over MAX_FILE_LINES lines, no Rust function there over MAX_FN_LINES,
+no function of the real-time loop's package over MAX_REALTIME_FN_LINES nor
+of ``heli reproduce`` over MAX_FN_LINES; each float default of the core
+declared once (in the Rust ``Default``), with a short list of named
+exceptions; and no import cycle in the package or the crates. The scanners
+are tools/house_counts.py's and tools/import_graph.py's (which print the
+counts), each checked first on sources whose answer is known."""
 
 from __future__ import annotations
 
@@ -144,3 +147,107 @@ def test_no_reproduce_function_is_over_the_limit() -> None:
     assert len(spans) > 150, "the scan found the functions"
     long = [f"{s.path}:{s.start} {s.name} ({s.lines} lines)" for s in spans if s.lines > MAX_FN_LINES]
     assert long == [], f"split these into named steps (at most {MAX_FN_LINES} lines): {long}"
+
+
+# --- each default declared once (issue 27) ------------------------------------
+
+#: Float defaults of the core that python/heli writes beside their key on
+#: purpose, (file, key) -> why. At most MAX_RESTATED, none in two files.
+RESTATED_ON_PURPOSE = {
+    ("python/heli/identify/start.py", "theta0"): "the fit starts level, whatever plant it is given",
+    ("python/heli/identify/start.py", "bias"): "the fit starts with no bias, whatever plant it is given",
+    ("python/heli/identify/start.py", "Dq"): "the fit starts with no pivot friction",
+    ("python/heli/config/presets.py", "Tf"): "Case 3.1 is the paper's fault at Tf = 10 s, named so",
+    ("python/heli/config/experiments.py", "t_end"): "two experiments undo the base's 60 s",
+    ("python/heli/config/experiments.py", "x0"): "the free decay starts level, not on the base's stop",
+}
+#: A key of another concept that shares a default's name and value.
+SAME_NAME_ONLY = {
+    ("python/heli/identify/formats.py", "offset"): "a recording column's offset, not the scenario's",
+}
+MAX_RESTATED = 10
+
+
+def _float_default(value) -> bool:
+    return isinstance(value, float) or (isinstance(value, list) and bool(value)
+                                        and all(isinstance(v, float) for v in value))
+
+
+def test_each_float_default_is_declared_once() -> None:
+    import json
+
+    scenario = json.loads((ROOT / house.DEFAULTS).read_text())
+    python = {k: v for k, v in house.declaration_sources(ROOT).items() if k.startswith(house.PYTHON_DIR + "/")}
+    restated = {(f, path.rsplit(".", 1)[-1]): path for path, value, files in house.declarations(scenario, python)
+                if _float_default(value) for f in files}
+    assert len(restated) < 40 and len(scenario) > 10, "the scan read the package"
+    allowed = RESTATED_ON_PURPOSE | SAME_NAME_ONLY
+    assert set(restated) - set(allowed) == set(), \
+        f"take these from the core's defaults (or the Python dataclass), not a literal: {restated}"
+    assert set(allowed) <= set(restated), "an exception no longer needed: remove it"
+    assert len(RESTATED_ON_PURPOSE) <= MAX_RESTATED
+    by_key: dict[str, set[str]] = {}
+    for f, key in restated:
+        by_key.setdefault(key, set()).add(f)
+    assert {k: fs for k, fs in by_key.items() if len(fs) > 1} == {}
+
+
+def test_the_declaration_scan_sees_keys_paths_and_skips_prose() -> None:
+    src = {"a.py": 'x = {"observer.P11": 500.0}\n', "b.py": 'msg = f"P11 = 500.0 here"\nP11 = 500.0\n',
+           "c.py": 'title = "with P11 = 500.0"\n'}
+    code = {k: house.python_code(v) for k, v in src.items()}
+    found = house.declarations({"observer": {"P11": 500.0, "P12": 1.0}}, code)
+    assert found == [("observer.P11", 500.0, ["a.py", "b.py"]), ("observer.P12", 1.0, [])]
+
+
+# --- no import cycle (issue 27) -------------------------------------------------
+
+def _graph_tool():
+    spec = importlib.util.spec_from_file_location("import_graph", ROOT / "tools" / "import_graph.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+graphs = _graph_tool()
+
+
+def _write(root: Path, files: dict[str, str]) -> None:
+    for rel, text in files.items():
+        (root / rel).parent.mkdir(parents=True, exist_ok=True)
+        (root / rel).write_text(text)
+
+
+def test_the_graph_scanner_finds_known_cycles(tmp_path) -> None:
+    _write(tmp_path / "python", {
+        "heli/__init__.py": "from .a import f\n",
+        "heli/a.py": "def f():\n    from .b import g  # deferred: still an edge\n",
+        "heli/b.py": "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from heli.a import f\n",
+        "heli/c.py": "from . import a, _core\nimport heli.d.e\n",
+        "heli/_core.pyi": "", "heli/d/__init__.py": "", "heli/d/e.py": "from .. import c\n",
+    })
+    g = graphs.python_graph(tmp_path)
+    assert g["heli.c"] == {"heli.a", "heli._core", "heli.d.e"} and g["heli.d.e"] == {"heli.c"}
+    assert graphs.cycles(g) == [["heli.a", "heli.b"], ["heli.c", "heli.d.e"]]
+    src = tmp_path / "src"
+    _write(src, {
+        "lib.rs": "pub mod m;\npub mod n;\npub use m::Thing;\n",
+        "m.rs": "mod inner;\npub use inner::Thing;\n/// crate::n::X in a comment\nmod sealed {\n"
+                "    impl super::Sealed for () {}\n}\n#[cfg(test)]\nmod tests {\n    use crate::n::Y;\n}\n",
+        "m/inner.rs": "use super::super::n::Z;\npub struct Thing;\n",
+        "n.rs": "use crate::{m::Thing, Other};\nfn f() { let _ = \"crate::m\"; }\n",
+    })
+    r = graphs.rust_graph(src)
+    assert r["crate::m"] == {"crate::m::inner"} and r["crate::m::inner"] == {"crate::n"}
+    assert r["crate::n"] == {"crate::m", "crate"} and r["crate"] == {"crate::m"}
+    assert graphs.cycles(r) == [["crate", "crate::m", "crate::m::inner", "crate::n"]]
+
+
+def test_no_import_cycle_in_the_package_or_the_crates() -> None:
+    found = {"python/heli": graphs.cycles(graphs.python_graph(ROOT))}
+    for crate in graphs.RUST_CRATES:
+        g = graphs.rust_graph(ROOT / crate)
+        assert len(g) > 5 and sum(map(len, g.values())) > 10, "the scan found the modules and their paths"
+        found[crate] = graphs.cycles(g)
+    assert found == {k: [] for k in found}, found

@@ -6,7 +6,9 @@ metric name of the core's METRIC_TABLE is declared. Run from anywhere:
     python tools/house_counts.py [--root REPO]
 
 ``--root`` measures another checkout (e.g. main's, to compare before and
-after); the defaults themselves come from the installed ``heli._core``.
+after). It reads files only: the defaults come from
+``docs/scenario-defaults.json``, which tools/scenario_keys.py generates from
+the core and tests/test_scenario_docs.py keeps current.
 
 A default is "declared" in a file when a line there assigns its key (the last
 part of its dotted path, case-insensitive) a literal of the same value:
@@ -44,6 +46,8 @@ RUST_DIRS = ("crates/heli_core/src", "crates/heli_py/src")
 PYTHON_DIR = "python/heli"
 #: ``heli reproduce``, whose functions keep the Rust sources' limit.
 REPRODUCE_DIR = "python/heli/reproduce"
+#: The default scenario, generated from the core (tools/scenario_keys.py).
+DEFAULTS = "docs/scenario-defaults.json"
 
 
 # --- Rust: comments and literals blanked, functions by brace matching -------
@@ -210,8 +214,17 @@ def python_functions(src: str, path: str = "<string>") -> list[Span]:
     return spans
 
 
+def _prose(node: ast.AST) -> bool:
+    """A string literal of words (a message, a title, a quotation of the
+    paper), not a key: its text has white space."""
+    if isinstance(node, ast.JoinedStr):
+        return any(_prose(v) for v in node.values)
+    return isinstance(node, ast.Constant) and isinstance(node.value, str) and any(c.isspace() for c in node.value)
+
+
 def python_code(src: str) -> str:
-    """``src`` without comments and docstrings (blanked, lines kept)."""
+    """``src`` without comments, docstrings and prose strings (blanked, lines
+    kept): a value quoted in a message or a title is not a declaration."""
     lines = src.splitlines(keepends=True)
     drop: list[tuple[int, int, int, int]] = []
     for tok in tokenize.generate_tokens(io.StringIO(src).readline):
@@ -224,6 +237,9 @@ def python_code(src: str) -> str:
             d = body[0]
             assert d.end_lineno is not None and d.end_col_offset is not None
             drop.append((d.lineno, d.col_offset, d.end_lineno, d.end_col_offset))
+        if isinstance(node, (ast.Constant, ast.JoinedStr)) and _prose(node):
+            assert node.end_lineno is not None and node.end_col_offset is not None
+            drop.append((node.lineno, node.col_offset, node.end_lineno, node.end_col_offset))
     chars = [list(line) for line in lines]
     for r0, c0, r1, c1 in drop:
         for r in range(r0, r1 + 1):
@@ -381,6 +397,18 @@ def declared_in(key: str, value: Any, sources: dict[str, str], aliases: set[str]
     return found
 
 
+def declarations(scenario: dict[str, Any], sources: dict[str, str]) -> list[tuple[str, Any, list[str]]]:
+    """(dotted path, default, the files of ``sources`` declaring it) for
+    every default of ``scenario``: by its key (``P11=500.0``, ``P11: f64``'s
+    literal) or by its whole path (``"observer.P11": 500.0``)."""
+    renamed = rust_names(sources)
+    out = []
+    for path, value in leaves(scenario):
+        key = path.rsplit(".", 1)[-1]
+        out.append((path, value, declared_in(key, value, sources, renamed.get(key, set()) | {path})))
+    return out
+
+
 def metric_names(root: Path) -> list[str]:
     """The names of the core's METRIC_TABLE, in order (a checkout from before
     the core's folders keeps the table in src/metrics.rs)."""
@@ -422,10 +450,7 @@ def report(root: Path, scenario: dict[str, Any]) -> str:
     lines.append("")
     lines.append("defaults: files declaring the literal (path = value: count files)")
     counts = []
-    renamed = rust_names(sources)
-    for path, value in leaves(scenario):
-        key = path.rsplit(".", 1)[-1]
-        files = declared_in(key, value, sources, renamed.get(key, set()))
+    for path, value, files in declarations(scenario, sources):
         counts.append(len(files))
         lines.append(f"  {path} = {json.dumps(value)}: {len(files)} {' '.join(files)}")
     lines.append("  " + _histogram(counts, "defaults"))
@@ -449,9 +474,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--root", type=Path, default=ROOT, help="the checkout to measure")
     args = parser.parse_args()
-    from heli import _core
-
-    print(report(args.root.resolve(), json.loads(_core.default_scenario())))
+    root = args.root.resolve()
+    print(report(root, json.loads((root / DEFAULTS).read_text())))
 
 
 if __name__ == "__main__":

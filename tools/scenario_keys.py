@@ -7,9 +7,10 @@ defaults from ``heli._core.default_scenario()``. Run from the repository root:
     python tools/scenario_keys.py --check  # exit 1 if either is stale
 
 It writes ``python/heli/config/keys.json`` (dotted key -> meaning, which the
-Python dataclasses show in ``help()``) and the generated block of
+Python dataclasses show in ``help()``), the generated block of
 ``docs/scenario.md`` (between its ``<!-- keys -->`` markers: every key with
-its default and meaning). tests/test_scenario_docs.py runs ``--check``."""
+its default and meaning) and ``docs/scenario-defaults.json`` (the default
+scenario whole). tests/test_scenario_docs.py runs ``--check``."""
 
 from __future__ import annotations
 
@@ -23,6 +24,9 @@ ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "crates" / "heli_core" / "src"
 KEYS = ROOT / "python" / "heli" / "config" / "keys.json"
 DOC = ROOT / "docs" / "scenario.md"
+#: The default scenario as JSON, for the tools that read files only
+#: (tools/house_counts.py) and for users who want it whole.
+DEFAULTS = ROOT / "docs" / "scenario-defaults.json"
 BEGIN, END = "<!-- keys -->", "<!-- /keys -->"
 
 _STRUCT = re.compile(r"pub struct (\w+)\s*\{")
@@ -154,8 +158,9 @@ def _core_module():
     raise SystemExit("heli's compiled core (heli/_core*.so) is not found: pip install . first")
 
 
-def generated() -> tuple[str, str]:
-    """(keys.json text, docs/scenario.md text) as the core has them now."""
+def generated() -> tuple[str, str, str]:
+    """(keys.json, docs/scenario.md, docs/scenario-defaults.json) texts as
+    the core has them now."""
     default = json.loads(_core_module().default_scenario())
     meanings = keys(default, structs())
     doc = DOC.read_text()
@@ -163,23 +168,23 @@ def generated() -> tuple[str, str]:
         raise SystemExit(f"{DOC} has no {BEGIN} ... {END} block")
     head, rest = doc.split(BEGIN, 1)
     tail = rest.split(END, 1)[1]
-    return json.dumps(meanings, indent=1) + "\n", head + block(default, meanings) + tail
+    return (json.dumps(meanings, indent=1) + "\n", head + block(default, meanings) + tail,
+            json.dumps(default, indent=1) + "\n")
 
 
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--check", action="store_true", help="exit 1 if a generated file is stale")
     args = p.parse_args()
-    keys_text, doc_text = generated()
-    stale = [path for path, text in ((KEYS, keys_text), (DOC, doc_text))
-             if not path.exists() or path.read_text() != text]
+    files = dict(zip((KEYS, DOC, DEFAULTS), generated()))
+    stale = [path for path, text in files.items() if not path.exists() or path.read_text() != text]
     if args.check:
         for path in stale:
             print(f"stale: {path.relative_to(ROOT)} (run python tools/scenario_keys.py)")
         return 1 if stale else 0
-    KEYS.write_text(keys_text)
-    DOC.write_text(doc_text)
-    print(f"wrote {KEYS.relative_to(ROOT)} and {DOC.relative_to(ROOT)}")
+    for path, text in files.items():
+        path.write_text(text)
+    print("wrote " + ", ".join(str(path.relative_to(ROOT)) for path in files))
     return 0
 
 

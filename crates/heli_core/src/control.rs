@@ -12,7 +12,8 @@
 //! - [`ftc`]: the lag-aware fault-tolerant controllers (`controller.kind =
 //!   "ftc"`, `"ftlqr"`), sampled designs with their own per-sample state,
 //!   `[ftc]`, `[ftlqr]`;
-//! - [`state`]: the controller's integrated states;
+//! - [`state`]: the controller's integrated states; [`network_terms`]: the
+//!   networks' terms of one evaluation, for the diagnostics;
 //! - [`controller`]: one evaluation, step by step (`docs/model.md`).
 
 pub mod baseline_design;
@@ -21,6 +22,7 @@ pub mod controller;
 pub mod estimator;
 pub mod excitation;
 pub mod ftc;
+pub mod network_terms;
 pub mod observer;
 pub mod rbf;
 pub mod state;

@@ -31,7 +31,8 @@ IDENT: dict[str, Any] = {
     "simulation.envelope.pitch": 0.9,
 }
 
-_ROTOR0 = {"excitation.amplitude": (8.0, 0.0)}
+#: The default excitation is the 8 V step on the pitch rotor (rotor 0).
+_ROTOR0: dict[str, Any] = {}
 #: name -> (description, overrides of IDENT)
 EXPERIMENTS: dict[str, tuple[str, dict[str, Any]]] = {
     "ident_step_rotor0": ("8 V step on the pitch rotor from rest on the lower stop, held 60 s: the "
@@ -50,6 +51,5 @@ EXPERIMENTS: dict[str, tuple[str, dict[str, Any]]] = {
     "ident_chirp_rotor0": ("Chirp 8 +- 2 V on the pitch rotor, 0.05 to 1 Hz over 60 s: the frequency "
                            "response through the rotor lag.",
                            {"excitation.signal": "chirp", "excitation.offset": (8.0, 0.0),
-                            "excitation.amplitude": (2.0, 0.0), "excitation.f0": 0.05,
-                            "excitation.f1": 1.0, "excitation.sweep": 60.0}),
+                            "excitation.amplitude": (2.0, 0.0)}),  # the default chirp: 0.05-1 Hz, 60 s
 }

@@ -73,9 +73,10 @@ TWIN: dict[str, Any] = {
 
 
 def _twin_gains(c1: float, c2: float, p: float) -> dict[str, Any]:
-    """c1, c2 and the Section V observer's P scaled by p (heli reproduce's twin_gains sweep)."""
+    """c1, c2 and the Section V observer's P scaled by p (heli reproduce's
+    twin_gains sweep): P11 = P12 = 450 p, and P21 = P22 = p (Section V's 1)."""
     return {"controller.c1": c1, "controller.c2": c2,
-            **_at("observer", P11=450.0 * p, P12=450.0 * p, P21=1.0 * p, P22=1.0 * p)}
+            **_at("observer", P11=450.0 * p, P12=450.0 * p, P21=p, P22=p)}
 
 
 # The lag-aware controllers (docs/ftc-machine.md) on the twin: its settings,

@@ -28,6 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import Rotor
 from ..io.atomic import save_figure
 
 __all__ = ["Step", "Fit", "STEP_CSV", "FRACTIONS", "read_step", "crossing_times", "fit", "response",
@@ -40,8 +41,8 @@ STEP_CSV = Path(__file__).resolve().parents[1] / "data" / "aero2" / "rotor0_step
 FRACTIONS = (0.1, 0.5, 0.632, 0.9)
 
 #: The Aero 2 manual's motor constants (docs/twin.md): Rm (ohm), kt (N m/A),
-#: km (V s/rad), Jm (kg m^2).
-MANUAL = {"Rm": 8.4, "kt": 0.042, "km": 0.042, "Jm": 4.0e-6}
+#: km (V s/rad), Jm (kg m^2), which are the core's defaults of ``[plant.rotor]``.
+MANUAL = {k: getattr(Rotor(), k) for k in ("Rm", "kt", "km", "Jm")}
 
 #: The final values are the means over t >= this (s): the speed has settled
 #: (within its 0.3 % ripple) by 1.2 s.

@@ -21,7 +21,7 @@ mod observer_side;
 
 use nalgebra::{SVector, Vector4};
 
-pub use diagnostics::NetworkTerms;
+pub use crate::control::network_terms::NetworkTerms;
 
 use crate::control::baseline_design::{BaselineConfig, Gain, RateSource};
 use crate::control::control_law::{

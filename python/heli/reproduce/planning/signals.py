@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from ...config import PlantParams
+from ...config import Observer, PlantParams
 from .cases import EXPERIMENT_CASES
 from .plan import SHORT_AFTER_TF, Plan, Variant, at_horizon, scenario_for
 
@@ -36,7 +36,8 @@ PAIRS = (
 FAILURES = ("measured_dead_zone", "measured_paper_gains", "measured_no_rate_limit",
             "section_v_measured_matched")
 
-_SAT24 = {"saturation.enabled": True, "saturation.limit": 24.0}
+#: The +-24 V saturation of Section V's channel range (the core's default limit).
+SAT24 = {"saturation.enabled": True}
 #: The Aero 2's encoders: 2880 (pitch) and 4096 (yaw) counts per revolution (aero2/IO.md).
 _ENCODERS = {"sensor.resolution": (2 * math.pi / 2880, 2 * math.pi / 4096)}
 _NOISE = {"sensor.noise": 1e-3, "sensor.seed": 7}
@@ -46,13 +47,13 @@ def signal_variants() -> tuple[Variant, ...]:
     """The run sets that compare the measured-signal form with the oracle one."""
     plant = PlantParams.paper()
     weak = {f"plant.{k}": 0.9 * getattr(plant, k) for k in ("Kpp", "Kpy", "Kyp", "Kyy")}
-    paper_gains = {"observer.P11": 500.0, "observer.P12": 500.0, "observer.P21": 1.0,
-                   "observer.P22": 1.0}
+    # the paper's Section IV observer gains, which are the core's defaults
+    paper_gains = {f"observer.{k}": getattr(Observer(), k) for k in ("P11", "P12", "P21", "P22")}
     few = SIGNAL_CASES
     sig = "signals"
     return (
         Variant("measured", "measured-signal form", {}, sig, "full", form="measured"),
-        Variant("measured_sat24", "measured-signal form, +-24 V saturation", _SAT24, sig,
+        Variant("measured_sat24", "measured-signal form, +-24 V saturation", SAT24, sig,
                 "full", form="measured"),
         Variant("encoders", "Aero 2 encoder resolution (2880 / 4096 counts per rev)",
                 _ENCODERS, sig, "short", cases=few),

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from .cases import SECTION_V
 from .plan import Variant
-from .signals import signal_variants
+from .signals import SAT24, signal_variants
 
 __all__ = ["MAIN", "VARIANTS", "QUICK_VARIANTS", "SECTION_V_SET"]
 
@@ -20,10 +20,10 @@ MAIN = Variant("main", "as configured (the corrected readings, continuous RK4, n
 VARIANTS = (
     MAIN,
     Variant("sat24", "+-24 V saturation (Section V's channel range)",
-            {"saturation.enabled": True, "saturation.limit": 24.0}, "hardware", "full",
+            SAT24, "hardware", "full",
             "saturation"),
     Variant("sampled_1000", "sampled controller at 1000 Hz (Euler, zero-order hold)",
-            {"simulation.mode": "sampled", "simulation.sample_rate": 1000.0}, "hardware", "full",
+            {"simulation.mode": "sampled"}, "hardware", "full",  # at the default sample_rate, 1000 Hz
             "integrator"),
     Variant("sampled_500", "sampled controller at 500 Hz (Euler, zero-order hold)",
             {"simulation.mode": "sampled", "simulation.sample_rate": 500.0,

@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from ...config import Rotor
 from ...io.atomic import save_figure
 from ...io.paths import inside
 from ..judging.outcome import Outcome
@@ -16,6 +17,9 @@ from ..judging.twin import (CLAIM, GainPoint, best_gains, claim_finding, gain_po
                             largest, tracking_text)
 from ..planning.twin import GAIN_CASES, LAG_CASES, TWIN_CASES
 from .tables import markdown_table
+
+#: The measured rotor step's first-order fit (s), which is the core's default lag.
+MEASURED_TAU = Rotor().tau
 
 __all__ = ["twin_section", "draw_twin_figure", "FIGURE"]
 
@@ -64,7 +68,7 @@ def _lag_lines(o: Outcome, lag_end: float) -> list[str]:
         f"model, from 0 to {max(taus):g} s; "
         f"runs to t = {lag_end:g} s. Cells: tracking RMS after Tf (pitch / yaw), or when the run "
         f"diverged. The largest lag counts only if every smaller lag of the sweep was survived "
-        f"too. The measured step's first-order fit is tau = 0.177 s (docs/twin.md).", "",
+        f"too. The measured step's first-order fit is tau = {MEASURED_TAU:g} s (docs/twin.md).", "",
         *markdown_table(("controller", *(f"tau = {t:g} s" for t in taus),
                          "largest stable", "largest tracking"), rows), "",
         f"Figure: `{FIGURE}.png`.", ""]
@@ -138,7 +142,7 @@ def draw_twin_figure(o: Outcome, out_dir: str | os.PathLike) -> list[Path]:
         bad = [t for t, m, _ in rows if m.get("diverged")]
         ax.plot(bad, [top] * len(bad), "x", color=line.get_color(), ms=9)
     ax.axhline(FAILED_FRACTION, color="k", lw=0.8, ls="--")
-    ax.axvline(0.177, color="grey", lw=0.8, ls=":")
+    ax.axvline(MEASURED_TAU, color="grey", lw=0.8, ls=":")
     ax.set_yscale("log")
     ax.set_xlabel("rotor lag tau (s); dotted: the measured step's first-order fit")
     ax.set_ylabel("tracking RMS after Tf / amplitude (larger channel)")

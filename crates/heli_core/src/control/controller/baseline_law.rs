@@ -7,9 +7,9 @@
 
 use nalgebra::SVector;
 
-use super::diagnostics::NetworkTerms;
 use super::{bottom, top, ControlOutput, Controller, Inputs};
 use crate::control::baseline_design::RateSource;
+use crate::control::network_terms::NetworkTerms;
 use crate::control::state::ControllerState;
 use crate::linalg::{Vec2, Vec4};
 
