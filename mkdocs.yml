@@ -45,6 +45,7 @@ nav:
       - A sweep and its plots: examples/02_sweep.ipynb
       - A rehearsal on the virtual Aero 2: examples/03_virtual_rehearsal.ipynb
       - python-control, the baselines and the measured form: examples/04_python_control.ipynb
+      - Identify a machine, then design for it: examples/05_identify_and_design.ipynb
   - API reference:
       - Overview: api.md
       - heli.config: reference/config.md

@@ -28,7 +28,7 @@ DRAWS = re.compile(r"\.plot\(|\bheatmap\(|\bhistogram\(|\bplt\.subplots\(")
 def test_there_are_the_notebooks() -> None:
     assert [p.name for p in NOTEBOOKS] == [
         "01_first_simulation.ipynb", "02_sweep.ipynb", "03_virtual_rehearsal.ipynb",
-        "04_python_control.ipynb"]
+        "04_python_control.ipynb", "05_identify_and_design.ipynb"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
