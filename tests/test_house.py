@@ -22,9 +22,9 @@ MAX_FILE_LINES = 400
 MAX_FN_LINES = 60
 #: The real-time loop's functions: each period's steps are named, not inlined.
 MAX_REALTIME_FN_LINES = 60
-#: Python files over MAX_FILE_LINES when the package's check came in, each to
-#: be split along its concepts: the set may shrink, never grow.
-PYTHON_FILES_OVER = {"python/heli/realtime/loop.py"}
+#: Python files over MAX_FILE_LINES when the package's check came in, each
+#: split along its concepts since: the set stays empty.
+PYTHON_FILES_OVER: set[str] = set()
 
 
 def _tool():
