@@ -19,7 +19,7 @@ from typing import Annotated, Any, Literal, get_args, get_origin, get_type_hints
 from ..errors import ConfigError
 from .suggestions import did_you_mean
 
-__all__ = ["Section", "PerChannel", "State", "plain", "describe", "hints"]
+__all__ = ["Section", "PerChannel", "State", "plain", "describe", "hints", "seed_of"]
 
 _BROADCAST = object()  # Annotated marker: a scalar is repeated to every entry
 PerChannel = Annotated[tuple[float, float], _BROADCAST]  # (pitch, yaw)
@@ -28,6 +28,13 @@ State = tuple[float, float, float, float]  # [theta, psi, theta_dot, psi_dot]
 
 def _is_real(v: object) -> bool:
     return isinstance(v, numbers.Real) and not isinstance(v, bool)
+
+
+def seed_of(name: str, value: object) -> int:
+    """A seed argument: an integer >= 0 (not a bool), else a ConfigError."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 0:
+        raise ConfigError(name, value, f"{name} must be an integer >= 0, got {value!r}")
+    return int(value)
 
 
 def describe(tp: Any, plural: bool = False) -> str:

@@ -40,6 +40,7 @@ import numpy as np
 
 from .. import _core
 from ..config import Scenario
+from ..config.coerce import seed_of
 from ..errors import ConfigError, HardwareError
 from .base import (
     AMPLIFIER_LIMIT, PITCH_COUNTS_PER_REV, YAW_COUNTS_PER_REV, Backend, Reading, check_rate,
@@ -91,7 +92,7 @@ class VirtualAero2(Backend):
                               f"motor_resistance must be > 0 ohm, got {motor_resistance!r}")
         self.position_noise = _pair("position_noise", position_noise)
         self.rate_noise = _pair("rate_noise", rate_noise)
-        self.seed, self.input_delay, self.rates = seed, float(input_delay), rates
+        self.seed, self.input_delay, self.rates = seed_of("seed", seed), float(input_delay), rates
         self.voltage_limit, self.motor_resistance = float(voltage_limit), float(motor_resistance)
         machine = scenario.with_({
             "saturation.enabled": True, "saturation.limit": self.voltage_limit,

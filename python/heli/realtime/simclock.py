@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config.coerce import seed_of
 from ..errors import ConfigError
 
 __all__ = ["SimulatedClock", "parse_latency", "parse_stalls", "MAX_LATENCY_S", "MAX_STALL_S"]
@@ -90,7 +91,7 @@ class SimulatedClock:
             parse_latency(f"{kind}:{v!r}")  # the same bounds as the text form
         if self.stalls is not None:
             parse_stalls(f"{self.stalls[0]!r}:{self.stalls[1]!r}")
-        self._rng = np.random.default_rng(self.seed)
+        self._rng = np.random.default_rng(seed_of("seed", self.seed))
         self.slept = 0.0
         self.stall_count = 0
 

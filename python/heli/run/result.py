@@ -203,7 +203,8 @@ class Result:
         n = len(self.t)
         series = [(name, channel, unit, column)
                   for name, a in self.arrays().items() if name != "t"
-                  for channel, unit, column in zip(_columns_of(name), _units_of(name), a.reshape(n, -1).T)]
+                  for channel, unit, column in zip(_columns_of(name), _units_of(name),
+                                                   a.reshape(n, len(_columns_of(name))).T)]
         names, channels, units, columns = zip(*series)
 
         def category(labels: tuple[str, ...]):

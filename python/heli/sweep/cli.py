@@ -63,7 +63,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     parts = checkpoint_dir(out)
     resumed = parts.exists()
     options = {"workers": args.workers, "checkpoint": parts, "resume": args.resume,
-               "max_runs": args.max_runs}
+               "max_runs": args.max_runs, "progress": args.verbose >= 1}
     if args.scheduler is None:
         result = sweep(**spec.kwargs(), **options)
     else:

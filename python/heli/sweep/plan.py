@@ -29,6 +29,7 @@ import numpy as np
 
 from ..config import Scenario
 from ..errors import ConfigError
+from ..config.coerce import seed_of
 from ..config.suggestions import did_you_mean
 from .distributions import LAWS, Distribution, Grid, is_law_table, parse
 
@@ -162,8 +163,7 @@ def plan(vary: dict[str, Distribution | Grid], n: int | None, seed: int,
          max_runs: int = MAX_RUNS) -> Plan:
     """Every run of the sweep, in run order (see the module docstring), once
     counted: more than ``max_runs`` is a ConfigError naming the count."""
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ConfigError("seed", seed, f"seed must be an integer >= 0, got {seed!r}")
+    seed = seed_of("seed", seed)
     max_runs = _positive_int("max_runs", max_runs)
     reps = _count(n, any(isinstance(spec, Distribution) for spec in vary.values()))
     lengths = [len(spec) for spec in vary.values() if isinstance(spec, Grid)]

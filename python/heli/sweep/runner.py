@@ -7,22 +7,24 @@ from __future__ import annotations
 import json
 import logging
 import os
-import sys
 import time
 import warnings
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
-from contextlib import contextmanager
 from typing import Any, cast
 
 from ..config import Scenario
+from ..config.coerce import seed_of
 from ..run.diagnostics import fault_never_happens
-from ..errors import ConfigError, SuspiciousSettingWarning
+from ..errors import ConfigError, HeliError, SuspiciousSettingWarning
 from ..io.extras import require
+from ..io.progress import progress as bar
+from ..io.progress import wanted
 from .checkpoint import Checkpoint
 from .chunks import invalid, run_chunk
 from .plan import MAX_RUNS, Plan, configure, normalise, plan
+from .schema import chunk_problem
 from .table import describe, to_dataset, to_frame
 
 __all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
@@ -45,21 +47,6 @@ def _positive(name: str, value: Any) -> int | None:
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
         raise ConfigError(name, value, f"{name} must be an integer >= 1, got {value!r}")
     return value
-
-
-@contextmanager
-def _progress(total: int, enabled: bool | None) -> Iterator[Callable[[int], None]]:
-    """``update(k)`` for a tqdm bar (runs done, runs/s, time left) on stderr,
-    shown when ``enabled`` or, when None, when stderr is a terminal."""
-    if enabled is None:
-        enabled = sys.stderr.isatty()
-    if not enabled:
-        yield lambda k: None
-        return
-    from tqdm import tqdm
-
-    with tqdm(total=total, unit="run", desc="sweep", file=sys.stderr) as bar:
-        yield bar.update
 
 
 def _chunks(base: Scenario, runs: Plan, size: int, outcomes: list,
@@ -122,7 +109,8 @@ def _gather(chunks: Iterator[tuple[list[int], list[str]]], executor: Executor | 
                 return
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
-                record(pending.pop(future), future.result())
+                positions = pending.pop(future)
+                record(positions, _checked(future.result(), positions, trajectories, executor))
     except KeyboardInterrupt:
         # Ctrl-C reaches this thread only: stop the batches running on this
         # process's other threads too (a thread pool), within a few ms.
@@ -135,10 +123,20 @@ def _gather(chunks: Iterator[tuple[list[int], list[str]]], executor: Executor | 
             future.cancel()
 
 
+def _checked(results: Any, positions: list[int], trajectories: bool, executor: Executor) -> list[dict]:
+    """An executor's results for the runs at ``positions``, if they are what
+    :func:`heli.sweep.chunks.run_chunk` returns; else a HeliError saying what they are."""
+    problem = chunk_problem(results, len(positions), trajectories)
+    if problem is not None:
+        raise HeliError(f"sweep: {type(executor).__name__} returned, for runs {positions[0]}..{positions[-1]}, "
+                        f"what is not their outcomes: {problem} (does it run heli.sweep.chunks.run_chunk?)")
+    return results
+
+
 def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
           executor: Executor | None = None, keep: str = "metrics",
           chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
-          progress: bool | None = None, checkpoint: str | os.PathLike | None = None,
+          progress: bool = False, checkpoint: str | os.PathLike | None = None,
           resume: bool = False, max_runs: int = MAX_RUNS):
     """Run ``base`` with the dotted paths of ``vary`` set, once per run.
 
@@ -155,14 +153,15 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     each one ``run_batch`` call on ``workers`` threads; by default all cores
     when running here and 1 per chunk on an executor. A drawn configuration
     that is invalid, and a run that diverges, is a row with its status and
-    message; neither stops the sweep. ``progress``: a tqdm bar (None: only on
-    a terminal).
+    message; neither stops the sweep. ``progress=True``: a tqdm bar on stderr
+    (runs done, runs/s, time left); off by default.
 
     ``checkpoint``: a directory where each chunk's outcomes are saved as it
     finishes (:mod:`heli.sweep.checkpoint`). If it already holds this sweep's
     checkpoint, ``resume=True`` runs only the runs missing from it, and the
     result is bit-identical to an uninterrupted sweep's; without ``resume``
-    an existing checkpoint is a FileError. The directory is left in place:
+    an existing checkpoint is a FileError, and ``resume=True`` without a
+    ``checkpoint`` a ConfigError. The directory is left in place:
     delete it (:func:`heli.sweep.checkpoint.discard`) once the result is saved.
 
     The runs are counted before any is made: more than ``max_runs`` (default
@@ -184,6 +183,13 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
         raise ConfigError("chunk_size", None, "chunk_size must be an integer >= 1, got None")
     chunk_size = size
     workers = _positive("workers", workers)
+    progress = wanted("progress", progress)
+    seed = seed_of("seed", seed)
+    if not isinstance(resume, bool):
+        raise ConfigError("resume", resume, f"resume must be True or False, got {resume!r}")
+    if resume and checkpoint is None:
+        raise ConfigError("resume", resume, "resume=True needs checkpoint=DIR, the directory of the "
+                          "interrupted sweep's checkpoint")
     if executor is not None and not isinstance(executor, Executor):
         raise ConfigError("executor", executor,
                           f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
@@ -225,7 +231,7 @@ def _run_all(base: Scenario, runs: Plan, chunk_size: int, outcomes: list, execut
                 f", {restored} restored from {checkpoint}" if restored else "")
     no_fault: list[int] = []
     start = time.perf_counter()
-    with _progress(len(runs), progress) as update:
+    with bar(len(runs), "sweep", "run", progress) as update:
         update(restored)
         chunks = _chunks(base, runs, chunk_size, outcomes, update, no_fault)
         _gather(chunks, executor, trajectories, workers, outcomes, update, store)

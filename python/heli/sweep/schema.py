@@ -19,7 +19,8 @@ import numpy as np
 
 from .chunks import flatten_metrics
 
-__all__ = ["METRIC_COLUMNS", "STATUSES", "outcomes_problem", "arrow_problem", "frame_problem"]
+__all__ = ["METRIC_COLUMNS", "STATUSES", "outcomes_problem", "chunk_problem", "arrow_problem",
+           "frame_problem"]
 
 #: The metric columns of every sweep, in order.
 METRIC_COLUMNS = tuple(flatten_metrics(None))
@@ -52,6 +53,38 @@ def outcomes_problem(status: Sequence[str], metrics: Mapping[str, np.ndarray]) -
         return "runs that diverged do not say when (t_diverged)"
     numbers = [c for c, v in values.items() if not np.isnan(v[invalid]).all()]
     return f"invalid runs have the metrics {', '.join(numbers[:5])}" if numbers else None
+
+
+#: The keys of one run's outcome as :func:`heli.sweep.chunks.run_chunk` returns it.
+_OUTCOME_KEYS = ("status", "field", "message", "metrics", "trajectory")
+
+
+def _what(value: object) -> str:
+    name = type(value).__name__
+    size = f" of length {len(value)}" if isinstance(value, (list, tuple, dict)) else ""
+    return f"{'an' if name[0] in 'aeiouAEIOU' else 'a'} {name}{size}"
+
+
+def chunk_problem(results: object, n: int, trajectories: bool) -> str | None:
+    """What makes ``results`` not the outcomes of a chunk of ``n`` runs as
+    :func:`heli.sweep.chunks.run_chunk` returns them (the keys of each, their
+    types and the rules of the module docstring), or None."""
+    if not isinstance(results, list) or len(results) != n:
+        return f"it is {_what(results)}, not a list of {n} run outcomes"
+    for k, o in enumerate(results):
+        if not isinstance(o, dict) or any(key not in o for key in _OUTCOME_KEYS):
+            return f"its item {k} is {_what(o)}, not a run outcome (a dict of {', '.join(_OUTCOME_KEYS)})"
+        if not (isinstance(o["metrics"], dict) and isinstance(o["field"], str) and isinstance(o["message"], str)):
+            return f"its item {k} has a metrics, field or message of the wrong type"
+        wanted = trajectories and o["status"] != "invalid"
+        if wanted != isinstance(o["trajectory"], dict) or (wanted and "t" not in o["trajectory"]):
+            return f"its item {k} {'lacks its' if wanted else 'has a'} trajectory"
+    names = {name for o in results for name in o["metrics"]}
+    try:
+        metrics = {c: np.array([o["metrics"].get(c, np.nan) for o in results], dtype=float) for c in names}
+    except (TypeError, ValueError):
+        return "its metrics are not all numbers"
+    return outcomes_problem([o["status"] for o in results], metrics)
 
 
 def arrow_problem(schema) -> str | None:
