@@ -34,12 +34,14 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     if args.figure:
         runfile = args.source or f"{args.out}/run.toml"
-        paths = regenerate_figure(args.figure, runfile, args.out, workers=args.workers)
+        paths = regenerate_figure(args.figure, runfile, args.out, workers=args.workers,
+                                   show_progress=args.verbose >= 1)
         print(f"wrote {', '.join(str(p) for p in paths)} from {runfile} "
               f"({time.perf_counter() - start:.1f} s)")
         return 0
     command = f"heli reproduce --out {args.out}" + (" --quick" if args.quick else "")
-    outcome = reproduce(args.out, quick=args.quick, workers=args.workers, command=command)
+    outcome = reproduce(args.out, quick=args.quick, workers=args.workers, command=command,
+                        show_progress=args.verbose >= 1)
     print(f"heli reproduce{' --quick' if args.quick else ''}: {len(outcome.store.plan.runs)} runs, "
           f"{len(outcome.figures)} figure files, report {outcome.out / 'REPORT.md'}")
     print("verdicts (Section IV, main run set):")

@@ -7,14 +7,13 @@ from __future__ import annotations
 
 import logging
 import os
-import sys
 import time
 from collections.abc import Callable, Collection, Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
-from typing import Any
 
 from ..._core import run_batch
+from ...io.progress import progress as bar
 from ...run.result import Result
 from ...run.simulate import _metrics
 from ..planning.plan import Run
@@ -35,26 +34,10 @@ def to_result(run: Run, raw: dict) -> Result:
 @contextmanager
 def progress(total: int, desc: str, unit: str, enabled: bool | None = None
              ) -> Iterator[Callable[[int], None]]:
-    """``update(k)`` of a tqdm bar on stderr, shown only when ``enabled`` or,
-    when None, when stderr is a terminal (and tqdm is installed)."""
-    if enabled is None:
-        enabled = sys.stderr.isatty()
-    tqdm = _tqdm() if enabled else None
-    if tqdm is None:
-        yield lambda k: None
-        return
-    with tqdm(total=total, desc=desc, unit=unit, file=sys.stderr, leave=False) as bar:
-        yield bar.update
-
-
-def _tqdm() -> Any:
-    """tqdm's bar class, or None without tqdm (imported here, only when a bar
-    is shown: tqdm.auto may load the notebook widgets)."""
-    try:
-        from tqdm.auto import tqdm
-    except ImportError:  # pragma: no cover - tqdm is a dependency
-        return None
-    return tqdm
+    """``update(k)`` of a tqdm bar on stderr, shown only when ``enabled``
+    (:func:`heli.io.progress.progress`; the bar goes once done)."""
+    with bar(total, desc, unit, enabled, leave=False) as update:
+        yield update
 
 
 def _one(run: Run) -> tuple[dict, float]:
