@@ -7,6 +7,7 @@ use heli_core::{Scenario, Vec2, Vec4};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::args::{finite, finite_time, maybe_numbers, number, numbers};
 use crate::errors::{config_error, diverged_error, heli_error};
 use crate::nodes::{build_error, by_nodes, with_nodes};
 
@@ -62,14 +63,22 @@ impl Controller {
     /// lag-aware controllers (`controller.kind = "ftc"`, `"ftlqr"`) read; a
     /// NaN (or None) makes them estimate the speed from the model.
     #[pyo3(signature = (t, y_measured, truth=None, hold=None, rotor_speeds=None))]
+    ///
+    /// Every vector is a tuple, list or 1-D array of numbers (bools are a
+    /// TypeError); a non-finite `t`, `y_measured` or `hold` is a HeliError.
     fn step(
         &mut self,
-        t: f64,
-        y_measured: (f64, f64),
-        truth: Option<[f64; 4]>,
-        hold: Option<(f64, f64)>,
-        rotor_speeds: Option<(f64, f64)>,
+        t: &Bound<'_, PyAny>,
+        y_measured: &Bound<'_, PyAny>,
+        truth: Option<&Bound<'_, PyAny>>,
+        hold: Option<&Bound<'_, PyAny>>,
+        rotor_speeds: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<(f64, f64)> {
+        let t = number("Controller.step: t", t)?;
+        let y_measured: [f64; 2] = numbers("Controller.step: y_measured", y_measured)?;
+        let truth: Option<[f64; 4]> = maybe_numbers("Controller.step: truth", truth)?;
+        let hold: Option<[f64; 2]> = maybe_numbers("Controller.step: hold", hold)?;
+        let rotor_speeds: Option<[f64; 2]> = maybe_numbers("Controller.step: rotor_speeds", rotor_speeds)?;
         let truth = match (self.needs_truth, truth) {
             (true, Some(x)) => Vec4::from(x),
             (false, None) => Vec4::zeros(),
@@ -84,9 +93,9 @@ impl Controller {
                 return Err(heli_error("this configuration uses no oracle signal: pass no truth to step()".into()))
             }
         };
-        let y = Vec2::new(y_measured.0, y_measured.1);
-        let w = rotor_speeds.map_or(Vec2::repeat(f64::NAN), |(a, b)| Vec2::new(a, b));
-        let held = hold.map(|(u1, u2)| Vec2::new(u1, u2));
+        let y = Vec2::from(y_measured);
+        let w = rotor_speeds.map_or(Vec2::repeat(f64::NAN), Vec2::from);
+        let held = hold.map(Vec2::from);
         let result = with_ctl!(&mut self.inner, c => c.step_sensed(t, &y, &truth, &w, held.as_ref()));
         match result {
             Ok(out) => Ok((out.u[0], out.u[1])),
@@ -106,27 +115,40 @@ impl Controller {
     /// psi_dot)` and the command `u` at time t break, as
     /// `(field, value, bound)`; None inside every bound. The real-time loop
     /// stops on it.
-    fn divergence(&self, t: f64, reading: [f64; 4], u: (f64, f64)) -> Option<(&'static str, f64, f64)> {
-        let (x, u) = (Vec4::from(reading), Vec2::new(u.0, u.1));
-        with_ctl!(&self.inner, c => c.divergence(t, &x, &u)).map(|d| (d.reason.field(), d.value, d.bound))
+    /// A non-finite `t` is a HeliError; a non-finite reading breaks the
+    /// divergence limit.
+    fn divergence(
+        &self,
+        t: &Bound<'_, PyAny>,
+        reading: &Bound<'_, PyAny>,
+        u: &Bound<'_, PyAny>,
+    ) -> PyResult<Option<(&'static str, f64, f64)>> {
+        let t = finite_time("Controller.divergence", t)?;
+        let x = Vec4::from(numbers::<4>("Controller.divergence: reading", reading)?);
+        let u = Vec2::from(numbers::<2>("Controller.divergence: u", u)?);
+        Ok(with_ctl!(&self.inner, c => c.divergence(t, &x, &u)).map(|d| (d.reason.field(), d.value, d.bound)))
     }
 
     /// The scenario's sensor gain at t (18): (1, 1) up to Tf, `fault.lam` after.
-    fn fault_gain(&self, t: f64) -> (f64, f64) {
+    fn fault_gain(&self, t: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        let t = finite_time("Controller.fault_gain", t)?;
         let g = with_ctl!(&self.inner, c => c.fault_gain(t));
-        (g[0], g[1])
+        Ok((g[0], g[1]))
     }
 
-    /// The desired trajectory x_d at t (rad).
-    fn reference(&self, t: f64) -> (f64, f64) {
+    /// The desired trajectory x_d at t (rad); a non-finite t is a HeliError.
+    fn reference(&self, t: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        let t = finite_time("Controller.reference", t)?;
         let xd = with_ctl!(&self.inner, c => c.reference(t));
-        (xd[0], xd[1])
+        Ok((xd[0], xd[1]))
     }
 
-    /// O(sat(u)) with the scenario's saturation and dead zone (8), V.
-    fn actuate(&self, u: (f64, f64)) -> (f64, f64) {
-        let v = with_ctl!(&self.inner, c => c.actuate(&Vec2::new(u.0, u.1)));
-        (v[0], v[1])
+    /// O(sat(u)) with the scenario's saturation and dead zone (8), V; a
+    /// non-finite command is a HeliError (never 0 V or a clamp).
+    fn actuate(&self, u: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        let u = finite("Controller.actuate: u", numbers::<2>("Controller.actuate: u", u)?)?;
+        let v = with_ctl!(&self.inner, c => c.actuate(&Vec2::from(u)));
+        Ok((v[0], v[1]))
     }
 
     /// Start again from the initial state at the next step.

@@ -3,6 +3,7 @@
 //! interpreter lock released; results leave as numpy arrays that own the
 //! Rust buffers.
 
+mod args;
 mod batch;
 mod controller;
 mod design;

@@ -13,6 +13,7 @@ use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::args::{finite, number, numbers};
 use crate::errors::{config_error, diverged_error, heli_error};
 
 #[pyclass(module = "heli._core")]
@@ -58,10 +59,8 @@ impl PlantSim {
     }
 
     #[setter]
-    fn set_state(&mut self, x: [f64; 4]) -> PyResult<()> {
-        if x.iter().any(|v| !v.is_finite()) {
-            return Err(heli_error(format!("PlantSim.state must be finite, got {x:?}")));
-        }
+    fn set_state(&mut self, x: &Bound<'_, PyAny>) -> PyResult<()> {
+        let x = finite("PlantSim.state", numbers::<4>("PlantSim.state", x)?)?;
         self.p.x = Vec4::from(x);
         Ok(())
     }
@@ -93,23 +92,29 @@ impl PlantSim {
     }
 
     /// What reaches the rotors for the command `u`: the dead zone of the saturated u.
-    fn actuate(&self, u: (f64, f64)) -> (f64, f64) {
-        let o = self.actuator.apply(&Vec2::new(u.0, u.1));
-        (o[0], o[1])
+    /// A non-finite u is a HeliError.
+    fn actuate(&self, u: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+        let u = finite("PlantSim.actuate: u", numbers::<2>("PlantSim.actuate: u", u)?)?;
+        let o = self.actuator.apply(&Vec2::from(u));
+        Ok((o[0], o[1]))
     }
 
     /// The plant's state derivative (1)-(2) at `x` under the rotor voltages
     /// `o` (after the actuator): `[x2, A(x) + B(x) o + Delta A(x)]` (3)-(4).
-    fn derivative(&self, x: [f64; 4], o: (f64, f64)) -> (f64, f64, f64, f64) {
-        let d = self.plant.derivative(&Vec4::from(x), &Vec2::new(o.0, o.1));
-        (d[0], d[1], d[2], d[3])
+    fn derivative(&self, x: &Bound<'_, PyAny>, o: &Bound<'_, PyAny>) -> PyResult<(f64, f64, f64, f64)> {
+        let x = numbers::<4>("PlantSim.derivative: x", x)?;
+        let o = numbers::<2>("PlantSim.derivative: o", o)?;
+        let d = self.plant.derivative(&Vec4::from(x), &Vec2::from(o));
+        Ok((d[0], d[1], d[2], d[3]))
     }
 
     /// Hold the command `u` (through saturation and dead zone) for `duration`
     /// seconds, in equal RK4 sub-steps no longer than `simulation.dt` (within
     /// each interval of the wind's grid, when there is a wind).
-    fn advance(&mut self, u: (f64, f64), duration: f64) -> PyResult<()> {
-        if !(duration >= 0.0 && duration.is_finite()) || !u.0.is_finite() || !u.1.is_finite() {
+    fn advance(&mut self, u: &Bound<'_, PyAny>, duration: &Bound<'_, PyAny>) -> PyResult<()> {
+        let u = numbers::<2>("PlantSim.advance: u", u)?;
+        let duration = number("PlantSim.advance: duration", duration)?;
+        if !(duration >= 0.0 && duration.is_finite()) || !u[0].is_finite() || !u[1].is_finite() {
             return Err(heli_error(format!(
                 "PlantSim.advance needs finite u and duration >= 0, got {u:?}, {duration}"
             )));
@@ -117,7 +122,7 @@ impl PlantSim {
         if duration == 0.0 {
             return Ok(());
         }
-        let o = self.actuator.apply(&Vec2::new(u.0, u.1));
+        let o = self.actuator.apply(&Vec2::from(u));
         self.o = o;
         self.wind.hold(&self.plant, &mut self.p, &mut self.rk, &o, self.t, duration, self.dt);
         self.t += duration;
