@@ -197,7 +197,9 @@ def test_importing_heli_imports_no_hardware_library() -> None:
 
 @pytest.mark.skipif(importlib.util.find_spec("quanser") is not None, reason="a Quanser SDK is installed")
 def test_missing_sdk_is_a_clear_error() -> None:
-    with pytest.raises(HardwareError, match="Quanser SDK") as e:
+    from heli.errors import MissingDependencyError
+
+    with pytest.raises(MissingDependencyError, match="Quanser SDK") as e:
         QuanserAero2("0").open(500.0, 0.1)
     assert "apt-get install quanser-sdk" in str(e.value) and "--backend virtual" in str(e.value)
 

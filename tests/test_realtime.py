@@ -154,8 +154,11 @@ def test_every_failure_ends_with_the_machine_made_safe(where, error, match, tmp_
                                        overrun_budget=0.5 if where == "slow" else None)
     with pytest.raises(error, match=match):
         run(SECTION_V, b, 5.0, 500.0, tmp_path / "x.helilog", safety=safety)
-    assert_made_safe(b)
     r = load_log(tmp_path / "x.helilog")
+    if where == "open":  # a board never opened drives nothing: nothing is written to it
+        assert not b.writes and not b.enables and not b.leds and r.end["stop"]["watchdog"] == "not armed"
+    else:
+        assert_made_safe(b)
     assert r.reason == "error" and match in r.end["error"]
     if where in ("nan", "envelope"):
         assert r.t[-1] < 1.0

@@ -65,11 +65,11 @@ class SafeStopError(HardwareError):
 class MissingDependencyError(HeliError, ImportError):
     """A feature needs an optional dependency that is not installed:
     ``module`` is the missing module, ``extra`` the heli extra that installs
-    it; ``str()`` says both (``"heli.sweep needs pandas, which is not
+    it (None when none does: Quanser's SDK); ``str()`` says both (``"heli.sweep needs pandas, which is not
     installed: pip install 'heli[sweep]'"``). Raised before any work is done
     (:mod:`heli.io.extras`). It is an ImportError too."""
 
-    def __init__(self, module: str, extra: str, message: str) -> None:
+    def __init__(self, module: str, extra: str | None, message: str) -> None:
         super().__init__(module, extra, message)  # args kept so the error pickles
         self.module = module
         self.extra = extra

@@ -127,6 +127,19 @@ class Backend(abc.ABC):
         disabled), before releasing the device, and raises HardwareError if
         the expiry cannot be confirmed."""
 
+    @property
+    def is_open(self) -> bool:
+        """Whether the device is open (``open`` succeeded, ``close`` not yet
+        called): the safe stop writes only to an open one, since a board
+        never opened drives nothing. A backend that does not say is taken to
+        be open, so that the stop always tries."""
+        return True
+
+    def check_dependencies(self) -> None:
+        """Raise :class:`~heli.errors.MissingDependencyError` if what ``open``
+        needs is not installed; the loop calls it before the log or the
+        machine is touched. Nothing to check by default."""
+
     def describe(self) -> dict:
         """What the log's metadata records about this backend."""
         return {"name": self.name, "hardware_clock": self.has_hardware_clock}

@@ -23,7 +23,8 @@ sample time is (samples read + buffer overflows - 1) / rate. The watchdog is
 armed in ``open`` (expiry: 0 V, enable off, LED blue) and reloaded on every
 read; a read after expiry raises HardwareError.
 
-``quanser.hardware`` is imported in ``open``, never at import time."""
+``quanser.hardware`` is imported in ``open`` (and ``check_dependencies``),
+never at import time; without it both raise MissingDependencyError."""
 
 from __future__ import annotations
 
@@ -32,7 +33,7 @@ import math
 import time
 from typing import Any
 
-from ..errors import HardwareError
+from ..errors import HardwareError, MissingDependencyError
 from .base import (
     AMPLIFIER_LIMIT, LED_WATCHDOG, PITCH_COUNTS_PER_REV, YAW_COUNTS_PER_REV, Backend, Reading,
     check_rate, counts_to_rad,
@@ -72,12 +73,12 @@ EXPIRY_POLL = 0.001
 
 
 def _import_hil():
-    """The ``quanser.hardware`` module, or HardwareError saying how to get it."""
+    """The ``quanser.hardware`` module, or MissingDependencyError saying how to get it."""
     try:
         from quanser import hardware
         from quanser.hardware.enumerations import BufferOverflowMode
     except ImportError as e:
-        raise HardwareError(INSTALL_HINT) from e
+        raise MissingDependencyError("quanser.hardware", None, INSTALL_HINT) from e
     return hardware, BufferOverflowMode
 
 
@@ -128,6 +129,14 @@ class QuanserAero2(Backend):
     @property
     def has_hardware_clock(self) -> bool:
         return True
+
+    @property
+    def is_open(self) -> bool:
+        return self._card is not None
+
+    def check_dependencies(self) -> None:
+        """MissingDependencyError (:data:`INSTALL_HINT`) without Quanser's ``quanser.hardware``."""
+        _import_hil()
 
     def open(self, rate_hz: float, watchdog_s: float) -> None:
         check_rate(rate_hz, watchdog_s)

@@ -122,6 +122,10 @@ class VirtualAero2(Backend):
     def has_hardware_clock(self) -> bool:
         return False
 
+    @property
+    def is_open(self) -> bool:
+        return self._t_open is not None and not self._closed
+
     def open(self, rate_hz: float, watchdog_s: float) -> None:
         check_rate(rate_hz, watchdog_s)
         if self._closed:

@@ -10,14 +10,10 @@ import sys
 import time
 from pathlib import Path
 
+from ..cli import EXIT_INTERRUPTED, EXIT_TERMINATED, EXIT_UNSAFE_STOP  # every status: heli.cli.EXIT_STATUSES
 from ..errors import HeliError, SafeStopError
 
 __all__ = ["register"]
-
-#: Exit codes of a run stopped by a signal (the shell's 128 + signal number).
-EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
-#: Exit code of a run whose safe stop could not confirm 0 V and motors off.
-EXIT_UNSAFE_STOP = 3
 
 
 def _us(v: float | None) -> str:
@@ -83,7 +79,9 @@ def _backend(args: argparse.Namespace, scenario, clock=None):
     if args.backend == "quanser":
         from ..hardware.quanser import QuanserAero2
 
-        return QuanserAero2(args.board, origin=(args.start_pitch, 0.0))
+        backend = QuanserAero2(args.board, origin=(args.start_pitch, 0.0))
+        backend.check_dependencies()  # before anything is printed, written or opened
+        return backend
     from ..hardware.virtual import VirtualAero2
 
     # With a software dead zone the virtual machine has none of its own: O(u) acts once.

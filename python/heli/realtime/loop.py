@@ -154,8 +154,8 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     last command being written; one
     forward-Euler step over a long gap is unstable for the observer gains of
     the paper (P11 = 450 needs steps under 2 / 450 s = 4.4 ms). The log is
-    opened once every start-up check has passed; an existing file is a
-    FileError unless ``overwrite_log``. A duration whose per-period buffers
+    opened once every start-up check (the backend's dependencies too) has
+    passed; an existing file is a FileError unless ``overwrite_log``. A duration whose per-period buffers
     exceed :data:`heli.realtime.budget.MEMORY_BUDGET` is a ConfigError.
     ``clock``: a :class:`~heli.realtime.simclock.SimulatedClock` for a
     rehearsal faster than real time (the backend must read the same clock);
@@ -173,6 +173,7 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
                               "simulation.t_end": period})
     limits = safety or SafetyLimits.for_scenario(scenario)
     check_rate(rate_hz, limits.watchdog_s)  # the physical bounds, before the log or the machine
+    backend.check_dependencies()  # Quanser's library
     warn_if_fault_never_happens(scenario, scenario.name or "run", duration)
     logger.info("run %s on %s: %g s at %g Hz, log %s", scenario.name or "scenario",
                 type(backend).__name__, duration, rate_hz, log_path)

@@ -172,7 +172,9 @@ class StopRecord:
     watchdog was stopped and the backend closed), "expired" (outputs not
     confirmed: the watchdog was left running and its expiry, which puts 0 V
     and disable on the outputs, was confirmed before the backend was
-    released) or "unknown" (closing failed). ``errors``: every failure."""
+    released), "not armed" (the backend was never opened: nothing was
+    driven, nothing written) or "unknown" (closing failed). ``errors``:
+    every failure."""
 
     zero_volts: bool = False
     disabled: bool = False
@@ -185,7 +187,7 @@ class StopRecord:
 
     @property
     def outputs_safe(self) -> bool:
-        return self.zero_volts and self.disabled
+        return (self.zero_volts and self.disabled) or self.watchdog == "not armed"
 
     def to_dict(self) -> dict:
         return {"zero_volts": self.zero_volts, "disabled": self.disabled,
@@ -206,7 +208,11 @@ def safe_stop(backend: Backend, tries: int = SAFE_WRITE_TRIES) -> StopRecord:
     failed, the LED is set to :data:`LED_FAULT` and the backend is closed with
     ``outputs_safe=False``: the watchdog, the last defence, is left to expire
     and cut the outputs. A KeyboardInterrupt during a step is held until all
-    steps ran, then handed back as ``interrupt`` for the caller to re-raise."""
+    steps ran, then handed back as ``interrupt`` for the caller to re-raise.
+    A backend that is not open (never opened, or its ``open`` failed and
+    released the device) drives nothing: nothing is written to it."""
+    if not backend.is_open:
+        return StopRecord(watchdog="not armed")
     rec = StopRecord()
     held: list[BaseException] = []
 
