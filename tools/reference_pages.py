@@ -44,14 +44,16 @@ def _summary(action: argparse._SubParsersAction, name: str) -> str:
 
 
 def cli_page() -> str:
-    from heli.cli import _parser
+    from heli.cli import EXIT_STATUSES, _parser
 
     top = _parser()
     sub = next(a for a in top._actions if isinstance(a, argparse._SubParsersAction))
     out = [GENERATED, "", "# The command line", "",
-           "`heli [--version] [-v] COMMAND ...`; `-v` shows progress, `-vv` diagnostics, on stderr. Every "
-           "error is one line on stderr and exit status 2; a signal ends a run with 130 (SIGINT) or 143 "
-           "(SIGTERM); a safe stop that could not confirm 0 V, 3 (docs/realtime.md).", ""]
+           "`heli [--version] [-v] COMMAND ...`; `-v` shows progress bars and the progress records, `-vv` "
+           "diagnostics, on stderr; without `-v` nothing but warnings and errors goes there. A Python "
+           "warning is one line, `heli: warning: <Category>: <message>`.", "",
+           "## Exit status", "", "| status | meaning |", "|---|---|",
+           *(f"| {code} | {meaning} |" for code, meaning in EXIT_STATUSES), ""]
 
     def walk(name: str, parser: argparse.ArgumentParser, summary: str) -> None:
         out.extend([f"## `heli {name}`", "", parser.description or summary, "",

@@ -10,13 +10,14 @@ import json
 import logging
 import os
 import sys
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import HeliError
 
-__all__ = ["main", "configure_logging", "headless_matplotlib"]
+__all__ = ["main", "configure_logging", "headless_matplotlib", "show_warning", "EXIT_STATUSES"]
 
 
 def _scenario(spec: str):
@@ -125,21 +126,33 @@ class _Stderr(logging.StreamHandler):
         pass
 
 
+def show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A Python warning as the command line shows it: one line,
+    ``heli: warning: <Category>: <message>`` on stderr (not the path and
+    line of the heli module that issued it)."""
+    text = " ".join(str(message).split())
+    print(f"heli: warning: {category.__name__}: {text}", file=sys.stderr if file is None else file)
+
+
 @contextmanager
 def configure_logging(verbosity: int) -> Iterator[None]:
     """While the command runs, show the records of the ``heli`` logger on
     stderr: warnings and errors by default, ``-v`` info (progress), ``-vv``
-    debug. The library itself never configures handlers; the command line's
-    is removed, and the level restored, when the command ends."""
+    debug; and Python warnings as one line each (:func:`show_warning`). The
+    library itself never configures handlers; the command line's is
+    removed, and the level and warning display restored, when the command
+    ends."""
     logger = logging.getLogger("heli")
-    level = logger.level
+    level, shown = logger.level, warnings.showwarning
     handler = _Stderr()
     handler.setFormatter(logging.Formatter("heli: %(levelname)s: %(name)s: %(message)s"))
     logger.setLevel({0: logging.WARNING, 1: logging.INFO}.get(verbosity, logging.DEBUG))
     logger.addHandler(handler)
+    warnings.showwarning = show_warning
     try:
         yield
     finally:
+        warnings.showwarning = shown
         logger.removeHandler(handler)
         logger.setLevel(level)
 
@@ -149,7 +162,8 @@ def _parser() -> argparse.ArgumentParser:
 
     from . import __version__
 
-    p = argparse.ArgumentParser(prog="heli", description=__doc__)
+    p = argparse.ArgumentParser(prog="heli", description=__doc__, epilog="exit status: " + "; ".join(
+        f"{code} = {meaning}" for code, meaning in EXIT_STATUSES) + ".")
     p.add_argument("--version", action="version", version=f"heli {__version__}")
     p.add_argument("-v", "--verbose", action="count", default=0,
                    help="show progress (-v) and diagnostics (-vv) on stderr")
@@ -166,6 +180,21 @@ def _parser() -> argparse.ArgumentParser:
 #: The exit status of a command whose standard output was closed early
 #: (``heli scenarios | head -1``): a Unix tool's, killed by SIGPIPE (128 + 13).
 EXIT_BROKEN_PIPE = 141
+#: ``heli run``: the safe stop could not confirm 0 V and the motors disabled;
+#: a run ended by SIGINT / SIGTERM (the shell's 128 + signal number).
+EXIT_UNSAFE_STOP, EXIT_INTERRUPTED, EXIT_TERMINATED = 3, 130, 143
+#: Every exit status of ``heli`` and what it means (``heli --help``,
+#: docs/cli.md, docs/realtime.md).
+EXIT_STATUSES = (
+    (0, "done"),
+    (1, "heli simulate: the run diverged (its summary says when)"),
+    (2, "an error, one line on stderr (heli: error: ...), or a usage error"),
+    (EXIT_UNSAFE_STOP, "heli run: the safe stop could not confirm 0 V and the motors disabled "
+                       "(the watchdog was left to cut them, docs/realtime.md)"),
+    (EXIT_INTERRUPTED, "heli run: ended by Ctrl-C (SIGINT), after its safe stop"),
+    (EXIT_TERMINATED, "heli run: ended by SIGTERM, after its safe stop"),
+    (EXIT_BROKEN_PIPE, "its standard output was closed early (piped into head -1)"),
+)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -11,6 +11,7 @@ import os
 
 import numpy as np
 
+from ..config.suggestions import did_you_mean
 from ..io.atomic import save_figure
 from ..errors import ConfigError
 from ..run.plotting import unit_label
@@ -27,8 +28,8 @@ BINS, ANNOTATE = 10, 12
 
 def _column(frame, name: str, what: str):
     if name not in frame.columns:
-        raise ConfigError(what, name, f"{what}: no column {name!r} in the results; columns: "
-                          f"{', '.join(map(str, frame.columns))}")
+        raise ConfigError(what, name, f"{what}: no column {name!r} in the results"
+                          f"{did_you_mean(name, frame.columns)}; columns: {', '.join(map(str, frame.columns))}")
     return frame[name]
 
 
