@@ -194,9 +194,10 @@ def test_trajectories_dataset_and_its_files(base, mixed, tmp_path) -> None:
         assert hs.load(tmp_path / name).identical(ds), name
 
 
-def test_progress_bar_only_when_asked_or_on_a_terminal(base, capsys) -> None:
+def test_progress_bar_only_when_asked(base, capsys, monkeypatch) -> None:
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # not even on a terminal
     sweep(base, {"observer.r1": [0.8]})
-    assert capsys.readouterr().err == ""  # pytest's stderr is not a terminal
+    assert capsys.readouterr().err == ""
     sweep(base, {"observer.r1": [0.8, 1.8]}, progress=True)
     assert "2/2" in capsys.readouterr().err
 
