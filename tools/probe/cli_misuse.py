@@ -4,8 +4,11 @@ clean is exit 0 or 141 with no traceback or complaint on stderr. Bad options and
 exit 2 and one error line. A preset name that is also a file here: the bare
 name is exit 2 saying how to choose, ``./NAME`` takes the file,
 ``preset:NAME`` the preset. ``heli log export --out`` an existing log: kept
-unless ``--force``. A bad ``--scheduler`` address: exit 2 and one line.
-Never a traceback."""
+unless ``--force``. A bad ``--scheduler`` address: exit 2 and one line. A
+``heli run`` refused at start-up (a negative ``--seed``, ``--backend
+quanser`` without Quanser's library) leaves no log. A setting that warns:
+each warning one line, ``heli: warning: <Category>: <message>``, no path of
+heli's. Never a traceback."""
 
 from __future__ import annotations
 
@@ -16,7 +19,8 @@ from pathlib import Path
 
 from .common import TINY, finish, heli_cmd, short, spawn
 
-KINDS = ("pipe closed early", "bad options", "preset or file", "log export over a log", "bad scheduler")
+KINDS = ("pipe closed early", "bad options", "preset or file", "log export over a log", "bad scheduler",
+         "warnings")
 RUN = ["--backend", "virtual", "--clock", "simulated", "--duration", "0.05", "--quiet"]
 BAD = [["sweep", "{spec}", "--out", "o.parquet", "--workers", "0"], ["sweep", "{spec}", "--out", "o.parquet",
        "--workers", "abc"], ["sweep", "{spec}", "--out", "o.parquet", "--max-runs", "0"],
@@ -26,7 +30,10 @@ BAD = [["sweep", "{spec}", "--out", "o.parquet", "--workers", "0"], ["sweep", "{
        ["simulate", "{scenario}", "--plot"], ["run", "exp_b_proposed", "--rate", "abc", *RUN],
        ["run", "exp_b_proposed", "--rate", "1e9", *RUN], ["run", "exp_b_proposed", "--duration", "-1"],
        ["plot-sweep", "{log}", "--hist", "x"], ["identify"], ["identify", "{log}"], ["nope"], ["-vvvv"],
-       ["scenarios", "--out", "x"], ["sweep", "{spec}", "--out", "o.parquet", "--scheduler"]]
+       ["scenarios", "--out", "x"], ["sweep", "{spec}", "--out", "o.parquet", "--scheduler"],
+       ["run", "exp_b_proposed", "--seed", "-1", *RUN], ["run", "exp_b_proposed", "--backend", "quanser",
+       "--duration", "0.05", "--quiet"], ["plot-sweep", "{parquet}", "--hist", "tracking_rms_pst_0"],
+       ["sweep", "{spec}", "--out", "o.parquet", "--max-runs", "-1"]]
 ADDRESSES = ["garbage", "", "tcp://", "tcp://[::1", "tcp://host:port", "tcp://a b:1", "http://x:1/y", ":8786",
              "tcp://127.0.0.1:99999", "tcp://127.0.0.1:1"]
 PRESETS = ("exp_b_proposed", "case_b_proposed", "exp_c_proposed_measured")
@@ -66,6 +73,11 @@ def _pipe(rng: random.Random, where: Path, env: dict) -> tuple[str, str]:
 def _bad(rng: random.Random, where: Path, env: dict) -> tuple[str, str]:
     argv = [a.format(**env) for a in rng.choice(BAD)]
     code, out, err = finish(spawn(argv, where), 60)
+    left = [p.name for p in where.iterdir()]
+    if left and argv[0] == "run":
+        return "wrong-silent", f"heli {' '.join(argv)}: refused (exit {code}) but left {left}"
+    if "pst_0" in argv and "did you mean 'tracking_rms_post_0'" not in err:
+        return "wrong-silent", f"heli {' '.join(argv)}: no did-you-mean: {short(err)}"
     if code == 2 and _one_line(err):
         return "clean", "exit 2, one error line"
     if code == 0 and argv[:1] == ["-vvvv"]:
@@ -129,9 +141,23 @@ def _scheduler(rng: random.Random, where: Path, env: dict) -> tuple[str, str]:
     return ("crash" if "Traceback" in err else "wrong-silent"), f"--scheduler {address!r}: exit {code}: {short(err)}"
 
 
+def _warnings(rng: random.Random, where: Path, env: dict) -> tuple[str, str]:
+    import heli
+
+    t_end = rng.choice([0.05, 0.1, 0.2])  # before the fault: a SuspiciousSettingWarning
+    heli.preset(rng.choice(PRESETS)).with_({**TINY, "simulation.t_end": t_end, "fault.Tf": 1.0}).save(
+        where / "w.toml")
+    code, out, err = finish(spawn(["simulate", "w.toml"], where), 60)
+    lines = [line for line in err.splitlines() if line.strip()]
+    if code == 0 and lines and all(line.startswith("heli: warning: ") for line in lines) \
+            and ".py" not in err:
+        return "clean", "one line per warning"
+    return ("crash" if "Traceback" in err else "wrong-silent"), f"simulate t_end {t_end}: exit {code}: {short(err)}"
+
+
 def probe_cli(tries: list, tmp: Path, env: dict) -> list:
     run = {"pipe closed early": _pipe, "bad options": _bad, "preset or file": _ambiguous,
-           "log export over a log": _export, "bad scheduler": _scheduler}
+           "log export over a log": _export, "bad scheduler": _scheduler, "warnings": _warnings}
     results = []
     for i, (kind, seed) in enumerate(tries):
         where = tmp / f"cli{i}"

@@ -20,7 +20,7 @@ WORKERS = 2
 TASKS = {"fuzz": "config:task_fuzz", "toml": "config:task_toml", "file": "corrupted:task_file",
          "paths": "paths:task_paths", "quanser": "quanser:task_quanser",
          "special": "special:task_special", "hostile": "hostile:task_hostile",
-         "writes": "writes:task_writes", "tamper": "tamper:task_tamper"}
+         "writes": "writes:task_writes", "tamper": "tamper:task_tamper", "misuse": "misuse:task_misuse"}
 
 
 def task(kind: str):

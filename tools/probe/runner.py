@@ -18,7 +18,9 @@ from collections import Counter
 from collections.abc import Iterator
 from pathlib import Path
 
-from . import cli_misuse, config, corrupted, hostile, paths, quanser, signals, special, sweep_kill, tamper, writes
+from . import (
+    cli_misuse, config, corrupted, hostile, misuse, paths, quanser, signals, special, sweep_kill, tamper, writes,
+)
 from .common import CATEGORIES, ROOT, short
 from .pool import Pool
 from .table import render
@@ -29,13 +31,14 @@ TRIES = {"config fuzz": 2240, "random TOML": 600, "corrupted result (.npz)": 200
          "heli run SIGINT": 10, "heli run SIGTERM": 10, "heli run SIGKILL": 10,
          "heli sweep SIGKILL + --resume": 6, "Quanser double, failing writes": 30,
          "special and huge input files": 300, "crafted result / log / sweep": 300, "write failures": 300,
-         "tampered checkpoint + --resume": 120, "two sweeps on one checkpoint": 6, "CLI misuse": 60}
+         "tampered checkpoint + --resume": 120, "two sweeps on one checkpoint": 6, "CLI misuse": 60,
+         "API misuse": 300}
 QUICK = {name: max(1 if n < 20 else 2, n // 10) for name, n in TRIES.items()} | {
     "heli run SIGINT": 2, "heli run SIGTERM": 2, "heli run SIGKILL": 2, "output paths": 8,
     "Quanser double, failing writes": 4}
 #: Per-try budgets, s (a try over its budget is a hang).
 BUDGET = {"fuzz": 30.0, "toml": 20.0, "file": 20.0, "paths": 30.0, "quanser": 30.0, "special": 30.0,
-          "hostile": 30.0, "writes": 60.0, "tamper": 60.0}
+          "hostile": 30.0, "writes": 60.0, "tamper": 60.0, "misuse": 30.0}
 
 
 @contextlib.contextmanager
@@ -172,6 +175,7 @@ def run_pooled(tmp: Path, tries: dict, rngs: dict, made: dict, env: dict, pooled
                                                                            "full" in env)])
         name = "tampered checkpoint + --resume"
         pooled(pool, name, "tamper", [(s, made["tamper"]) for s in tamper.gen_tamper(rngs[name], tries[name])])
+        pooled(pool, "API misuse", "misuse", misuse.gen_misuse(rngs["API misuse"], tries["API misuse"]))
     finally:
         pool.close()
 
