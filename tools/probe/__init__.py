@@ -1,7 +1,7 @@
 """Probe heli as a careless user and an attacker would: bad configurations,
 bad, damaged, special, huge and hostile files, writes that fail, tampered
 checkpoints, signals and kills, a Quanser card whose writes fail, the command
-line misused. Prints one Markdown table (and writes it to ``--out``), then
+line and the API misused. Prints one Markdown table (and writes it to ``--out``), then
 every try that was not clean, with its input and traceback.
 
     python -m tools.probe [--quick] [--out probe.md] [--seed 0] [--only FAMILY]
@@ -67,7 +67,11 @@ Each has its module, whose docstring says what it does and what is clean:
 - :mod:`.tamper`: "tampered checkpoint + --resume" and "two sweeps on one
   checkpoint";
 - :mod:`.cli_misuse`: "CLI misuse" (pipes closed early, bad options,
-  preset/file ambiguity, log export over a log, bad scheduler addresses).
+  preset/file ambiguity, log export over a log, bad scheduler addresses,
+  start-up refusals that must leave no log, warnings as one line);
+- :mod:`.misuse`: "API misuse" (every array-like and every wrong kind of
+  value for the real-time classes, sweep flags, seeds and executors that
+  return garbage, runs that diverge at once, a tiny observer ``h0``).
 
 The pool (:mod:`.pool`) runs the in-process families in two spawned workers,
 so a crash or a hang costs one worker, never the probe; the runner
