@@ -159,6 +159,8 @@ def test_a_crash_while_saving_sweep_results_keeps_the_old_file(tmp_path, monkeyp
                                                                name) -> None:
     import xarray as xr
 
+    from heli.sweep import storage
+
     result = frame if name.endswith("parquet") else dataset
     path = tmp_path / name
     hs.save(result, path)
@@ -166,6 +168,7 @@ def test_a_crash_while_saving_sweep_results_keeps_the_old_file(tmp_path, monkeyp
 
     monkeypatch.setattr(pq, "write_table", lambda table, p, **kw: torn(p))
     monkeypatch.setattr(xr.Dataset, "to_netcdf", lambda self, p, **kw: torn(p))
+    monkeypatch.setattr(storage, "_save_netcdf", lambda result, p: torn(p))  # netCDF goes through memory
     monkeypatch.setattr(xr.Dataset, "to_zarr", lambda self, p, **kw: torn(p))
     with pytest.raises(Crash):
         hs.save(result.iloc[:1] if name.endswith("parquet") else result.isel(run=[0]), path)

@@ -216,8 +216,9 @@ def _sweep_sane(frame) -> str | None:
 
     if not set(frame["status"]) <= {"ok", "diverged", "invalid"}:
         return f"statuses {sorted(set(frame['status']))}"
+    ran = (frame["status"] != "invalid").to_numpy()  # a refused run keeps the value it was refused for
     for c in frame.columns:
-        if frame[c].dtype == float and np.isinf(frame[c].to_numpy()).any():
+        if frame[c].dtype == float and np.isinf(frame[c].to_numpy()[ran]).any():
             return f"infinite {c}"
     ok = frame["status"] != "diverged"
     for c in ("t_diverged", "diverged_value", "diverged_bound"):

@@ -6,7 +6,8 @@ and a directory where a file goes. Clean: a FileError (the command line: exit
 2 and one line) naming the path and the cause, what was there before
 unchanged and no temporary left; where writing is right (/dev/null written
 through, a file under the size limit) the write succeeds and the device
-stays a device. The tmpfs conditions need root; without it they are not
+stays a device; a log, which heli reads back, is a regular file only:
+a device, FIFO or directory is refused naming it. The tmpfs conditions need root; without it they are not
 drawn."""
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ WRITERS = {"atomic_open": ".txt", "Result.save": ".npz", "Scenario.save": ".toml
            "export_log csv": ".csv", "export_log mat": ".mat", "LogWriter": ".helilog",
            "sweep checkpoint": "", "heli simulate --out": "", "heli sweep --out": ".parquet",
            "heli run --log": ".helilog", "heli log export": ".parquet", "heli plot-sweep": ".png"}
+#: The writers of run logs, which refuse anything but a regular file.
+LOGS = {"LogWriter", "heli run --log"}
 #: The writers whose output is a directory.
 DIRECTORIES = {"sweep.save (.zarr)", "sweep checkpoint", "heli simulate --out"}
 CONDITIONS = {"full filesystem": "No space left on device", "read-only filesystem": "Read-only file system",
@@ -180,6 +183,10 @@ def _judge(writer: str, condition: str, target: Path, before: bytes | None, what
         return "wrong-silent", f"{where}: temporaries left: {left}"
     if condition in ("/dev/full", "/dev/null") and not (target.is_symlink() or stat.S_ISCHR(os.lstat(target).st_mode)):
         return "wrong-silent", f"{where}: the device was replaced"
+    if writer in LOGS and condition in ("/dev/full", "/dev/null", "a FIFO", "a directory") and what != "wrote":
+        named = str(target) in message  # a log is a regular file heli reads back (docs/realtime.md)
+        return ("clean", "a log is a regular file: refused") if named and "not a regular file" in message else \
+            ("crash", f"{where}: the error names not the path and that a log is a regular file: {message[:300]}")
     if condition == "/dev/null" and not dir_writer:
         return ("clean", "written through") if what == "wrote" else ("crash", f"{where}: {what}: {message[:300]}")
     if condition == "file-size limit" and what == "wrote":

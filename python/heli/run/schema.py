@@ -34,7 +34,13 @@ _DIVERGENCE = ("t_diverged", "diverged_reason", "diverged_value", "diverged_boun
 
 
 def _finite(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    """A finite number a float holds (an int of 400 digits is not one)."""
+    if not isinstance(v, (int, float)) or isinstance(v, bool):
+        return False
+    try:
+        return math.isfinite(v)
+    except OverflowError:
+        return False
 
 
 def _kind_problem(name: str, value: Any) -> str | None:

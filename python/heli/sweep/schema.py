@@ -8,7 +8,8 @@ outcomes consistent with their numbers:
 - no metric is infinite (a missing one is NaN);
 - a run that did not diverge has no divergence (``t_diverged``,
   ``diverged_value``, ``diverged_bound`` NaN); one that diverged says when;
-- an invalid run, refused before it ran, has no metric at all.
+- an invalid run, refused before it ran, has no metric at all;
+- a run that ran (ok or diverged) has no infinite parameter.
 """
 
 from __future__ import annotations
@@ -122,4 +123,9 @@ def frame_problem(frame) -> str | None:
         return "its run column is not run indices in increasing order"
     metrics = {c: frame[c].to_numpy(dtype=float, na_value=np.nan) for c in frame.columns
                if c in METRIC_COLUMNS}
+    ran = (frame["status"] != "invalid").to_numpy()
+    infinite = [c for c in frame.columns if c not in METRIC_COLUMNS and frame[c].dtype.kind == "f"
+                and np.isinf(frame[c].to_numpy()[ran]).any()]
+    if infinite:  # the scenario rules refuse a non-finite value: only a refused run holds one
+        return f"runs that ran have the infinite parameters {', '.join(map(str, infinite[:5]))}"
     return outcomes_problem(frame["status"].tolist(), metrics)

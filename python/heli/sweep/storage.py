@@ -154,7 +154,16 @@ def save(result, path: str | os.PathLike) -> None:
             result.to_zarr(tmp, mode="w", consolidated=False)
         return
     with atomic_path(path) as tmp:
-        result.to_netcdf(tmp, engine=NETCDF_ENGINE)
+        _save_netcdf(result, tmp)
+
+
+def _save_netcdf(result, tmp) -> None:
+    """Through memory, then one plain write: HDF5 left by a failed write of
+    its own (a full disk, a file-size limit) crashes the interpreter as it
+    exits; Python's write raises an OSError that the caller reports."""
+    data = result.to_netcdf(engine=NETCDF_ENGINE)
+    with open(tmp, "wb") as f:
+        f.write(data)
 
 
 def load(path: str | os.PathLike, *, foreign: bool = False):
