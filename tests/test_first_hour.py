@@ -13,8 +13,8 @@ import pytest
 
 import heli
 from heli.cli import EXIT_STATUSES, main, show_warning
-from heli.sweep import sweep
 from heli.errors import ConfigError, HardwareError, HeliError, MissingDependencyError, SuspiciousSettingWarning
+from heli.sweep import sweep
 
 ROOT = Path(__file__).resolve().parent.parent
 TINY = {"simulation.t_end": 0.05, "fault.Tf": 0.02, "simulation.record_dt": 0.01, "rbf.nodes": 55,
@@ -24,7 +24,7 @@ TINY = {"simulation.t_end": 0.05, "fault.Tf": 0.02, "simulation.record_dt": 0.01
 def _heli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     """``heli`` in a fresh interpreter without the Quanser test double on its path."""
     return subprocess.run([sys.executable, "-c", "import sys; from heli.cli import main; sys.exit(main())", *args],
-                          capture_output=True, text=True, cwd=cwd, timeout=300)
+                          check=False, capture_output=True, text=True, cwd=cwd, timeout=300)
 
 
 def _no_quanser() -> None:
@@ -119,8 +119,8 @@ def test_warnings_are_one_line_in_heli_words(tmp_path) -> None:
     out = _heli("simulate", str(tmp_path / "short.toml"))
     assert out.returncode == 0
     lines = out.stderr.strip().splitlines()
-    assert lines == [f"heli: warning: SuspiciousSettingWarning: short: simulation.t_end = 0.2 s ends at or "
-                     f"before fault.Tf = 10 s: the fault never happens"], out.stderr
+    assert lines == [("heli: warning: SuspiciousSettingWarning: short: simulation.t_end = 0.2 s ends at or "
+                      "before fault.Tf = 10 s: the fault never happens")], out.stderr
     assert ".py" not in out.stderr
 
 

@@ -75,7 +75,7 @@ try:
 except FileError as e:
     print("FileError", "File too large" in str(e))
 """
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    out = subprocess.run([sys.executable, "-c", code], check=False, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.split() == ["FileError", "True"], out.stdout + out.stderr[-1000:]
     assert list(tmp_path.iterdir()) == []
