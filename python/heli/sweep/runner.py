@@ -123,6 +123,28 @@ def _gather(chunks: Iterator[tuple[list[int], list[str]]], executor: Executor | 
             future.cancel()
 
 
+def _sizes(chunk_size: Any, workers: Any, executor: Any) -> tuple[int, int | None]:
+    """The checked chunk size and threads per chunk (1 on an executor unless told)."""
+    size = _positive("chunk_size", chunk_size)
+    if size is None:
+        raise ConfigError("chunk_size", None, "chunk_size must be an integer >= 1, got None")
+    workers = _positive("workers", workers)
+    if executor is not None and not isinstance(executor, Executor):
+        raise ConfigError("executor", executor,
+                          f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
+    if workers is None and executor is not None:
+        workers = 1  # the executor supplies the parallelism; do not oversubscribe its cores
+    return size, workers
+
+
+def _check_resume(resume: Any, checkpoint: Any) -> None:
+    if not isinstance(resume, bool):
+        raise ConfigError("resume", resume, f"resume must be True or False, got {resume!r}")
+    if resume and checkpoint is None:
+        raise ConfigError("resume", resume, "resume=True needs checkpoint=DIR, the directory of the "
+                          "interrupted sweep's checkpoint")
+
+
 def _checked(results: Any, positions: list[int], trajectories: bool, executor: Executor) -> list[dict]:
     """An executor's results for the runs at ``positions``, if they are what
     :func:`heli.sweep.chunks.run_chunk` returns; else a HeliError saying what they are."""
@@ -178,23 +200,9 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     # the tables the results go into, before anything runs
     require("heli.sweep", "sweep", "pandas", *(("xarray",) if keep == "trajectories" else ()),
             *(("pyarrow",) if checkpoint is not None else ()))  # a checkpoint's parts are Parquet
-    size = _positive("chunk_size", chunk_size)
-    if size is None:
-        raise ConfigError("chunk_size", None, "chunk_size must be an integer >= 1, got None")
-    chunk_size = size
-    workers = _positive("workers", workers)
-    progress = wanted("progress", progress)
-    seed = seed_of("seed", seed)
-    if not isinstance(resume, bool):
-        raise ConfigError("resume", resume, f"resume must be True or False, got {resume!r}")
-    if resume and checkpoint is None:
-        raise ConfigError("resume", resume, "resume=True needs checkpoint=DIR, the directory of the "
-                          "interrupted sweep's checkpoint")
-    if executor is not None and not isinstance(executor, Executor):
-        raise ConfigError("executor", executor,
-                          f"executor must be a concurrent.futures.Executor, got {type(executor).__name__}")
-    if workers is None and executor is not None:
-        workers = 1  # the executor supplies the parallelism; do not oversubscribe its cores
+    chunk_size, workers = _sizes(chunk_size, workers, executor)
+    progress, seed = wanted("progress", progress), seed_of("seed", seed)
+    _check_resume(resume, checkpoint)
     specs = normalise(base, vary)
     trajectories = keep == "trajectories"
     if trajectories and any(p.startswith("simulation.record_dt") for p in specs):
