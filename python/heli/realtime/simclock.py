@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..config.coerce import seed_of
 from ..errors import ConfigError
 
 __all__ = ["SimulatedClock", "parse_latency", "parse_stalls", "MAX_LATENCY_S", "MAX_STALL_S", "MAX_TICK_S"]
@@ -107,7 +108,7 @@ class SimulatedClock:
                                       or not 0 < self.tick <= MAX_TICK_S):
             raise ConfigError("tick", self.tick, f"tick {self.tick!r} must be a number of seconds in "
                                                  f"(0, {MAX_TICK_S:g}]")
-        self._rng = np.random.default_rng(self.seed)
+        self._rng = np.random.default_rng(seed_of("seed", self.seed))
         self.slept = 0.0
         self.stall_count = 0
         self._ticks = 0
