@@ -48,7 +48,7 @@ def test_the_budget_is_a_setting() -> None:
 
 def test_an_overflowing_horizon_is_one_invalid_sweep_row() -> None:
     base = heli.preset("case_b_proposed").with_({"simulation.t_end": 0.05})
-    table = heli.sweep(base, {"simulation.t_end": [1e20, 0.05]}, progress=False)
+    table = heli.run_sweep(base, {"simulation.t_end": [1e20, 0.05]}, progress=False)
     assert list(table["status"]) == ["invalid", "ok"]
     assert table["field"].iloc[0] == "simulation.t_end"
 
@@ -74,7 +74,7 @@ _CHILD = textwrap.dedent("""
         elif what == "sweep":
             from concurrent.futures import ThreadPoolExecutor
             with ThreadPoolExecutor(2) as pool:
-                heli.sweep(s, {"observer.r1": [0.7, 0.8]}, executor=pool, progress=False, chunk_size=1)
+                heli.run_sweep(s, {"observer.r1": [0.7, 0.8]}, executor=pool, progress=False, chunk_size=1)
     except KeyboardInterrupt:
         print(f"interrupted {time.monotonic()}", flush=True)
         sys.exit(130)

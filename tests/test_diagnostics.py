@@ -75,7 +75,7 @@ def test_a_sweep_warns_once_about_its_runs_without_a_fault() -> None:
     base = BASE.with_({"simulation.t_end": 0.1, "fault.Tf": 0.05})
     with pytest.warns(SuspiciousSettingWarning, match=r"sweep: 2 of 3 runs end at or before their fault.Tf "
                       r"\(the first: run 1\)") as record:
-        heli.sweep(base, {"fault.Tf": [0.05, 0.1, 0.5]}, progress=False)
+        heli.run_sweep(base, {"fault.Tf": [0.05, 0.1, 0.5]}, progress=False)
     assert len([w for w in record if issubclass(w.category, SuspiciousSettingWarning)]) == 1
 
 

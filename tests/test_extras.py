@@ -36,7 +36,7 @@ def test_the_error_names_the_extra_and_is_a_heli_error_and_an_import_error() -> 
 def test_a_sweep_without_its_tables_fails_before_running(monkeypatch, no_runs, module, keep) -> None:
     missing(monkeypatch, module)
     with pytest.raises(MissingDependencyError) as e:
-        heli.sweep(BASE, {"observer.r1": [0.1, 0.8]}, keep=keep, progress=False)
+        heli.run_sweep(BASE, {"observer.r1": [0.1, 0.8]}, keep=keep, progress=False)
     assert e.value.module == module and e.value.extra == "sweep"
     assert str(e.value) == f"heli.sweep needs {module}, which is not installed: pip install 'heli[sweep]'"
     assert no_runs == []

@@ -47,7 +47,7 @@ def test_overrides_sweeps_and_specs_suggest_too(tmp_path) -> None:
     with pytest.raises(ConfigError, match=r"unknown key 'fault.lamda'; did you mean 'fault.lam'\?"):
         heli.preset("case_b_proposed").with_({"fault.lamda": 0.5})
     with pytest.raises(ConfigError, match=r"vary: unknown key 'observer.P1'; did you mean .*'observer.P11'"):
-        heli.sweep(heli.preset("case_b_proposed"), {"observer.P1": [1.0]})
+        heli.run_sweep(heli.preset("case_b_proposed"), {"observer.P1": [1.0]})
     e = error_of(tmp_path, 'bsae = "case_b_proposed"\n[vary]\n"observer.r1" = [0.8]\n', load_spec)
     assert "unknown key 'bsae' in the sweep spec; did you mean 'base'?" in str(e)
 

@@ -201,8 +201,14 @@ def test_progress_bar_only_when_asked_or_on_a_terminal(base, capsys) -> None:
     assert "2/2" in capsys.readouterr().err
 
 
-def test_the_module_is_callable_as_sweep(base) -> None:
-    pd.testing.assert_frame_equal(hs(base, {"observer.r1": [0.8]}), sweep(base, {"observer.r1": [0.8]}))
+def test_run_sweep_is_the_function_and_calling_the_module_is_deprecated(base) -> None:
+    import inspect
+
+    assert heli.run_sweep is sweep and inspect.isfunction(heli.run_sweep)
+    assert list(inspect.signature(heli.run_sweep).parameters)[:3] == ["base", "vary", "n"]
+    with pytest.warns(DeprecationWarning, match=r"heli\.run_sweep"):
+        called = hs(base, {"observer.r1": [0.8]})
+    pd.testing.assert_frame_equal(called, sweep(base, {"observer.r1": [0.8]}))
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:

@@ -37,7 +37,7 @@ def test_result_dataset_has_units_and_channels(result) -> None:
 
 
 def test_sweep_dataset_has_units_through_its_files(tmp_path) -> None:
-    ds = heli.sweep(BASE, {"fault.Tf": [0.1, 0.2]}, keep="trajectories", progress=False)
+    ds = heli.run_sweep(BASE, {"fault.Tf": [0.1, 0.2]}, keep="trajectories", progress=False)
     assert_cf(ds)
     assert list(ds["channel"].values) == ["pitch", "yaw"]
     assert ds["fault.Tf"].attrs["units"] == "s" and ds["tracking_rms_post_0"].attrs["units"] == "rad"

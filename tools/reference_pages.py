@@ -120,6 +120,18 @@ CONSTANTS = {"__version__": "The package's version.",
              "SUPPORTED_NODES": "The RBF node counts the core is compiled for."}
 
 
+#: The classes of ``heli`` that a factory of the same name, in lower case,
+#: makes: their row says so (their docstrings are the Rust core's).
+MADE_BY = {"Simulator": "simulator", "Controller": "controller"}
+
+#: What docs/api.md says, above its table, of the names that sound alike.
+ALIKE = ("`heli.ControllerConfig` is the `[controller]` section of a scenario (a frozen dataclass of "
+         "gains and laws); `heli.controller(scenario)` makes a `heli.Controller`, the scenario's "
+         "observer and controller stepped by a real-time loop; `heli.simulator(scenario)` makes a "
+         "`heli.Simulator`, the closed loop stepped by you, which `heli.simulate` runs to the end. "
+         "`heli.run_sweep` is the function `heli.sweep.sweep`; `heli.sweep` is its package.")
+
+
 def _first_sentence(doc: str) -> str:
     """A docstring's first sentence, on one line, its roles as code."""
     text = " ".join(doc.split("\n\n")[0].split())
@@ -135,7 +147,7 @@ def api_page() -> str:
            "Generated from the docstrings (mkdocstrings, numpydoc style), one page per package: "
            + ", ".join(f"[{p[:-3]}](reference/{p})" for p in dict.fromkeys(p for p, _ in rendered)) + ". "
            "The command line is on [cli.md](cli.md), the metrics of a run on [metrics.md](metrics.md).", "",
-           "## What `import heli` gives", "",
+           "## What `import heli` gives", "", ALIKE, "",
            "| name | what | documented in |", "|---|---|---|"]
     for name in heli.__all__:
         obj = getattr(heli, name)
@@ -144,6 +156,8 @@ def api_page() -> str:
             anchor = anchor.rsplit(".", 1)[0]
         out_of_doc = callable(obj) or isinstance(obj, type(sys))
         what = _first_sentence(obj.__doc__ or "") if out_of_doc else CONSTANTS[name]
+        if name in MADE_BY:
+            what += f" What `heli.{MADE_BY[name]}(scenario)` returns."
         out.append(f"| `heli.{name}` | {what} | [`{anchor}`]({page}#{anchor}) |")
     out += ["", *[f"::: heli.{n}" for n in heli.__all__ if _home(getattr(heli, n), rendered)[0] == ""],
             "", "## Type checking", "", TYPING]

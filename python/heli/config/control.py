@@ -10,7 +10,7 @@ from typing import Literal
 from .coerce import PerChannel, Section, State
 from .defaults import CORE, section
 
-__all__ = ["Network", "Rbf", "Observer", "Controller", "Estimator", "Baseline", "Excitation"]
+__all__ = ["Network", "Rbf", "Observer", "ControllerConfig", "Estimator", "Baseline", "Excitation"]
 
 _Truth = Literal["truth", "innovation"]
 _TruthOrZero = Literal["truth", "zero"]
@@ -63,8 +63,14 @@ class Observer(Section):
 
 
 @section("controller")
-class Controller(Section):
-    """Backstepping controller (43)-(57); comparison controller (65)-(67)."""
+class ControllerConfig(Section):
+    """The ``[controller]`` section of a scenario: the backstepping controller
+    (43)-(57), the comparison controller (65)-(67) or a baseline, by ``kind``.
+
+    A configuration, not a controller: :func:`heli.controller` makes the
+    real-time controller (a :class:`heli.Controller`) of a whole scenario.
+    Formerly ``heli.config.Controller``, which still works with a
+    DeprecationWarning."""
 
     kind: Literal["proposed", "comparison", "no_fault_compensation", "lqr", "pid", "excitation", "ftc",
                   "ftlqr"] = CORE
@@ -143,3 +149,13 @@ class Excitation(Section):
     sweep: float = CORE
     hold: float = CORE
     seed: int = CORE
+
+
+def __getattr__(name: str):
+    """``Controller``, the former name of :class:`ControllerConfig`, with a DeprecationWarning."""
+    if name == "Controller":
+        from .._deprecation import renamed
+
+        renamed("heli.config.control.Controller", "heli.config.ControllerConfig (heli.ControllerConfig)")
+        return ControllerConfig
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

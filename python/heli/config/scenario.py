@@ -17,7 +17,7 @@ from ..io.atomic import atomic_open
 from ..io.loading import read_toml, reading
 from ..io.paths import NAME_RULE, is_safe_name
 from .coerce import Section, plain
-from .control import Baseline, Controller, Estimator, Excitation, Observer, Rbf
+from .control import Baseline, ControllerConfig, Estimator, Excitation, Observer, Rbf
 from .defaults import CORE, section
 from .lag_aware import Ftc, Ftlqr
 from .plant import DeadZone, PlantParams, Saturation
@@ -42,7 +42,7 @@ class Scenario(Section):
     fault: Fault = CORE
     rbf: Rbf = CORE
     observer: Observer = CORE
-    controller: Controller = CORE
+    controller: ControllerConfig = CORE
     estimator: Estimator = CORE
     baseline: Baseline = CORE
     excitation: Excitation = CORE

@@ -9,9 +9,12 @@ rollout, here or on any ``concurrent.futures.Executor`` (processes, Dask, Ray).
 
 ``docs/sweeps.md`` documents the API, the spec-file format, the seeding
 guarantee and the outputs. pandas, xarray, tqdm, dask and matplotlib are
-imported only when used. The module itself is callable:
-``heli.sweep.sweep(...)`` and ``heli.sweep(...)`` (once ``heli`` imports this
-module) are the same call.
+imported only when used.
+
+The function is :func:`sweep` (``heli.sweep.sweep``), also ``heli.run_sweep``.
+Calling the module itself, ``heli.sweep(...)``, still works but is deprecated
+(a DeprecationWarning): a module is not a function to type checkers,
+``inspect.signature`` or ``help()``.
 """
 
 from __future__ import annotations
@@ -39,10 +42,13 @@ __all__ = [
 
 
 class _CallableModule(types.ModuleType):
-    """This module, callable as :func:`sweep`: so ``heli.sweep`` can be both
-    the subpackage and the function without one shadowing the other."""
+    """This module, callable as :func:`sweep` with a DeprecationWarning, as
+    ``heli.sweep(...)`` was the documented spelling before ``heli.run_sweep``."""
 
     def __call__(self, *args, **kwargs):
+        from .._deprecation import renamed
+
+        renamed("calling the module, heli.sweep(...),", "heli.run_sweep(...) or heli.sweep.sweep(...)")
         return sweep(*args, **kwargs)
 
 
