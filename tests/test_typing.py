@@ -26,3 +26,38 @@ def test_the_stub_matches_the_extension() -> None:
 def test_mypy_passes_on_the_package() -> None:
     out = run("mypy", "python/heli")
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+#: What a type checker sees a call of the public API return (mypy's reveal_type).
+REVEALED = {
+    "r.plot()": "matplotlib.figure.Figure",
+    "r.plot(ax=axes)": "matplotlib.axes._axes.Axes",
+    "r.to_xarray()": "xarray.core.dataset.Dataset",
+    "heli.run_sweep(s, {}, keep='trajectories')": "xarray.core.dataset.Dataset",
+    "heli.controller(s)": "heli._core.Controller",
+    "heli.simulator(s)": "heli._core.Simulator",
+}
+
+
+def test_the_public_api_returns_precise_types(tmp_path) -> None:
+    snippet = tmp_path / "use.py"
+    lines = ["import heli", "from matplotlib.axes import Axes", "s = heli.preset('case_b_proposed')",
+             "r = heli.simulate(s)", "axes: Axes = ...  # type: ignore[assignment]"]
+    snippet.write_text("\n".join(lines + [f"reveal_type({call})" for call in REVEALED]) + "\n")
+    out = run("mypy", str(snippet))
+    revealed = [line.split('Revealed type is "', 1)[1].rstrip('"') for line in out.stdout.splitlines()
+                if "Revealed type is" in line]
+    assert revealed == list(REVEALED.values()), out.stdout
+
+
+def test_the_optional_dependencies_types_are_annotated_by_name() -> None:
+    # pandas and python-control ship no types here (pyproject's overrides): the annotations say them
+    import inspect
+
+    import heli
+    from heli.sweep import frame_of
+
+    assert inspect.signature(heli.Result.to_pandas).return_annotation == "pandas.DataFrame"
+    assert inspect.signature(heli.to_control).return_annotation == "control.NonlinearIOSystem"
+    assert inspect.signature(frame_of).return_annotation == "pandas.DataFrame"
+    assert "pandas.DataFrame" in str(inspect.signature(heli.run_sweep).return_annotation)

@@ -7,7 +7,7 @@ same model that heli runs. :func:`hover` is the level-hover equilibrium and
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -15,6 +15,9 @@ from .. import _core
 from ..config import Scenario
 from ..errors import ConfigError
 from ..io.extras import require
+
+if TYPE_CHECKING:  # python-control is imported only when used
+    import control
 
 __all__ = ["to_control", "hover", "linearise", "STATES", "INPUTS", "OUTPUTS"]
 
@@ -36,7 +39,7 @@ def _plant_sim(scenario: Scenario, params: Params) -> _core.PlantSim:
 
 
 def to_control(scenario: Scenario, *, params: Params = "plant", actuator: bool = False,
-               name: str | None = None) -> Any:
+               name: str | None = None) -> control.NonlinearIOSystem:
     """The helicopter (1)-(2) of ``scenario`` as a ``control.NonlinearIOSystem``.
 
     States ``theta, psi, theta_dot, psi_dot`` (rad, rad/s); inputs the pitch
@@ -72,7 +75,7 @@ def hover(scenario: Scenario, *, params: Params = "model") -> tuple[np.ndarray, 
     return np.zeros(4), np.linalg.solve(b0, -a0)
 
 
-def linearise(scenario: Scenario, *, params: Params = "model") -> Any:
+def linearise(scenario: Scenario, *, params: Params = "model") -> control.StateSpace:
     """The linearisation at level hover (:func:`hover`) of :func:`to_control`,
     as a ``control.StateSpace`` (python-control's ``linearize``)."""
     x_eq, u_eq = hover(scenario, params=params)

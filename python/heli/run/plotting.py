@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Sequence
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar, overload
 
 import numpy as np
 
@@ -20,6 +20,12 @@ from ..config import Scenario
 from ..config.suggestions import did_you_mean
 from ..errors import ConfigError
 from ..io.atomic import save_figure
+
+if TYPE_CHECKING:  # matplotlib is imported only to draw
+    from matplotlib.figure import Figure
+
+#: The Axes (one, or a sequence or array of them) a plot is drawn on and returns.
+AxesT = TypeVar("AxesT")
 
 __all__ = ["Run", "PANELS", "DEFAULT_PANELS", "DEFAULT_SIGNALS", "FAULT_STYLE", "REFERENCE_STYLE", "TIME_LABEL", "plot",
            "plot_result", "unit_label"]
@@ -188,6 +194,12 @@ def _renamed(panels: str | Sequence[str] | None, signals: str | Sequence[str] | 
     return signals
 
 
+@overload
+def plot(result: Run, ax: None = None, panels: str | Sequence[str] | None = None, *,
+         signals: str | Sequence[str] | None = None) -> Figure: ...
+@overload
+def plot(result: Run, ax: AxesT, panels: str | Sequence[str] | None = None, *,
+         signals: str | Sequence[str] | None = None) -> AxesT: ...
 def plot(result: Run, ax: Any = None, panels: str | Sequence[str] | None = None, *,
          signals: str | Sequence[str] | None = None) -> Any:
     """Draw the panels ``panels`` (names of :data:`PANELS`; default

@@ -7,7 +7,7 @@ import json
 import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, overload
 
 import numpy as np
 
@@ -20,6 +20,13 @@ from ..io.loading import json_problem, reading
 from ..io.npz import read_npz
 from .schema import metrics_problem, trajectory_problem
 from .units import METRIC_TABLE, SIGNAL_UNITS, STATE_UNITS, signal_attrs
+
+if TYPE_CHECKING:  # optional dependencies, imported only when used
+    import pandas
+    import xarray
+    from matplotlib.figure import Figure
+
+    from .plotting import AxesT
 
 __all__ = ["Result", "load_result", "describe_divergence", "SIGNALS", "CHANNELS", "METRIC_NAMES",
            "METRIC_WIDTHS"]
@@ -149,6 +156,12 @@ class Result:
         """x - x_hat, (n, 4): e1..e4 of (27)."""
         return self.x - self.x_hat
 
+    @overload
+    def plot(self, ax: None = None, panels: str | Sequence[str] | None = None, *,
+             signals: str | Sequence[str] | None = None) -> Figure: ...
+    @overload
+    def plot(self, ax: AxesT, panels: str | Sequence[str] | None = None, *,
+             signals: str | Sequence[str] | None = None) -> AxesT: ...
     def plot(self, ax: Any = None, panels: str | Sequence[str] | None = None, *,
              signals: str | Sequence[str] | None = None) -> Any:
         """Draw the run (:func:`heli.run.plotting.plot`): the panels ``panels``
@@ -171,7 +184,7 @@ class Result:
         with atomic_open(path, "wb") as f:
             np.savez_compressed(f, **arrays)
 
-    def to_xarray(self):
+    def to_xarray(self) -> xarray.Dataset:
         """An ``xarray.Dataset`` with dimensions time, state (theta, psi,
         theta_dot, psi_dot) and channel (pitch, yaw); every variable and
         coordinate has CF ``units`` and ``long_name`` attributes
@@ -191,7 +204,7 @@ class Result:
         attrs = {"scenario": self.scenario.to_json(), "metrics": json.dumps(self.metrics)}
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """The time series as a tidy (long) ``pandas.DataFrame``, one row per
         sample of each column of each signal: ``time`` (s), ``signal`` (``x``,
         ``u_applied``, ...), ``channel`` (pitch / yaw for the per-channel

@@ -14,7 +14,7 @@ from collections import Counter
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from contextlib import contextmanager
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, Literal, cast, overload
 
 from ..config import Scenario
 from ..run.diagnostics import fault_never_happens
@@ -24,6 +24,10 @@ from .checkpoint import Checkpoint
 from .chunks import invalid, run_chunk
 from .plan import MAX_RUNS, Plan, configure, normalise, plan
 from .table import describe, to_dataset, to_frame
+
+if TYPE_CHECKING:  # the [sweep] extra's, imported only when a sweep runs
+    import pandas
+    import xarray
 
 __all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
 
@@ -135,11 +139,29 @@ def _gather(chunks: Iterator[tuple[list[int], list[str]]], executor: Executor | 
             future.cancel()
 
 
+@overload
+def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
+          executor: Executor | None = None, keep: Literal["metrics"] = "metrics",
+          chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
+          progress: bool | None = None, checkpoint: str | os.PathLike | None = None,
+          resume: bool = False, max_runs: int = MAX_RUNS) -> pandas.DataFrame: ...
+@overload
+def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
+          executor: Executor | None = None, *, keep: Literal["trajectories"],
+          chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
+          progress: bool | None = None, checkpoint: str | os.PathLike | None = None,
+          resume: bool = False, max_runs: int = MAX_RUNS) -> xarray.Dataset: ...
+@overload
 def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
           executor: Executor | None = None, keep: str = "metrics",
           chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
           progress: bool | None = None, checkpoint: str | os.PathLike | None = None,
-          resume: bool = False, max_runs: int = MAX_RUNS):
+          resume: bool = False, max_runs: int = MAX_RUNS) -> pandas.DataFrame | xarray.Dataset: ...
+def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
+          executor: Executor | None = None, keep: str = "metrics",
+          chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
+          progress: bool | None = None, checkpoint: str | os.PathLike | None = None,
+          resume: bool = False, max_runs: int = MAX_RUNS) -> pandas.DataFrame | xarray.Dataset:
     """Run ``base`` with the dotted paths of ``vary`` set, once per run.
 
     ``vary`` maps a path (``"observer.r1"``, ``"fault.lam[0]"`` for one channel)

@@ -29,6 +29,7 @@ import hashlib
 import json
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING, Final
 
 import numpy as np
 
@@ -39,10 +40,14 @@ from ..errors import FileError
 from ..io.loading import reading, regular_file
 from .schema import arrow_problem, frame_problem
 
+if TYPE_CHECKING:  # the [sweep] extra's, imported only when used
+    import pandas
+    import xarray
+
 __all__ = ["save", "load", "format_of", "require_format", "NETCDF_ENGINE"]
 
 #: The engine of every NetCDF file (NetCDF-4, which has 64-bit integers).
-NETCDF_ENGINE = "h5netcdf"
+NETCDF_ENGINE: Final = "h5netcdf"
 #: The modules reading or writing each format needs (all in the [sweep] extra).
 _MODULES = {"parquet": ("pandas", "pyarrow"), "netcdf": ("pandas", "xarray", NETCDF_ENGINE, "h5py"),
             "zarr": ("pandas", "xarray", "zarr")}
@@ -128,7 +133,7 @@ def require_format(path: str | os.PathLike) -> str:
     return kind
 
 
-def save(result, path: str | os.PathLike) -> None:
+def save(result: pandas.DataFrame | xarray.Dataset, path: str | os.PathLike) -> None:
     """Write sweep results: a DataFrame to ``.parquet``, a Dataset to ``.nc``
     or ``.zarr`` (replaced if it exists); :func:`load` gives them back equal.
     A DataFrame that is not a table of sweep results (its rows a subset of
@@ -157,7 +162,7 @@ def save(result, path: str | os.PathLike) -> None:
         result.to_netcdf(tmp, engine=NETCDF_ENGINE)
 
 
-def load(path: str | os.PathLike, *, foreign: bool = False):
+def load(path: str | os.PathLike, *, foreign: bool = False) -> pandas.DataFrame | xarray.Dataset:
     """Read results written by :func:`save`: a DataFrame from Parquet, a Dataset
     (fully loaded into memory) from NetCDF or Zarr; a missing, damaged,
     oversized or foreign file, or one whose contents are not what heli writes,

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,6 +21,10 @@ from ..run.result import CHANNELS, SIGNALS
 from ..run.units import STATE_UNITS, attrs_of, metric_attrs, parameter_attrs, signal_attrs
 from .distributions import Grid
 from .plan import Run, column_value
+
+if TYPE_CHECKING:  # the [sweep] extra's, imported only when used
+    import pandas
+    import xarray
 
 __all__ = ["ATTR", "describe", "to_frame", "to_dataset", "description", "frame_of"]
 
@@ -39,7 +43,7 @@ def describe(base, vary: dict, n: int | None, seed: int) -> str:
     return json.dumps({"base": base.to_dict(), "vary": spec, "n": n, "seed": seed, "version": __version__})
 
 
-def description(result) -> dict[str, Any]:
+def description(result: pandas.DataFrame | xarray.Dataset) -> dict[str, Any]:
     """The description stored with a DataFrame or Dataset of sweep results."""
     return json.loads(result.attrs[ATTR])
 
@@ -63,7 +67,7 @@ def _columns(runs: list[Run], outcomes: list[dict], paths: list[str]) -> dict[st
     return cols
 
 
-def to_frame(runs: list[Run], outcomes: list[dict], paths: list[str], info: str):
+def to_frame(runs: list[Run], outcomes: list[dict], paths: list[str], info: str) -> pandas.DataFrame:
     """The DataFrame of a sweep, one row per run in run order."""
     import pandas as pd
 
@@ -117,7 +121,7 @@ _TEXT = {"seed": "seed the run's draws come from (heli.sweep.plan.run_seed)",
          "message": "why the run is not ok"}
 
 
-def to_dataset(runs: list[Run], outcomes: list[dict], paths: list[str], info: str):
+def to_dataset(runs: list[Run], outcomes: list[dict], paths: list[str], info: str) -> xarray.Dataset:
     """The xarray Dataset of a sweep: the trajectories (run, time[, state |
     channel]) NaN-padded after a run's last sample, and every column of
     :func:`to_frame` as a variable along ``run``; every variable and
@@ -145,7 +149,7 @@ def to_dataset(runs: list[Run], outcomes: list[dict], paths: list[str], info: st
     return xr.Dataset(data, coords=coords, attrs={ATTR: info})
 
 
-def frame_of(result):
+def frame_of(result: pandas.DataFrame | xarray.Dataset) -> pandas.DataFrame:
     """The one-row-per-run DataFrame of sweep results: itself for a DataFrame,
     the per-run variables (no trajectories) for a Dataset."""
     if hasattr(result, "columns"):
