@@ -140,7 +140,8 @@ def test_result_save_load_and_xarray(proposed: heli.Result, tmp_path) -> None:
     for name, a in proposed.arrays().items():
         np.testing.assert_array_equal(getattr(back, name), a)
     ds = proposed.to_xarray()
-    assert ds["x"].dims == ("time", "state") and ds["u"].dims == ("time", "channel")
+    assert ds["x_theta"].dims == ("time",) and ds["u"].dims == ("time", "channel")
+    np.testing.assert_array_equal(ds["x_psi_dot"].values, proposed.x[:, 3])
     np.testing.assert_array_equal(ds["lambda_hat"].values, proposed.lambda_hat)
 
 

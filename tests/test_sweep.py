@@ -18,6 +18,7 @@ import pytest
 import heli
 import heli.sweep as hs
 from heli.sweep import choice, log_uniform, normal, sweep, uniform
+from heli.run.units import STATE_COMPONENTS
 from heli.sweep.plan import configure, normalise, plan, run_seed
 
 # Short runs (fault at 0.3 s, 0.5 s horizon, 55 nodes) keep the file fast on
@@ -177,17 +178,19 @@ def test_parquet_round_trip(mixed, tmp_path) -> None:
 
 def test_trajectories_dataset_and_its_files(base, mixed, tmp_path) -> None:
     ds = sweep(base, MIXED, n=MIXED_N, seed=MIXED_SEED, keep="trajectories")
-    assert ds["x"].dims == ("run", "time", "state") and ds["u"].dims == ("run", "time", "channel")
+    assert ds["x_theta_dot"].dims == ("run", "time") and ds["u"].dims == ("run", "time", "channel")
+    assert ds["x_theta_dot"].attrs["units"] == "rad/s" and ds["x_hat_psi"].attrs["units"] == "rad"
+    x = np.stack([ds[f"x_{c}"].values for c in STATE_COMPONENTS], axis=-1)  # (run, time, state)
     assert ds.sizes["time"] == round(base.simulation.t_end / base.simulation.record_dt) + 1
     pd.testing.assert_frame_equal(hs.frame_of(ds), mixed, check_exact=True)
     status = ds["status"].values
-    assert np.isnan(ds["x"].values[status == "invalid"]).all()
+    assert np.isnan(x[status == "invalid"]).all()
     k = int(np.flatnonzero(status == "diverged")[0])
-    assert np.isnan(ds["x"].values[k, -1]).all()  # padded after the last sane sample
+    assert np.isnan(x[k, -1]).all()  # padded after the last sane sample
     k = int(np.flatnonzero(status == "ok")[0])
     values = {p: ds[p].values[k].item() for p in MIXED}
     truth = heli.simulate(configure(base, values))
-    np.testing.assert_array_equal(ds["x"].values[k], truth.x)
+    np.testing.assert_array_equal(x[k], truth.x)
     np.testing.assert_array_equal(ds["lambda_hat"].values[k], truth.lambda_hat)
     for name in ("r.nc", "r.zarr"):
         hs.save(ds, tmp_path / name)

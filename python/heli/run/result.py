@@ -19,7 +19,7 @@ from ..io.extras import require
 from ..io.loading import json_problem, reading
 from ..io.npz import read_npz
 from .schema import metrics_problem, trajectory_problem
-from .units import METRIC_TABLE, SIGNAL_UNITS, STATE_UNITS, signal_attrs
+from .units import METRIC_TABLE, SIGNAL_UNITS, STATE_COMPONENTS, STATE_UNITS, signal_attrs, state_variables
 
 if TYPE_CHECKING:  # optional dependencies, imported only when used
     import pandas
@@ -37,8 +37,8 @@ CHANNELS = ("pitch", "yaw")
 #: The trajectories of a result, with their column names.
 SIGNALS: dict[str, tuple[str, ...]] = {
     "t": (),
-    "x": ("theta", "psi", "theta_dot", "psi_dot"),
-    "x_hat": ("theta", "psi", "theta_dot", "psi_dot"),
+    "x": STATE_COMPONENTS,
+    "x_hat": STATE_COMPONENTS,
     "x_d": ("theta", "psi"),
     "u": ("pitch", "yaw"),
     "u_applied": ("pitch", "yaw"),
@@ -64,8 +64,19 @@ METRIC_NAMES = tuple(name for name in METRIC_WIDTHS if name not in _OUTCOME)
 
 
 def describe_divergence(metrics: dict[str, Any]) -> str | None:
-    """"diverged at t = .. s (reason: value > bound)" for a diverged run's
-    metrics, else None."""
+    """How a run diverged, in words.
+
+    Parameters
+    ----------
+    metrics : dict
+        A run's metrics (:attr:`Result.metrics`).
+
+    Returns
+    -------
+    str or None
+        ``"diverged at t = .. s (reason: value > bound)"`` for a diverged
+        run, else None.
+    """
     if not metrics.get("diverged"):
         return None
     reason, value, bound = (metrics.get(k) for k in ("diverged_reason", "diverged_value", "diverged_bound"))
@@ -164,43 +175,96 @@ class Result:
              signals: str | Sequence[str] | None = None) -> AxesT: ...
     def plot(self, ax: Any = None, panels: str | Sequence[str] | None = None, *,
              signals: str | Sequence[str] | None = None) -> Any:
-        """Draw the run (:func:`heli.run.plotting.plot`): the panels ``panels``
-        (default: theta, psi, observer error, lambda_hat, the command and the
-        applied voltage; names in :data:`heli.run.plotting.PANELS`) on a new
-        Figure, which is returned, or on the Axes ``ax`` (one per panel),
-        which are returned. The matplotlib backend is left as it is.
-        ``signals`` is the former name of ``panels``."""
+        """Draw the run (:func:`heli.run.plotting.plot`). The matplotlib
+        backend is left as it is.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or sequence of them, optional
+            Draw on these, one per panel; by default on a new Figure.
+        panels : str or sequence of str, optional
+            Names in :data:`heli.run.plotting.PANELS`; default theta, psi,
+            observer error, lambda_hat, the command and the applied voltage.
+        signals : str or sequence of str, optional
+            The former name of ``panels`` (a DeprecationWarning).
+
+        Returns
+        -------
+        matplotlib.figure.Figure or the given Axes
+            The new Figure (shown once as a notebook cell's value), or ``ax``.
+
+        Raises
+        ------
+        ConfigError
+            An unknown panel, or not one Axes per panel.
+        """
         from .plotting import plot
 
         return plot(self, ax=ax, panels=panels, signals=signals)
 
     def arrays(self) -> dict[str, np.ndarray]:
+        """The trajectories by name.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Every signal of :data:`SIGNALS` (``t``, ``x``, ...), as held.
+        """
         return {name: getattr(self, name) for name in SIGNALS}
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write arrays, metrics and scenario to one ``.npz`` file."""
+        """Write arrays, metrics and scenario to one ``.npz`` file;
+        :func:`load_result` reads it back equal.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file, replaced whole or not at all (:mod:`heli.io.atomic`).
+
+        Raises
+        ------
+        FileError
+            ``path`` cannot be written.
+        """
         meta = {"scenario": self.scenario.to_dict(), "metrics": self.metrics, "version": _core.__version__}
         arrays: dict[str, Any] = {**self.arrays(), "meta": np.array(json.dumps(meta))}
         with atomic_open(path, "wb") as f:
             np.savez_compressed(f, **arrays)
 
     def to_xarray(self) -> xarray.Dataset:
-        """An ``xarray.Dataset`` with dimensions time, state (theta, psi,
-        theta_dot, psi_dot) and channel (pitch, yaw); every variable and
-        coordinate has CF ``units`` and ``long_name`` attributes
-        (:mod:`heli.run.units`). Needs the ``[data]`` extra."""
+        """The run as an ``xarray.Dataset`` with dimensions time and channel
+        (pitch, yaw).
+
+        The states x and x_hat are one variable per component (``x_theta``,
+        ``x_psi``, ``x_theta_dot``, ``x_psi_dot``, ``x_hat_theta``, ...), as
+        angles and rates have different units; the others are ``x_d``,
+        ``u``, ``u_applied``, ``y_f`` (time, channel), ``lambda_hat`` and
+        ``zeta_hat`` (time). Every variable and coordinate has CF ``units``
+        (one UDUNITS string, which pint-xarray's ``quantify()`` reads) and
+        ``long_name`` attributes (:mod:`heli.run.units`).
+
+        Returns
+        -------
+        xarray.Dataset
+            The trajectories; ``attrs`` hold the scenario and the metrics as
+            JSON text.
+
+        Raises
+        ------
+        MissingDependencyError
+            xarray is not installed (the ``[data]`` extra).
+        """
         (xr,) = require("Result.to_xarray", "data", "xarray")
         coords = {
             "time": ("time", self.t, signal_attrs("time")),
-            "state": ("state", list(SIGNALS["x"]), signal_attrs("state")),
-            "state_units": ("state", list(STATE_UNITS), signal_attrs("state_units")),
             "channel": ("channel", list(CHANNELS), signal_attrs("channel")),
         }
-        dims = {4: ("time", "state"), 2: ("time", "channel")}
-        data = {
-            name: (dims[a.shape[1]] if a.ndim == 2 else ("time",), a, signal_attrs(name))
-            for name, a in self.arrays().items() if name != "t"
-        }
+        data: dict[str, Any] = {}
+        for name, a in self.arrays().items():
+            if name in ("x", "x_hat"):
+                data.update(state_variables(name, a, ("time",)))
+            elif name != "t":
+                data[name] = (("time", "channel") if a.ndim == 2 else ("time",), a, signal_attrs(name))
         attrs = {"scenario": self.scenario.to_json(), "metrics": json.dumps(self.metrics)}
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
@@ -210,8 +274,18 @@ class Result:
         ``u_applied``, ...), ``channel`` (pitch / yaw for the per-channel
         signals; theta, psi, theta_dot, psi_dot for ``x`` and ``x_hat``;
         empty for ``lambda_hat`` and ``zeta_hat``), ``value`` and ``unit``.
-        ``attrs`` hold the scenario and metrics as JSON text. Needs the
-        ``[data]`` extra."""
+        ``attrs`` hold the scenario and metrics as JSON text.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``time``, ``signal``, ``channel``, ``value``, ``unit``.
+
+        Raises
+        ------
+        MissingDependencyError
+            pandas is not installed (the ``[data]`` extra).
+        """
         (pd,) = require("Result.to_pandas", "data", "pandas")
         n = len(self.t)
         series = [(name, channel, unit, column)
@@ -286,7 +360,23 @@ def load_result(path: str | os.PathLike) -> Result:
     with arrays of the wrong shape or not finite, metrics that are not the
     core's or an outcome they contradict: :mod:`heli.run.schema`) is a
     :class:`heli.FileError` naming it and what is wrong. Nothing is
-    allocated before its size is checked (:mod:`heli.io.npz`)."""
+    allocated before its size is checked (:mod:`heli.io.npz`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.npz`` file written by :meth:`Result.save`.
+
+    Returns
+    -------
+    Result
+        The run as it was saved.
+
+    Raises
+    ------
+    FileError
+        The file is missing or not a heli result (above).
+    """
     contents, problem = read_npz(path, "heli result", ("meta", *SIGNALS), MAX_RESULT_BYTES)
     with reading(path, "heli result"):
         if problem is None:

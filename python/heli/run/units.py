@@ -13,15 +13,18 @@ from typing import Any
 
 from .. import _core
 
-__all__ = ["STATE_UNITS", "SIGNAL_UNITS", "COORDINATES", "signal_attrs", "metric_attrs",
+__all__ = ["STATE_COMPONENTS", "STATE_UNITS", "SIGNAL_UNITS", "state_variables", "COORDINATES", "signal_attrs",
+           "metric_attrs",
            "parameter_attrs", "column_unit", "attrs_of"]
 
-#: Units of the state's components (the ``state`` coordinate).
+#: The state's components, in order.
+STATE_COMPONENTS = ("theta", "psi", "theta_dot", "psi_dot")
+#: Units of the state's components.
 STATE_UNITS = ("rad", "rad", "rad/s", "rad/s")
 _STATE_UNITS_TEXT = "rad (theta, psi), rad/s (theta_dot, psi_dot)"
 
-#: signal -> (long name, units); ``x`` and ``x_hat`` mix angles and rates,
-#: whose units the ``state_units`` coordinate gives per state.
+#: signal -> (long name, units); ``x`` and ``x_hat`` mix angles and rates:
+#: a Dataset holds them per component (:func:`state_variables`).
 SIGNAL_UNITS: dict[str, tuple[str, str]] = {
     "t": ("time", "s"),
     "x": ("plant state", _STATE_UNITS_TEXT),
@@ -37,8 +40,6 @@ SIGNAL_UNITS: dict[str, tuple[str, str]] = {
 #: coordinate -> (long name, units).
 COORDINATES: dict[str, tuple[str, str]] = {
     "time": ("time", "s"),
-    "state": ("state component", "1"),
-    "state_units": ("units of each state component", "1"),
     "channel": ("channel (pitch, yaw)", "1"),
     "run": ("run index of the sweep", "1"),
 }
@@ -53,6 +54,30 @@ def signal_attrs(name: str) -> dict[str, str]:
     """CF attributes of a signal of :data:`heli.run.result.SIGNALS` or a coordinate."""
     long_name, units = SIGNAL_UNITS.get(name) or COORDINATES[name]
     return attrs_of(long_name, units)
+
+
+def state_variables(name: str, values: Any, dims: tuple[str, ...]) -> dict[str, tuple[Any, Any, dict[str, str]]]:
+    """The variables of a Dataset that hold a state signal, one per component,
+    as each has its own unit (pint-xarray reads one unit per variable).
+
+    Parameters
+    ----------
+    name : str
+        ``"x"`` or ``"x_hat"``.
+    values : numpy.ndarray
+        The signal, its last axis the four components of :data:`STATE_COMPONENTS`.
+    dims : tuple of str
+        The dimensions of one component (``("time",)``, ``("run", "time")``).
+
+    Returns
+    -------
+    dict
+        ``"{name}_{component}"`` (``x_theta``, ``x_hat_psi_dot``) ->
+        ``(dims, values[..., k], CF attributes)``, in component order.
+    """
+    long_name = SIGNAL_UNITS[name][0]
+    return {f"{name}_{c}": (dims, values[..., k], attrs_of(f"{long_name}, {c}", unit))
+            for k, (c, unit) in enumerate(zip(STATE_COMPONENTS, STATE_UNITS))}
 
 
 #: The core's metric table (``_core.metric_table()``, metrics.rs): per metric

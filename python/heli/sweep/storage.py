@@ -8,6 +8,10 @@ module a format needs is in the ``[sweep]`` extra; a missing one is a
 (:func:`require_format`, which ``heli sweep`` calls before running). Every
 file is written whole or not at all (:mod:`heli.io.atomic`).
 
+A Parquet table's columns carry their units (``units`` in each field's
+metadata, UDUNITS spelling, :func:`heli.sweep.table.column_units`), as an
+exported run log's do.
+
 Parquet has no checksum of its own by default, so a flipped bit could load
 as a different number. heli writes page checksums (which the reader
 verifies) and, in the file's metadata, a SHA-256 digest of the whole table
@@ -77,11 +81,16 @@ def _save_parquet(frame, tmp) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    from .table import column_units
+
     table = pa.Table.from_pandas(frame, preserve_index=False)
     meta = {**(table.schema.metadata or {}), _DIGEST: _digest(frame)}
     if frame.attrs:
         meta[_ATTRS] = json.dumps(frame.attrs).encode()
-    pq.write_table(table.replace_schema_metadata(meta), tmp, write_page_checksum=True)
+    units = column_units(frame)  # per column, as the log export writes them (heli.realtime.export)
+    fields = [f.with_metadata({**(f.metadata or {}), b"units": units[f.name].encode()}) for f in table.schema]
+    table = pa.Table.from_arrays(table.columns, schema=pa.schema(fields, metadata=meta))
+    pq.write_table(table, tmp, write_page_checksum=True)
 
 
 def _load_parquet(path: Path, foreign: bool):
@@ -136,8 +145,25 @@ def require_format(path: str | os.PathLike) -> str:
 def save(result: pandas.DataFrame | xarray.Dataset, path: str | os.PathLike) -> None:
     """Write sweep results: a DataFrame to ``.parquet``, a Dataset to ``.nc``
     or ``.zarr`` (replaced if it exists); :func:`load` gives them back equal.
-    A DataFrame that is not a table of sweep results (its rows a subset of
-    one's, in order, are) is a ConfigError: load would refuse it."""
+
+    Parameters
+    ----------
+    result : pandas.DataFrame or xarray.Dataset
+        What :func:`heli.sweep.sweep` returned (or its rows, a subset in order).
+    path : str or os.PathLike
+        ``.parquet`` for a DataFrame (each column's unit in its field
+        metadata), ``.nc`` or ``.zarr`` for a Dataset.
+
+    Raises
+    ------
+    ConfigError
+        The suffix does not fit ``result``, or ``result`` is not a table of
+        sweep results (load would refuse it).
+    MissingDependencyError
+        A module the format needs is not installed (the ``[sweep]`` extra).
+    FileError
+        ``path`` cannot be written.
+    """
     path = Path(path)
     kind = require_format(path)
     import pandas as pd
@@ -166,8 +192,29 @@ def load(path: str | os.PathLike, *, foreign: bool = False) -> pandas.DataFrame 
     """Read results written by :func:`save`: a DataFrame from Parquet, a Dataset
     (fully loaded into memory) from NetCDF or Zarr; a missing, damaged,
     oversized or foreign file, or one whose contents are not what heli writes,
-    is a :class:`heli.FileError` naming it (module docstring). ``foreign``:
-    read a table heli did not write, unchecked but for its size and types."""
+    is a :class:`heli.FileError` naming it (module docstring).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.parquet``, ``.nc`` or ``.zarr`` written by :func:`save`.
+    foreign : bool, optional
+        Read a table heli did not write, unchecked but for its size and types.
+
+    Returns
+    -------
+    pandas.DataFrame or xarray.Dataset
+        A DataFrame from Parquet, a Dataset (in memory) from NetCDF or Zarr.
+
+    Raises
+    ------
+    FileError
+        The file is missing, damaged, oversized or foreign.
+    ConfigError
+        An unknown suffix.
+    MissingDependencyError
+        A module the format needs is not installed (the ``[sweep]`` extra).
+    """
     path = Path(path)
     kind = require_format(path)
     with reading(path, "results file"):

@@ -1,5 +1,5 @@
 """The results of a sweep as tables: a pandas DataFrame (one row per run) and,
-with trajectories, an xarray Dataset (run, time[, state | channel]).
+with trajectories, an xarray Dataset (run, time[, channel]).
 
 Columns, in order: ``run``, ``seed``, each varied path (``observer.r1``,
 ``fault.lam[0]``; a non-scalar value as JSON text), the flattened metrics
@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..run.result import CHANNELS, SIGNALS
-from ..run.units import STATE_UNITS, attrs_of, metric_attrs, parameter_attrs, signal_attrs
+from ..run.units import attrs_of, metric_attrs, parameter_attrs, signal_attrs, state_variables
 from .distributions import Grid
 from .plan import Run, column_value
 
@@ -26,7 +26,7 @@ if TYPE_CHECKING:  # the [sweep] extra's, imported only when used
     import pandas
     import xarray
 
-__all__ = ["ATTR", "describe", "to_frame", "to_dataset", "description", "frame_of"]
+__all__ = ["ATTR", "describe", "to_frame", "to_dataset", "description", "frame_of", "column_units"]
 
 #: The key, in DataFrame.attrs and Dataset.attrs, of the sweep's description.
 ATTR = "heli.sweep"
@@ -44,7 +44,19 @@ def describe(base, vary: dict, n: int | None, seed: int) -> str:
 
 
 def description(result: pandas.DataFrame | xarray.Dataset) -> dict[str, Any]:
-    """The description stored with a DataFrame or Dataset of sweep results."""
+    """The description stored with a DataFrame or Dataset of sweep results.
+
+    Parameters
+    ----------
+    result : pandas.DataFrame or xarray.Dataset
+        Sweep results.
+
+    Returns
+    -------
+    dict
+        The base scenario, ``vary`` in spec form, ``n``, ``seed`` and the heli
+        version.
+    """
     return json.loads(result.attrs[ATTR])
 
 
@@ -114,6 +126,26 @@ def _variable_attrs(name: str, paths: list[str]) -> dict[str, str]:
     return metric_attrs(name) or attrs_of(name.replace("_", " "), "1")
 
 
+def column_units(frame: pandas.DataFrame) -> dict[str, str]:
+    """The unit of every column of a DataFrame of sweep results.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        A table of sweep results, with its description in ``attrs``.
+
+    Returns
+    -------
+    dict of str to str
+        Column -> its unit in UDUNITS spelling: a metric's component from
+        the core's metric table, a swept path's as docs/scenario.md gives
+        it, ``"1"`` for a pure number or a text (what the Dataset's
+        ``units`` attributes say, :mod:`heli.run.units`).
+    """
+    paths = list(description(frame)["vary"])
+    return {name: _variable_attrs(name, paths)["units"] for name in frame.columns}
+
+
 #: The per-run variables that are not parameters or metrics.
 _TEXT = {"seed": "seed the run's draws come from (heli.sweep.plan.run_seed)",
          "status": "outcome of the run: ok, diverged or invalid",
@@ -122,8 +154,8 @@ _TEXT = {"seed": "seed the run's draws come from (heli.sweep.plan.run_seed)",
 
 
 def to_dataset(runs: list[Run], outcomes: list[dict], paths: list[str], info: str) -> xarray.Dataset:
-    """The xarray Dataset of a sweep: the trajectories (run, time[, state |
-    channel]) NaN-padded after a run's last sample, and every column of
+    """The xarray Dataset of a sweep: the trajectories (run, time[, channel];
+    a state per component, :func:`heli.run.units.state_variables`) NaN-padded after a run's last sample, and every column of
     :func:`to_frame` as a variable along ``run``; every variable and
     coordinate has CF ``units`` and ``long_name`` attributes."""
     import xarray as xr
@@ -133,10 +165,8 @@ def to_dataset(runs: list[Run], outcomes: list[dict], paths: list[str], info: st
     # not for fixed-width unicode
     coords = {"run": ("run", np.array([r.index for r in runs], dtype=np.int64), signal_attrs("run")),
               "time": ("time", t, signal_attrs("time")),
-              "state": ("state", np.array(SIGNALS["x"], dtype=object), signal_attrs("state")),
-              "state_units": ("state", np.array(STATE_UNITS, dtype=object), signal_attrs("state_units")),
               "channel": ("channel", np.array(CHANNELS, dtype=object), signal_attrs("channel"))}
-    dims = {0: ("run", "time"), 4: ("run", "time", "state"), 2: ("run", "time", "channel")}
+    dims = {0: ("run", "time"), 2: ("run", "time", "channel")}
     data: dict[str, Any] = {}
     for name, value in _columns(runs, outcomes, paths).items():
         if name != "run":
@@ -144,14 +174,27 @@ def to_dataset(runs: list[Run], outcomes: list[dict], paths: list[str], info: st
                           and any(isinstance(v, str) for v in value) else np.asarray(value),
                           _variable_attrs(name, paths))
     for name, cols in SIGNALS.items():
-        if name != "t":
+        if len(cols) == 4:  # a state: one variable per component, each with its unit
+            data.update(state_variables(name, _padded(outcomes, name, len(t)), ("run", "time")))
+        elif name != "t":
             data[name] = (dims[len(cols)], _padded(outcomes, name, len(t)), signal_attrs(name))
     return xr.Dataset(data, coords=coords, attrs={ATTR: info})
 
 
 def frame_of(result: pandas.DataFrame | xarray.Dataset) -> pandas.DataFrame:
-    """The one-row-per-run DataFrame of sweep results: itself for a DataFrame,
-    the per-run variables (no trajectories) for a Dataset."""
+    """The one-row-per-run DataFrame of sweep results.
+
+    Parameters
+    ----------
+    result : pandas.DataFrame or xarray.Dataset
+        Sweep results.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Itself for a DataFrame, the per-run variables (no trajectories) for
+        a Dataset.
+    """
     if hasattr(result, "columns"):
         return result
     per_run = result.drop_dims([d for d in result.dims if d != "run"])
