@@ -85,11 +85,6 @@ def controller(scenario: Scenario) -> Controller:
     Controller
         A new :class:`heli.Controller` (of the Rust core) at t = 0; each
         ``step`` advances it over the time elapsed since the previous one.
-
-    Raises
-    ------
-    HeliError
-        The core refuses the scenario.
     """
     return Controller(scenario.to_json())
 

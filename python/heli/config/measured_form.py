@@ -42,8 +42,21 @@ OMEGA_O: float = _core.MEASURED_OMEGA_O
 
 def measured(scenario: Scenario, omega_o: float | None = OMEGA_O) -> Scenario:
     """``scenario`` in measured form (the core's ``Scenario::measured_form``).
-    ``omega_o`` sets the observer gains to ``P1 = 2 omega_o``,
-    ``P2 = omega_o**2``; ``None`` keeps the scenario's."""
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Any scenario; its oracle signals are replaced by measured ones
+        (docs/measured-signals.md).
+    omega_o : float or None, optional
+        Sets the observer gains to ``P1 = 2 omega_o``, ``P2 = omega_o**2``
+        (rad/s); ``None`` keeps the scenario's.
+
+    Returns
+    -------
+    Scenario
+        A new scenario, named ``<name>_measured``.
+    """
     data = json.loads(_core.measured_form(scenario.to_json(), omega_o))
     data["name"] = f"{scenario.name}_measured" if scenario.name else ""
     data["description"] = (f"{scenario.description} Measured-signal form "

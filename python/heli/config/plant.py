@@ -90,14 +90,36 @@ class PlantParams(Section):
     def named(cls, name: str) -> PlantParams:
         """One of the core's named parameter sets (``PlantParams::named``):
         ``"paper"``, ``"aero2"``, ``"aero2_twin"``, ``"aero2_identified"``,
-        ``"aero2_identified_twin"``; each is also a class method here."""
+        ``"aero2_identified_twin"``; each is also a class method here.
+
+        Parameters
+        ----------
+        name : str
+            The set's name.
+
+        Returns
+        -------
+        PlantParams
+            A new set; ``scenario.with_({"plant": ...})`` runs it.
+
+        Raises
+        ------
+        ConfigError
+            An unknown name.
+        """
         return cls.from_dict(json.loads(_core.plant_params(name)))
 
     @classmethod
     def paper(cls) -> PlantParams:
         """The paper's simulation set, Section IV (first paragraph): m, Jp, Jy, l
         of the Aero 2, Kpp..Kyy, Dpp, Dyy of the first-generation Aero (docs/errata.md);
-        no stiffness, gravity term -m G l cos(theta) as printed in (1)."""
+        no stiffness, gravity term -m G l cos(theta) as printed in (1).
+
+        Returns
+        -------
+        PlantParams
+            A new set; ``scenario.with_({"plant": ...})`` runs it.
+        """
         return cls.named("paper")
 
     @classmethod
@@ -105,13 +127,25 @@ class PlantParams(Section):
         """Quanser's identified Aero 2 (``aero2_parameters.m``,
         ``aero2_parameters_id.m``, Quanser_Academic_Resources; see
         docs/errata.md): Mb, Dm as l, CAD inertias, identified thrust
-        and damping gains and pitch stiffness Ksp, which replaces gravity."""
+        and damping gains and pitch stiffness Ksp, which replaces gravity.
+
+        Returns
+        -------
+        PlantParams
+            A new set; ``scenario.with_({"plant": ...})`` runs it.
+        """
         return cls.named("aero2")
 
     @classmethod
     def aero2_twin(cls) -> PlantParams:
         """:meth:`aero2` with its rotors modelled (``rotor.model = "motor"``,
-        docs/twin.md): the virtual Aero 2 that behaves like the machine."""
+        docs/twin.md): the virtual Aero 2 that behaves like the machine.
+
+        Returns
+        -------
+        PlantParams
+            A new set; ``scenario.with_({"plant": ...})`` runs it.
+        """
         return cls.named("aero2_twin")
 
     @classmethod
@@ -119,13 +153,25 @@ class PlantParams(Section):
         """A real Aero 2 identified from its own 8 V pitch recording
         (docs/identification.md): pivot gravity, bias, damping and the pitch
         rotor's thrust identified; Jp (CAD) and the stops held; the yaw axis
-        Quanser's (it was locked in the recording, so not identified)."""
+        Quanser's (it was locked in the recording, so not identified).
+
+        Returns
+        -------
+        PlantParams
+            A new set; ``scenario.with_({"plant": ...})`` runs it.
+        """
         return cls.named("aero2_identified")
 
     @classmethod
     def aero2_identified_twin(cls) -> PlantParams:
         """:meth:`aero2_identified` with its identified rotors (slew-limited
-        amplifier, effective resistance, quadratic propeller)."""
+        amplifier, effective resistance, quadratic propeller).
+
+        Returns
+        -------
+        PlantParams
+            A new set; ``scenario.with_({"plant": ...})`` runs it.
+        """
         return cls.named("aero2_identified_twin")
 
 

@@ -263,13 +263,40 @@ _MEASURED_ONLY = ("ident", "machine", "machine_identified")
 
 def presets() -> list[str]:
     """Names of every preset: the paper's cases in its order, then each in
-    measured-signal form."""
+    measured-signal form.
+
+    Returns
+    -------
+    list of str
+        The names (a measured form ends in ``_measured``); :func:`preset`
+        takes any of them, ``heli scenarios`` lists them.
+    """
     return list(_PRESETS) + [name + _MEASURED for name, (section, _, _) in _PRESETS.items()
                              if section not in _MEASURED_ONLY]
 
 
 def preset(name: str) -> Scenario:
-    """The scenario of one paper case (see :func:`presets` for the names)."""
+    """The scenario of one paper case (see :func:`presets` for the names).
+
+    Parameters
+    ----------
+    name : str
+        One of :func:`presets` (``"case_b_proposed"``, ``"exp_b_proposed"``,
+        ``"case_b_proposed_measured"``, ...; ``heli scenarios`` lists them).
+
+    Returns
+    -------
+    Scenario
+        A new scenario, named ``name``, its description saying what it
+        reproduces.
+
+    Raises
+    ------
+    ConfigError
+        An unknown name (with the nearest names).
+    TypeError
+        ``name`` is not a str.
+    """
     if not isinstance(name, str):
         raise TypeError(f"heli.preset needs a preset name (a str; heli.presets() lists them), "
                         f"got {type(name).__name__}")
@@ -289,10 +316,28 @@ PRESET_PREFIX = "preset:"
 
 
 def scenario_of(spec: str, root: str | os.PathLike = ".") -> Scenario:
-    """The scenario ``spec`` names on a command line or in a sweep spec: a
-    preset name (``preset:NAME`` says so explicitly) or a scenario file
-    (relative to ``root``). A name that is both a preset and a file is a
-    ConfigError saying how to choose (``./NAME`` for the file), never a guess."""
+    """The scenario ``spec`` names on a command line or in a sweep spec.
+
+    Parameters
+    ----------
+    spec : str
+        A preset name (``preset:NAME`` says so explicitly) or a scenario file.
+    root : str or os.PathLike, optional
+        The directory a relative file name is relative to.
+
+    Returns
+    -------
+    Scenario
+        The preset, or the file's scenario.
+
+    Raises
+    ------
+    ConfigError
+        ``spec`` is neither, or both a preset and a file (the message says
+        how to choose: ``./NAME`` for the file), never a guess.
+    FileError
+        The file cannot be read as a scenario.
+    """
     from .scenario import load_scenario
 
     if spec.startswith(PRESET_PREFIX):

@@ -61,8 +61,14 @@ class Scenario(Section):
         _validate(self)
 
     def differences(self) -> dict[str, Any]:
-        """The keys whose values differ from the defaults, dotted, with this
-        scenario's value (name and description left out)."""
+        """The keys whose values differ from the defaults (name and
+        description left out).
+
+        Returns
+        -------
+        dict of str to object
+            Dotted path (``"observer.r1"``) -> this scenario's value there.
+        """
         out: dict[str, Any] = {}
 
         def walk(mine: Any, default: Any, path: str) -> None:
@@ -104,8 +110,28 @@ class Scenario(Section):
         return "oracle" if self.oracle_signals else "measured"
 
     def with_(self, overrides: Mapping[str, Any]) -> Scenario:
-        """A new validated scenario with ``{"dotted.path": value}`` set; a section
-        path ("plant") takes a section or a table, which replaces it whole."""
+        """A new validated scenario with some keys set.
+
+        Parameters
+        ----------
+        overrides : Mapping of str to object
+            ``{"dotted.path": value}`` (``{"observer.r1": 0.8}``); a section
+            path (``"plant"``) takes a section or a table, which replaces it
+            whole.
+
+        Returns
+        -------
+        Scenario
+            A copy of this scenario with the overrides; this one is unchanged.
+
+        Raises
+        ------
+        ConfigError
+            A key that is not a scenario's (with the nearest names), or a
+            value the rules refuse.
+        TypeError
+            ``overrides`` is not a mapping.
+        """
         if not isinstance(overrides, Mapping):
             raise TypeError(f"Scenario.with_ needs a mapping of dotted keys to values "
                             f"({{'observer.r1': 0.8}}), got {type(overrides).__name__}")
@@ -125,7 +151,18 @@ class Scenario(Section):
         return type(self).from_dict(data)
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write as TOML, every key present; ``load_scenario`` gives it back equal."""
+        """Write as TOML, every key present; :func:`load_scenario` gives it back equal.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The file, replaced whole or not at all (:mod:`heli.io.atomic`).
+
+        Raises
+        ------
+        FileError
+            ``path`` cannot be written.
+        """
         with atomic_open(path, "wb") as f:
             tomli_w.dump(self.to_dict(), f)
 
@@ -142,8 +179,27 @@ def _validate(scenario: Scenario) -> None:
 
 
 def load_scenario(path: str | os.PathLike) -> Scenario:
-    """Read a scenario TOML file (missing keys default, unknown keys are errors);
-    every error names the file (:mod:`heli.io.loading`)."""
+    """Read a scenario TOML file (missing keys default, unknown keys are errors).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A TOML file as :meth:`Scenario.save` writes it, or written by hand
+        (docs/scenario.md).
+
+    Returns
+    -------
+    Scenario
+        The validated scenario.
+
+    Raises
+    ------
+    FileError
+        The file is missing, unreadable or not TOML.
+    ConfigError
+        A key or value the rules refuse; every error names the file
+        (:mod:`heli.io.loading`).
+    """
     data = read_toml(path, "scenario file")
     with reading(path, "scenario file"):
         return Scenario.from_dict(data)

@@ -21,8 +21,13 @@ class Fault(Section):
     Tf: float = CORE
 
     def lambda_target(self) -> float:
-        """The scalar lambda that lambda_hat estimates, by the core's rule
-        (the mean of the channels' gains)."""
+        """The scalar lambda that lambda_hat estimates.
+
+        Returns
+        -------
+        float
+            The core's rule: the mean of the channels' gains.
+        """
         return _core.lambda_target(self.to_json())
 
 

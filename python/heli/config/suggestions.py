@@ -18,7 +18,22 @@ CUTOFF, SHORT_CUTOFF = 0.6, 0.5
 def did_you_mean(key: str, known: Iterable[str], prefix: str = "") -> str:
     """``"; did you mean 'observer.r1'?"`` for the known keys closest to
     ``key`` (at most three, each written after ``prefix``, e.g.
-    ``"observer."``), or ``""`` when none is close."""
+    ``"observer."``), or ``""`` when none is close.
+
+    Parameters
+    ----------
+    key : str
+        What was written.
+    known : iterable of str
+        What could have been meant.
+    prefix : str, optional
+        Written before each suggestion.
+
+    Returns
+    -------
+    str
+        The suggestion, to append to an error message.
+    """
     by_folded: dict[str, str] = {}
     for k in map(str, known):
         by_folded.setdefault(k.casefold(), k)

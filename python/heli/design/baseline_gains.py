@@ -106,7 +106,34 @@ class PidDesign:
 
 def design_lqr(scenario: Scenario, *, error_fraction: float = ERROR_FRACTION,
                bandwidth: float = BANDWIDTH, u_max: float = U_MAX) -> LqrDesign:
-    """The LQR with integral action for ``scenario`` (module docstring)."""
+    """The LQR with integral action for ``scenario`` (module docstring).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``model`` is linearised at level hover, its reference amplitude
+        scales the weights.
+    error_fraction : float, optional
+        Bryson's rule: the largest acceptable angle error as a fraction of
+        the reference amplitude.
+    bandwidth : float, optional
+        The loop bandwidth the weights aim at, rad/s.
+    u_max : float, optional
+        The largest command, V.
+
+    Returns
+    -------
+    LqrDesign
+        The gain K (2 x 6), the Riccati solution, the closed-loop poles and
+        the weights and model it was designed with.
+
+    Raises
+    ------
+    MissingDependencyError
+        python-control is not installed (the ``[control]`` extra).
+    ConfigError
+        A weight that is not a positive number.
+    """
     (control,) = require("heli.design.baseline_gains.design_lqr", "control", "control")
     a, b = augmented(scenario)
     q, r = bryson_weights(scenario, error_fraction=error_fraction, bandwidth=bandwidth, u_max=u_max)
@@ -116,7 +143,27 @@ def design_lqr(scenario: Scenario, *, error_fraction: float = ERROR_FRACTION,
 
 def design_pid(scenario: Scenario, *, bandwidth: float = BANDWIDTH) -> PidDesign:
     """A PID per axis for ``scenario`` with the decoupler on: the three
-    poles of each axis's ``[angle, rate, integral]`` loop at ``-bandwidth``."""
+    poles of each axis's ``[angle, rate, integral]`` loop at ``-bandwidth``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its ``model`` is linearised at level hover.
+    bandwidth : float, optional
+        Where the poles go, rad/s.
+
+    Returns
+    -------
+    PidDesign
+        The gains kp, ki, kd per axis (pitch, yaw) and the poles.
+
+    Raises
+    ------
+    MissingDependencyError
+        python-control is not installed (the ``[control]`` extra).
+    ConfigError
+        ``bandwidth`` is not a positive number.
+    """
     (control,) = require("heli.design.baseline_gains.design_pid", "control", "control")
     w = _check("bandwidth", bandwidth)
     a, b = augmented(scenario)
@@ -132,15 +179,44 @@ def design_pid(scenario: Scenario, *, bandwidth: float = BANDWIDTH) -> PidDesign
 
 
 def with_lqr(scenario: Scenario, design: LqrDesign | None = None, **options: Any) -> Scenario:
-    """``scenario`` with ``controller.kind = "lqr"`` and the design's K
-    (:func:`design_lqr` with ``options`` if none is given)."""
+    """``scenario`` with ``controller.kind = "lqr"`` and the design's K.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to run the LQR in.
+    design : LqrDesign, optional
+        The design; by default :func:`design_lqr` of ``scenario``.
+    **options
+        Passed to :func:`design_lqr` when no design is given.
+
+    Returns
+    -------
+    Scenario
+        A new scenario whose run needs no python-control.
+    """
     d = design or design_lqr(scenario, **options)
     return scenario.with_({"controller.kind": "lqr", "baseline.lqr_k": [list(row) for row in d.K]})
 
 
 def with_pid(scenario: Scenario, design: PidDesign | None = None, **options: Any) -> Scenario:
     """``scenario`` with ``controller.kind = "pid"`` and the design's gains
-    (:func:`design_pid` with ``options`` if none is given)."""
+    (the decoupler on).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to run the PID in.
+    design : PidDesign, optional
+        The design; by default :func:`design_pid` of ``scenario``.
+    **options
+        Passed to :func:`design_pid` when no design is given.
+
+    Returns
+    -------
+    Scenario
+        A new scenario whose run needs no python-control.
+    """
     d = design or design_pid(scenario, **options)
     return scenario.with_({"controller.kind": "pid", "baseline.kp": d.kp, "baseline.ki": d.ki,
                            "baseline.kd": d.kd, "baseline.decoupler": True})

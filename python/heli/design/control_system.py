@@ -48,7 +48,31 @@ def to_control(scenario: Scenario, *, params: Params = "plant", actuator: bool =
     ``params="model"`` takes ``scenario.model`` instead of ``scenario.plant``.
     With ``actuator=True`` the inputs are the commands u, passed through the
     scenario's saturation and dead zone (8) first (not differentiable at the
-    corners: leave it off to linearise)."""
+    corners: leave it off to linearise).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its plant (or model) and, with ``actuator``, its saturation and dead zone.
+    params : {"plant", "model"}, optional
+        ``scenario.plant`` (the true plant) or ``scenario.model``.
+    actuator : bool, optional
+        Pass the inputs through the saturation and dead zone.
+    name : str, optional
+        The system's name; by default ``<scenario name>_<params>``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        The plant, evaluated by the Rust core.
+
+    Raises
+    ------
+    MissingDependencyError
+        python-control is not installed (the ``[control]`` extra).
+    ConfigError
+        ``params`` is neither value.
+    """
     (control,) = require("heli.to_control", "control", "control")
     sim = _plant_sim(scenario, params)
 
@@ -67,7 +91,23 @@ def hover(scenario: Scenario, *, params: Params = "model") -> tuple[np.ndarray, 
     """The level-hover equilibrium ``(x_eq, u_eq)``: x = 0 and the voltages
     with ``A(0) + B(0) u_eq = 0`` (they hold the gravity term of (1)). The
     acceleration is affine in the voltages, so A(0) and B(0) are read off
-    the core's derivative at u = 0 and at the unit voltages."""
+    the core's derivative at u = 0 and at the unit voltages.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose plant or model hovers.
+    params : {"model", "plant"}, optional
+        ``scenario.model`` (what the controllers are designed with) or
+        ``scenario.plant``.
+
+    Returns
+    -------
+    x_eq : numpy.ndarray, shape (4,)
+        The state, zero.
+    u_eq : numpy.ndarray, shape (2,)
+        The voltages (pitch, yaw) that hold it, V.
+    """
     sim = _plant_sim(scenario, params)
     zero = (0.0, 0.0, 0.0, 0.0)
     a0 = np.array(sim.derivative(zero, (0.0, 0.0))[2:])
@@ -76,7 +116,25 @@ def hover(scenario: Scenario, *, params: Params = "model") -> tuple[np.ndarray, 
 
 
 def linearise(scenario: Scenario, *, params: Params = "model") -> control.StateSpace:
-    """The linearisation at level hover (:func:`hover`) of :func:`to_control`,
-    as a ``control.StateSpace`` (python-control's ``linearize``)."""
+    """The linearisation at level hover (:func:`hover`) of :func:`to_control`
+    (python-control's ``linearize``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose plant or model is linearised.
+    params : {"model", "plant"}, optional
+        As for :func:`hover`.
+
+    Returns
+    -------
+    control.StateSpace
+        States theta, psi, theta_dot, psi_dot; inputs V_p, V_y; outputs theta, psi.
+
+    Raises
+    ------
+    MissingDependencyError
+        python-control is not installed (the ``[control]`` extra).
+    """
     x_eq, u_eq = hover(scenario, params=params)
     return to_control(scenario, params=params).linearize(x_eq, u_eq)

@@ -49,7 +49,39 @@ def fit(experiments: Sequence[Experiment], plant: PlantParams | None = None, *,
     :data:`BODY_DEFAULT`); ``fixed``: values to set before fitting;
     ``liftoff_weight``: the lift-off datum's weight (0: none;
     :mod:`heli.identify.stages`). Without ``plant``, what the experiments'
-    files say of the machine (their stops) is set first."""
+    files say of the machine (their stops) is set first.
+
+    Parameters
+    ----------
+    experiments : sequence of Experiment
+        The logged experiments (:func:`read_experiment`), at least one that moves.
+    plant : PlantParams, optional
+        The start; by default :func:`start_plant`.
+    free : sequence of str, optional
+        The parameters to fit; by default :data:`ROTOR_DEFAULT` then
+        :data:`BODY_DEFAULT`.
+    fixed : Mapping of str to float, optional
+        Values to set before fitting.
+    sensors : Sensors, optional
+        The measurement model to start from.
+    liftoff_weight : float, optional
+        The lift-off datum's weight, >= 0.
+
+    Returns
+    -------
+    Identification
+        The identified plant and sensors, the stages' fits with their
+        standard errors and what the data cannot identify, and one
+        :class:`ExperimentFit` per experiment.
+
+    Raises
+    ------
+    ConfigError
+        No experiments, one where nothing moves, an unknown parameter name
+        or a negative ``liftoff_weight``.
+    MissingDependencyError
+        scipy is not installed (the ``[identify]`` extra).
+    """
     experiments = list(experiments)
     if not experiments or not all(isinstance(e, Experiment) for e in experiments):
         raise ConfigError("experiments", experiments, "fit needs a list of heli.identify.Experiment")
@@ -73,7 +105,21 @@ def fit(experiments: Sequence[Experiment], plant: PlantParams | None = None, *,
 
 def validate(plant: PlantParams, experiment: Experiment, sensors: Sensors | None = None) -> ExperimentFit:
     """Predict a held-out ``experiment`` with ``plant`` (and the identified
-    ``sensors``): its NRMSE per channel and step metrics, measured and
-    predicted."""
+    ``sensors``).
+
+    Parameters
+    ----------
+    plant : PlantParams
+        The plant to check, typically :attr:`Identification.plant`.
+    experiment : Experiment
+        An experiment it was not fitted to.
+    sensors : Sensors, optional
+        The measurement model, typically :attr:`Identification.sensors`.
+
+    Returns
+    -------
+    ExperimentFit
+        The NRMSE per channel and the step metrics, measured and predicted.
+    """
     return assess(plant, sensors or Sensors(), experiment)
 

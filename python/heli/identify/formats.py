@@ -243,7 +243,29 @@ def _resampled(col: dict[str, np.ndarray], rate: float, notes: list[str]) -> dic
 def read_experiment(path: str | os.PathLike, fmt: str | None = None, **options: Any) -> Experiment:
     """An experiment from ``path`` (or the name of one of the shipped
     :data:`RECORDINGS`) in format ``fmt`` (:data:`FORMATS`; by default from
-    the suffix: ``.helilog`` or ``aero2-csv``; a CSV may be gzipped)."""
+    the suffix: ``.helilog`` or ``aero2-csv``; a CSV may be gzipped).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file, or a name of :data:`RECORDINGS`.
+    fmt : str, optional
+        One of :data:`FORMATS`; by default from the suffix.
+    **options
+        The CSV reader's options (a helilog takes none).
+
+    Returns
+    -------
+    Experiment
+        The inputs, what was measured and what the file says of the machine.
+
+    Raises
+    ------
+    ConfigError
+        An unknown format, or options for a helilog.
+    FileError
+        The file cannot be read as that format.
+    """
     path = RECORDINGS.get(os.fspath(path), path)
     fmt = fmt or ("helilog" if os.fspath(path).endswith(".helilog") else "aero2-csv")
     if fmt not in FORMATS:

@@ -126,7 +126,22 @@ def _rotor(t: np.ndarray, speed: np.ndarray, current: np.ndarray | None) -> dict
 def step_metrics(t: np.ndarray, channels: dict[str, np.ndarray], q: float | None = None) -> dict[str, float | None]:
     """The step metrics of one experiment's channels (module docstring);
     ``q``: the pitch's resolution (by default read off the pitch itself).
-    Rotor metrics are per rotor that ran: ``rotor0_t63``, ..."""
+    Rotor metrics are per rotor that ran: ``rotor0_t63``, ...
+
+    Parameters
+    ----------
+    t : numpy.ndarray, shape (n,)
+        Sample times, s.
+    channels : dict of str to numpy.ndarray
+        ``"pitch"``, ``"speed"``, ``"current"``, ... as measured or predicted.
+    q : float, optional
+        The pitch's resolution, rad.
+
+    Returns
+    -------
+    dict of str to float or None
+        Metric -> value (None where a channel does not show it).
+    """
     out: dict[str, float | None] = {}
     if "pitch" in channels:
         pitch = channels["pitch"]

@@ -64,7 +64,22 @@ def _lagged(values: np.ndarray, lag: float, dt: float) -> np.ndarray:
 
 def predict(plant: PlantParams, experiment: Experiment, sensors: Sensors = Sensors()) -> Prediction:
     """The plant's prediction of ``experiment`` (module docstring). The RK4
-    step is the sample interval divided into at most :data:`MAX_STEP`."""
+    step is the sample interval divided into at most :data:`MAX_STEP`.
+
+    Parameters
+    ----------
+    plant : PlantParams
+        The plant to simulate.
+    experiment : Experiment
+        Its inputs and initial angles.
+    sensors : Sensors, optional
+        The measurement model.
+
+    Returns
+    -------
+    Prediction
+        The predicted channels, on the experiment's samples.
+    """
     e = experiment
     k = max(1, math.ceil(e.dt / MAX_STEP - 1e-9))
     u = np.repeat(e.u[:-1], k, axis=0)

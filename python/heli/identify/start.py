@@ -33,7 +33,13 @@ def start_plant() -> PlantParams:
     gravity about level from the manual's mass and centre-of-mass offset
     (``KG = m G l``, in place of Quanser's stiffness Ksp), no bias, no
     quadratic damping, a quadratic propeller whose drag makes the manual's
-    nominal torque at its nominal speed, a fast slew-limited amplifier."""
+    nominal torque at its nominal speed, a fast slew-limited amplifier.
+
+    Returns
+    -------
+    PlantParams
+        The start of :func:`heli.identify.fit`.
+    """
     p = PlantParams.aero2_twin()
     data = p.to_dict()
     data["Ksp"] = 0.0

@@ -28,7 +28,27 @@ def require(feature: str, extra: str, *modules: str) -> list[ModuleType]:
     """Import ``modules`` (default: every module of ``extra``) for ``feature``
     ("heli.sweep", "Result.to_pandas", ...) and return them; the first that
     cannot be imported is a MissingDependencyError that names it and says
-    ``pip install 'heli[extra]'``."""
+    ``pip install 'heli[extra]'``.
+
+    Parameters
+    ----------
+    feature : str
+        What needs them, as the message names it.
+    extra : str
+        The heli extra that installs them (a key of :data:`EXTRAS`).
+    *modules : str
+        The modules; by default every module of ``extra``.
+
+    Returns
+    -------
+    list of module
+        The imported modules, in order.
+
+    Raises
+    ------
+    MissingDependencyError
+        A module cannot be imported.
+    """
     if extra not in EXTRAS:
         raise ValueError(f"unknown extra {extra!r}; heli's extras are {', '.join(EXTRAS)}")
     out = []

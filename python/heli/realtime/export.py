@@ -90,7 +90,33 @@ def export_log(path: str | os.PathLike, to: str, out: str | os.PathLike | None =
     return that path. A missing module is a MissingDependencyError naming
     the extra, before the log is read; an unreadable log a FileError; so is
     an ``out`` that is a run log already, unless ``force`` (``heli log export
-    --force``), as ``heli run`` never overwrites a log unasked."""
+    --force``), as ``heli run`` never overwrites a log unasked.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The run log.
+    to : {"parquet", "csv", "mat"}
+        The format.
+    out : str or os.PathLike, optional
+        The output; by default the log's path with the format's suffix.
+    force : bool, optional
+        Replace an ``out`` that is a run log.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ConfigError
+        An unknown format.
+    MissingDependencyError
+        pyarrow (``[data]``) or scipy (``[mat]``) is not installed.
+    FileError
+        The log cannot be read, or ``out`` is the log or another log.
+    """
     if to not in FORMATS:
         raise ConfigError("to", to, f"--to must be one of {', '.join(FORMATS)}, got {to!r}")
     suffix, extra, modules = FORMATS[to]

@@ -140,12 +140,32 @@ def _scan(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bool,
 
 
 def read_log(path: str | os.PathLike) -> tuple[dict, np.ndarray, dict | None, bool]:
-    """(header, rows (n, len(columns)), end record or None, intact). ``intact``
-    is False when the file ends in an incomplete or corrupt frame (the rows
-    before it are returned) or when a whole frame was skipped for contents
-    that make no sense (:attr:`RealtimeResult.skipped_frames` counts them).
-    A file that is not a log, or whose header is unreadable, is a
-    :class:`heli.FileError` naming it."""
+    """The raw contents of a run log.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A log written by :func:`heli.realtime.run`, complete or not.
+
+    Returns
+    -------
+    header : dict
+        The log's header: the scenario, the columns, the rate, ...
+    rows : numpy.ndarray, shape (n, len(columns))
+        One row per period.
+    end : dict or None
+        The end record, or None (the process was killed).
+    intact : bool
+        False when the file ends in an incomplete or corrupt frame (the rows
+        before it are returned) or when a whole frame was skipped for
+        contents that make no sense (:attr:`RealtimeResult.skipped_frames`
+        counts them).
+
+    Raises
+    ------
+    FileError
+        A file that is not a log, or whose header is unreadable.
+    """
     return _scan(path)[:4]
 
 
@@ -176,7 +196,24 @@ class RealtimeResult(Result):
 
 def load_log(path: str | os.PathLike) -> RealtimeResult:
     """Read a log written by :func:`heli.realtime.run` (complete or not); every
-    error is a HeliError naming the file."""
+    error is a HeliError naming the file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The log (``.helilog``).
+
+    Returns
+    -------
+    RealtimeResult
+        A :class:`heli.Result` (the same arrays, metrics and plots) with the
+        loop's timing, the header and the end record.
+
+    Raises
+    ------
+    FileError
+        The file is missing or not a run log.
+    """
     header, rows, end, intact, skipped = _scan(path)
     col = {name: rows[:, i].copy() for i, name in enumerate(header["columns"])}
 

@@ -101,7 +101,18 @@ class RunReport:
 def oracle_signals(scenario: Scenario) -> list[str]:
     """The scenario options that select a signal no sensor gives: an alias of
     :attr:`heli.Scenario.oracle_signals` (the core's list), kept for the
-    ``heli.realtime`` API."""
+    ``heli.realtime`` API.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario to run on a machine.
+
+    Returns
+    -------
+    list of str
+        Dotted options (``"controller.z1"``); empty in measured form.
+    """
     return scenario.oracle_signals
 
 
@@ -159,7 +170,60 @@ def run(scenario: Scenario, backend: Backend, duration: float, rate_hz: float,
     exceed :data:`heli.realtime.budget.MEMORY_BUDGET` is a ConfigError.
     ``clock``: a :class:`~heli.realtime.simclock.SimulatedClock` for a
     rehearsal faster than real time (the backend must read the same clock);
-    the loop paces on it and its sleeps are skipped."""
+    the loop paces on it and its sleeps are skipped.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its controller runs, sampled at ``rate_hz``.
+    backend : Backend
+        The machine: :class:`heli.hardware.QuanserAero2`, or the twin
+        :class:`heli.hardware.VirtualAero2`.
+    duration : float
+        Run time, s.
+    rate_hz : float
+        Control rate, Hz.
+    log_path : str or os.PathLike, optional
+        The log to write (``.helilog``, :func:`heli.load_log` reads it).
+    safety : SafetyLimits, optional
+        The safety layer's limits; by default
+        :meth:`SafetyLimits.for_scenario`.
+    inject_dead_zone : bool, optional
+        Pass the command through the scenario's saturation and dead zone
+        (8) in software before it is written.
+    spin_s : float, optional
+        How long before each deadline the loop stops sleeping and spins, s.
+    status : callable, optional
+        Called with a :class:`Status` every ``status_interval`` s.
+    status_interval : float, optional
+        s of run time between ``status`` calls.
+    handle_signals : bool, optional
+        End on Ctrl-C and SIGTERM with a safe stop (main thread only).
+    realtime_priority : int, optional
+        SCHED_FIFO priority, 1-99 (Linux).
+    substep_gaps : bool, optional
+        Step the controller across a stall (above).
+    overwrite_log : bool, optional
+        Replace an existing ``log_path``.
+    clock : SimulatedClock, optional
+        A simulated clock for a rehearsal (above).
+
+    Returns
+    -------
+    RunReport
+        How the run ended, its timing, the log's path and the final state.
+
+    Raises
+    ------
+    SafeStopError
+        0 V or the disable could not be confirmed.
+    ConfigError
+        A rate, duration or setting out of range.
+    FileError
+        ``log_path`` exists and ``overwrite_log`` is False.
+    HardwareError
+        The backend failed (re-raised after the safe stop).
+    """
     import heli
 
     duration, rate_hz = _check_rates(backend, duration, rate_hz, status_interval, clock)

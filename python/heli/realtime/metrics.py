@@ -20,7 +20,32 @@ def run_metrics(t: np.ndarray, x: np.ndarray, x_hat: np.ndarray, x_d: np.ndarray
     """The metrics of ``heli.Simulator.metrics()`` for samples ``t`` (n,), with
     the same definitions (computed by the same Rust code): ``lam`` is the
     scalar lambda_hat estimates (mean of ``fault.lam``), ``t_diverged`` the
-    time of the step that failed (its sample is not among the ``t``)."""
+    time of the step that failed (its sample is not among the ``t``).
+
+    Parameters
+    ----------
+    t : numpy.ndarray, shape (n,)
+        Sample times, s.
+    x, x_hat : numpy.ndarray, shape (n, 4)
+        The state and its estimate.
+    x_d : numpy.ndarray, shape (n, 2)
+        The desired angles, rad.
+    u, u_applied : numpy.ndarray, shape (n, 2)
+        The command and the applied voltage, V.
+    lambda_hat : numpy.ndarray, shape (n,)
+        The estimated sensor gain.
+    tf : float
+        The fault time, s.
+    lam : float
+        The sensor gain lambda_hat estimates.
+    t_diverged : float, optional
+        When the run diverged, s.
+
+    Returns
+    -------
+    dict of str to object
+        The metrics by name (docs/metrics.md).
+    """
     t, x, x_hat, x_d, u, u_applied, lambda_hat = (np.ascontiguousarray(a, dtype=float)
                                                   for a in (t, x, x_hat, x_d, u, u_applied, lambda_hat))
     return _core.metrics_of(t, x, x_hat, x_d, u, u_applied, lambda_hat, float(tf), float(lam), t_diverged)
@@ -43,7 +68,24 @@ def timing_stats(start_error: np.ndarray, compute_time: np.ndarray, work_time: n
     - ``compute``: the controller step alone; ``work``: from the period's start
       to the end of the write (read, guards, step, write);
     - ``overruns``: periods whose work ran past the next period's start;
-      ``missed_periods``: periods skipped because the loop was late."""
+      ``missed_periods``: periods skipped because the loop was late.
+
+    Parameters
+    ----------
+    start_error, compute_time, work_time : numpy.ndarray, shape (n,)
+        Per period, s: the start-time error, the step's time, the work's time.
+    overrun, missed : numpy.ndarray, shape (n,)
+        Per period: whether it overran; how many periods were skipped before it.
+    rate_hz : float
+        The loop's rate, Hz.
+
+    Returns
+    -------
+    dict of str to object
+        ``rate_hz``, ``periods``, the spreads ``period_error``, ``compute``
+        and ``work`` (each ``{"p50", "p99", "max"}``, s; None without periods), ``overruns``,
+        ``missed_periods``.
+    """
     return {
         "rate_hz": float(rate_hz), "periods": int(len(start_error)),
         "period_error": _spread(np.asarray(start_error, float)),

@@ -99,12 +99,32 @@ class SafetyLimits:
     @classmethod
     def for_scenario(cls, scenario: Scenario, **overrides) -> SafetyLimits:
         """Defaults, with the scenario's saturation limit (when enabled) as the
-        voltage limit, capped at the amplifier's 24 V."""
+        voltage limit, capped at the amplifier's 24 V.
+
+        Parameters
+        ----------
+        scenario : Scenario
+            The scenario to run.
+        **overrides
+            Fields to set instead (``pitch_limit=0.5``).
+
+        Returns
+        -------
+        SafetyLimits
+            The limits.
+        """
         sat = scenario.saturation
         limit = tuple(min(x, AMPLIFIER_LIMIT) for x in sat.limit) if sat.enabled else (AMPLIFIER_LIMIT,) * 2
         return cls(**{"voltage_limit": limit, **overrides})
 
     def to_dict(self) -> dict:
+        """The limits as plain data, as a log's header records them.
+
+        Returns
+        -------
+        dict
+            Every field by name; ``voltage_limit`` as a list.
+        """
         return {"voltage_limit": list(self.voltage_limit), "pitch_limit": self.pitch_limit,
                 "yaw_limit": self.yaw_limit, "overrun_budget": self.overrun_budget,
                 "overrun_window": self.overrun_window, "watchdog_s": self.watchdog_s}

@@ -34,15 +34,39 @@ SATURATED_SHARE = 0.5
 
 def fault_never_happens(scenario: Scenario, duration: float | None = None) -> bool:
     """Whether a run of ``duration`` s (default: ``simulation.t_end``) ends at
-    or before ``fault.Tf`` while the fault is one (a gain other than 1)."""
+    or before ``fault.Tf`` while the fault is one (a gain other than 1).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+    duration : float, optional
+        The run's length, s; by default ``simulation.t_end``.
+
+    Returns
+    -------
+    bool
+        True when the fault never happens in the run.
+    """
     end = scenario.simulation.t_end if duration is None else duration
     return end <= scenario.fault.Tf and any(lam != 1.0 for lam in scenario.fault.lam)
 
 
 def warn_if_fault_never_happens(scenario: Scenario, what: str, duration: float | None = None,
                                 stacklevel: int = 2) -> None:
-    """A SuspiciousSettingWarning when :func:`fault_never_happens`; ``what``
-    names the run, ``stacklevel`` as for ``warnings.warn`` from the caller."""
+    """A SuspiciousSettingWarning when :func:`fault_never_happens`.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+    what : str
+        Names the run in the message.
+    duration : float, optional
+        The run's length, s; by default ``simulation.t_end``.
+    stacklevel : int, optional
+        As for :func:`warnings.warn`, from the caller.
+    """
     if not fault_never_happens(scenario, duration):
         return
     end = scenario.simulation.t_end if duration is None else duration
@@ -53,7 +77,21 @@ def warn_if_fault_never_happens(scenario: Scenario, what: str, duration: float |
 
 def saturated_share(scenario: Scenario, u: np.ndarray) -> tuple[float, float] | None:
     """Per channel, the share of the commands ``u`` (n, 2) at or beyond the
-    saturation limit; None when the saturation is off or there are no samples."""
+    saturation limit.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+    u : numpy.ndarray, shape (n, 2)
+        The commands, V.
+
+    Returns
+    -------
+    tuple of float or None
+        (pitch, yaw) shares in [0, 1]; None when the saturation is off or
+        there are no samples.
+    """
     sat = scenario.saturation
     if not sat.enabled or len(u) == 0:
         return None
@@ -66,7 +104,21 @@ def warn_if_saturated(scenario: Scenario, u: np.ndarray, what: str, diverged: bo
                       stacklevel: int = 2) -> None:
     """A SuspiciousSettingWarning when the saturation clamps the command of
     a channel for more than :data:`SATURATED_SHARE` of the samples of a run
-    that did not diverge (a diverged run's status says enough)."""
+    that did not diverge (a diverged run's status says enough).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+    u : numpy.ndarray, shape (n, 2)
+        The commands, V.
+    what : str
+        Names the run in the message.
+    diverged : bool, optional
+        The run diverged: no warning.
+    stacklevel : int, optional
+        As for :func:`warnings.warn`, from the caller.
+    """
     if diverged:
         return
     share = saturated_share(scenario, u)
@@ -83,12 +135,34 @@ def inactive_settings(scenario: Scenario) -> list[tuple[str, str]]:
     """The keys ``scenario`` sets away from their defaults that its own modes
     make inactive, each with the setting that ignores it (the core's one
     rule, ``heli_core::scenario::inactive``): ``plant.rotor.tau`` with
-    ``plant.rotor.model = "off"``, say."""
+    ``plant.rotor.model = "off"``, say.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+
+    Returns
+    -------
+    list of tuple of str
+        ``(key, the setting that ignores it)`` for each.
+    """
     return _core.inactive_settings(scenario.to_json())
 
 
 def warn_if_inactive(scenario: Scenario, what: str, stacklevel: int = 2) -> None:
-    """A SuspiciousSettingWarning naming each key the scenario's modes ignore."""
+    """A SuspiciousSettingWarning naming each key the scenario's modes ignore
+    (:func:`inactive_settings`).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+    what : str
+        Names the run in the message.
+    stacklevel : int, optional
+        As for :func:`warnings.warn`, from the caller.
+    """
     found = inactive_settings(scenario)
     if found:
         listed = "; ".join(f"{key} (ignored with {why})" for key, why in found)

@@ -32,7 +32,18 @@ NETWORKS = {"controller": "controller_network_share", "observer": "observer_netw
 def inert_networks(metrics: dict[str, Any]) -> dict[str, list[float]]:
     """The networks of a run whose share is below :data:`INERT_SHARE` on both
     channels, with their shares; networks the controller does not have, and
-    diverged runs, are left out."""
+    diverged runs, are left out.
+
+    Parameters
+    ----------
+    metrics : dict
+        A run's metrics (:attr:`heli.Result.metrics`).
+
+    Returns
+    -------
+    dict of str to list of float
+        Network (``"observer"``, ``"controller"``) -> its (pitch, yaw) shares.
+    """
     out = {}
     for name, key in NETWORKS.items():
         share = metrics.get(key)
@@ -49,7 +60,18 @@ def inert_by_construction(scenario: Scenario) -> set[str]:
     zone's true output or a nominal dead zone equal to the plant's): its
     velocity error then has nothing systematic in it, as
     in every Section IV case (docs/networks.md). Warning of those teaches
-    nothing; ``heli reproduce`` states it once."""
+    nothing; ``heli reproduce`` states it once.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run's scenario.
+
+    Returns
+    -------
+    set of str
+        The names of those networks (``{"observer"}`` or empty).
+    """
     dynamics = {k: v for k, v in scenario.plant.to_dict().items() if k not in _PLANT_ONLY}
     model = {k: v for k, v in scenario.model.to_dict().items() if k not in _PLANT_ONLY}
     exact = (dynamics == model and scenario.plant.uncertainty == 0.0 and scenario.disturbance.kind == "none"
@@ -63,7 +85,17 @@ def warn_if_inert(metrics: dict[str, Any], what: str, scenario: Scenario | None 
     """An :class:`~heli.errors.InertNetworkWarning` for each inert network of
     a run (``what`` names it) that is not inert by construction
     (:func:`inert_by_construction`): a warning only where a setting could
-    make the network act."""
+    make the network act.
+
+    Parameters
+    ----------
+    metrics : dict
+        The run's metrics.
+    what : str
+        Names the run in the message.
+    scenario : Scenario, optional
+        The run's scenario; without it, every inert network warns.
+    """
     expected = inert_by_construction(scenario) if scenario is not None else set()
     for name, share in inert_networks(metrics).items():
         if name in expected:

@@ -75,7 +75,20 @@ class Run(Protocol):
 
 
 def unit_label(quantity: str, unit: str) -> str:
-    """``"quantity (unit)"``, a pure number (unit ``"1"``) as ``(-)``."""
+    """An axis label.
+
+    Parameters
+    ----------
+    quantity : str
+        What the axis shows (mathtext allowed).
+    unit : str
+        Its unit.
+
+    Returns
+    -------
+    str
+        ``"quantity (unit)"``, a pure number (unit ``"1"``) as ``(-)``.
+    """
     return f"{quantity} ({'-' if unit in ('1', '') else unit})"
 
 
@@ -211,7 +224,29 @@ def plot(result: Run, ax: Any = None, panels: str | Sequence[str] | None = None,
     shows it once, as the cell's value, and nothing keeps it alive; in a
     script, ``savefig`` it. With ``ax``: on that Axes (one panel) or
     those Axes (one per panel, any shape), which are returned. The fault
-    instant is a grey dash-dot-dot line on every panel."""
+    instant is a grey dash-dot-dot line on every panel.
+
+    Parameters
+    ----------
+    result : Result
+        The run (anything with a :class:`Run`'s data).
+    ax : matplotlib.axes.Axes or sequence or array of them, optional
+        Where to draw, one Axes per panel; by default a new Figure.
+    panels : str or sequence of str, optional
+        Names of :data:`PANELS`; by default :data:`DEFAULT_PANELS`.
+    signals : str or sequence of str, optional
+        The former name of ``panels``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or the given Axes
+        A new :class:`heli.run.figure.RunFigure`, or ``ax`` as given.
+
+    Raises
+    ------
+    ConfigError
+        An unknown panel, or not one Axes per panel.
+    """
     names = _names(_renamed(panels, signals, DEFAULT_PANELS))
     if ax is not None:
         axes = list(np.ravel(ax)) if isinstance(ax, (list, tuple, np.ndarray)) else [ax]
@@ -242,6 +277,14 @@ def plot(result: Run, ax: Any = None, panels: str | Sequence[str] | None = None,
 
 
 def plot_result(result: Run, path: str | os.PathLike) -> None:
-    """Write :func:`plot`'s default figure of a run to ``path`` (the format
-    of its suffix; atomically, :func:`heli.io.atomic.save_figure`)."""
+    """Write :func:`plot`'s default figure of a run to ``path``.
+
+    Parameters
+    ----------
+    result : Result
+        The run.
+    path : str or os.PathLike
+        The file, in the format of its suffix (``.png``, ``.pdf``, ``.svg``),
+        written atomically (:func:`heli.io.atomic.save_figure`).
+    """
     save_figure(plot(result), path, dpi=110)

@@ -33,7 +33,24 @@ def simulator(scenario: Scenario) -> _core.Simulator:
     never past t_end (after t_end's sample, a HeliError); ``rollout(n)``
     records ``n`` samples (default: all that remain) on the record grid,
     every ``record_dt`` from t = 0 whatever steps came before, never more
-    than ``records_remaining``; ``metrics()``. One thread at a time."""
+    than ``records_remaining``; ``metrics()``. One thread at a time.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The run to simulate.
+
+    Returns
+    -------
+    Simulator
+        A new :class:`heli.Simulator` (of the Rust core) at t = 0;
+        :func:`simulate` is one run to ``t_end`` of such a simulator.
+
+    Raises
+    ------
+    TypeError
+        ``scenario`` is not a :class:`heli.Scenario`.
+    """
     return _core.Simulator(_scenario(scenario, "heli.simulator").to_json())
 
 
@@ -47,6 +64,32 @@ def _metrics(raw: dict) -> dict:
 def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
     """Run ``scenario`` from t = 0 to ``simulation.t_end``.
 
+    Parameters
+    ----------
+    scenario : Scenario
+        The run: a preset (:func:`heli.preset`), a file
+        (:func:`heli.load_scenario`) or either changed with
+        :meth:`Scenario.with_`.
+    on_divergence : {"return", "raise"}, optional
+        What a run that diverges gives (below).
+
+    Returns
+    -------
+    Result
+        The trajectories on the record grid, the metrics and the status.
+
+    Raises
+    ------
+    DivergedError
+        The run diverged and ``on_divergence="raise"``.
+    ConfigError
+        ``on_divergence`` is neither value.
+    TypeError
+        ``scenario`` is not a :class:`heli.Scenario` (a preset's name says
+        how to make one).
+
+    Notes
+    -----
     A run that leaves ``simulation.divergence_limit`` (or produces a
     non-finite value) stops there: with ``on_divergence="return"`` the result
     says ``status == "diverged"`` and holds the trajectory up to then; with
@@ -77,15 +120,43 @@ def simulate(scenario: Scenario, *, on_divergence: str = "return") -> Result:
 
 
 def open_loop(plant: PlantParams, x0, u, dt: float, rotor_outputs: bool = False):
-    """The plant (1)-(2) alone under voltages ``u`` (n, 2) applied directly (no
-    dead zone or saturation), each held over one RK4 step ``dt``; returns x of
-    shape (n + 1, 4) with x[0] = x0. The rotors of ``plant.rotor``
-    (docs/twin.md) start at rest and lag the voltages when modelled. With
-    ``rotor_outputs``, returns ``(x, rotor)``: ``rotor["speed"]`` (rad/s) and
-    ``rotor["current"]`` (A), each (n + 1, 2), row k under the voltage of the
-    step that starts there (the motor model's; the speeds of the steady state
-    of what the plant receives, and zero currents, without it). A state that
-    becomes non-finite is a :class:`~heli.errors.DivergedError`."""
+    """The plant (1)-(2) alone under voltages applied directly (no dead zone
+    or saturation), each held over one RK4 step.
+
+    Parameters
+    ----------
+    plant : PlantParams
+        The plant; the rotors of ``plant.rotor`` (docs/twin.md) start at
+        rest and lag the voltages when modelled.
+    x0 : array_like, shape (4,)
+        The initial state (theta, psi, theta_dot, psi_dot) in rad, rad/s.
+    u : array_like, shape (n, 2)
+        The voltages (pitch, yaw) in V, row k held over step k.
+    dt : float
+        The step, s.
+    rotor_outputs : bool, optional
+        Also return the rotors' speeds and currents.
+
+    Returns
+    -------
+    x : numpy.ndarray, shape (n + 1, 4)
+        The states, ``x[0] = x0``.
+    rotor : dict of str to numpy.ndarray
+        Only with ``rotor_outputs``: ``rotor["speed"]`` (rad/s) and
+        ``rotor["current"]`` (A), each (n + 1, 2), row k under the voltage of
+        the step that starts there (the motor model's; the speeds of the
+        steady state of what the plant receives, and zero currents, without
+        it).
+
+    Raises
+    ------
+    DivergedError
+        A state becomes non-finite.
+    ConfigError
+        ``u`` or ``x0`` has the wrong shape.
+    TypeError
+        ``plant`` is not a :class:`heli.PlantParams`.
+    """
     if not isinstance(plant, PlantParams):
         raise TypeError(f"open_loop needs a heli.PlantParams, got {type(plant).__name__}")
     u = np.ascontiguousarray(u, dtype=float)

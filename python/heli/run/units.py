@@ -46,12 +46,36 @@ COORDINATES: dict[str, tuple[str, str]] = {
 
 
 def attrs_of(long_name: str, units: str) -> dict[str, str]:
-    """The CF attributes ``{"long_name": ..., "units": ...}``."""
+    """The CF attributes of a variable.
+
+    Parameters
+    ----------
+    long_name : str
+        What it is, in words.
+    units : str
+        Its unit, UDUNITS spelling (``"1"`` for a pure number).
+
+    Returns
+    -------
+    dict of str to str
+        ``{"long_name": ..., "units": ...}``.
+    """
     return {"long_name": long_name, "units": units}
 
 
 def signal_attrs(name: str) -> dict[str, str]:
-    """CF attributes of a signal of :data:`heli.run.result.SIGNALS` or a coordinate."""
+    """CF attributes of a signal of :data:`heli.run.result.SIGNALS` or a coordinate.
+
+    Parameters
+    ----------
+    name : str
+        The signal (``"u"``) or coordinate (``"time"``).
+
+    Returns
+    -------
+    dict of str to str
+        ``{"long_name": ..., "units": ...}``.
+    """
     long_name, units = SIGNAL_UNITS.get(name) or COORDINATES[name]
     return attrs_of(long_name, units)
 
@@ -95,7 +119,18 @@ _SUFFIX = re.compile(r"^(?P<name>.+?)_(?P<k>\d)$")
 
 def metric_attrs(column: str) -> dict[str, str] | None:
     """CF attributes of a metric column (``tracking_rms_post_0``: pitch,
-    ``observer_rms_pre_2``: theta_dot, ...), or None for an unknown one."""
+    ``observer_rms_pre_2``: theta_dot, ...), or None for an unknown one.
+
+    Parameters
+    ----------
+    column : str
+        A metric's name, with ``_k`` for its component k.
+
+    Returns
+    -------
+    dict of str to str or None
+        ``{"long_name": ..., "units": ...}`` from the core's metric table.
+    """
     if column in _METRICS:
         long_name, units = _METRICS[column]
         text = _STATE_UNITS_TEXT if units == STATE_UNITS else ", ".join(dict.fromkeys(units))
@@ -135,7 +170,18 @@ _PARAMETER_UNITS: dict[str, str] = {
 
 def parameter_attrs(path: str) -> dict[str, str]:
     """CF attributes of a swept scenario path (``fault.Tf``, ``fault.lam[0]``,
-    ``model.Kpp``): its unit from docs/scenario.md, ``"1"`` for the rest."""
+    ``model.Kpp``): its unit from docs/scenario.md, ``"1"`` for the rest.
+
+    Parameters
+    ----------
+    path : str
+        The dotted path, ``[i]`` for one entry of a list.
+
+    Returns
+    -------
+    dict of str to str
+        ``{"long_name": ..., "units": ...}``.
+    """
     plain = re.sub(r"\[\d+\]$", "", path)
     key = re.sub(r"^model\.", "plant.", re.sub(r"^model_dead_zone\.", "dead_zone.", plain))
     return attrs_of(f"scenario parameter {path} (docs/scenario.md)", _PARAMETER_UNITS.get(key, "1"))
@@ -154,5 +200,16 @@ _LOG_UNITS: dict[str, str] = {
 
 
 def column_unit(column: str) -> str:
-    """The unit of a real-time log column (``"1"`` for one heli does not know)."""
+    """The unit of a real-time log column.
+
+    Parameters
+    ----------
+    column : str
+        A column of :data:`heli.realtime.log.COLUMNS`.
+
+    Returns
+    -------
+    str
+        Its unit (``"1"`` for one heli does not know).
+    """
     return _LOG_UNITS.get(column, "1")

@@ -46,10 +46,28 @@ class Distribution:
     """A law drawn once per run from that run's generator (``draw(rng)``)."""
 
     def draw(self, rng: np.random.Generator) -> Any:  # pragma: no cover - abstract
+        """One value.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The run's generator (:func:`heli.sweep.plan.run_seed`).
+
+        Returns
+        -------
+        object
+            The drawn value.
+        """
         raise NotImplementedError
 
     def spec(self) -> dict[str, list]:
-        """The spec-file form, ``{law: [arguments]}``; :func:`parse` inverts it."""
+        """The spec-file form; :func:`parse` inverts it.
+
+        Returns
+        -------
+        dict of str to list
+            ``{law: [arguments]}`` (``{"uniform": [0.3, 0.95]}``).
+        """
         raise NotImplementedError  # pragma: no cover - abstract
 
 
@@ -155,22 +173,68 @@ class Grid:
 
 
 def uniform(low: float, high: float) -> Uniform:
-    """Uniform on [low, high)."""
+    """Uniform on [low, high).
+
+    Parameters
+    ----------
+    low, high : float
+        The interval, ``low < high``.
+
+    Returns
+    -------
+    Uniform
+        A value of ``vary`` in :func:`heli.sweep.sweep`, drawn ``n`` times per grid point.
+    """
     return Uniform(low, high)
 
 
 def normal(mean: float, std: float) -> Normal:
-    """Gaussian N(mean, std^2)."""
+    """Gaussian N(mean, std^2).
+
+    Parameters
+    ----------
+    mean : float
+        The mean.
+    std : float
+        The standard deviation, > 0 (not truncated).
+
+    Returns
+    -------
+    Normal
+        A value of ``vary`` in :func:`heli.sweep.sweep`, drawn ``n`` times per grid point.
+    """
     return Normal(mean, std)
 
 
 def log_uniform(low: float, high: float) -> LogUniform:
-    """Log-uniform on [low, high), 0 < low < high."""
+    """Log-uniform on [low, high), 0 < low < high.
+
+    Parameters
+    ----------
+    low, high : float
+        The interval, ``0 < low < high``.
+
+    Returns
+    -------
+    LogUniform
+        A value of ``vary`` in :func:`heli.sweep.sweep`, drawn ``n`` times per grid point.
+    """
     return LogUniform(low, high)
 
 
 def choice(values: Sequence) -> Choice:
-    """One of ``values``, uniformly."""
+    """One of ``values``, uniformly.
+
+    Parameters
+    ----------
+    values : sequence
+        The values, at least one.
+
+    Returns
+    -------
+    Choice
+        A value of ``vary`` in :func:`heli.sweep.sweep`, drawn ``n`` times per grid point.
+    """
     return Choice(tuple(values))
 
 

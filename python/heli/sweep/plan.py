@@ -56,8 +56,21 @@ class Run:
 
 
 def run_seed(seed: int, index: int) -> int:
-    """The seed of run ``index``: 63 bits of ``SeedSequence(seed, spawn_key=(index,))``
-    (so it fits a signed 64-bit column)."""
+    """The seed of run ``index`` of a sweep.
+
+    Parameters
+    ----------
+    seed : int
+        The sweep's seed.
+    index : int
+        The run's index.
+
+    Returns
+    -------
+    int
+        63 bits of ``SeedSequence(seed, spawn_key=(index,))`` (so it fits a
+        signed 64-bit column): the ``seed`` column of the run's row.
+    """
     state = np.random.SeedSequence(seed, spawn_key=(index,)).generate_state(1, np.uint64)
     return int(state[0]) >> 1
 

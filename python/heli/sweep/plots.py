@@ -8,6 +8,7 @@ when drawing. Axis labels carry the unit of the parameter or metric
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -15,6 +16,11 @@ from ..io.atomic import save_figure
 from ..errors import ConfigError
 from ..run.plotting import unit_label
 from ..run.units import metric_attrs, parameter_attrs
+
+if TYPE_CHECKING:  # imported only to draw
+    import pandas
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 __all__ = ["heatmap", "histogram", "plot_sweep"]
 
@@ -62,10 +68,31 @@ def _levels(values) -> tuple[np.ndarray, list[str]]:
     return index, [f"{c:.3g}" for c in centres]
 
 
-def heatmap(frame, x: str, y: str, metric: str, ax=None):
+def heatmap(frame: pandas.DataFrame, x: str, y: str, metric: str, ax: Axes | None = None) -> Axes:
     """Mean of ``metric`` per (x, y) cell, NaN runs (diverged, invalid, never
-    settled) left out; a cell with no finite value is blank. Draws on ``ax``
-    (default: a new Figure's) and returns the Axes."""
+    settled) left out; a cell with no finite value is blank.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Sweep results (:func:`heli.sweep.sweep`, :func:`heli.sweep.load`).
+    x, y : str
+        The columns along the axes (swept paths).
+    metric : str
+        The metric column (``lambda_settle_time``, ``tracking_rms_post_0``).
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; by default a new Figure's.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
+
+    Raises
+    ------
+    ConfigError
+        A column the table does not have (with the nearest names).
+    """
     z = _metric(frame, metric)
     ix, xlabels = _levels(_column(frame, x, "--x"))
     iy, ylabels = _levels(_column(frame, y, "--y"))
@@ -88,7 +115,7 @@ def heatmap(frame, x: str, y: str, metric: str, ax=None):
     if grid.size <= ANNOTATE * ANNOTATE:
         for (r, c), value in np.ndenumerate(grid):
             if np.isfinite(value):
-                dark = image.norm(value) < 0.6  # viridis is dark at the low end
+                dark = bool(np.asarray(image.norm(value)) < 0.6)  # viridis is dark at the low end
                 ax.text(c, r, f"{value:.3g}", ha="center", va="center", fontsize=7,
                         color="w" if dark else "k")
     blank = int((~finite).sum())
@@ -97,10 +124,29 @@ def heatmap(frame, x: str, y: str, metric: str, ax=None):
     return ax
 
 
-def histogram(frame, metric: str, ax=None):
+def histogram(frame: pandas.DataFrame, metric: str, ax: Axes | None = None) -> Axes:
     """Histogram of the finite values of ``metric``; the title counts the
-    runs by status. Draws on ``ax`` (default: a new Figure's) and returns the
-    Axes."""
+    runs by status.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Sweep results.
+    metric : str
+        The metric column.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; by default a new Figure's.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The Axes drawn on.
+
+    Raises
+    ------
+    ConfigError
+        A column the table does not have.
+    """
     z = _metric(frame, metric, "--hist")
     finite = z[np.isfinite(z)]
     if ax is None:
@@ -116,12 +162,32 @@ def histogram(frame, metric: str, ax=None):
     return ax
 
 
-def plot_sweep(frame, path: str | os.PathLike | None = None, x: str | None = None,
-               y: str | None = None, metric: str | None = None, hist: str | None = None):
+def plot_sweep(frame: pandas.DataFrame, path: str | os.PathLike | None = None, x: str | None = None,
+               y: str | None = None, metric: str | None = None, hist: str | None = None) -> Figure:
     """The heat map (``x``, ``y``, ``metric``) and/or the histogram
-    (``hist``), side by side when both are asked, on a new Figure, which is
-    returned; with ``path``, the figure is also written there (atomically)
-    and released from pyplot."""
+    (``hist``), side by side when both are asked, on a new Figure.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Sweep results.
+    path : str or os.PathLike, optional
+        Also write the figure there (atomically) and release it from pyplot.
+    x, y, metric : str, optional
+        The heat map's columns (:func:`heatmap`), all three or none.
+    hist : str, optional
+        The histogram's metric (:func:`histogram`).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    ConfigError
+        Part of the heat map's columns, nothing to plot, or an unknown column.
+    """
     heat = (x, y, metric)
     if any(heat) and not all(heat):
         raise ConfigError("--metric", metric, "a heat map needs --x, --y and --metric together")

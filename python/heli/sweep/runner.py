@@ -191,9 +191,49 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     :data:`heli.sweep.plan.MAX_RUNS`, 10**6) is a ConfigError naming the count;
     each run's draws are made when its chunk is configured.
 
-    Returns a pandas DataFrame, one row per run (:mod:`heli.sweep.table`), or
-    with ``keep="trajectories"`` an xarray Dataset that also holds each run's
-    records at the scenario's ``simulation.record_dt``."""
+    Parameters
+    ----------
+    base : Scenario
+        Every run is ``base`` with the paths of ``vary`` set.
+    vary : Mapping of str to list or distribution
+        Dotted path -> grid axis or distribution (above).
+    n : int, optional
+        Draws per grid point; by default one (a grid alone).
+    seed : int, optional
+        The sweep's seed; run ``i`` draws from ``(seed, i)``.
+    executor : concurrent.futures.Executor, optional
+        Where the chunks run; by default here.
+    keep : {"metrics", "trajectories"}, optional
+        One row of metrics per run, or the trajectories too.
+    chunk_size : int, optional
+        Runs per ``run_batch`` call.
+    workers : int, optional
+        Threads per chunk.
+    progress : bool, optional
+        A tqdm bar on stderr (None: only on a terminal).
+    checkpoint : str or os.PathLike, optional
+        A directory for each chunk's outcomes (above).
+    resume : bool, optional
+        Run only the runs missing from ``checkpoint``.
+    max_runs : int, optional
+        The most runs a sweep may plan.
+
+    Returns
+    -------
+    pandas.DataFrame or xarray.Dataset
+        A DataFrame, one row per run (:mod:`heli.sweep.table`), or with
+        ``keep="trajectories"`` an xarray Dataset that also holds each run's
+        records at the scenario's ``simulation.record_dt``.
+
+    Raises
+    ------
+    ConfigError
+        A bad argument, an unknown path, or more runs than ``max_runs``.
+    MissingDependencyError
+        pandas (or xarray, pyarrow) is not installed (the ``[sweep]`` extra).
+    FileError
+        ``checkpoint`` holds another sweep's, or this one's without ``resume``.
+    """
     if not isinstance(base, Scenario):
         raise ConfigError("base", base, f"base must be a heli.Scenario, got {type(base).__name__}")
     if keep not in ("metrics", "trajectories"):

@@ -48,7 +48,13 @@ class Spec:
     description: str = ""
 
     def kwargs(self) -> dict[str, Any]:
-        """Keyword arguments of :func:`heli.sweep.sweep`."""
+        """The sweep the spec describes.
+
+        Returns
+        -------
+        dict of str to object
+            Keyword arguments of :func:`heli.sweep.sweep`.
+        """
         return {"base": self.base, "vary": self.vary, "n": self.n, "seed": self.seed,
                 "keep": self.keep, "chunk_size": self.chunk_size}
 
@@ -96,7 +102,26 @@ def parse_spec(data: Mapping[str, Any], root: str | os.PathLike = ".") -> Spec:
 
 
 def load_spec(path: str | os.PathLike) -> Spec:
-    """Read a sweep spec file; every error names the file (:mod:`heli.io.loading`)."""
+    """Read a sweep spec file (docs/sweeps.md).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A TOML spec; its base scenario's relative path is from its folder.
+
+    Returns
+    -------
+    Spec
+        The spec; :meth:`Spec.kwargs` are :func:`heli.sweep.sweep`'s.
+
+    Raises
+    ------
+    FileError
+        The file is missing, unreadable or not TOML.
+    ConfigError
+        A field the rules refuse; every error names the file
+        (:mod:`heli.io.loading`).
+    """
     path = Path(path)
     data = read_toml(path, "sweep spec")
     with reading(path, "sweep spec"):
