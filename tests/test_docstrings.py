@@ -21,42 +21,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: Public functions still without their sections (and which they lack).
 PENDING: dict[str, str] = {
-    "heli.hardware.Backend.close": "P",
-    "heli.hardware.Backend.describe": "R",
-    "heli.hardware.Backend.enable": "P",
-    "heli.hardware.Backend.led": "P",
-    "heli.hardware.Backend.open": "P",
-    "heli.hardware.Backend.read": "R",
-    "heli.hardware.Backend.write": "P",
-    "heli.hardware.QuanserAero2.close": "P",
-    "heli.hardware.QuanserAero2.describe": "R",
-    "heli.hardware.QuanserAero2.enable": "P",
-    "heli.hardware.QuanserAero2.led": "P",
-    "heli.hardware.QuanserAero2.open": "P",
-    "heli.hardware.QuanserAero2.read": "R",
-    "heli.hardware.QuanserAero2.write": "P",
-    "heli.hardware.VirtualAero2.close": "P",
-    "heli.hardware.VirtualAero2.describe": "R",
-    "heli.hardware.VirtualAero2.enable": "P",
-    "heli.hardware.VirtualAero2.led": "P",
-    "heli.hardware.VirtualAero2.open": "P",
-    "heli.hardware.VirtualAero2.read": "R",
-    "heli.hardware.VirtualAero2.write": "P",
-    "heli.identify.Experiment.excited": "R",
-    "heli.identify.Experiment.window": "PR",
-    "heli.identify.ExperimentFit.residuals": "R",
-    "heli.identify.Identification.correlation": "PR",
-    "heli.identify.Identification.plot": "P",
-    "heli.identify.Identification.report": "R",
-    "heli.identify.Identification.save": "P",
-    "heli.identify.Identification.scenario": "PR",
-    "heli.identify.assess": "PR",
-    "heli.identify.nrmse": "PR",
     "heli.reproduce.load_runfile": "PR",
     "heli.reproduce.plan": "PR",
     "heli.reproduce.regenerate_figure": "PR",
     "heli.reproduce.reproduce": "PR",
-    "heli.run.figure.RunFigure.set": "P",
 }
 
 
@@ -65,10 +33,16 @@ def _rendered() -> list[str]:
             for line in page.read_text().splitlines() if line.startswith("::: ")]
 
 
+PACKAGE = Path(heli.__file__).parent
+
+
 def _own(obj: object) -> bool:
-    """Written in heli's Python (not the Rust core, not a base class of another library)."""
+    """Written in heli's Python (not the Rust core, not made by another
+    library: matplotlib gives each Artist subclass a generated ``set``)."""
     module = getattr(obj, "__module__", "") or ""
-    return module.startswith("heli") and not module.startswith("heli._core")
+    code = getattr(obj, "__code__", None)
+    return module.startswith("heli") and not module.startswith("heli._core") \
+        and (code is None or Path(code.co_filename).is_relative_to(PACKAGE))
 
 
 def public() -> dict[str, object]:
@@ -81,8 +55,7 @@ def public() -> dict[str, object]:
         elif inspect.isclass(obj) and _own(obj) and not issubclass(obj, BaseException):
             for member, f in vars(obj).items():
                 f = f.__func__ if isinstance(f, (staticmethod, classmethod)) else f
-                if not member.startswith("_") and inspect.isfunction(f) \
-                        and f.__qualname__ == f"{obj.__qualname__}.{member}":  # not made by a base class
+                if not member.startswith("_") and inspect.isfunction(f) and _own(f):
                     found.setdefault(id(f), (f"{name}.{member}", f))
 
     for n in heli.__all__:

@@ -97,25 +97,68 @@ class Backend(abc.ABC):
     def open(self, rate_hz: float, watchdog_s: float) -> None:
         """Connect, zero the outputs, arm a watchdog of ``watchdog_s`` seconds
         (outputs to 0 V and motors disabled if not fed) and, for a hardware
-        clock, start sampling at ``rate_hz``."""
+        clock, start sampling at ``rate_hz``.
+
+        Parameters
+        ----------
+        rate_hz : float
+            The loop's rate, Hz.
+        watchdog_s : float
+            The watchdog's timeout, s.
+
+        Raises
+        ------
+        HardwareError
+            The device cannot be opened or configured.
+        """
 
     @abc.abstractmethod
     def read(self) -> Reading:
-        """The next sample; feeds the watchdog. Raises HardwareError if the
-        watchdog expired."""
+        """The next sample; feeds the watchdog.
+
+        Returns
+        -------
+        Reading
+            Its instant, the angles and rates, the motor currents and the
+            rotor speeds (NaN where a backend has none).
+
+        Raises
+        ------
+        HardwareError
+            The watchdog expired, or the read failed.
+        """
 
     @abc.abstractmethod
     def write(self, u1: float, u2: float) -> None:
-        """Rotor voltages in V: ``u1`` the pitch-side rotor (analog out 0),
-        ``u2`` the yaw-side rotor (analog out 1)."""
+        """Write the rotor voltages.
+
+        Parameters
+        ----------
+        u1 : float
+            The pitch-side rotor (analog out 0), V.
+        u2 : float
+            The yaw-side rotor (analog out 1), V.
+        """
 
     @abc.abstractmethod
     def enable(self, on: bool) -> None:
-        """Enable (True) or disable (False) both motor amplifiers."""
+        """Enable or disable both motor amplifiers.
+
+        Parameters
+        ----------
+        on : bool
+            True enables, False disables.
+        """
 
     @abc.abstractmethod
     def led(self, r: float, g: float, b: float) -> None:
-        """Set the RGB LED, each component in 0..1."""
+        """Set the RGB LED.
+
+        Parameters
+        ----------
+        r, g, b : float
+            Each component, in 0..1.
+        """
 
     @abc.abstractmethod
     def close(self, *, outputs_safe: bool = True) -> None:
@@ -125,10 +168,27 @@ class Backend(abc.ABC):
         motors disabled) the watchdog is left running: the backend waits for
         it to expire, which puts the outputs in their expiration state (0 V,
         disabled), before releasing the device, and raises HardwareError if
-        the expiry cannot be confirmed."""
+        the expiry cannot be confirmed.
+
+        Parameters
+        ----------
+        outputs_safe : bool, optional
+            Whether the caller confirmed 0 V and the motors disabled.
+
+        Raises
+        ------
+        HardwareError
+            With ``outputs_safe=False``, the watchdog's expiry cannot be confirmed.
+        """
 
     def describe(self) -> dict:
-        """What the log's metadata records about this backend."""
+        """What the log's metadata records about this backend.
+
+        Returns
+        -------
+        dict
+            Its ``name`` and whether it has a hardware clock, at least.
+        """
         return {"name": self.name, "hardware_clock": self.has_hardware_clock}
 
     def __enter__(self) -> Backend:

@@ -207,7 +207,18 @@ class QuanserAero2(Backend):
         With ``outputs_safe=False`` the watchdog is never stopped: the card is
         first held open, unfed, until it reports the watchdog expired (its
         expiration state: 0 V, enable off, LED blue), for at most
-        ``EXPIRY_WAIT`` timeouts; HardwareError if it never does."""
+        ``EXPIRY_WAIT`` timeouts; HardwareError if it never does.
+
+        Parameters
+        ----------
+        outputs_safe : bool, optional
+            Whether the caller confirmed 0 V and the motors disabled.
+
+        Raises
+        ------
+        HardwareError
+            A step failed (the first failure), or the watchdog never expired.
+        """
         card, self._card = self._card, None
         if card is None:
             return

@@ -191,7 +191,13 @@ class VirtualAero2(Backend):
 
     def close(self, *, outputs_safe: bool = True) -> None:
         """Release the machine; a virtual amplifier switches off with it (the
-        event records whether the caller had confirmed the outputs safe)."""
+        event records whether the caller had confirmed the outputs safe).
+
+        Parameters
+        ----------
+        outputs_safe : bool, optional
+            Whether the caller confirmed 0 V and the motors disabled.
+        """
         if self._closed:
             return
         if self._t_open is not None:

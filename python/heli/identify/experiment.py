@@ -93,7 +93,23 @@ class Experiment:
         return float(self.t[-1])
 
     def window(self, t_end: float) -> Experiment:
-        """The experiment's first ``t_end`` seconds (a hold-out split)."""
+        """The experiment's first ``t_end`` seconds (a hold-out split).
+
+        Parameters
+        ----------
+        t_end : float
+            The window's end, s.
+
+        Returns
+        -------
+        Experiment
+            A new experiment, named ``<name>[0:<t_end> s]``.
+
+        Raises
+        ------
+        ConfigError
+            The window holds fewer than 3 samples.
+        """
         keep = self.t <= t_end + 1e-12
         if keep.sum() < 3:
             raise ConfigError("t_end", t_end, f"experiment {self.name!r}: a window of {t_end} s holds "
@@ -111,5 +127,11 @@ class Experiment:
 
     def excited(self) -> bool:
         """Whether the input moves at all (a constant input identifies nothing
-        of the dynamics, unless it steps from rest: every run starts at 0 V)."""
+        of the dynamics, unless it steps from rest: every run starts at 0 V).
+
+        Returns
+        -------
+        bool
+            True when some input is not 0 V.
+        """
         return bool(np.any(self.u != 0.0))

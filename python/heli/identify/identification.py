@@ -26,7 +26,19 @@ __all__ = ["Identification", "ExperimentFit", "nrmse", "assess"]
 
 
 def nrmse(measured: np.ndarray, predicted: np.ndarray) -> float:
-    """RMS error over the measured signal's range (max - min)."""
+    """RMS error over the measured signal's range (max - min).
+
+    Parameters
+    ----------
+    measured, predicted : numpy.ndarray
+        The signal and its prediction, on the same samples (NaN measured
+        samples are left out).
+
+    Returns
+    -------
+    float
+        The normalised RMS error; NaN for a signal that does not move.
+    """
     ok = np.isfinite(measured)
     span = float(np.ptp(measured[ok])) if ok.any() else 0.0
     return float(np.sqrt(np.mean((predicted[ok] - measured[ok]) ** 2)) / span) if span > 0 else float("nan")
@@ -45,12 +57,33 @@ class ExperimentFit:
     predicted: dict[str, float | None]
 
     def residuals(self) -> dict[str, np.ndarray]:
-        """Prediction minus measurement, per channel."""
+        """Prediction minus measurement, per channel.
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            Channel -> its residuals, on the experiment's samples.
+        """
         return {k: self.prediction.channels[k] - v for k, v in self.experiment.measured.items()}
 
 
 def assess(plant: PlantParams, sensors: Sensors, experiment: Experiment) -> ExperimentFit:
-    """How well ``plant`` predicts ``experiment`` (fitted or held out)."""
+    """How well ``plant`` predicts ``experiment`` (fitted or held out).
+
+    Parameters
+    ----------
+    plant : PlantParams
+        The plant.
+    sensors : Sensors
+        The measurement model.
+    experiment : Experiment
+        The experiment.
+
+    Returns
+    -------
+    ExperimentFit
+        The NRMSE per channel and the step metrics, measured and predicted.
+    """
     pred = predict(plant, experiment, sensors)
     scores: dict[str, float] = {}
     for name, m in experiment.measured.items():
@@ -103,11 +136,32 @@ class Identification:
         return [c for s in self.stages for c in s.combinations]
 
     def correlation(self, stage: str) -> tuple[list[str], np.ndarray]:
+        """The correlation of a stage's estimates.
+
+        Parameters
+        ----------
+        stage : str
+            The stage's name (:attr:`StageFit.stage`: the rotors' or the body's).
+
+        Returns
+        -------
+        free : list of str
+            The parameters the stage fitted.
+        matrix : numpy.ndarray
+            Their correlation matrix, in that order.
+        """
         s = next(s for s in self.stages if s.stage == stage)
         return s.free, s.correlation
 
     def report(self) -> dict[str, Any]:
-        """Everything but the trajectories, as plain data (the JSON of :meth:`save`)."""
+        """Everything but the trajectories, as plain data.
+
+        Returns
+        -------
+        dict of str to object
+            The parameters, what is not identifiable, the correlations, the
+            sensors and each experiment's scores (the JSON of :meth:`save`).
+        """
         return {
             "parameters": self.parameters, "not_identifiable": self.not_identifiable,
             "combinations": [list(c) for c in self.combinations],
@@ -121,13 +175,35 @@ class Identification:
         }
 
     def scenario(self, name: str = "twin") -> Scenario:
-        """A scenario whose ``[plant]`` is the identified one."""
+        """A scenario whose ``[plant]`` is the identified one.
+
+        Parameters
+        ----------
+        name : str, optional
+            The scenario's name.
+
+        Returns
+        -------
+        Scenario
+            The default scenario with the identified plant.
+        """
         return Scenario().with_({"plant": self.plant, "name": name, "description": (
             f"Plant identified by heli identify from {', '.join(f.experiment.name for f in self.fits)} "
             "(docs/identification.md); the report is beside this file.")})
 
     def save(self, path: str | os.PathLike) -> None:
-        """Write the scenario TOML and the report JSON beside it, as one set."""
+        """Write the scenario TOML and the report JSON beside it, as one set.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The scenario's file; the report is ``<stem>.identification.json``.
+
+        Raises
+        ------
+        FileError
+            A file cannot be written (neither is then replaced).
+        """
         path = Path(path)
         scenario = self.scenario(path.stem if path.stem.isidentifier() else "twin")
         side = path.with_name(f"{path.stem}.identification.json")
@@ -137,7 +213,18 @@ class Identification:
 
     def plot(self, ax=None):
         """The measured against the fitted trajectories, one row of panels per
-        experiment (:func:`heli.identify.plots.plot_identification`)."""
+        experiment (:func:`heli.identify.plots.plot_identification`).
+
+        Parameters
+        ----------
+        ax : sequence of matplotlib.axes.Axes, optional
+            Where to draw, one per panel in order; by default a new Figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure or the given Axes
+            What was drawn on.
+        """
         from .plots import plot_identification
 
         return plot_identification(self.fits, ax=ax)
