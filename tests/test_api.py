@@ -46,6 +46,12 @@ def test_the_former_name_of_the_section_warns_and_is_the_same_class(module) -> N
         module.Controler
 
 
+def test_the_former_name_imports_with_a_warning() -> None:
+    with pytest.warns(DeprecationWarning, match=r"heli\.config\.Controller is deprecated"):
+        from heli.config import Controller
+    assert Controller is heli.ControllerConfig
+
+
 def test_the_reference_pages_say_which_is_which() -> None:
     core = (ROOT / "docs" / "reference" / "core.md").read_text()
     for name in ("heli.Simulator", "heli.Controller", "heli.ControllerConfig"):

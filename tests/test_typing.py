@@ -61,3 +61,11 @@ def test_the_optional_dependencies_types_are_annotated_by_name() -> None:
     assert inspect.signature(heli.to_control).return_annotation == "control.NonlinearIOSystem"
     assert inspect.signature(frame_of).return_annotation == "pandas.DataFrame"
     assert "pandas.DataFrame" in str(inspect.signature(heli.run_sweep).return_annotation)
+
+
+def test_a_type_checker_reports_the_deprecated_and_misspelt_names(tmp_path) -> None:
+    snippet = tmp_path / "old.py"
+    snippet.write_text("import heli.config\nheli.config.Controller\nheli.config.ControllerConfig\n")
+    out = run("mypy", str(snippet))
+    errors = [line for line in out.stdout.splitlines() if ": error:" in line]
+    assert len(errors) == 1 and "old.py:2:" in errors[0] and '"Controller"' in errors[0], out.stdout

@@ -4,6 +4,8 @@ mirroring ``docs/scenario.md``, with the core's defaults
 cases as presets (:mod:`heli.config.presets`) and their measured-signal form
 (:mod:`heli.config.measured_form`)."""
 
+from typing import TYPE_CHECKING
+
 from .control import Baseline, ControllerConfig, Estimator, Excitation, Network, Observer, Rbf
 from .lag_aware import FaultEstimator, Ftc, Ftlqr
 from .plant import DeadZone, Pivot, PlantParams, Rotor, Saturation, Stops
@@ -19,13 +21,14 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    """``heli.config.Controller``, the former name of :class:`ControllerConfig`
-    (a DeprecationWarning: :func:`heli.controller` makes a controller, this
-    is the ``[controller]`` section of a scenario)."""
-    if name == "Controller":
-        from .._deprecation import renamed
+if not TYPE_CHECKING:  # a type checker reports the former name as missing: it is deprecated
+    def __getattr__(name: str):
+        """``heli.config.Controller``, the former name of :class:`ControllerConfig`
+        (a DeprecationWarning: :func:`heli.controller` makes a controller, this
+        is the ``[controller]`` section of a scenario)."""
+        if name == "Controller":
+            from .._deprecation import renamed
 
-        renamed("heli.config.Controller", "heli.config.ControllerConfig (heli.ControllerConfig)")
-        return ControllerConfig
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+            renamed("heli.config.Controller", "heli.config.ControllerConfig (heli.ControllerConfig)")
+            return ControllerConfig
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -5,7 +5,7 @@ core's (:mod:`.defaults`)."""
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 from .coerce import PerChannel, Section, State
 from .defaults import CORE, section
@@ -151,11 +151,12 @@ class Excitation(Section):
     seed: int = CORE
 
 
-def __getattr__(name: str):
-    """``Controller``, the former name of :class:`ControllerConfig`, with a DeprecationWarning."""
-    if name == "Controller":
-        from .._deprecation import renamed
+if not TYPE_CHECKING:  # a type checker reports the former name as missing: it is deprecated
+    def __getattr__(name: str):
+        """``Controller``, the former name of :class:`ControllerConfig`, with a DeprecationWarning."""
+        if name == "Controller":
+            from .._deprecation import renamed
 
-        renamed("heli.config.control.Controller", "heli.config.ControllerConfig (heli.ControllerConfig)")
-        return ControllerConfig
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+            renamed("heli.config.control.Controller", "heli.config.ControllerConfig (heli.ControllerConfig)")
+            return ControllerConfig
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
