@@ -20,12 +20,7 @@ import heli
 ROOT = Path(__file__).resolve().parent.parent
 
 #: Public functions still without their sections (and which they lack).
-PENDING: dict[str, str] = {
-    "heli.reproduce.load_runfile": "PR",
-    "heli.reproduce.plan": "PR",
-    "heli.reproduce.regenerate_figure": "PR",
-    "heli.reproduce.reproduce": "PR",
-}
+PENDING: dict[str, str] = {}
 
 
 def _rendered() -> list[str]:

@@ -149,7 +149,26 @@ def _write(o: Outcome, command: str) -> None:
 def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
               workers: int | None = None, show_progress: bool | None = None,
               command: str = "heli reproduce") -> Outcome:
-    """Run every case and variant and write every output into ``out``."""
+    """Run every case and variant and write every output into ``out``.
+
+    Parameters
+    ----------
+    out : str or os.PathLike, optional
+        The output directory (created; its REPORT.md, figures, run.toml, ...).
+    quick : bool, optional
+        ``--quick``: fewer variants, 3 s runs.
+    workers : int, optional
+        Parallel runs; by default all cores.
+    show_progress : bool, optional
+        A progress bar (None: only on a terminal).
+    command : str, optional
+        The command line the report and run.toml record.
+
+    Returns
+    -------
+    Outcome
+        The audit: where it wrote, what it kept, what it found, how long it took.
+    """
     start, cpu0 = time.perf_counter(), time.process_time()
     out = output_directory(out)
     p = plan(quick)
@@ -167,7 +186,33 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
 
 def regenerate_figure(name: str, runfile: str | os.PathLike, out: str | os.PathLike,
                       workers: int | None = None, show_progress: bool | None = None) -> list[Path]:
-    """Redraw one figure from the scenarios of a run.toml (simulated afresh)."""
+    """Redraw one figure from the scenarios of a run.toml (simulated afresh).
+
+    Parameters
+    ----------
+    name : str
+        A figure of ``heli reproduce``.
+    runfile : str or os.PathLike
+        The run.toml (:func:`load_runfile`).
+    out : str or os.PathLike
+        The directory to draw into.
+    workers : int, optional
+        Parallel runs.
+    show_progress : bool, optional
+        A progress bar (None: only on a terminal).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+
+    Raises
+    ------
+    HeliError
+        An unknown figure.
+    FileError
+        The run file cannot be read.
+    """
     if name not in FIGURES:
         raise HeliError(f"unknown figure {name!r}; expected one of: {', '.join(FIGURES)}")
     rf = load_runfile(runfile)

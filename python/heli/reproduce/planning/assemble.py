@@ -21,8 +21,18 @@ __all__ = ["plan"]
 
 
 def plan(quick: bool = False) -> Plan:
-    """Every run of ``heli reproduce`` (``--quick``: fewer variants, 3 s, a
-    coarser design space)."""
+    """Every run of ``heli reproduce``.
+
+    Parameters
+    ----------
+    quick : bool, optional
+        ``--quick``: fewer variants, 3 s, a coarser design space.
+
+    Returns
+    -------
+    Plan
+        Every run, and where each (set, case) pair finds its run.
+    """
     out = Plan(quick=quick)
     keys: dict[str, str] = {}
     wanted = QUICK_VARIANTS if quick else tuple(v.name for v in VARIANTS)

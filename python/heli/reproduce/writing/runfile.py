@@ -51,7 +51,23 @@ def write_runfile(path: str | os.PathLike, rf: RunFile) -> None:
 
 def load_runfile(path: str | os.PathLike) -> RunFile:
     """Read run.toml back: the scenarios are validated :class:`heli.Scenario`;
-    every error names the file (:mod:`heli.io.loading`)."""
+    every error names the file (:mod:`heli.io.loading`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``run.toml`` that :func:`heli.reproduce.reproduce` wrote.
+
+    Returns
+    -------
+    RunFile
+        The heli version and command that wrote it, and every run's scenario.
+
+    Raises
+    ------
+    FileError
+        The file is missing, unreadable or not a run file.
+    """
     data = read_toml(path, "run file")
     with reading(path, "run file"):
         rf = RunFile(version=data["heli_version"], command=data.get("command", ""),
