@@ -82,6 +82,8 @@ def test_the_python_scanner_measures_a_known_source() -> None:
     src = "def f():\n    return 1\n\n\nclass C:\n    def m(self):\n        def g():\n            pass\n        return g\n"
     spans = {s.name: (s.start, s.lines) for s in house.python_functions(src)}
     assert spans == {"f": (1, 2), "C.m": (6, 4), "C.m.g": (7, 2)}, spans
+    documented = 'def h(x):\n    """Twice x.\n\n    Parameters\n    ----------\n    x : int\n    """\n    return 2 * x\n'
+    assert [(s.name, s.lines) for s in house.python_functions(documented)] == [("h", 2)]  # a docstring is not code
 
 
 def test_the_counts_read_declarations_and_literals() -> None:

@@ -191,15 +191,27 @@ def without_test_modules(src: str) -> str:
 # --- Python ------------------------------------------------------------------
 
 def python_functions(src: str, path: str = "<string>") -> list[Span]:
-    """Every function and method, from its ``def`` line to its last line."""
+    """Every function and method, from its ``def`` line to its last line, its
+    docstring left out (as a Rust function's doc comment is: the limits are
+    on code, and the numpydoc sections of a function grow with its
+    parameters)."""
     spans = []
+
+    def docstring_lines(f: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
+        first = f.body[0]
+        if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) \
+                and isinstance(first.value.value, str):
+            assert first.end_lineno is not None
+            return first.end_lineno - first.lineno + 1
+        return 0
 
     def visit(node: ast.AST, prefix: str) -> None:
         for child in ast.iter_child_nodes(node):
             if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 name = prefix + child.name
                 assert child.end_lineno is not None
-                spans.append(Span(path, name, child.lineno, child.end_lineno - child.lineno + 1))
+                spans.append(Span(path, name, child.lineno,
+                                  child.end_lineno - child.lineno + 1 - docstring_lines(child)))
                 visit(child, name + ".")
             elif isinstance(child, ast.ClassDef):
                 visit(child, prefix + child.name + ".")

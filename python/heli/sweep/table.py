@@ -37,7 +37,7 @@ _STATUS = ("status", "field", "message")
 def describe(base, vary: dict, n: int | None, seed: int) -> str:
     """JSON text of what produced a sweep: base scenario, vary (spec form), n,
     seed and the heli version."""
-    from .. import __version__
+    from .._core import __version__
 
     spec = {path: list(d.values) if isinstance(d, Grid) else d.spec() for path, d in vary.items()}
     return json.dumps({"base": base.to_dict(), "vary": spec, "n": n, "seed": seed, "version": __version__})
