@@ -132,7 +132,8 @@ def column_units(frame: pandas.DataFrame) -> dict[str, str]:
     Parameters
     ----------
     frame : pandas.DataFrame
-        A table of sweep results, with its description in ``attrs``.
+        A table of sweep results, with its description in ``attrs`` (which
+        names the swept paths; without it, they are pure numbers).
 
     Returns
     -------
@@ -142,7 +143,7 @@ def column_units(frame: pandas.DataFrame) -> dict[str, str]:
         it, ``"1"`` for a pure number or a text (what the Dataset's
         ``units`` attributes say, :mod:`heli.run.units`).
     """
-    paths = list(description(frame)["vary"])
+    paths = list(description(frame)["vary"]) if ATTR in frame.attrs else []  # none: every path "1"
     return {name: _variable_attrs(name, paths)["units"] for name in frame.columns}
 
 
