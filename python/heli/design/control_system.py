@@ -7,7 +7,7 @@ same model that heli runs. :func:`hover` is the level-hover equilibrium and
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -15,6 +15,9 @@ from .. import _core
 from ..config import Scenario
 from ..errors import ConfigError
 from ..io.extras import require
+
+if TYPE_CHECKING:  # python-control is imported only when used
+    import control
 
 __all__ = ["to_control", "hover", "linearise", "STATES", "INPUTS", "OUTPUTS"]
 
@@ -36,7 +39,7 @@ def _plant_sim(scenario: Scenario, params: Params) -> _core.PlantSim:
 
 
 def to_control(scenario: Scenario, *, params: Params = "plant", actuator: bool = False,
-               name: str | None = None) -> Any:
+               name: str | None = None) -> control.NonlinearIOSystem:
     """The helicopter (1)-(2) of ``scenario`` as a ``control.NonlinearIOSystem``.
 
     States ``theta, psi, theta_dot, psi_dot`` (rad, rad/s); inputs the pitch
@@ -45,7 +48,31 @@ def to_control(scenario: Scenario, *, params: Params = "plant", actuator: bool =
     ``params="model"`` takes ``scenario.model`` instead of ``scenario.plant``.
     With ``actuator=True`` the inputs are the commands u, passed through the
     scenario's saturation and dead zone (8) first (not differentiable at the
-    corners: leave it off to linearise)."""
+    corners: leave it off to linearise).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its plant (or model) and, with ``actuator``, its saturation and dead zone.
+    params : {"plant", "model"}, optional
+        ``scenario.plant`` (the true plant) or ``scenario.model``.
+    actuator : bool, optional
+        Pass the inputs through the saturation and dead zone.
+    name : str, optional
+        The system's name; by default ``<scenario name>_<params>``.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        The plant, evaluated by the Rust core.
+
+    Raises
+    ------
+    MissingDependencyError
+        python-control is not installed (the ``[control]`` extra).
+    ConfigError
+        ``params`` is neither value.
+    """
     (control,) = require("heli.to_control", "control", "control")
     sim = _plant_sim(scenario, params)
 
@@ -64,7 +91,23 @@ def hover(scenario: Scenario, *, params: Params = "model") -> tuple[np.ndarray, 
     """The level-hover equilibrium ``(x_eq, u_eq)``: x = 0 and the voltages
     with ``A(0) + B(0) u_eq = 0`` (they hold the gravity term of (1)). The
     acceleration is affine in the voltages, so A(0) and B(0) are read off
-    the core's derivative at u = 0 and at the unit voltages."""
+    the core's derivative at u = 0 and at the unit voltages.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose plant or model hovers.
+    params : {"model", "plant"}, optional
+        ``scenario.model`` (what the controllers are designed with) or
+        ``scenario.plant``.
+
+    Returns
+    -------
+    x_eq : numpy.ndarray, shape (4,)
+        The state, zero.
+    u_eq : numpy.ndarray, shape (2,)
+        The voltages (pitch, yaw) that hold it, V.
+    """
     sim = _plant_sim(scenario, params)
     zero = (0.0, 0.0, 0.0, 0.0)
     a0 = np.array(sim.derivative(zero, (0.0, 0.0))[2:])
@@ -72,8 +115,26 @@ def hover(scenario: Scenario, *, params: Params = "model") -> tuple[np.ndarray, 
     return np.zeros(4), np.linalg.solve(b0, -a0)
 
 
-def linearise(scenario: Scenario, *, params: Params = "model") -> Any:
-    """The linearisation at level hover (:func:`hover`) of :func:`to_control`,
-    as a ``control.StateSpace`` (python-control's ``linearize``)."""
+def linearise(scenario: Scenario, *, params: Params = "model") -> control.StateSpace:
+    """The linearisation at level hover (:func:`hover`) of :func:`to_control`
+    (python-control's ``linearize``).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario whose plant or model is linearised.
+    params : {"model", "plant"}, optional
+        As for :func:`hover`.
+
+    Returns
+    -------
+    control.StateSpace
+        States theta, psi, theta_dot, psi_dot; inputs V_p, V_y; outputs theta, psi.
+
+    Raises
+    ------
+    MissingDependencyError
+        python-control is not installed (the ``[control]`` extra).
+    """
     x_eq, u_eq = hover(scenario, params=params)
     return to_control(scenario, params=params).linearize(x_eq, u_eq)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Sequence
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar, overload
 
 import numpy as np
 
@@ -20,6 +20,12 @@ from ..config import Scenario
 from ..config.suggestions import did_you_mean
 from ..errors import ConfigError
 from ..io.atomic import save_figure
+
+if TYPE_CHECKING:  # matplotlib is imported only to draw
+    from matplotlib.figure import Figure
+
+#: The Axes (one, or a sequence or array of them) a plot is drawn on and returns.
+AxesT = TypeVar("AxesT")
 
 __all__ = ["Run", "PANELS", "DEFAULT_PANELS", "DEFAULT_SIGNALS", "FAULT_STYLE", "REFERENCE_STYLE", "TIME_LABEL", "plot",
            "plot_result", "unit_label"]
@@ -69,7 +75,20 @@ class Run(Protocol):
 
 
 def unit_label(quantity: str, unit: str) -> str:
-    """``"quantity (unit)"``, a pure number (unit ``"1"``) as ``(-)``."""
+    """An axis label.
+
+    Parameters
+    ----------
+    quantity : str
+        What the axis shows (mathtext allowed).
+    unit : str
+        Its unit.
+
+    Returns
+    -------
+    str
+        ``"quantity (unit)"``, a pure number (unit ``"1"``) as ``(-)``.
+    """
     return f"{quantity} ({'-' if unit in ('1', '') else unit})"
 
 
@@ -188,6 +207,12 @@ def _renamed(panels: str | Sequence[str] | None, signals: str | Sequence[str] | 
     return signals
 
 
+@overload
+def plot(result: Run, ax: None = None, panels: str | Sequence[str] | None = None, *,
+         signals: str | Sequence[str] | None = None) -> Figure: ...
+@overload
+def plot(result: Run, ax: AxesT, panels: str | Sequence[str] | None = None, *,
+         signals: str | Sequence[str] | None = None) -> AxesT: ...
 def plot(result: Run, ax: Any = None, panels: str | Sequence[str] | None = None, *,
          signals: str | Sequence[str] | None = None) -> Any:
     """Draw the panels ``panels`` (names of :data:`PANELS`; default
@@ -199,7 +224,29 @@ def plot(result: Run, ax: Any = None, panels: str | Sequence[str] | None = None,
     shows it once, as the cell's value, and nothing keeps it alive; in a
     script, ``savefig`` it. With ``ax``: on that Axes (one panel) or
     those Axes (one per panel, any shape), which are returned. The fault
-    instant is a grey dash-dot-dot line on every panel."""
+    instant is a grey dash-dot-dot line on every panel.
+
+    Parameters
+    ----------
+    result : Result
+        The run (anything with a :class:`Run`'s data).
+    ax : matplotlib.axes.Axes or sequence or array of them, optional
+        Where to draw, one Axes per panel; by default a new Figure.
+    panels : str or sequence of str, optional
+        Names of :data:`PANELS`; by default :data:`DEFAULT_PANELS`.
+    signals : str or sequence of str, optional
+        The former name of ``panels``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or the given Axes
+        A new :class:`heli.run.figure.RunFigure`, or ``ax`` as given.
+
+    Raises
+    ------
+    ConfigError
+        An unknown panel, or not one Axes per panel.
+    """
     names = _names(_renamed(panels, signals, DEFAULT_PANELS))
     if ax is not None:
         axes = list(np.ravel(ax)) if isinstance(ax, (list, tuple, np.ndarray)) else [ax]
@@ -230,6 +277,14 @@ def plot(result: Run, ax: Any = None, panels: str | Sequence[str] | None = None,
 
 
 def plot_result(result: Run, path: str | os.PathLike) -> None:
-    """Write :func:`plot`'s default figure of a run to ``path`` (the format
-    of its suffix; atomically, :func:`heli.io.atomic.save_figure`)."""
+    """Write :func:`plot`'s default figure of a run to ``path``.
+
+    Parameters
+    ----------
+    result : Result
+        The run.
+    path : str or os.PathLike
+        The file, in the format of its suffix (``.png``, ``.pdf``, ``.svg``),
+        written atomically (:func:`heli.io.atomic.save_figure`).
+    """
     save_figure(plot(result), path, dpi=110)

@@ -12,7 +12,7 @@ import warnings
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, Literal, cast, overload
 
 from ..config import Scenario
 from ..config.coerce import seed_of
@@ -26,6 +26,10 @@ from .chunks import invalid, run_chunk
 from .plan import MAX_RUNS, Plan, configure, normalise, plan
 from .schema import chunk_problem
 from .table import describe, to_dataset, to_frame
+
+if TYPE_CHECKING:  # the [sweep] extra's, imported only when a sweep runs
+    import pandas
+    import xarray
 
 __all__ = ["sweep", "DEFAULT_CHUNK_SIZE"]
 
@@ -155,11 +159,29 @@ def _checked(results: Any, positions: list[int], trajectories: bool, executor: E
     return results
 
 
+@overload
+def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
+          executor: Executor | None = None, keep: Literal["metrics"] = "metrics",
+          chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
+          progress: bool = False, checkpoint: str | os.PathLike | None = None,
+          resume: bool = False, max_runs: int = MAX_RUNS) -> pandas.DataFrame: ...
+@overload
+def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
+          executor: Executor | None = None, *, keep: Literal["trajectories"],
+          chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
+          progress: bool = False, checkpoint: str | os.PathLike | None = None,
+          resume: bool = False, max_runs: int = MAX_RUNS) -> xarray.Dataset: ...
+@overload
 def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
           executor: Executor | None = None, keep: str = "metrics",
           chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
           progress: bool = False, checkpoint: str | os.PathLike | None = None,
-          resume: bool = False, max_runs: int = MAX_RUNS):
+          resume: bool = False, max_runs: int = MAX_RUNS) -> pandas.DataFrame | xarray.Dataset: ...
+def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: int = 0,
+          executor: Executor | None = None, keep: str = "metrics",
+          chunk_size: int = DEFAULT_CHUNK_SIZE, workers: int | None = None,
+          progress: bool = False, checkpoint: str | os.PathLike | None = None,
+          resume: bool = False, max_runs: int = MAX_RUNS) -> pandas.DataFrame | xarray.Dataset:
     """Run ``base`` with the dotted paths of ``vary`` set, once per run.
 
     ``vary`` maps a path (``"observer.r1"``, ``"fault.lam[0]"`` for one channel)
@@ -190,9 +212,49 @@ def sweep(base: Scenario, vary: Mapping[str, Any], n: int | None = None, seed: i
     :data:`heli.sweep.plan.MAX_RUNS`, 10**6) is a ConfigError naming the count;
     each run's draws are made when its chunk is configured.
 
-    Returns a pandas DataFrame, one row per run (:mod:`heli.sweep.table`), or
-    with ``keep="trajectories"`` an xarray Dataset that also holds each run's
-    records at the scenario's ``simulation.record_dt``."""
+    Parameters
+    ----------
+    base : Scenario
+        Every run is ``base`` with the paths of ``vary`` set.
+    vary : Mapping of str to list or distribution
+        Dotted path -> grid axis or distribution (above).
+    n : int, optional
+        Draws per grid point; by default one (a grid alone).
+    seed : int, optional
+        The sweep's seed; run ``i`` draws from ``(seed, i)``.
+    executor : concurrent.futures.Executor, optional
+        Where the chunks run; by default here.
+    keep : {"metrics", "trajectories"}, optional
+        One row of metrics per run, or the trajectories too.
+    chunk_size : int, optional
+        Runs per ``run_batch`` call.
+    workers : int, optional
+        Threads per chunk.
+    progress : bool, optional
+        A tqdm bar on stderr (off by default).
+    checkpoint : str or os.PathLike, optional
+        A directory for each chunk's outcomes (above).
+    resume : bool, optional
+        Run only the runs missing from ``checkpoint``.
+    max_runs : int, optional
+        The most runs a sweep may plan.
+
+    Returns
+    -------
+    pandas.DataFrame or xarray.Dataset
+        A DataFrame, one row per run (:mod:`heli.sweep.table`), or with
+        ``keep="trajectories"`` an xarray Dataset that also holds each run's
+        records at the scenario's ``simulation.record_dt``.
+
+    Raises
+    ------
+    ConfigError
+        A bad argument, an unknown path, or more runs than ``max_runs``.
+    MissingDependencyError
+        pandas (or xarray, pyarrow) is not installed (the ``[sweep]`` extra).
+    FileError
+        ``checkpoint`` holds another sweep's, or this one's without ``resume``.
+    """
     if not isinstance(base, Scenario):
         raise ConfigError("base", base, f"base must be a heli.Scenario, got {type(base).__name__}")
     if keep not in ("metrics", "trajectories"):
