@@ -127,11 +127,16 @@ def test_no_core_or_bindings_function_is_over_the_limit() -> None:
     assert long == [], f"split these into named steps (at most {MAX_FN_LINES} lines): {long}"
 
 
-def test_no_realtime_function_is_over_the_limit() -> None:
-    files = sorted((ROOT / "python" / "heli" / "realtime").glob("*.py"))
-    spans = [s for p in files for s in house.python_functions(p.read_text(), p.name)]
-    long = [f"{s.path}:{s.start} {s.name} ({s.lines} lines)" for s in spans if s.lines > MAX_REALTIME_FN_LINES]
-    assert long == [], long
+def test_no_python_function_is_over_the_limit() -> None:
+    """The whole package, the real-time loop and ``heli reproduce`` among it."""
+    files = house.python_files(ROOT)
+    spans = [s for p in files for s in house.python_functions(p.read_text(), p.relative_to(ROOT).as_posix())]
+    assert len(spans) > 800, "the scan found the functions"
+    realtime = [s for s in spans if s.path.startswith("python/heli/realtime/")]
+    assert len(realtime) > 50
+    long = [f"{s.path}:{s.start} {s.name} ({s.lines} lines)" for s in spans
+            if s.lines > (MAX_REALTIME_FN_LINES if s in realtime else MAX_FN_LINES)]
+    assert long == [], f"split these into named steps (at most {MAX_FN_LINES} lines): {long}"
 
 
 def test_no_python_file_is_over_the_limit() -> None:
