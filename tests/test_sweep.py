@@ -18,6 +18,7 @@ import pytest
 import heli
 import heli.sweep as hs
 from heli.sweep import choice, log_uniform, normal, sweep, uniform
+from heli.run.units import STATE_COMPONENTS
 from heli.sweep.plan import configure, normalise, plan, run_seed
 
 # Short runs (fault at 0.3 s, 0.5 s horizon, 55 nodes) keep the file fast on
@@ -177,32 +178,41 @@ def test_parquet_round_trip(mixed, tmp_path) -> None:
 
 def test_trajectories_dataset_and_its_files(base, mixed, tmp_path) -> None:
     ds = sweep(base, MIXED, n=MIXED_N, seed=MIXED_SEED, keep="trajectories")
-    assert ds["x"].dims == ("run", "time", "state") and ds["u"].dims == ("run", "time", "channel")
+    assert ds["x_theta_dot"].dims == ("run", "time") and ds["u"].dims == ("run", "time", "channel")
+    assert ds["x_theta_dot"].attrs["units"] == "rad/s" and ds["x_hat_psi"].attrs["units"] == "rad"
+    x = np.stack([ds[f"x_{c}"].values for c in STATE_COMPONENTS], axis=-1)  # (run, time, state)
     assert ds.sizes["time"] == round(base.simulation.t_end / base.simulation.record_dt) + 1
     pd.testing.assert_frame_equal(hs.frame_of(ds), mixed, check_exact=True)
     status = ds["status"].values
-    assert np.isnan(ds["x"].values[status == "invalid"]).all()
+    assert np.isnan(x[status == "invalid"]).all()
     k = int(np.flatnonzero(status == "diverged")[0])
-    assert np.isnan(ds["x"].values[k, -1]).all()  # padded after the last sane sample
+    assert np.isnan(x[k, -1]).all()  # padded after the last sane sample
     k = int(np.flatnonzero(status == "ok")[0])
     values = {p: ds[p].values[k].item() for p in MIXED}
     truth = heli.simulate(configure(base, values))
-    np.testing.assert_array_equal(ds["x"].values[k], truth.x)
+    np.testing.assert_array_equal(x[k], truth.x)
     np.testing.assert_array_equal(ds["lambda_hat"].values[k], truth.lambda_hat)
     for name in ("r.nc", "r.zarr"):
         hs.save(ds, tmp_path / name)
         assert hs.load(tmp_path / name).identical(ds), name
 
 
-def test_progress_bar_only_when_asked_or_on_a_terminal(base, capsys) -> None:
+def test_progress_bar_only_when_asked(base, capsys, monkeypatch) -> None:
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)  # not even on a terminal
     sweep(base, {"observer.r1": [0.8]})
-    assert capsys.readouterr().err == ""  # pytest's stderr is not a terminal
+    assert capsys.readouterr().err == ""
     sweep(base, {"observer.r1": [0.8, 1.8]}, progress=True)
     assert "2/2" in capsys.readouterr().err
 
 
-def test_the_module_is_callable_as_sweep(base) -> None:
-    pd.testing.assert_frame_equal(hs(base, {"observer.r1": [0.8]}), sweep(base, {"observer.r1": [0.8]}))
+def test_run_sweep_is_the_function_and_calling_the_module_is_deprecated(base) -> None:
+    import inspect
+
+    assert heli.run_sweep is sweep and inspect.isfunction(heli.run_sweep)
+    assert list(inspect.signature(heli.run_sweep).parameters)[:3] == ["base", "vary", "n"]
+    with pytest.warns(DeprecationWarning, match=r"heli\.run_sweep"):
+        called = hs(base, {"observer.r1": [0.8]})
+    pd.testing.assert_frame_equal(called, sweep(base, {"observer.r1": [0.8]}))
 
 
 def _cli(*args: str) -> subprocess.CompletedProcess:

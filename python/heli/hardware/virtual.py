@@ -40,6 +40,7 @@ import numpy as np
 
 from .. import _core
 from ..config import Scenario
+from ..config.coerce import seed_of
 from ..errors import ConfigError, HardwareError
 from .base import (
     AMPLIFIER_LIMIT, PITCH_COUNTS_PER_REV, YAW_COUNTS_PER_REV, Backend, Reading, check_rate,
@@ -91,7 +92,7 @@ class VirtualAero2(Backend):
                               f"motor_resistance must be > 0 ohm, got {motor_resistance!r}")
         self.position_noise = _pair("position_noise", position_noise)
         self.rate_noise = _pair("rate_noise", rate_noise)
-        self.seed, self.input_delay, self.rates = seed, float(input_delay), rates
+        self.seed, self.input_delay, self.rates = seed_of("seed", seed), float(input_delay), rates
         self.voltage_limit, self.motor_resistance = float(voltage_limit), float(motor_resistance)
         machine = scenario.with_({
             "saturation.enabled": True, "saturation.limit": self.voltage_limit,
@@ -120,6 +121,10 @@ class VirtualAero2(Backend):
     @property
     def has_hardware_clock(self) -> bool:
         return False
+
+    @property
+    def is_open(self) -> bool:
+        return self._t_open is not None and not self._closed
 
     def open(self, rate_hz: float, watchdog_s: float) -> None:
         check_rate(rate_hz, watchdog_s)
@@ -191,7 +196,13 @@ class VirtualAero2(Backend):
 
     def close(self, *, outputs_safe: bool = True) -> None:
         """Release the machine; a virtual amplifier switches off with it (the
-        event records whether the caller had confirmed the outputs safe)."""
+        event records whether the caller had confirmed the outputs safe).
+
+        Parameters
+        ----------
+        outputs_safe : bool, optional
+            Whether the caller confirmed 0 V and the motors disabled.
+        """
         if self._closed:
             return
         if self._t_open is not None:

@@ -13,15 +13,18 @@ from typing import Any
 
 from .. import _core
 
-__all__ = ["STATE_UNITS", "SIGNAL_UNITS", "COORDINATES", "signal_attrs", "metric_attrs",
+__all__ = ["STATE_COMPONENTS", "STATE_UNITS", "SIGNAL_UNITS", "state_variables", "COORDINATES", "signal_attrs",
+           "metric_attrs",
            "parameter_attrs", "column_unit", "attrs_of"]
 
-#: Units of the state's components (the ``state`` coordinate).
+#: The state's components, in order.
+STATE_COMPONENTS = ("theta", "psi", "theta_dot", "psi_dot")
+#: Units of the state's components.
 STATE_UNITS = ("rad", "rad", "rad/s", "rad/s")
 _STATE_UNITS_TEXT = "rad (theta, psi), rad/s (theta_dot, psi_dot)"
 
-#: signal -> (long name, units); ``x`` and ``x_hat`` mix angles and rates,
-#: whose units the ``state_units`` coordinate gives per state.
+#: signal -> (long name, units); ``x`` and ``x_hat`` mix angles and rates:
+#: a Dataset holds them per component (:func:`state_variables`).
 SIGNAL_UNITS: dict[str, tuple[str, str]] = {
     "t": ("time", "s"),
     "x": ("plant state", _STATE_UNITS_TEXT),
@@ -37,22 +40,68 @@ SIGNAL_UNITS: dict[str, tuple[str, str]] = {
 #: coordinate -> (long name, units).
 COORDINATES: dict[str, tuple[str, str]] = {
     "time": ("time", "s"),
-    "state": ("state component", "1"),
-    "state_units": ("units of each state component", "1"),
     "channel": ("channel (pitch, yaw)", "1"),
     "run": ("run index of the sweep", "1"),
 }
 
 
 def attrs_of(long_name: str, units: str) -> dict[str, str]:
-    """The CF attributes ``{"long_name": ..., "units": ...}``."""
+    """The CF attributes of a variable.
+
+    Parameters
+    ----------
+    long_name : str
+        What it is, in words.
+    units : str
+        Its unit, UDUNITS spelling (``"1"`` for a pure number).
+
+    Returns
+    -------
+    dict of str to str
+        ``{"long_name": ..., "units": ...}``.
+    """
     return {"long_name": long_name, "units": units}
 
 
 def signal_attrs(name: str) -> dict[str, str]:
-    """CF attributes of a signal of :data:`heli.run.result.SIGNALS` or a coordinate."""
+    """CF attributes of a signal of :data:`heli.run.result.SIGNALS` or a coordinate.
+
+    Parameters
+    ----------
+    name : str
+        The signal (``"u"``) or coordinate (``"time"``).
+
+    Returns
+    -------
+    dict of str to str
+        ``{"long_name": ..., "units": ...}``.
+    """
     long_name, units = SIGNAL_UNITS.get(name) or COORDINATES[name]
     return attrs_of(long_name, units)
+
+
+def state_variables(name: str, values: Any, dims: tuple[str, ...]) -> dict[str, tuple[Any, Any, dict[str, str]]]:
+    """The variables of a Dataset that hold a state signal, one per component,
+    as each has its own unit (pint-xarray reads one unit per variable).
+
+    Parameters
+    ----------
+    name : str
+        ``"x"`` or ``"x_hat"``.
+    values : numpy.ndarray
+        The signal, its last axis the four components of :data:`STATE_COMPONENTS`.
+    dims : tuple of str
+        The dimensions of one component (``("time",)``, ``("run", "time")``).
+
+    Returns
+    -------
+    dict
+        ``"{name}_{component}"`` (``x_theta``, ``x_hat_psi_dot``) ->
+        ``(dims, values[..., k], CF attributes)``, in component order.
+    """
+    long_name = SIGNAL_UNITS[name][0]
+    return {f"{name}_{c}": (dims, values[..., k], attrs_of(f"{long_name}, {c}", unit))
+            for k, (c, unit) in enumerate(zip(STATE_COMPONENTS, STATE_UNITS))}
 
 
 #: The core's metric table (``_core.metric_table()``, metrics.rs): per metric
@@ -70,7 +119,18 @@ _SUFFIX = re.compile(r"^(?P<name>.+?)_(?P<k>\d)$")
 
 def metric_attrs(column: str) -> dict[str, str] | None:
     """CF attributes of a metric column (``tracking_rms_post_0``: pitch,
-    ``observer_rms_pre_2``: theta_dot, ...), or None for an unknown one."""
+    ``observer_rms_pre_2``: theta_dot, ...), or None for an unknown one.
+
+    Parameters
+    ----------
+    column : str
+        A metric's name, with ``_k`` for its component k.
+
+    Returns
+    -------
+    dict of str to str or None
+        ``{"long_name": ..., "units": ...}`` from the core's metric table.
+    """
     if column in _METRICS:
         long_name, units = _METRICS[column]
         text = _STATE_UNITS_TEXT if units == STATE_UNITS else ", ".join(dict.fromkeys(units))
@@ -110,7 +170,18 @@ _PARAMETER_UNITS: dict[str, str] = {
 
 def parameter_attrs(path: str) -> dict[str, str]:
     """CF attributes of a swept scenario path (``fault.Tf``, ``fault.lam[0]``,
-    ``model.Kpp``): its unit from docs/scenario.md, ``"1"`` for the rest."""
+    ``model.Kpp``): its unit from docs/scenario.md, ``"1"`` for the rest.
+
+    Parameters
+    ----------
+    path : str
+        The dotted path, ``[i]`` for one entry of a list.
+
+    Returns
+    -------
+    dict of str to str
+        ``{"long_name": ..., "units": ...}``.
+    """
     plain = re.sub(r"\[\d+\]$", "", path)
     key = re.sub(r"^model\.", "plant.", re.sub(r"^model_dead_zone\.", "dead_zone.", plain))
     return attrs_of(f"scenario parameter {path} (docs/scenario.md)", _PARAMETER_UNITS.get(key, "1"))
@@ -129,5 +200,16 @@ _LOG_UNITS: dict[str, str] = {
 
 
 def column_unit(column: str) -> str:
-    """The unit of a real-time log column (``"1"`` for one heli does not know)."""
+    """The unit of a real-time log column.
+
+    Parameters
+    ----------
+    column : str
+        A column of :data:`heli.realtime.log.COLUMNS`.
+
+    Returns
+    -------
+    str
+        Its unit (``"1"`` for one heli does not know).
+    """
     return _LOG_UNITS.get(column, "1")
