@@ -77,11 +77,14 @@ def run_all(runs: Iterable[Run], on_result: Callable[[Run, Result, float], None]
         futures = {pool.submit(_one, run): run for run in todo}
         try:
             for future in as_completed(futures):
-                run = futures[future]
+                # popped, so that a finished run's trajectory is let go once
+                # on_result has reduced it (every future held its own to the end)
+                run = futures.pop(future)
                 raw, seconds = future.result()
+                del future
                 logger.debug("simulated %s in %.3g s", run.id, seconds)
                 on_result(run, to_result(run, raw), seconds)
                 update(1)
         finally:
-            for future in futures:
-                future.cancel()
+            for pending in futures:
+                pending.cancel()
