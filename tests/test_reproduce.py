@@ -178,3 +178,22 @@ def test_the_baselines_claim_is_judged_from_this_runs_numbers(quick) -> None:
     assert all(f"| **{HOLDS}** |" in row for row in rows)
     for name in SETS:
         assert f"`{name}` (3 s):" in section
+
+
+def test_each_run_set_uses_its_documented_integrator() -> None:
+    """planning/integrators.py: the adaptive pair on the continuous runs of
+    the sets it names, RK4 on every other run, and on every run a figure draws."""
+    from heli.reproduce.pipeline import figure_inputs
+    from heli.reproduce.planning.integrators import DP5, integrator_of
+
+    p = plan(quick=True)
+    for run in p.runs.values():
+        sim, owner = run.scenario.simulation, run.members[0][0]
+        want = "dp5" if integrator_of(owner) == "dp5" and sim.mode == "continuous" else "rk4"
+        assert sim.integrator == want, run.id
+        if want == "dp5":
+            assert (sim.rtol, sim.atol) == (DP5["simulation.rtol"], DP5["simulation.atol"]), run.id
+    drawn = {rid for spec in FIGURES.values() for rid in figure_inputs(spec, p).values()}
+    assert all(p.runs[rid].scenario.simulation.integrator == "rk4" for rid in drawn)
+    for name in ("main", "section_v", "half_dt", "sat24", "measured"):
+        assert integrator_of(name) == "rk4", name

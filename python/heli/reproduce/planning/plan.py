@@ -16,6 +16,7 @@ from typing import Any
 from ...config import Scenario
 from ...config.presets import preset
 from .cases import SECTION_IV
+from .integrators import with_integrator
 
 __all__ = ["Variant", "Run", "Plan", "config_key", "at_horizon", "scenario_for", "add_set",
            "SHORT_AFTER_TF", "DESIGN_AFTER_TF", "QUICK_T_END", "QUICK_TF_SCALE"]
@@ -94,6 +95,8 @@ class Plan:
 
     def add(self, set_name: str, case: str, scenario: Scenario,
             keys: dict[str, str]) -> None:
+        # the set's integrator (integrators.py), then one run per configuration
+        scenario = with_integrator(set_name, scenario)
         key = config_key(scenario)
         if key not in keys:
             run_id = f"{set_name}.{case}"
