@@ -8,6 +8,10 @@ import pytest
 
 import heli
 
+#: One pytest-xdist worker takes every test of this file (pyproject addopts:
+#: --dist loadgroup), so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_closed_loop")
+
 #: A short version of the Section IV runs: fault at 3 s, 8 s in all.
 SHORT = {"fault.Tf": 3.0, "simulation.t_end": 8.0}
 

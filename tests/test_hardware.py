@@ -23,6 +23,10 @@ from heli.errors import ConfigError, HardwareError
 from heli.hardware import LED_RUNNING, LED_STOPPED, LED_WATCHDOG, VirtualAero2
 from heli.hardware.quanser import DIGITAL_TWIN, QuanserAero2
 
+#: One pytest-xdist worker takes every test of this file (pyproject addopts:
+#: --dist loadgroup), so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_hardware")
+
 DOUBLE = Path(__file__).parent / "quanser_double"
 Q_PITCH, Q_YAW = 2 * math.pi / 2880, 2 * math.pi / 4096
 #: States of the virtual machine and of a PlantSim driven by hand agree to

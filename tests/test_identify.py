@@ -23,6 +23,10 @@ from heli.cli import main
 from heli.identify.metrics import liftoff, step_metrics
 from heli.identify.parameters import get
 
+#: One pytest-xdist worker takes every test of this file (pyproject addopts:
+#: --dist loadgroup), so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_identify")
+
 #: The issue's targets on the whole recording.
 PITCH_NRMSE, PERIOD, FINAL, LIFTOFF = 0.10, 0.05, 0.02, 0.1
 ROTOR_TIMES, ROTOR_CURRENT = 0.05, 0.10

@@ -21,6 +21,10 @@ from heli import ConfigError, FileError
 from heli.cli import main
 from heli.io.paths import inside
 
+#: One pytest-xdist worker takes every test of this file (pyproject addopts:
+#: --dist loadgroup), so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_output_safety")
+
 #: Runs of a few tens of milliseconds: nothing here depends on the horizon.
 TINY = {"simulation.t_end": 0.05, "fault.Tf": 0.02, "simulation.record_dt": 0.01, "rbf.nodes": 55,
         "rbf.observer.layout": "diagonal", "rbf.controller.layout": "diagonal"}

@@ -92,6 +92,10 @@ from heli._core import run_batch
 from heli.run.result import METRIC_WIDTHS, describe_divergence
 from heli.run.simulate import _metrics
 
+#: One pytest-xdist worker takes every test of this file (pyproject addopts:
+#: --dist loadgroup), so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_quoted_numbers")
+
 ROOT = Path(__file__).resolve().parent.parent
 #: The files whose quotes are checked.
 FILES = (ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")))

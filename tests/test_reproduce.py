@@ -19,6 +19,10 @@ from heli.reproduce.judging.rules import FAILS, HOLDS, PARTLY, VERDICTS, tally
 from heli.reproduce.running.measures import _excursions, recovery_time
 from heli.reproduce.writing.figures import pixel_size
 
+#: One pytest-xdist worker takes every test of this file (pyproject addopts:
+#: --dist loadgroup), so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_reproduce")
+
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 #: A figure with lines, labels and a caption is tens of kB; an empty or
 #: blank canvas of the same size compresses to a few kB.

@@ -28,6 +28,10 @@ from heli import FileError
 from heli.cli import main
 from special_files import device, fifo
 
+#: One pytest-xdist worker takes every test of this file (pyproject addopts:
+#: --dist loadgroup), so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_special_paths")
+
 TINY = {"simulation.t_end": 0.05, "fault.Tf": 0.02, "simulation.record_dt": 0.01, "rbf.nodes": 55,
         "rbf.observer.layout": "diagonal", "rbf.controller.layout": "diagonal"}
 #: A writer that blocks on a FIFO fails the test after this long, s.
