@@ -10,9 +10,9 @@ from .tables import markdown_table
 
 __all__ = ["TARGET_S", "time_by_set", "timing_section"]
 
-#: The target for the whole command on this 2-core machine (issue "A claims
-#: audit you can trust": within 4 minutes, with the design space).
-TARGET_S = 240.0
+#: The target for the whole command on the 2-core development machine (issue
+#: 30: at most 120 s wall and 220 CPU-s; it was 4 minutes before).
+TARGET_S = 120.0
 
 
 def time_by_set(o: Outcome) -> list[tuple[str, int, str, str]]:
