@@ -20,7 +20,7 @@ from pathlib import Path
 #: The sections of REPORT.md that state this run's time, not a result.
 TIMING_SECTIONS = ("## Runs and time",)
 #: A number of seconds of wall or CPU time inside a line that is kept.
-_SECONDS = re.compile(r"\b\d+(\.\d+)? s (wall|CPU)|\((CPU|wall) \d+(\.\d+)? s\)")
+_SECONDS = re.compile(r"\b\d+(\.\d+)? s (wall|CPU|of run time)|\((CPU|wall) \d+(\.\d+)? s\)")
 
 
 def report_lines(path: Path) -> list[str]:

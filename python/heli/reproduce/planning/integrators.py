@@ -3,9 +3,11 @@
 Every set runs its presets as configured, RK4 at the presets' dt, unless it
 is named in :data:`DP5_SETS` (or starts with a prefix of
 :data:`DP5_PREFIXES`): those run the adaptive Dormand-Prince pair at
-:data:`DP5`, which is within the printed digits of every number the set's
-claims print (a test compares REPORT.md before and after) for a fraction of
-RK4's time. RK4 stays where it is the reference or where it is the more
+:data:`DP5`, for a fraction of RK4's time. A set belongs there only once
+``tools/report_diff.py`` shows REPORT.md and metrics.md unchanged to their
+printed digits with it; measured 2026-12-18, none is (the pair finds the
+peaks of |u| that RK4 at 1e-4 s misses, and claim 8's verdicts move), so
+both are empty. Besides, RK4 stays where it is the reference or the more
 accurate: ``main``, ``section_v`` and their hardware variants (their runs are
 drawn in the figures), the order check (it measures RK4's own order), and
 every sampled-mode run (the sampled mode's plant sub-steps are RK4 on dt
