@@ -24,9 +24,10 @@ _SECONDS = re.compile(r"\b\d+(\.\d+)? s (wall|CPU|of run time)|\((CPU|wall) \d+(
 
 
 def report_lines(path: Path) -> list[str]:
-    """REPORT.md's lines less its timing sections (to the next ``## ``)."""
+    """REPORT.md's lines less its timing sections (to the next ``## ``), the
+    output directory's name replaced by ``<out>``."""
     out, skipping = [], False
-    for line in path.read_text().splitlines():
+    for line in path.read_text().replace(str(path.parent), "<out>").splitlines():
         if line.startswith("## "):
             skipping = line.startswith(TIMING_SECTIONS)
         if not skipping:
