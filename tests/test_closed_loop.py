@@ -8,8 +8,8 @@ import pytest
 
 import heli
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_closed_loop")
 
 #: A short version of the Section IV runs: fault at 3 s, 8 s in all.

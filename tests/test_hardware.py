@@ -23,8 +23,8 @@ from heli.errors import ConfigError, HardwareError
 from heli.hardware import LED_RUNNING, LED_STOPPED, LED_WATCHDOG, VirtualAero2
 from heli.hardware.quanser import DIGITAL_TWIN, QuanserAero2
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_hardware")
 
 DOUBLE = Path(__file__).parent / "quanser_double"

@@ -35,8 +35,8 @@ from heli.run.units import METRIC_TABLE
 from heli.sweep.storage import MAX_SWEEP_BYTES
 from special_files import LOADERS, device, fifo, no_hang, sparse, validate_twin
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_hostile_inputs")
 
 TINY = {"simulation.t_end": 0.05, "fault.Tf": 0.02, "simulation.record_dt": 0.01, "rbf.nodes": 55,

@@ -23,8 +23,8 @@ from heli.cli import main
 from heli.identify.metrics import liftoff, step_metrics
 from heli.identify.parameters import get
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_identify")
 
 #: The issue's targets on the whole recording.

@@ -20,8 +20,8 @@ from heli.realtime import load_log, read_log
 from heli.realtime.log import COLUMNS, MAGIC, LogWriter
 from heli.reproduce import load_runfile
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_loaders")
 
 #: A run of a few milliseconds: the loaders do not care how long it is.

@@ -21,8 +21,8 @@ from heli import ConfigError, FileError
 from heli.cli import main
 from heli.io.paths import inside
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_output_safety")
 
 #: Runs of a few tens of milliseconds: nothing here depends on the horizon.

@@ -22,8 +22,8 @@ import heli
 from heli.run.plotting import DEFAULT_SIGNALS, FAULT_STYLE, PANELS
 from heli.sweep import heatmap, histogram, plot_sweep
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_plots")
 
 #: A label ending in its unit: "(rad)", "(V)", "(s)", "(rad/s)", "(-)", "(count)".

@@ -92,8 +92,8 @@ from heli._core import run_batch
 from heli.run.result import METRIC_WIDTHS, describe_divergence
 from heli.run.simulate import _metrics
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_quoted_numbers")
 
 ROOT = Path(__file__).resolve().parent.parent

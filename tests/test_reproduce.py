@@ -19,8 +19,8 @@ from heli.reproduce.judging.rules import FAILS, HOLDS, PARTLY, VERDICTS, tally
 from heli.reproduce.running.measures import _excursions, recovery_time
 from heli.reproduce.writing.figures import pixel_size
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_reproduce")
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"

@@ -20,8 +20,8 @@ import heli.sweep as hs
 from heli.sweep import choice, log_uniform, normal, sweep, uniform
 from heli.sweep.plan import configure, normalise, plan, run_seed
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_sweep")
 
 # Short runs (fault at 0.3 s, 0.5 s horizon, 55 nodes) keep the file fast on

@@ -11,8 +11,8 @@ import heli
 from heli.run.result import SIGNALS
 from heli.sweep import load, save
 
-#: One pytest-xdist worker takes every test of this file (pyproject addopts:
-#: --dist loadgroup), so that its module-scoped runs are made once.
+#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_tables")
 
 BASE = heli.preset("case_b_proposed").with_({"simulation.t_end": 0.3, "fault.Tf": 0.1})
