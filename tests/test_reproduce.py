@@ -30,6 +30,12 @@ MIN_FIGURE_BYTES = 30_000
 
 
 @pytest.fixture(scope="module")
+def quick_plan():
+    """``plan(quick=True)``, made once for the module (a few CPU-seconds each)."""
+    return plan(quick=True)
+
+
+@pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("reproduce")
     assert main(["reproduce", "--quick", "--out", str(out)]) == 0
@@ -73,7 +79,7 @@ def test_each_claim_has_a_verdict_line(quick) -> None:
     assert "heli reproduce --figure" in report  # how to regenerate a figure
 
 
-def test_report_sets_each_measured_run_beside_its_oracle_twin(quick) -> None:
+def test_report_sets_each_measured_run_beside_its_oracle_twin(quick, quick_plan) -> None:
     report = (quick / "REPORT.md").read_text()
     section = report.split("## Measured signals against the oracle")[1].split("\n## ")[0]
     rows = [line for line in section.splitlines()
@@ -84,8 +90,7 @@ def test_report_sets_each_measured_run_beside_its_oracle_twin(quick) -> None:
     # the numbers are this run's: the measured B proposed row carries its metrics
     import csv
 
-    from heli.reproduce.planning.assemble import plan
-    rid = plan(quick=True).index[("measured", "case_b_proposed")]
+    rid = quick_plan.index[("measured", "case_b_proposed")]
     with open(quick / "metrics.csv") as f:
         row = next(r for r in csv.DictReader(f) if r["run"] == rid)
     cells = next(r for r in measured if "B proposed" in r).split(" | ")
@@ -93,20 +98,20 @@ def test_report_sets_each_measured_run_beside_its_oracle_twin(quick) -> None:
     assert "lambda x Tf sweep" in section
 
 
-def test_metrics_table_has_one_row_per_run(quick) -> None:
+def test_metrics_table_has_one_row_per_run(quick, quick_plan) -> None:
     lines = (quick / "metrics.csv").read_text().splitlines()
     header = lines[0].split(",")
-    assert len(lines) - 1 == len(plan(quick=True).runs)
+    assert len(lines) - 1 == len(quick_plan.runs)
     for name in heli.run.result.METRIC_NAMES:
         assert any(col == name or col.startswith(name + "_") for col in header), name
     rows = [line for line in (quick / "metrics.md").read_text().splitlines() if line.startswith("| ")]
     assert len(rows) - 1 == len(lines) - 1  # a header line, then one row per run
 
 
-def test_runfile_loads_back_into_the_same_scenarios(quick) -> None:
+def test_runfile_loads_back_into_the_same_scenarios(quick, quick_plan) -> None:
     rf = load_runfile(quick / "run.toml")
     assert rf.version == heli.__version__ and rf.quick
-    runs = plan(quick=True).runs
+    runs = quick_plan.runs
     assert set(rf.runs) == set(runs)
     for run_id, run in runs.items():
         assert rf.runs[run_id] == run.scenario, run_id
@@ -148,7 +153,7 @@ def test_recovery_time_is_when_the_error_stays_in_the_band() -> None:
     assert (np.abs(r.observer_error[after, :2]) <= band).all()
 
 
-def test_report_flags_inert_networks_beside_the_verdicts(quick) -> None:
+def test_report_flags_inert_networks_beside_the_verdicts(quick, quick_plan) -> None:
     """Section IV's observer network is inert (the model equals the plant): the
     verdict table says so beside each observer claim, from the runs' shares."""
     report = (quick / "REPORT.md").read_text()
@@ -156,7 +161,7 @@ def test_report_flags_inert_networks_beside_the_verdicts(quick) -> None:
     observer_rows = [line for line in table.splitlines() if line.startswith("| 1 |")]
     assert observer_rows and "observer network inert in" in observer_rows[0]
     networks = (quick / "networks.md").read_text()
-    rid = plan(quick=True).index[("main", "case_b_proposed")]
+    rid = quick_plan.index[("main", "case_b_proposed")]
     assert f"| main | {rid} |" in networks and "| section_v |" in networks
 
 
@@ -184,13 +189,13 @@ def test_the_baselines_claim_is_judged_from_this_runs_numbers(quick) -> None:
         assert f"`{name}` (3 s):" in section
 
 
-def test_each_run_set_uses_its_documented_integrator() -> None:
+def test_each_run_set_uses_its_documented_integrator(quick_plan) -> None:
     """planning/integrators.py: the adaptive pair on the continuous runs of
     the sets it names, RK4 on every other run, and on every run a figure draws."""
     from heli.reproduce.pipeline import figure_inputs
     from heli.reproduce.planning.integrators import DP5, integrator_of
 
-    p = plan(quick=True)
+    p = quick_plan
     for run in p.runs.values():
         sim, owner = run.scenario.simulation, run.members[0][0]
         want = "dp5" if integrator_of(owner) == "dp5" and sim.mode == "continuous" else "rk4"
