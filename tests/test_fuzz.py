@@ -66,6 +66,8 @@ def _check_run(scenario: heli.Scenario) -> None:
           suppress_health_check=[HealthCheck.too_slow])
 @given(preset=st.sampled_from(PRESETS), data=st.data())
 def test_random_overrides_give_a_clean_error_or_a_sane_run(preset, data) -> None:
+    # Over 10 s: EXAMPLES seeded draws, each validated and most run (SHORT
+    # keeps each run to 0.05 s); fewer would search less of the configuration.
     base = heli.preset(preset).with_(SHORT)
     plain = base.to_dict()
     keys = data.draw(st.lists(st.sampled_from(KEYS), min_size=1, max_size=3, unique=True))

@@ -336,6 +336,8 @@ def test_the_docs_quote_runs() -> None:
 
 @pytest.fixture(scope="module")
 def outcomes() -> dict[str, Outcome]:
+    # Over 10 s (about 1-2 CPU-minutes): every run a doc quotes, most of them
+    # 30 s presets at dt = 1e-4, each made once for all the quotes of it.
     return simulate_all(RUNS, QUOTES)
 
 

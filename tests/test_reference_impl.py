@@ -85,6 +85,9 @@ SCALE_FLOOR = 1e-12
 T_END = 2.0
 T_END_VARIANT = 0.6
 FAULT = {"fault.Tf": 1.0}
+#: These two take over 10 s each (the numpy reference integrates 20 000 RK4
+#: steps of both 256-node networks): Case B as configured, before and across
+#: the fault, over the 2 s their comparison is stated for.
 FULL_HORIZON = ("proposed", "proposed_fault")
 
 SIGNAL_RTOL = {
