@@ -30,7 +30,7 @@ from heli import FileError
 from heli.cli import main
 from heli.sweep.checkpoint import LOCK, Checkpoint, _digest
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_checkpoint")
 

@@ -23,7 +23,7 @@ from heli.errors import ConfigError, HardwareError
 from heli.hardware import LED_RUNNING, LED_STOPPED, LED_WATCHDOG, VirtualAero2
 from heli.hardware.quanser import DIGITAL_TWIN, QuanserAero2
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_hardware")
 

@@ -35,7 +35,7 @@ from heli.run.units import METRIC_TABLE
 from heli.sweep.storage import MAX_SWEEP_BYTES
 from special_files import LOADERS, device, fifo, no_hang, sparse, validate_twin
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_hostile_inputs")
 

@@ -23,7 +23,7 @@ from heli.cli import main
 from heli.identify.metrics import liftoff, step_metrics
 from heli.identify.parameters import get
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_identify")
 

@@ -20,7 +20,7 @@ from heli.realtime import load_log, read_log
 from heli.realtime.log import COLUMNS, MAGIC, LogWriter
 from heli.reproduce import load_runfile
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_loaders")
 

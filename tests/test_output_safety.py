@@ -21,7 +21,7 @@ from heli import ConfigError, FileError
 from heli.cli import main
 from heli.io.paths import inside
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_output_safety")
 

@@ -22,7 +22,7 @@ import heli
 from heli.run.plotting import DEFAULT_SIGNALS, FAULT_STYLE, PANELS
 from heli.sweep import heatmap, histogram, plot_sweep
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_plots")
 

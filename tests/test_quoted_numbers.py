@@ -92,7 +92,7 @@ from heli._core import run_batch
 from heli.run.result import METRIC_WIDTHS, describe_divergence
 from heli.run.simulate import _metrics
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_quoted_numbers")
 

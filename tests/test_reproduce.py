@@ -19,7 +19,7 @@ from heli.reproduce.judging.rules import FAILS, HOLDS, PARTLY, VERDICTS, tally
 from heli.reproduce.running.measures import _excursions, recovery_time
 from heli.reproduce.writing.figures import pixel_size
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_reproduce")
 

@@ -20,7 +20,7 @@ import heli.sweep as hs
 from heli.sweep import choice, log_uniform, normal, sweep, uniform
 from heli.sweep.plan import configure, normalise, plan, run_seed
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_sweep")
 

@@ -33,7 +33,7 @@ from heli.realtime import run
 from heli.realtime.simclock import SimulatedClock
 from special_files import fill
 
-#: With pytest-xdist (`-n 2 --dist loadgroup`, pyproject.toml) one worker takes
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
 pytestmark = pytest.mark.xdist_group("test_write_failures")
 
