@@ -92,6 +92,10 @@ from heli._core import run_batch
 from heli.run.result import METRIC_WIDTHS, describe_divergence
 from heli.run.simulate import _metrics
 
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
+#: every test of this file, so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_quoted_numbers")
+
 ROOT = Path(__file__).resolve().parent.parent
 #: The files whose quotes are checked.
 FILES = (ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")))
@@ -332,6 +336,8 @@ def test_the_docs_quote_runs() -> None:
 
 @pytest.fixture(scope="module")
 def outcomes() -> dict[str, Outcome]:
+    # Over 10 s (about 1-2 CPU-minutes): every run a doc quotes, most of them
+    # 30 s presets at dt = 1e-4, each made once for all the quotes of it.
     return simulate_all(RUNS, QUOTES)
 
 

@@ -31,6 +31,11 @@ def assert_unit(unit: str) -> None:
         return
     pint.UnitRegistry().parse_units(unit)
 
+
+#: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
+#: every test of this file, so that its module-scoped runs are made once.
+pytestmark = pytest.mark.xdist_group("test_tables")
+
 BASE = heli.preset("case_b_proposed").with_({"simulation.t_end": 0.3, "fault.Tf": 0.1})
 
 
