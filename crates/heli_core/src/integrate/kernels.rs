@@ -325,6 +325,12 @@ mod tests {
             let want = 1.0 + (0.3 / 6.0 * (k[0][i] + k[3][i]) + 0.3 / 3.0 * (k[1][i] + k[2][i]));
             assert_eq!(y[i], want);
         }
+    }
+
+    /// The reductions and combinations against their plain loops, bit for bit.
+    #[test]
+    fn dispatched_reductions_equal_the_plain_loops() {
+        let k: [[f64; 3]; 4] = [[1.0, 2.0, 3.0], [0.5, 0.5, 0.5], [-1.0, 0.0, 1.0], [2.0, 2.0, 2.0]];
         let a: Vec<f64> = (0..21).map(|i| (i as f64 * 0.37).sin()).collect();
         let b: Vec<f64> = (0..21).map(|i| (i as f64 * 0.11).cos()).collect();
         let (va, vb) = (nalgebra::DVector::from_vec(a.clone()), nalgebra::DVector::from_vec(b.clone()));
