@@ -27,16 +27,17 @@ MAX_REALTIME_FN_LINES = 60
 PYTHON_FILES_OVER: set[str] = set()
 
 
-def _tool():
-    spec = importlib.util.spec_from_file_location("house_counts", ROOT / "tools" / "house_counts.py")
+def _tool(name: str):
+    """tools/NAME.py as a module (the tools are scripts, not a package)."""
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
-    sys.modules["house_counts"] = module  # dataclasses look their module up
+    sys.modules[name] = module  # dataclasses look their module up
     spec.loader.exec_module(module)
     return module
 
 
-house = _tool()
+house = _tool("house_counts")
 
 SYNTHETIC = '''\
 /// A doc with a brace { and fn fake() { in it.
@@ -209,15 +210,7 @@ def test_the_declaration_scan_sees_keys_paths_and_skips_prose() -> None:
 
 # --- no import cycle (issue 27) -------------------------------------------------
 
-def _graph_tool():
-    spec = importlib.util.spec_from_file_location("import_graph", ROOT / "tools" / "import_graph.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-graphs = _graph_tool()
+graphs = _tool("import_graph")
 
 
 def _write(root: Path, files: dict[str, str]) -> None:
