@@ -81,14 +81,13 @@ fn benches() -> Vec<Bench> {
         "observer derivative (network 256x4, (22)-(23), (33)-(35))",
         timed(move || {
             net.eval(black_box(&x_hat), &mut s_obs);
-            let delta_a = Vec2::new(w.column(0).dot(&s_obs), w.column(1).dot(&s_obs));
+            let delta_a = obs.output_and_weights_dot(&s_obs, &e, &w, &mut dw);
             let terms = model.terms(&x_hat);
             let nu = y * 1.01 - Vec2::new(x_hat[0], x_hat[1]);
             let acc_free = terms.a + obs.p2().component_mul(&nu) + delta_a;
             let b_o = terms.b * Vec2::new(3.0, 4.0);
             black_box(obs.x_hat_dot(&x_hat, &nu, &acc_free, &b_o));
             black_box(obs.h_hat_dot(&e, &e, &y, 1.01));
-            obs.weights_dot(&s_obs, &e, &w, &mut dw);
             black_box(&dw);
         }),
     ));

@@ -267,18 +267,20 @@ impl ControllerConfig {
         self.lambda3 * (z2.dot(gamma) - self.sigma3 * zeta_hat)
     }
 
-    /// The weight law (57): `W3' = lambda4 (S z2^T - sigma4 W3)`.
+    /// The network's output `W3^T S` (51) and the weight law (57),
+    /// `W3' = lambda4 (S z2^T - sigma4 W3)`, in one pass over W3.
     #[inline]
-    pub fn w3_dot<const N: usize>(
+    pub fn output_and_w3_dot<const N: usize>(
         &self,
         s: &SVector<f64, N>,
         z2: &Vec2,
         w3: &SMatrix<f64, N, 2>,
         dw3: &mut SMatrix<f64, N, 2>,
-    ) {
+    ) -> Vec2 {
         let s: &[f64; N] = s.as_slice().try_into().expect("N nodes");
         let (gain, leak) = ([self.lambda4; 2], [self.sigma4; 2]);
-        kernels::leaky_gradient(s, [z2[0], z2[1]], gain, leak, w3.as_slice(), dw3.as_mut_slice());
+        let e = [z2[0], z2[1]];
+        Vec2::from(kernels::dot_and_leaky_gradient(s, e, gain, leak, w3.as_slice(), dw3.as_mut_slice()))
     }
 
     /// `tanh(z2 / d1)`, the smooth sign of (66)-(67).

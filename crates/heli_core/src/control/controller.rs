@@ -315,10 +315,10 @@ impl<const N: usize> Controller<N> {
         }
         // The numbered steps of docs/model.md, "One evaluation of the controller".
         let xd = self.reference.eval(t); // 1
-        let ot = self.observer_terms(c, inp); // 2-4
+        let ot = self.observer_terms(c, inp, dc); // 2-4, with 13's W'
         let h_raw_dot = self.fault_rate(c, inp, &ot); // 13's h_hat', which 10 reads
         let vc = self.virtual_control(&xd, c, &inp.y_f, &inp.truth); // 5-6
-        let (gamma_base, net) = self.gamma_base(c, inp, &ot, &vc); // 7, 11
+        let (gamma_base, net) = self.gamma_base(c, inp, &ot, &vc, dc); // 7, 11, with 13's W3'
         let rate_free = self.alpha1_rate_free(&xd, c, inp, &ot, &vc, h_raw_dot); // 10
         let (u, alpha1_dot, gamma) = self.control_with_alpha1(c, inp, &ot, &vc, gamma_base, rate_free, held); // 8, 10-12
         let observer_rate = self.observer_rates(c, inp, &ot, &u, h_raw_dot, dc); // 9, 13

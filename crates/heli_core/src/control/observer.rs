@@ -175,17 +175,19 @@ impl ObserverConfig {
         }
     }
 
-    /// The weight laws (34)-(35): `W_j' = Lambda_j (S e_{2+j} - lambda_j W_j)`.
+    /// The network's output `W^T S` (26) and the weight laws (34)-(35),
+    /// `W_j' = Lambda_j (S e_{2+j} - lambda_j W_j)`, in one pass over W.
     #[inline]
-    pub fn weights_dot<const N: usize>(
+    pub fn output_and_weights_dot<const N: usize>(
         &self,
         s: &SVector<f64, N>,
         e_vel: &Vec2,
         w: &SMatrix<f64, N, 2>,
         dw: &mut SMatrix<f64, N, 2>,
-    ) {
+    ) -> Vec2 {
         let s: &[f64; N] = s.as_slice().try_into().expect("N nodes");
         let (gain, leak) = ([self.big_lambda1, self.big_lambda2], [self.lambda1, self.lambda2]);
-        kernels::leaky_gradient(s, [e_vel[0], e_vel[1]], gain, leak, w.as_slice(), dw.as_mut_slice());
+        let e = [e_vel[0], e_vel[1]];
+        Vec2::from(kernels::dot_and_leaky_gradient(s, e, gain, leak, w.as_slice(), dw.as_mut_slice()))
     }
 }

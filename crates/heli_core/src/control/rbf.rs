@@ -291,12 +291,40 @@ fn first_half(inputs: usize) -> usize {
 }
 
 /// The outer product of `factors` (each `levels` long, the first slowest)
-/// into `out`; returns its length (1, a lone 1.0, for no factors).
+/// into `out`; returns its length (1, a lone 1.0, for no factors). The
+/// paper's grids (2 and 4 levels) take a copy whose inner loop has a fixed
+/// length, which unrolls: the same products, so the same bits.
 fn outer_product(factors: &[[f64; MAX_GRID_LEVELS]], levels: usize, out: &mut [f64]) -> usize {
+    match levels {
+        2 => outer_product_of::<2>(factors, out),
+        4 => outer_product_of::<4>(factors, out),
+        _ => outer_product_dyn(factors, levels, out),
+    }
+}
+
+#[inline(always)]
+fn outer_product_of<const L: usize>(factors: &[[f64; MAX_GRID_LEVELS]], out: &mut [f64]) -> usize {
     out[0] = 1.0;
     let mut filled = 1;
     for factor in factors {
+        let factor: &[f64; L] = factor[..L].try_into().expect("L levels");
         // Backwards, so that out[j] is read before any block overwrites it.
+        for j in (0..filled).rev() {
+            let base = out[j];
+            let block: &mut [f64; L] = (&mut out[j * L..(j + 1) * L]).try_into().expect("L levels");
+            for l in (0..L).rev() {
+                block[l] = base * factor[l];
+            }
+        }
+        filled *= L;
+    }
+    filled
+}
+
+fn outer_product_dyn(factors: &[[f64; MAX_GRID_LEVELS]], levels: usize, out: &mut [f64]) -> usize {
+    out[0] = 1.0;
+    let mut filled = 1;
+    for factor in factors {
         for j in (0..filled).rev() {
             let base = out[j];
             for (o, f) in out[j * levels..(j + 1) * levels].iter_mut().zip(&factor[..levels]).rev() {
@@ -343,5 +371,26 @@ fn linspace(a: f64, b: f64, n: usize, j: usize) -> f64 {
         0.5 * (a + b)
     } else {
         a + (b - a) * j as f64 / (n - 1) as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fixed-length copies of the outer product against the general loop, bit for bit.
+    #[test]
+    fn fixed_levels_equal_the_general_outer_product() {
+        for levels in [2, 4] {
+            let factors: Vec<[f64; MAX_GRID_LEVELS]> =
+                (0..3).map(|k| std::array::from_fn(|j| ((k * 7 + j) as f64 * 0.37).cos())).collect();
+            let (mut fixed, mut general) = ([0.0; 64], [0.0; 64]);
+            let n = outer_product(&factors, levels, &mut fixed);
+            assert_eq!(n, outer_product_dyn(&factors, levels, &mut general));
+            assert_eq!(
+                fixed[..n].iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                general[..n].iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+            );
+        }
     }
 }

@@ -18,11 +18,8 @@
 
 pub mod fastexp;
 
-use multiversion::multiversion;
-use nalgebra::{SMatrix, SVector};
-
-use crate::linalg::Vec2;
 use fastexp::exp_nonpositive;
+use multiversion::multiversion;
 
 /// `out_i = exp(scale |x - c_i|^2)` (16), with the centres as I coordinate
 /// arrays (`cols[k][i]` is coordinate k of centre i) and `scale = -1/b_w^2`;
@@ -134,11 +131,66 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     res
 }
 
-/// `W^T S` for a two-column weight matrix: the networks' outputs (26), (51).
-#[inline]
-pub fn weights_times<const N: usize>(w: &SMatrix<f64, N, 2>, s: &SVector<f64, N>) -> Vec2 {
-    let (w, s) = (w.as_slice(), s.as_slice());
-    Vec2::new(dot(&w[..N], s), dot(&w[N..], s))
+/// `W_j^T S` of (26), (51) and the leaky-gradient law (34)-(35), (57) of
+/// both columns of a two-column weight matrix (`w`, `dw` hold the columns
+/// one after the other), in one pass over W and S: each column's sum in the
+/// order of [`dot`] and the rates of [`leaky_gradient`], so the results are
+/// those of the separate passes to the bit. The two columns' running sums
+/// advance side by side, so that the adds of one wait on no add of the other
+/// (a sum in a fixed order is bound by the adds' latency), and W and S are
+/// loaded once (`BENCHMARKS.md`, "The RK4 step against the C kernel").
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn dot_and_leaky_gradient<const N: usize>(
+    s: &[f64; N],
+    e: [f64; 2],
+    gain: [f64; 2],
+    leak: [f64; 2],
+    w: &[f64],
+    dw: &mut [f64],
+) -> [f64; 2] {
+    let (w0, w1) = w[..2 * N].split_at(N);
+    let (d0, d1) = dw[..2 * N].split_at_mut(N);
+    let rate = |j: usize, si: f64, wi: f64| gain[j] * (si * e[j] - leak[j] * wi);
+    let (mut acc0, mut acc1) = ([0.0; 8], [0.0; 8]);
+    let blocks = N / 8;
+    for b in 0..blocks {
+        let at = 8 * b..8 * b + 8;
+        let sb: &[f64; 8] = s[at.clone()].try_into().expect("a block of 8");
+        let w0b: &[f64; 8] = w0[at.clone()].try_into().expect("a block of 8");
+        let w1b: &[f64; 8] = w1[at.clone()].try_into().expect("a block of 8");
+        let d0b: &mut [f64; 8] = (&mut d0[at.clone()]).try_into().expect("a block of 8");
+        let d1b: &mut [f64; 8] = (&mut d1[at]).try_into().expect("a block of 8");
+        // Each column's eight lanes as one loop, so that they vectorise
+        // along the lanes (interleaved, the columns would pair up instead).
+        for k in 0..8 {
+            acc0[k] += w0b[k] * sb[k];
+        }
+        for k in 0..8 {
+            acc1[k] += w1b[k] * sb[k];
+        }
+        for k in 0..8 {
+            d0b[k] = rate(0, sb[k], w0b[k]);
+        }
+        for k in 0..8 {
+            d1b[k] = rate(1, sb[k], w1b[k]);
+        }
+    }
+    // The lanes pass through memory before the pairwise combination: seen
+    // together, LLVM pairs lane k with lane k + 4 (or one column with the
+    // other) in half-width registers for the whole loop.
+    let (mut out, acc) = ([0.0; 2], std::hint::black_box([acc0, acc1]));
+    for (j, (wj, dj)) in [(w0, &mut *d0), (w1, &mut *d1)].into_iter().enumerate() {
+        let mut res = 0.0;
+        for k in 0..4 {
+            res += acc[j][k] + acc[j][k + 4];
+        }
+        for i in 8 * blocks..N {
+            res += wj[i] * s[i];
+            dj[i] = rate(j, s[i], wj[i]);
+        }
+        out[j] = res;
+    }
+    out
 }
 
 /// `y = a + h k`, element-wise (an RK4 stage of the weights).
@@ -317,6 +369,16 @@ mod tests {
             for i in 0..3 {
                 assert_eq!(dw[j * 3 + i], g * (s[i] * e - l * w[j * 3 + i]));
             }
+        }
+        // The fused pass against the two it replaces, on a length with a tail.
+        let s13: [f64; 13] = std::array::from_fn(|i| (i as f64 * 0.31).cos().abs());
+        let w26: Vec<f64> = (0..26).map(|i| (i as f64 * 0.77).sin()).collect();
+        let (mut fused, mut plain) = (vec![0.0; 26], vec![0.0; 26]);
+        let out = dot_and_leaky_gradient(&s13, [0.3, -1.7], [20.0, 3.0], [1e-3, 0.4], &w26, &mut fused);
+        leaky_gradient(&s13, [0.3, -1.7], [20.0, 3.0], [1e-3, 0.4], &w26, &mut plain);
+        assert_eq!(fused, plain);
+        for j in 0..2 {
+            assert_eq!(out[j].to_bits(), dot(&w26[13 * j..13 * (j + 1)], &s13).to_bits(), "column {j}");
         }
         let k: [[f64; 3]; 4] = [[1.0, 2.0, 3.0], [0.5, 0.5, 0.5], [-1.0, 0.0, 1.0], [2.0, 2.0, 2.0]];
         let mut y = [1.0, 1.0, 1.0];

@@ -45,6 +45,7 @@ impl<const N: usize> Controller<N> {
         inp: &Inputs,
         ot: &ObserverTerms,
         vc: &VirtualControl,
+        dc: &mut ControllerState<N>,
     ) -> (Vec2, Vec2) {
         let ctrl = &self.ctrl;
         let base = ot.model.a + self.obs.p2().component_mul(&ot.nu) + ctrl.signed_c2().component_mul(&vc.z2) + vc.z1;
@@ -66,7 +67,7 @@ impl<const N: usize> Controller<N> {
                     }
                 };
                 self.net_ctrl.eval(&x_net, &mut self.s_ctrl);
-                let net = crate::integrate::kernels::weights_times(&c.w3, &self.s_ctrl);
+                let net = ctrl.output_and_w3_dot(&self.s_ctrl, &vc.z2, &c.w3, &mut dc.w3);
                 (base + net, net)
             }
         }
@@ -174,10 +175,8 @@ impl<const N: usize> Controller<N> {
                 dc.w3.fill(0.0);
                 dc.omega_f = ctrl.omega_f_dot(&vc.z2, c.omega_f);
             }
-            _ => {
-                ctrl.w3_dot(&self.s_ctrl, &vc.z2, &c.w3, &mut dc.w3);
-                dc.omega_f = 0.0;
-            }
+            // W3' (57) came with W3^T S, in `gamma_base`.
+            _ => dc.omega_f = 0.0,
         }
         dc.alpha1_f = match ctrl.alpha1_dot {
             Alpha1Dot::Filter => (vc.alpha1 - c.alpha1_f) / ctrl.filter_tau,

@@ -24,9 +24,16 @@ impl<const N: usize> Controller<N> {
 
     /// Steps 2-4, (22)-(27): the innovation nu, the errors the laws read, the
     /// observer network (26), and the model's terms at x_hat with the part of
-    /// x_hat2' (23) that is free of u (step 9).
+    /// x_hat2' (23) that is free of u (step 9). The observer network's
+    /// output and its weight laws (34)-(35) of step 13, which read no u, are
+    /// one pass over W (`dc.w_obs`).
     #[inline]
-    pub(super) fn observer_terms(&mut self, c: &ControllerState<N>, inp: &Inputs) -> ObserverTerms {
+    pub(super) fn observer_terms(
+        &mut self,
+        c: &ControllerState<N>,
+        inp: &Inputs,
+        dc: &mut ControllerState<N>,
+    ) -> ObserverTerms {
         let obs = &self.obs;
         let (x_hat1, x_hat2) = (top(&c.x_hat), bottom(&c.x_hat));
         let h_hat = self.h_used(c.h_hat);
@@ -41,7 +48,7 @@ impl<const N: usize> Controller<N> {
             ObserverVelocityError::Innovation => nu,
         };
         self.net_obs.eval(&c.x_hat, &mut self.s_obs);
-        let delta_a_hat = crate::integrate::kernels::weights_times(&c.w_obs, &self.s_obs);
+        let delta_a_hat = obs.output_and_weights_dot(&self.s_obs, &e_vel, &c.w_obs, &mut dc.w_obs);
         let model = self.model.terms(&c.x_hat);
         let acc_free = model.a + obs.p2().component_mul(&nu) + delta_a_hat;
         ObserverTerms { h_hat, nu, e_pos, e_vel, delta_a_hat, model, acc_free }
@@ -82,7 +89,8 @@ impl<const N: usize> Controller<N> {
     }
 
     /// Steps 9 and 13, the observer's side, with the final u: x_hat (22)-(23),
-    /// h_hat (33) or the regressor's filters, W (34)-(35). Returns x_hat2'.
+    /// h_hat (33) or the regressor's filters (W (34)-(35) came with the
+    /// observer's terms). Returns x_hat2'.
     #[inline]
     pub(super) fn observer_rates(
         &self,
@@ -106,7 +114,6 @@ impl<const N: usize> Controller<N> {
             dc.filt_y.fill(0.0);
             dc.filt_phi.fill(0.0);
         }
-        obs.weights_dot(&self.s_obs, &ot.e_vel, &c.w_obs, &mut dc.w_obs);
         bottom(&dc.x_hat)
     }
 }
