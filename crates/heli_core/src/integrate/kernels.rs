@@ -17,6 +17,9 @@
 #![allow(unsafe_code)]
 
 pub mod fastexp;
+mod weight_laws;
+
+pub use weight_laws::dot_and_leaky_gradient;
 
 use fastexp::exp_nonpositive;
 use multiversion::multiversion;
@@ -86,111 +89,6 @@ pub fn largest(s: &[f64]) -> f64 {
         best = best.max(lane);
     }
     best
-}
-
-/// The leaky-gradient law of (34)-(35) and (57), per column j of a weight
-/// matrix: `W_j' = gain (S e_j - leak W_j)`, with the columns stored one
-/// after the other (`w`, `dw` hold 2 N values).
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-pub fn leaky_gradient<const N: usize>(
-    s: &[f64; N],
-    e: [f64; 2],
-    gain: [f64; 2],
-    leak: [f64; 2],
-    w: &[f64],
-    dw: &mut [f64],
-) {
-    for (j, (wj, dwj)) in w.chunks_exact(N).zip(dw.chunks_exact_mut(N)).enumerate() {
-        let (g, l, ej) = (gain[j], leak[j], e[j]);
-        for ((d, &wi), &si) in dwj.iter_mut().zip(wj).zip(s) {
-            *d = g * (si * ej - l * wi);
-        }
-    }
-}
-
-/// `a . b`, summed as nalgebra's `dot` sums (eight running sums over
-/// blocks of eight, then combined pairwise, then the tail), so that moving a
-/// product `W_j^T S` here changes no bit: (26) and (51).
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-pub fn dot(a: &[f64], b: &[f64]) -> f64 {
-    let (blocks_a, blocks_b) = (a.chunks_exact(8), b.chunks_exact(8));
-    let (tail_a, tail_b) = (blocks_a.remainder(), blocks_b.remainder());
-    let mut acc = [0.0; 8];
-    for (x, y) in blocks_a.zip(blocks_b) {
-        for k in 0..8 {
-            acc[k] += x[k] * y[k];
-        }
-    }
-    let mut res = 0.0;
-    for k in 0..4 {
-        res += acc[k] + acc[k + 4];
-    }
-    for (x, y) in tail_a.iter().zip(tail_b) {
-        res += x * y;
-    }
-    res
-}
-
-/// `W_j^T S` of (26), (51) and the leaky-gradient law (34)-(35), (57) of
-/// both columns of a two-column weight matrix (`w`, `dw` hold the columns
-/// one after the other), in one pass over W and S: each column's sum in the
-/// order of [`dot`] and the rates of [`leaky_gradient`], so the results are
-/// those of the separate passes to the bit. The two columns' running sums
-/// advance side by side, so that the adds of one wait on no add of the other
-/// (a sum in a fixed order is bound by the adds' latency), and W and S are
-/// loaded once (`BENCHMARKS.md`, "The RK4 step against the C kernel").
-#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
-pub fn dot_and_leaky_gradient<const N: usize>(
-    s: &[f64; N],
-    e: [f64; 2],
-    gain: [f64; 2],
-    leak: [f64; 2],
-    w: &[f64],
-    dw: &mut [f64],
-) -> [f64; 2] {
-    let (w0, w1) = w[..2 * N].split_at(N);
-    let (d0, d1) = dw[..2 * N].split_at_mut(N);
-    let rate = |j: usize, si: f64, wi: f64| gain[j] * (si * e[j] - leak[j] * wi);
-    let (mut acc0, mut acc1) = ([0.0; 8], [0.0; 8]);
-    let blocks = N / 8;
-    for b in 0..blocks {
-        let at = 8 * b..8 * b + 8;
-        let sb: &[f64; 8] = s[at.clone()].try_into().expect("a block of 8");
-        let w0b: &[f64; 8] = w0[at.clone()].try_into().expect("a block of 8");
-        let w1b: &[f64; 8] = w1[at.clone()].try_into().expect("a block of 8");
-        let d0b: &mut [f64; 8] = (&mut d0[at.clone()]).try_into().expect("a block of 8");
-        let d1b: &mut [f64; 8] = (&mut d1[at]).try_into().expect("a block of 8");
-        // Each column's eight lanes as one loop, so that they vectorise
-        // along the lanes (interleaved, the columns would pair up instead).
-        for k in 0..8 {
-            acc0[k] += w0b[k] * sb[k];
-        }
-        for k in 0..8 {
-            acc1[k] += w1b[k] * sb[k];
-        }
-        for k in 0..8 {
-            d0b[k] = rate(0, sb[k], w0b[k]);
-        }
-        for k in 0..8 {
-            d1b[k] = rate(1, sb[k], w1b[k]);
-        }
-    }
-    // The lanes pass through memory before the pairwise combination: seen
-    // together, LLVM pairs lane k with lane k + 4 (or one column with the
-    // other) in half-width registers for the whole loop.
-    let (mut out, acc) = ([0.0; 2], std::hint::black_box([acc0, acc1]));
-    for (j, (wj, dj)) in [(w0, &mut *d0), (w1, &mut *d1)].into_iter().enumerate() {
-        let mut res = 0.0;
-        for k in 0..4 {
-            res += acc[j][k] + acc[j][k + 4];
-        }
-        for i in 8 * blocks..N {
-            res += wj[i] * s[i];
-            dj[i] = rate(j, s[i], wj[i]);
-        }
-        out[j] = res;
-    }
-    out
 }
 
 /// `y = a + h k`, element-wise (an RK4 stage of the weights).
@@ -360,26 +258,6 @@ mod tests {
                 assert_eq!(out[i].to_bits(), want.to_bits(), "node {i}, fast {fast}");
             }
         }
-        let s = [0.5, 0.25, 1.0];
-        let w = [1.0, 2.0, 3.0, -1.0, -2.0, -3.0];
-        let mut dw = [0.0; 6];
-        leaky_gradient(&s, [2.0, -1.0], [10.0, 5.0], [0.1, 0.2], &w, &mut dw);
-        for j in 0..2 {
-            let (e, g, l) = ([2.0, -1.0][j], [10.0, 5.0][j], [0.1, 0.2][j]);
-            for i in 0..3 {
-                assert_eq!(dw[j * 3 + i], g * (s[i] * e - l * w[j * 3 + i]));
-            }
-        }
-        // The fused pass against the two it replaces, on a length with a tail.
-        let s13: [f64; 13] = std::array::from_fn(|i| (i as f64 * 0.31).cos().abs());
-        let w26: Vec<f64> = (0..26).map(|i| (i as f64 * 0.77).sin()).collect();
-        let (mut fused, mut plain) = (vec![0.0; 26], vec![0.0; 26]);
-        let out = dot_and_leaky_gradient(&s13, [0.3, -1.7], [20.0, 3.0], [1e-3, 0.4], &w26, &mut fused);
-        leaky_gradient(&s13, [0.3, -1.7], [20.0, 3.0], [1e-3, 0.4], &w26, &mut plain);
-        assert_eq!(fused, plain);
-        for j in 0..2 {
-            assert_eq!(out[j].to_bits(), dot(&w26[13 * j..13 * (j + 1)], &s13).to_bits(), "column {j}");
-        }
         let k: [[f64; 3]; 4] = [[1.0, 2.0, 3.0], [0.5, 0.5, 0.5], [-1.0, 0.0, 1.0], [2.0, 2.0, 2.0]];
         let mut y = [1.0, 1.0, 1.0];
         add_rk4(&mut y, 0.3, [&k[0], &k[1], &k[2], &k[3]]);
@@ -395,8 +273,6 @@ mod tests {
         let k: [[f64; 3]; 4] = [[1.0, 2.0, 3.0], [0.5, 0.5, 0.5], [-1.0, 0.0, 1.0], [2.0, 2.0, 2.0]];
         let a: Vec<f64> = (0..21).map(|i| (i as f64 * 0.37).sin()).collect();
         let b: Vec<f64> = (0..21).map(|i| (i as f64 * 0.11).cos()).collect();
-        let (va, vb) = (nalgebra::DVector::from_vec(a.clone()), nalgebra::DVector::from_vec(b.clone()));
-        assert_eq!(dot(&a, &b).to_bits(), va.dot(&vb).to_bits(), "nalgebra's summation order");
         let mut z = [0.0; 3];
         lincomb(&mut z, &[1.0, 2.0, 3.0], 0.5, [1.0, -2.0], [&k[0], &k[1]]);
         for i in 0..3 {
