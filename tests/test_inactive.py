@@ -34,6 +34,7 @@ CASES = {
     **{f"plant.stops.{k}": (v, {}, STOPS) for k, v in (("lower", -0.8), ("upper", 0.8), ("stiffness", 500.0),
                                                         ("damping", 5.0))},
     "plant.pivot.theta0": (0.1, {}, {"plant.pivot.KG": 0.02}),
+    "rbf.exp": ("libm", {"rbf.observer.layout": "grid"}, {"rbf.observer.layout": "diagonal"}),
     "saturation.limit": (20.0, {}, {"saturation.enabled": True}),
     **{f"dead_zone.{k}": (v, {"dead_zone.enabled": False}, {}) for k, v in (
         ("br", 1.4), ("bl", 1.4), ("hr", 0.4), ("hl", -0.3))},

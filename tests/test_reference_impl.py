@@ -8,8 +8,8 @@ propagated through the closed loop. Any larger difference is a disagreement
 about the model -- check the reference against docs/model.md first.
 
 The scenarios are ``case_b_proposed`` shortened to 2 s (one to 0.9 s), plus variations
-that switch each option of docs/model.md; most put the fault inside the
-horizon (fault.Tf = 1 s), where the loop is most sensitive. The measured-signal
+that switch each option of docs/model.md over 0.4 s; most put the fault inside the
+horizon (fault.Tf = 1 s, 0.2 s in the variations), where the loop is most sensitive. The measured-signal
 variants start from the ``*_measured`` presets (regressor estimator, nominal
 dead zone, innovation errors) and the sensor variants switch on rounding and
 noise. The fault-event variants put Tf on, next to and between the step
@@ -79,11 +79,15 @@ RTOL_TIME = 1e-12
 SCALE_FLOOR = 1e-12
 
 #: The Case B comparison runs over 2 s (fault at 1 s); the option variants
-#: over a shorter 0.6 s (fault at 0.3 s), which crosses the fault as well and
-#: keeps the numpy side of the suite to a few minutes. A case that sets
-#: simulation.t_end keeps its horizon and fault time (see _scenario).
+#: over 0.4 s (fault at 0.2 s), which crosses the fault as well: the horizon
+#: their assertions need, since each option moves the run by at least ten
+#: times the tolerances within it (test_each_option_acts_within_its_horizon;
+#: the weakest, alpha1_iterations = 1, by 1.1e-7 in x and 8e-7 in u at 0.4 s).
+#: A case that sets simulation.t_end keeps its horizon and fault time (see
+#: _scenario).
 T_END = 2.0
-T_END_VARIANT = 0.6
+T_END_VARIANT = 0.4
+TF_VARIANT = 0.2
 FAULT = {"fault.Tf": 1.0}
 #: These two take over 10 s each (the numpy reference integrates 20 000 RK4
 #: steps of both 256-node networks): Case B as configured, before and across
@@ -232,7 +236,11 @@ CASES = {
         "controller.d1": 0.1,
         **FAULT,
     },
-    "libm_exp_fault": {"rbf.exp": "libm", **FAULT},
+    # libm's exp on the direct path (on the grids every factor is libm's
+    # whatever rbf.exp says): 55 diagonal nodes, as in Section V
+    "libm_exp_fault": {"rbf.exp": "libm", "rbf.nodes": 55, "rbf.observer.layout": "diagonal",
+                       "rbf.controller.layout": "diagonal", "rbf.observer.width": 0.8,
+                       "rbf.controller.width": 1.4, **FAULT},
     # the wind of docs/wind.md: gusts and a steady part, the grid 10 steps
     "wind_gusts_fault": {"disturbance.kind": "gusts", "disturbance.amplitude": [0.02, 0.03],
                          "disturbance.mean": [0.005, -0.004], "disturbance.seed": 5,
@@ -274,12 +282,13 @@ CASES = {
     "measured_fault": ("case_b_proposed_measured", MEASURED_FAULT),
     # no rate limit: lambda_hat hits the floor lam_min right after the fault,
     # where the projection and the anti-windup term act
-    # To Tf + 4 ms: after the fault the unlimited law and the measured form's
+    # To Tf + 2 ms: after the fault the unlimited law and the measured form's
     # alpha1' (yf_dot = "x_hat2", with h_c') make a chaotic loop (commands of
-    # 1e5 V; 1e-12 rad on x_hat0 flips their sign 15 ms after Tf), which no two
-    # implementations can follow to 1e-9 for longer
+    # 1e5 V), which no two implementations can follow to 1e-9 for longer: at
+    # Tf + 2 ms x agrees to 5e-11 and u to 2e-9 (lambda_hat is down to 0.53),
+    # 1 ms later they have parted by 6e-8 and 3e-7
     "measured_no_rate_limit_fault": ("case_b_proposed_measured",
-                                     {"estimator.rate_limit": 0.0, **FAULT, "simulation.t_end": 1.004}),
+                                     {"estimator.rate_limit": 0.0, "fault.Tf": 0.3, "simulation.t_end": 0.302}),
     # other estimator gains and bounds (lambda_hat starting at 0.9), the
     # stiffness term k, a wrong model dead zone and saturation in O_nom
     "measured_estimator_options_fault": ("case_b_proposed_measured", {
@@ -349,7 +358,7 @@ def _scenario(heli, case):
     else:
         horizon = {"simulation.t_end": T_END_VARIANT}
         if overrides.get("fault.Tf") == FAULT["fault.Tf"]:
-            overrides = {**overrides, "fault.Tf": 0.3}
+            overrides = {**overrides, "fault.Tf": TF_VARIANT}
     # The reference is the plain fixed-step RK4 of docs/model.md, across the
     # actuator's corners; their location is checked by the core's own order
     # tests (crates/heli_core/tests/events.rs).
@@ -416,6 +425,43 @@ def test_rust_matches_reference(heli, case):
             f"the estimator hardly moves: min lambda_hat = {np.min(ref['lambda_hat']):.3f}")
 
 
+#: The keys that place a case in time rather than choose an option.
+TIME_KEYS = ("simulation.t_end", "fault.Tf")
+#: Cases whose comparison is not of an option: the fault's place in a step
+#: (docs/model.md "Integration"), and rbf.exp, which moves round-off only.
+NOT_AN_OPTION = ("proposed", "fault_off_grid", "fault_on_grid", "fault_snapped", "libm_exp_fault")
+#: An option acts when it moves x or u by this factor times their tolerances.
+ACTS_FACTOR = 10.0
+
+
+def _without_the_option(heli, case):
+    """The case's scenario without its option: the same preset, horizon and
+    fault time; for a case whose option is the fault itself, the fault moved
+    past the end of the run."""
+    scenario = _scenario(heli, case)
+    overrides = CASES[case]
+    preset = overrides[0] if isinstance(overrides, tuple) else "case_b_proposed"
+    timing = {"simulation.t_end": scenario.simulation.t_end, "fault.Tf": scenario.fault.Tf}
+    base = heli.preset(preset).with_({**ACROSS_CORNERS, **timing})
+    if base.to_dict() == scenario.to_dict():
+        base = base.with_({"fault.Tf": timing["simulation.t_end"] + 1.0})
+    return scenario, base
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c not in NOT_AN_OPTION])
+def test_each_option_acts_within_its_horizon(heli, case):
+    """The horizons are short, so each comparison must show it could fail:
+    within its horizon, the case's option moves x or u (Rust against Rust) by
+    ACTS_FACTOR times the tolerances of test_rust_matches_reference."""
+    scenario, base = _without_the_option(heli, case)
+    a, b = heli.simulate(scenario), heli.simulate(base)
+    n = min(len(a.t), len(b.t))
+    moved = {name: float(np.max(_relative_errors(np.asarray(getattr(a, name))[:n],
+                                                 np.asarray(getattr(b, name))[:n])))
+             for name in ("x", "u")}
+    assert moved["x"] > ACTS_FACTOR * RTOL_STATE or moved["u"] > ACTS_FACTOR * RTOL_CONTROL, moved
+
+
 #: name -> (overrides of case_b_proposed, the bound that stops the run), one
 #: per bound of docs/model.md "When a run has diverged" (but non_finite), each
 #: broken after a few records (none at t = 0, where u is ~300 V already).
@@ -471,8 +517,8 @@ def test_rust_matches_reference_divergence(heli, case):
 
 #: The deliberate error: the reference with alpha1' as printed in (45)
 #: (z1_dot = "printed") against Rust's default "consistent" must differ by at
-#: least this factor times the tolerance (measured: x by 0.11 and u by 0.79
-#: relative over the 0.6 s run with the fault at 0.3 s, 1e8 and 8e6 times
+#: least this factor times the tolerance (measured: x by 0.13 and u by 0.65
+#: relative over the 0.4 s run with the fault at 0.2 s, 1e8 and 6e6 times
 #: RTOL_STATE and RTOL_CONTROL).
 DELIBERATE_ERROR_FACTOR = 1e6
 

@@ -8,6 +8,7 @@
 use serde_json::Value;
 
 use crate::control::control_law::ControllerKind;
+use crate::control::rbf::Layout;
 use crate::model::disturbance::DisturbanceKind;
 use crate::model::rotor::{Propeller, RotorModel};
 use crate::scenario::config::Scenario;
@@ -77,6 +78,15 @@ pub const RULES: &[Rule] = &[
         ignored: |s| (!s.plant.stops.enabled).then(|| "plant.stops.enabled = false".into()),
     },
     Rule { keys: &["plant.pivot.theta0"], ignored: |s| (s.plant.pivot.kg == 0.0).then(|| "plant.pivot.KG = 0".into()) },
+    Rule {
+        // The grid path's I L exponentials are libm's whatever `rbf.exp` says
+        // (`control/rbf.rs`): the setting reaches only the direct path.
+        keys: &["rbf.exp"],
+        ignored: |s| {
+            (s.rbf.observer.layout == Layout::Grid && s.rbf.controller.layout == Layout::Grid)
+                .then(|| "rbf.observer.layout = rbf.controller.layout = \"grid\"".into())
+        },
+    },
     Rule {
         keys: &["saturation.limit"],
         ignored: |s| (!s.saturation.enabled).then(|| "saturation.enabled = false".into()),
