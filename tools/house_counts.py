@@ -393,14 +393,20 @@ def rust_names(sources: dict[str, str]) -> dict[str, set[str]]:
     return out
 
 
-def declared_in(key: str, value: Any, sources: dict[str, str], aliases: set[str] = frozenset()) -> list[str]:
+def declared_in(key: str, value: Any, sources: dict[str, str], aliases: set[str] = frozenset(),
+                lowered: dict[str, str] | None = None) -> list[str]:
     """The files where a line assigns ``key`` (or one of its ``aliases``, the
-    Rust fields serde renames to it) a literal equal to ``value``."""
-    names = "|".join(re.escape(k) for k in sorted({key, *aliases}))
+    Rust fields serde renames to it) a literal equal to ``value``
+    (``lowered``: the sources in lower case, to pass over a file that never
+    names the key without scanning it)."""
+    spelled = sorted({key, *aliases})
+    names = "|".join(re.escape(k) for k in spelled)
     pattern = re.compile(r"(?<![\w.])[\"']?(?:" + names + r")[\"']?\s*(?::[^=\n:]*?=(?!=)|:(?!:)|=(?!=))\s*",
                          re.IGNORECASE)
     found = []
     for rel, text in sources.items():
+        if lowered is not None and not any(k.lower() in lowered[rel] for k in spelled):
+            continue
         for m in pattern.finditer(text):
             got = literal(text[m.end():m.end() + 400])
             if got is not None and same(got, value):
@@ -414,10 +420,11 @@ def declarations(scenario: dict[str, Any], sources: dict[str, str]) -> list[tupl
     every default of ``scenario``: by its key (``P11=500.0``, ``P11: f64``'s
     literal) or by its whole path (``"observer.P11": 500.0``)."""
     renamed = rust_names(sources)
+    lowered = {rel: text.lower() for rel, text in sources.items()}
     out = []
     for path, value in leaves(scenario):
         key = path.rsplit(".", 1)[-1]
-        out.append((path, value, declared_in(key, value, sources, renamed.get(key, set()) | {path})))
+        out.append((path, value, declared_in(key, value, sources, renamed.get(key, set()) | {path}, lowered)))
     return out
 
 

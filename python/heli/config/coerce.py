@@ -70,13 +70,28 @@ def _finite(value: numbers.Real, path: str) -> float:
     return number
 
 
+#: Plain Python values: neither a numpy value to unwrap nor a section.
+_PLAIN = (float, int, bool, str, type(None), tuple, list, dict)
+
+
+@cache
+def _form(tp: Any) -> tuple[Any, tuple[Any, ...]]:
+    """(origin, args) of an annotation, computed once per annotation."""
+    return get_origin(tp), get_args(tp)
+
+
 def _convert(tp: Any, value: Any, path: str) -> Any:
     """``value`` as the annotation ``tp`` demands, or ConfigError naming ``path``."""
-    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+    kind = type(value)
+    # The common cases first, each returning what the general path below
+    # returns for it: a finite float for a float, an exact bool, int or str.
+    if kind is tp and kind in (bool, int, str) or tp is float and kind is float and math.isfinite(value):
+        return value
+    if kind not in _PLAIN and hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
         value = value.tolist()  # numpy arrays and scalars
-    origin = get_origin(tp)
+    origin, args = _form(tp)
     if origin is Annotated:
-        base = get_args(tp)[0]
+        base = args[0]
         broadcast = _BROADCAST in tp.__metadata__ and _is_real(value)
         try:
             return _convert(base, [value] * len(get_args(base)) if broadcast else value, path)
@@ -85,10 +100,9 @@ def _convert(tp: Any, value: Any, path: str) -> Any:
         except ConfigError:
             pass  # re-raised below, the message naming the scalar form too
     elif origin is Literal:
-        if isinstance(value, str) and value in get_args(tp):
+        if isinstance(value, str) and value in args:
             return value
     elif origin is tuple:
-        args = get_args(tp)
         if isinstance(value, (list, tuple)):
             n = len(value) if args[-1] is Ellipsis else len(args)
             if len(value) == n:
@@ -132,10 +146,20 @@ def _build(cls: type, data: Mapping, path: str) -> Any:
     return cls(**kwargs)
 
 
+@cache
+def _field_names(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in fields(cls))
+
+
 def plain(value: Any) -> Any:
     """Nested dicts and lists (JSON/TOML-ready) from sections and tuples."""
+    kind = type(value)
+    if kind in (float, int, bool, str, type(None)):
+        return value
+    if kind is tuple or kind is list:
+        return [plain(v) for v in value]
     if is_dataclass(value) and not isinstance(value, type):
-        return {f.name: plain(getattr(value, f.name)) for f in fields(value)}
+        return {name: plain(getattr(value, name)) for name in _field_names(kind)}
     if isinstance(value, (tuple, list)):
         return [plain(v) for v in value]
     return value

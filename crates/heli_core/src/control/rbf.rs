@@ -280,7 +280,10 @@ impl<const N: usize, const I: usize> Rbf<N, I> {
         let n1 = outer_product(&factors[..half], levels, out);
         let mut second = [0.0; MAX_GRID_HALF];
         let n2 = outer_product(&factors[half..], levels, &mut second);
-        kernels::outer_rows_in_place(out, n1, &second[..n2]);
+        match n2 {
+            16 => kernels::outer_rows_in_place_of::<16>(out, n1, second[..16].try_into().expect("16")),
+            _ => kernels::outer_rows_in_place(out, n1, &second[..n2]),
+        }
     }
 }
 

@@ -72,6 +72,19 @@ pub fn outer_rows_in_place(out: &mut [f64], rows: usize, second: &[f64]) {
     }
 }
 
+/// [`outer_rows_in_place`] with rows of a fixed length M (16 on the paper's
+/// grids), which unrolls: the same products, so the same bits.
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn outer_rows_in_place_of<const M: usize>(out: &mut [f64], rows: usize, second: &[f64; M]) {
+    for r in (0..rows).rev() {
+        let a = out[r];
+        let row: &mut [f64; M] = (&mut out[r * M..(r + 1) * M]).try_into().expect("a row of M");
+        for c in 0..M {
+            row[c] = a * second[c];
+        }
+    }
+}
+
 /// `max(0, max_i s_i)`, a NaN passed over as `f64::max` passes it, in eight
 /// lanes: a maximum is exact, so the lanes change no bit of the sequential
 /// fold (a network's largest activation, `docs/networks.md`).
@@ -298,5 +311,9 @@ mod tests {
         out[..3].copy_from_slice(&first);
         outer_rows_in_place(&mut out, 3, &second);
         assert_eq!(out, [1.5, 0.125, 6.0, 0.5, -3.0, -0.25]);
+        let mut fixed = [0.0; 6];
+        fixed[..3].copy_from_slice(&first);
+        outer_rows_in_place_of(&mut fixed, 3, &second);
+        assert_eq!(fixed, out);
     }
 }
