@@ -37,6 +37,8 @@ def quick_plan():
 
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
+    # Over 10 s (about 40 s and 50 CPU-s on the 2-core machine): the whole
+    # command end to end, once for the module, every file of it checked below.
     out = tmp_path_factory.mktemp("reproduce")
     assert main(["reproduce", "--quick", "--out", str(out)]) == 0
     return out

@@ -19,11 +19,14 @@ def run(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_the_stub_matches_the_extension() -> None:
+    # Over 10 s (about 16 s): stubtest imports the extension and type-checks
+    # the stub against it with numpy's and the package's stubs.
     out = run("mypy.stubtest", "heli._core")
     assert out.returncode == 0, out.stdout + out.stderr
 
 
 def test_mypy_passes_on_the_package() -> None:
+    # About 10 s from a cold cache: mypy over the 134 modules of python/heli.
     out = run("mypy", "python/heli")
     assert out.returncode == 0, out.stdout + out.stderr
 

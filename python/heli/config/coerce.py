@@ -147,13 +147,14 @@ def _build(cls: type, data: Mapping, path: str) -> Any:
 
 
 @cache
-def _field_names(cls: type) -> tuple[str, ...]:
+def _field_names(cls: Any) -> tuple[str, ...]:
+    """The field names of a section class, computed once per class."""
     return tuple(f.name for f in fields(cls))
 
 
 def plain(value: Any) -> Any:
     """Nested dicts and lists (JSON/TOML-ready) from sections and tuples."""
-    kind = type(value)
+    kind: Any = type(value)
     if kind in (float, int, bool, str, type(None)):
         return value
     if kind is tuple or kind is list:
