@@ -682,7 +682,7 @@ class ClosedLoop:
         W3S = W3.T @ S3
 
         A_hat, B_hat = self.model.drift_input(xh)
-        B_hat_inv = np.linalg.inv(B_hat)
+        B_hat_inv = _inverse2(B_hat)
         A_mx, B_mx = self.model.drift_input(x)  # the model at the true state (e5')
 
         # 9. observer (22)-(23): x_hat2' = xh2_free + B(x_hat) O_obs(u)
@@ -777,7 +777,7 @@ class ClosedLoop:
             dy[self.i_fy] = fy_dot
             dy[self.i_fphi] = np.concatenate([p2, p2_dot])
         # (34)-(35)
-        dW_obs = self.Lam_obs[None, :] * (np.outer(S1, e_vel) - self.lam_obs[None, :] * W_obs)
+        dW_obs = self.Lam_obs[None, :] * (S1[:, None] * e_vel[None, :] - self.lam_obs[None, :] * W_obs)
         dy[self.i_wo] = dW_obs.ravel()
         # (56)
         dy[self.i_zeta] = self.lambda3 * (z2 @ gamma - self.sigma3 * zeta)
@@ -786,7 +786,7 @@ class ClosedLoop:
             dy[self.i_om] = self.lambda5 * (z2 @ np.tanh(z2 / self.d1) - self.sigma5 * Om)
         else:
             # (57)
-            dy[self.i_w3] = (self.lambda4 * (np.outer(S3, z2) - self.sigma4 * W3)).ravel()
+            dy[self.i_w3] = (self.lambda4 * (S3[:, None] * z2[None, :] - self.sigma4 * W3)).ravel()
         if self.alpha1_dot_mode == "filter":
             dy[self.i_a1f] = a1d
         return dy, u
@@ -808,6 +808,20 @@ class ClosedLoop:
             "zeta_hat": y[self.i_zeta],
         }
 
+    def _inside(self, t: float, x: np.ndarray, u: np.ndarray, y: np.ndarray) -> bool:
+        """True when the sample breaks no bound of :meth:`divergence` (every
+        value finite and within its bound; a NaN compares false): the common
+        case, decided without naming the bound."""
+        div, enabled = self.divergence_limit, self.envelope[0]
+        ax, au = np.abs(x), np.abs(u)
+        if not (ax.max() <= div and au.max() <= self.command_limit
+                and np.abs(y[self.i_xh.start:]).max() <= div):
+            return False
+        if not enabled:
+            return True
+        _, pitch, yaw_error, rate = self.envelope
+        return bool(ax[0] <= pitch and abs(x[1] - self.ref(t)[0][1]) <= yaw_error and ax[2:].max() <= rate)
+
     def divergence(self, t: float, y: np.ndarray, u: np.ndarray) -> dict | None:
         """docs/model.md "When a run has diverged", at the sample (t, y) with its
         control u: the first bound broken, in the documented order, as
@@ -817,6 +831,8 @@ class ClosedLoop:
         def hit(reason, value):
             return {"t": t, "reason": reason, "value": float(value)}
 
+        if self._inside(t, x, u, y):
+            return None
         if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
             bad = np.concatenate([x, u])
             return hit("non_finite", bad[~np.isfinite(bad)][0])
@@ -835,6 +851,12 @@ class ClosedLoop:
             if np.any(over):
                 return hit(reason, values[over][0])
         return None
+
+
+def _inverse2(m: np.ndarray) -> np.ndarray:
+    """The inverse of a 2 x 2 matrix, [[d, -b], [-c, a]] / (a d - b c)."""
+    (a, b), (c, d) = m
+    return np.array([[d, -b], [-c, a]]) / (a * d - b * c)
 
 
 def _rk4_step(loop: ClosedLoop, t: float, y: np.ndarray, h: float, noise: np.ndarray,

@@ -246,9 +246,9 @@ CASES = {
                          "disturbance.mean": [0.005, -0.004], "disturbance.seed": 5,
                          "disturbance.sample_dt": 0.01, **FAULT},
     # the observer fed the raw command while the plant gets the clipped one
-    # (yaw saturates throughout); the command passes simulation.command_limit
-    # at 0.81 s (DIVERGENCE_CASES), so stop at 0.8 s
-    "dead_zone_command_saturation": {**_COMMAND_SATURATION, "simulation.t_end": 0.8},
+    # (yaw saturates throughout), over 0.5 s, as the command runs away (it
+    # passes 1e3 V at 0.53 s and the default command_limit of 1e6 V at 0.81 s)
+    "dead_zone_command_saturation": {**_COMMAND_SATURATION, "simulation.t_end": 0.5},
     "aero2_fault": lambda heli: {**_aero2_overrides(heli), **FAULT},
     # ---- alpha1' (step 10) -------------------------------------------------
     # (45) as printed: z1' = x2 - x_d', without the h_c' y_f and lam terms
@@ -466,15 +466,15 @@ def test_each_option_acts_within_its_horizon(heli, case):
 #: per bound of docs/model.md "When a run has diverged" (but non_finite), each
 #: broken after a few records (none at t = 0, where u is ~300 V already).
 DIVERGENCE_CASES = {
-    # theta = 0.28 sin t reaches 0.2 at ~0.8 s
-    "envelope_pitch": ({"simulation.t_end": 1.0, "simulation.envelope.pitch": 0.2},
+    # theta = 0.28 sin t reaches 0.1 at ~0.37 s
+    "envelope_pitch": ({"simulation.t_end": 0.5, "simulation.envelope.pitch": 0.1},
                        "simulation.envelope.pitch"),
     "envelope_yaw_error": ({"simulation.t_end": 0.1, "simulation.envelope.yaw_error": 1e-3},
                            "simulation.envelope.yaw_error"),
     "envelope_rate": ({"simulation.t_end": 0.1, "simulation.envelope.rate": 0.2},
                       "simulation.envelope.rate"),
-    # the run-away loop: the default 1e6 V at 0.81 s
-    "command_limit": ({**_COMMAND_SATURATION, "simulation.t_end": 0.9},
+    # the run-away loop: 1e3 V at 0.53 s (the default 1e6 V at 0.81 s)
+    "command_limit": ({**_COMMAND_SATURATION, "simulation.t_end": 0.6, "simulation.command_limit": 1e3},
                       "simulation.command_limit"),
     # ... with the envelope off and a low limit: a controller state at 0.12 s
     "controller_state": ({**_COMMAND_SATURATION, "simulation.t_end": 0.2,
