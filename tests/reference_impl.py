@@ -759,7 +759,7 @@ class ClosedLoop:
         A_p, B_p = self.plant.drift_input(x)
         dy[0:2] = x2
         dy[2:4] = A_p + B_p @ self.act.applied(u) + self.plant.delta_a(x)
-        if np.any(self.wind_torque != 0):  # the wind, divided by a12, a22 of (7)
+        if self.wind_torque[0] != 0.0 or self.wind_torque[1] != 0.0:  # the wind, divided by a12, a22 of (7)
             p, c = self.plant, math.cos(x[0])
             dy[2:4] += self.wind_torque / np.array([p.Jp + p.m * p.l ** 2, p.Jy + p.m * p.l ** 2 * c * c])
         # observer (22)-(23)
