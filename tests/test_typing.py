@@ -11,7 +11,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
+#: On one worker, in order: the package's mypy run leaves the cache that the
+#: snippets' runs then read (0.6 s each warm, 6-9 s each cold beside it).
+pytestmark = pytest.mark.xdist_group("test_typing")
 
 
 def run(*args: str) -> subprocess.CompletedProcess:

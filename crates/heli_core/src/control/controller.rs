@@ -36,7 +36,7 @@ use crate::error::ConfigError;
 use crate::linalg::{Mat2, Vec2, Vec4};
 use crate::model::actuator::{Actuator, DeadZone, Saturation, Trace};
 use crate::model::plant::{PlantParams, PlantTerms};
-use crate::model::reference::Reference;
+use crate::model::reference::{RefSample, Reference};
 
 /// The observer, the controller of `controller.kind` and their networks.
 #[derive(Debug, Clone)]
@@ -69,6 +69,9 @@ pub struct Controller<const N: usize> {
     /// The pieces of the actuator calls (the dead zone (8) and saturation) of
     /// the last evaluation, held over an integration step by the simulator.
     trace: Trace,
+    /// The last reference sample and its instant: an RK4 step's two middle
+    /// stages share theirs, and its last is the next step's first.
+    last_reference: (f64, RefSample),
 }
 
 /// The sections of one validated scenario that a controller reads, lent by
@@ -222,6 +225,7 @@ impl<const N: usize> Controller<N> {
             s_ctrl: SVector::zeros(),
             diagnostics: false,
             trace: Trace::default(),
+            last_reference: (f64::NAN, RefSample::default()),
         })
     }
 
@@ -251,6 +255,15 @@ impl<const N: usize> Controller<N> {
     /// See [`oracle_signals`].
     pub fn oracle_signals(&self) -> impl Iterator<Item = (&'static str, bool)> {
         oracle_signals(&self.obs, &self.ctrl, &self.estimator, &self.baseline)
+    }
+
+    /// x_d and its derivatives at t (1), evaluated once per instant.
+    #[inline]
+    fn reference_at(&mut self, t: f64) -> RefSample {
+        if self.last_reference.0 != t {
+            self.last_reference = (t, self.reference.eval(t));
+        }
+        self.last_reference.1
     }
 
     /// lambda_hat = 1 / h_hat as the controller uses it.
@@ -314,7 +327,7 @@ impl<const N: usize> Controller<N> {
             return self.evaluate_held(t, held, dc);
         }
         // The numbered steps of docs/model.md, "One evaluation of the controller".
-        let xd = self.reference.eval(t); // 1
+        let xd = self.reference_at(t); // 1
         let ot = self.observer_terms(c, inp, dc); // 2-4, with 13's W'
         let h_raw_dot = self.fault_rate(c, inp, &ot); // 13's h_hat', which 10 reads
         let vc = self.virtual_control(&xd, c, &inp.y_f, &inp.truth); // 5-6
