@@ -10,11 +10,14 @@ counts), each checked first on sources whose answer is known."""
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT / "tests") not in sys.path:
+    sys.path.insert(0, str(ROOT / "tests"))
+
+from tool_modules import tool  # noqa: E402
 
 #: The limits of issue 17's "done when", the function's tightened by issue 27:
 #: a file a newcomer reads in one go, a function that fits on a screen.
@@ -27,17 +30,7 @@ MAX_REALTIME_FN_LINES = 60
 PYTHON_FILES_OVER: set[str] = set()
 
 
-def _tool(name: str):
-    """tools/NAME.py as a module (the tools are scripts, not a package)."""
-    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module  # dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
-
-
-house = _tool("house_counts")
+house = tool("house_counts")
 
 SYNTHETIC = '''\
 /// A doc with a brace { and fn fake() { in it.
@@ -210,7 +203,7 @@ def test_the_declaration_scan_sees_keys_paths_and_skips_prose() -> None:
 
 # --- no import cycle (issue 27) -------------------------------------------------
 
-graphs = _tool("import_graph")
+graphs = tool("import_graph")
 
 
 def _write(root: Path, files: dict[str, str]) -> None:

@@ -5,8 +5,11 @@ rules on hand-made numbers."""
 
 from __future__ import annotations
 
+import difflib
 import re
 import struct
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +21,11 @@ from heli.reproduce.judging.claims import CLAIMS
 from heli.reproduce.judging.rules import FAILS, HOLDS, PARTLY, VERDICTS, tally
 from heli.reproduce.running.measures import _excursions, recovery_time
 from heli.reproduce.writing.figures import pixel_size
+
+TESTS = Path(__file__).resolve().parent
+if str(TESTS) not in sys.path:
+    sys.path.insert(0, str(TESTS))
+from tool_modules import tool  # noqa: E402
 
 #: One pytest-xdist worker (pyproject.toml: -n auto --dist loadgroup) takes
 #: every test of this file, so that its module-scoped runs are made once.
@@ -49,6 +57,23 @@ def png_size(path) -> tuple[int, int]:
     head = path.read_bytes()[:24]
     assert head[:8] == PNG_SIGNATURE and head[12:16] == b"IHDR", f"{path} is not a PNG"
     return struct.unpack(">II", head[16:24])
+
+
+#: The quick report as `tools/report_diff.py` reads it (REPORT.md less its
+#: timing, metrics.md less wall_s), from the build whose numbers it states.
+SNAPSHOT = TESTS / "data" / "quick-report.txt"
+
+
+def test_the_quick_report_is_unchanged_to_its_printed_digits(quick) -> None:
+    """Every verdict, table and number the quick report prints, against the
+    kept copy: a change to the speed of anything must leave it as it is.
+    When a change of a result is meant, regenerate the copy with
+    ``python tools/report_diff.py --snapshot DIR > tests/data/quick-report.txt``
+    and say why in the commit."""
+    got = tool("report_diff").snapshot(quick).splitlines()
+    want = SNAPSHOT.read_text().splitlines()
+    diff = [d for d in difflib.unified_diff(want, got, "kept", "now", lineterm="", n=0)]
+    assert not diff, f"{len(diff)} diff lines:\n" + "\n".join(diff[:80])
 
 
 def test_every_file_is_written(quick) -> None:

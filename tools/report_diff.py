@@ -4,10 +4,14 @@ the wall / CPU seconds), and metrics.md cell by cell without its ``wall_s``
 column, row by row for the runs both have.
 
     python tools/report_diff.py BEFORE_DIR AFTER_DIR
+    python tools/report_diff.py --snapshot DIR > tests/data/quick-report.txt
 
 Prints every differing line and cell and ends with "N lines differ, M cells
 differ"; exit status 1 when anything differs. A run set moved to another
 integrator (python/heli/reproduce/planning/integrators.py) must leave both at 0.
+``--snapshot`` prints what the comparison reads, as one text: the quick
+reproduction's, kept in tests/data/quick-report.txt, is what
+tests/test_reproduce.py holds each new quick report to.
 """
 
 from __future__ import annotations
@@ -44,7 +48,18 @@ def metrics_rows(path: Path) -> tuple[list[str], dict[str, list[str]]]:
     return [header[k] for k in keep], {r[0]: [r[k] for k in keep] for r in body}
 
 
+def snapshot(out: Path) -> str:
+    """What the comparison reads of an output directory, as one text:
+    REPORT.md's lines less its timing, then metrics.md's rows less wall_s."""
+    header, rows = metrics_rows(out / "metrics.md")
+    table = [" | ".join(header)] + [" | ".join(rows[run]) for run in sorted(rows)]
+    return "\n".join(report_lines(out / "REPORT.md") + ["", "## metrics.md less wall_s"] + table) + "\n"
+
+
 def main(argv: list[str]) -> int:
+    if len(argv) == 2 and argv[0] == "--snapshot":
+        sys.stdout.write(snapshot(Path(argv[1])))
+        return 0
     before, after = Path(argv[0]), Path(argv[1])
     lines = [d for d in difflib.unified_diff(report_lines(before / "REPORT.md"),
                                              report_lines(after / "REPORT.md"), "before", "after",
