@@ -73,7 +73,8 @@ def test_the_quick_report_is_unchanged_to_its_printed_digits(quick) -> None:
     got = tool("report_diff").snapshot(quick).splitlines()
     want = SNAPSHOT.read_text().splitlines()
     diff = [d for d in difflib.unified_diff(want, got, "kept", "now", lineterm="", n=0)]
-    assert not diff, f"{len(diff)} diff lines:\n" + "\n".join(diff[:80])
+    assert not diff, (f"the quick report changed ({len(diff)} diff lines; if meant: python tools/report_diff.py "
+                      f"--snapshot DIR > tests/data/quick-report.txt):\n" + "\n".join(diff[:80]))
 
 
 def test_every_file_is_written(quick) -> None:
