@@ -6,12 +6,17 @@ a Markdown table for BENCHMARKS.md.
 
     python benches/sweep_bench.py [--runs 4] [--repeats 3] [--t-end 30]
     python benches/sweep_bench.py --monte-carlo [--runs 8] [--repeats 3]
+    python benches/sweep_bench.py --mixed [--repeats 3]
 
 ``--monte-carlo`` measures instead the metrics-only Monte Carlo of Case B:
 runs per CPU-second of a ``keep="metrics"`` sweep on one worker for each
 integrator setting of :data:`MONTE_CARLO`, and the largest relative error of
 any metric of its first run against RK4 at dt = 2.5e-5 (corners located),
 the reference of ``benches/integrator_bench.py``.
+
+``--mixed`` measures how many of the cores one ``run_batch`` call keeps busy
+on runs of very different lengths: the quick reproduction's 201 distinct
+runs, longest first, shuffled and shortest first.
 
 Needs heli installed with the ``sweep`` extra (dask.distributed)."""
 
@@ -83,6 +88,27 @@ def monte_carlo(runs: int, repeats: int, t_end: float) -> None:
         print(f"| {name} | {c:.3f} | {1 / c:.2f} | {e:.1e} ({metric}) |")
 
 
+def mixed(repeats: int) -> None:
+    """Cores kept busy (CPU / wall, median of the repeats) by one
+    ``run_batch`` call on every core over runs of mixed lengths, per order."""
+    import random
+
+    from heli._core import run_batch
+    from heli.reproduce.planning.assemble import plan
+
+    runs = list(plan(quick=True).runs.values())
+    orders = {"longest first": sorted(runs, key=lambda r: -r.cost),
+              "shuffled": random.Random(1).sample(runs, len(runs)),
+              "shortest first": sorted(runs, key=lambda r: r.cost)}
+    print(f"| order ({len(runs)} runs, {os.cpu_count()} workers) | CPU s | wall s | cores busy |")
+    print("|---|---:|---:|---:|")
+    for name, ordered in orders.items():
+        jsons = [r.scenario.to_json() for r in ordered]
+        wall, cpu = zip(*(_timed(partial(run_batch, jsons)) for _ in range(repeats)))
+        w, c = statistics.median(wall), statistics.median(cpu)
+        print(f"| {name} | {c:.1f} | {w:.1f} | {c / w:.2f} |")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--runs", type=int, default=4, help="runs per measurement (default 4)")
@@ -91,7 +117,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--tiny", type=int, default=40, help="1 ms runs for the per-run Dask overhead")
     p.add_argument("--monte-carlo", action="store_true",
                    help="runs per CPU-second of a metrics-only Case B sweep, per integrator setting")
+    p.add_argument("--mixed", action="store_true",
+                   help="cores kept busy by one run_batch call over runs of mixed lengths")
     args = p.parse_args(argv)
+    if args.mixed:
+        mixed(args.repeats)
+        return 0
     if args.monte_carlo:
         print(f"heli {heli.__version__}, Python {platform.python_version()}, {_cpu()}, {os.cpu_count()} logical "
               f"cores, load average before {os.getloadavg()[0]:.2f}; Case B, t_end = {args.t_end:g} s, "

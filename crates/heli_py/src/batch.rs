@@ -78,9 +78,13 @@ pub fn run_batch<'py>(
     // KeyboardInterrupt is raised here.
     let outcomes: Vec<Outcome> = py.detach(|| {
         run_interruptibly(|cancel| match &pool {
-            Some(pool) => {
-                pool.install(|| scenarios.par_iter().map(|json| run_one(json, trajectories, cancel)).collect())
-            }
+            // One run per piece of work, so that an idle thread can take any
+            // run not yet started: rayon's leaves hold several runs otherwise,
+            // and a leaf of long runs (a list sorted longest first) kept one
+            // core busy while the other idled (1.5 of 2 cores; BENCHMARKS.md).
+            Some(pool) => pool.install(|| {
+                scenarios.par_iter().with_max_len(1).map(|json| run_one(json, trajectories, cancel)).collect()
+            }),
             None => scenarios.iter().map(|json| run_one(json, trajectories, cancel)).collect(),
         })
     })?;
