@@ -19,7 +19,7 @@ mod baseline_law;
 mod diagnostics;
 mod observer_side;
 
-use nalgebra::{SVector, Vector4};
+use nalgebra::{SMatrix, SVector, Vector4};
 
 pub use crate::control::network_terms::NetworkTerms;
 
@@ -66,6 +66,9 @@ pub struct Controller<const N: usize> {
     /// more control (55)): only for the samples the metrics see, not in every
     /// RK4 stage.
     diagnostics: bool,
+    /// Compute the weights' rates (34)-(35), (57) into the derivative: off
+    /// only for an evaluation whose derivative nobody reads.
+    weight_rates: bool,
     /// The pieces of the actuator calls (the dead zone (8) and saturation) of
     /// the last evaluation, held over an integration step by the simulator.
     trace: Trace,
@@ -224,6 +227,7 @@ impl<const N: usize> Controller<N> {
             s_obs: SVector::zeros(),
             s_ctrl: SVector::zeros(),
             diagnostics: false,
+            weight_rates: true,
             trace: Trace::default(),
             last_reference: (f64::NAN, RefSample::default()),
         })
@@ -233,6 +237,14 @@ impl<const N: usize> Controller<N> {
     /// otherwise).
     pub fn set_diagnostics(&mut self, on: bool) {
         self.diagnostics = on;
+    }
+
+    /// Whether the next evaluations write the weights' rates (34)-(35), (57)
+    /// into the derivative (on by default). Off, the derivative's weight
+    /// parts are left as they were: for evaluations whose derivative nobody
+    /// reads (the adaptive pair's samples), which then form W^T S alone.
+    pub fn set_weight_rates(&mut self, on: bool) {
+        self.weight_rates = on;
     }
 
     /// What reaches the plant, O(sat(u)) with the true dead zone, through the
@@ -343,4 +355,12 @@ impl<const N: usize> Controller<N> {
         };
         ControlOutput { u, z1: vc.z1, z2: vc.z2, alpha1: vc.alpha1, alpha1_dot, gamma, networks }
     }
+}
+
+/// `W^T S` alone ((26), (51)): the bits of the pass that forms the rates
+/// with it, for an evaluation without them (`set_weight_rates(false)`).
+#[inline]
+fn network_output<const N: usize>(s: &SVector<f64, N>, w: &SMatrix<f64, N, 2>) -> Vec2 {
+    let s: &[f64; N] = s.as_slice().try_into().expect("N nodes");
+    Vec2::from(crate::integrate::kernels::dot_columns(s, w.as_slice()))
 }

@@ -19,7 +19,7 @@
 pub mod fastexp;
 mod weight_laws;
 
-pub use weight_laws::dot_and_leaky_gradient;
+pub use weight_laws::{dot_and_leaky_gradient, dot_columns};
 
 use fastexp::exp_nonpositive;
 use multiversion::multiversion;

@@ -90,9 +90,12 @@ impl<const N: usize> Adaptive<N> {
 
     /// The evaluation at the current record instant (the state in `at`).
     pub(crate) fn evaluate(&mut self, world: &World, faulty: bool, diagnostics: bool) -> Evaluation {
+        // The sample's derivative is scratch: no weight rates.
         self.controller.set_diagnostics(diagnostics);
+        self.controller.set_weight_rates(false);
         let (out, u_applied, y_f) =
             closed_loop_rhs(world, &mut self.controller, TraceMode::Off, faulty, self.at_t, &self.at, &mut self.rate);
+        self.controller.set_weight_rates(true);
         self.controller.set_diagnostics(false);
         Evaluation { t: self.at_t, faulty, diagnostics, out, u_applied, y_f }
     }
@@ -181,6 +184,7 @@ impl<const N: usize> Adaptive<N> {
         let mut samples = [[0.0; 4]; PEAK_SAMPLES + 2];
         let at = |me: &mut Self, theta: f64| -> [f64; 4] {
             me.dp.dense(&me.y_old, h, theta, &mut me.at);
+            me.controller.set_weight_rates(false); // the derivative is scratch
             let (out, u_applied, _) = closed_loop_rhs(
                 world,
                 &mut me.controller,
@@ -190,6 +194,7 @@ impl<const N: usize> Adaptive<N> {
                 &me.at,
                 &mut me.rate,
             );
+            me.controller.set_weight_rates(true);
             raise_peaks(&mut me.peaks, &out.u, &u_applied);
             abs4(&out.u, &u_applied)
         };

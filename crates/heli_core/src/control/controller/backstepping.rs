@@ -67,7 +67,11 @@ impl<const N: usize> Controller<N> {
                     }
                 };
                 self.net_ctrl.eval(&x_net, &mut self.s_ctrl);
-                let net = ctrl.output_and_w3_dot(&self.s_ctrl, &vc.z2, &c.w3, &mut dc.w3);
+                let net = if self.weight_rates {
+                    ctrl.output_and_w3_dot(&self.s_ctrl, &vc.z2, &c.w3, &mut dc.w3)
+                } else {
+                    super::network_output(&self.s_ctrl, &c.w3)
+                };
                 (base + net, net)
             }
         }

@@ -48,7 +48,11 @@ impl<const N: usize> Controller<N> {
             ObserverVelocityError::Innovation => nu,
         };
         self.net_obs.eval(&c.x_hat, &mut self.s_obs);
-        let delta_a_hat = obs.output_and_weights_dot(&self.s_obs, &e_vel, &c.w_obs, &mut dc.w_obs);
+        let delta_a_hat = if self.weight_rates {
+            obs.output_and_weights_dot(&self.s_obs, &e_vel, &c.w_obs, &mut dc.w_obs)
+        } else {
+            super::network_output(&self.s_obs, &c.w_obs)
+        };
         let model = self.model.terms(&c.x_hat);
         let acc_free = model.a + obs.p2().component_mul(&nu) + delta_a_hat;
         ObserverTerms { h_hat, nu, e_pos, e_vel, delta_a_hat, model, acc_free }

@@ -71,6 +71,41 @@ pub fn dot_and_leaky_gradient<const N: usize>(
     out
 }
 
+/// `W_j^T S` of both columns alone, the sums of [`dot_and_leaky_gradient`]
+/// in the same order (so the same bits), for an evaluation whose weight
+/// rates nobody reads (a sample of the adaptive pair's dense output).
+#[multiversion(targets("x86_64+avx512f+avx512vl+avx2+fma", "x86_64+avx2+fma"))]
+pub fn dot_columns<const N: usize>(s: &[f64; N], w: &[f64]) -> [f64; 2] {
+    let (w0, w1) = w[..2 * N].split_at(N);
+    let (mut acc0, mut acc1) = ([0.0; 8], [0.0; 8]);
+    let blocks = N / 8;
+    for b in 0..blocks {
+        let at = 8 * b..8 * b + 8;
+        let sb: &[f64; 8] = s[at.clone()].try_into().expect("a block of 8");
+        let w0b: &[f64; 8] = w0[at.clone()].try_into().expect("a block of 8");
+        let w1b: &[f64; 8] = w1[at].try_into().expect("a block of 8");
+        for k in 0..8 {
+            acc0[k] += w0b[k] * sb[k];
+        }
+        for k in 0..8 {
+            acc1[k] += w1b[k] * sb[k];
+        }
+    }
+    // Through memory before the pairwise combination, as in the fused pass.
+    let (mut out, acc) = ([0.0; 2], std::hint::black_box([acc0, acc1]));
+    for (j, wj) in [w0, w1].into_iter().enumerate() {
+        let mut res = 0.0;
+        for k in 0..4 {
+            res += acc[j][k] + acc[j][k + 4];
+        }
+        for i in 8 * blocks..N {
+            res += wj[i] * s[i];
+        }
+        out[j] = res;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,7 +116,7 @@ mod tests {
         (0..2 * n).map(|i| gain[i / n] * (s[i % n] * e[i / n] - leak[i / n] * w[i])).collect()
     }
 
-    /// The fused pass against the law as written and against nalgebra's
+    /// The fused pass (and the outputs alone) against the law as written and against nalgebra's
     /// `dot` (eight running sums over blocks of eight, combined pairwise, then
     /// the tail), bit for bit, on a length with a tail and on the grids' 256.
     #[test]
@@ -97,6 +132,8 @@ mod tests {
                 dw.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
                 want.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
             );
+            let alone = dot_columns(&s, &w);
+            assert_eq!(alone.map(f64::to_bits), out.map(f64::to_bits), "the outputs alone, of {N}");
             let sv = nalgebra::DVector::from_column_slice(&s);
             for j in 0..2 {
                 let wj = nalgebra::DVector::from_column_slice(&w[j * N..(j + 1) * N]);
