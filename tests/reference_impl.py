@@ -808,20 +808,6 @@ class ClosedLoop:
             "zeta_hat": y[self.i_zeta],
         }
 
-    def _inside(self, t: float, x: np.ndarray, u: np.ndarray, y: np.ndarray) -> bool:
-        """True when the sample breaks no bound of :meth:`divergence` (every
-        value finite and within its bound; a NaN compares false): the common
-        case, decided without naming the bound."""
-        div, enabled = self.divergence_limit, self.envelope[0]
-        ax, au = np.abs(x), np.abs(u)
-        if not (ax.max() <= div and au.max() <= self.command_limit
-                and np.abs(y[self.i_xh.start:]).max() <= div):
-            return False
-        if not enabled:
-            return True
-        _, pitch, yaw_error, rate = self.envelope
-        return bool(ax[0] <= pitch and abs(x[1] - self.ref(t)[0][1]) <= yaw_error and ax[2:].max() <= rate)
-
     def divergence(self, t: float, y: np.ndarray, u: np.ndarray) -> dict | None:
         """docs/model.md "When a run has diverged", at the sample (t, y) with its
         control u: the first bound broken, in the documented order, as
@@ -831,9 +817,7 @@ class ClosedLoop:
         def hit(reason, value):
             return {"t": t, "reason": reason, "value": float(value)}
 
-        if self._inside(t, x, u, y):
-            return None
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(u))):
+        if not (np.isfinite(x).all() and np.isfinite(u).all()):
             bad = np.concatenate([x, u])
             return hit("non_finite", bad[~np.isfinite(bad)][0])
         checks = [(np.abs(x), self.divergence_limit, "simulation.divergence_limit"),
@@ -848,7 +832,7 @@ class ClosedLoop:
                        "simulation.divergence_limit"))
         for values, bound, reason in checks:
             over = values > bound
-            if np.any(over):
+            if over.any():
                 return hit(reason, values[over][0])
         return None
 
