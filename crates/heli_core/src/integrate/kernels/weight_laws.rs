@@ -32,43 +32,23 @@ pub fn dot_and_leaky_gradient<const N: usize>(
     let (mut acc0, mut acc1) = ([0.0; 8], [0.0; 8]);
     let blocks = N / 8;
     for b in 0..blocks {
-        let at = 8 * b..8 * b + 8;
-        let sb: &[f64; 8] = s[at.clone()].try_into().expect("a block of 8");
-        let w0b: &[f64; 8] = w0[at.clone()].try_into().expect("a block of 8");
-        let w1b: &[f64; 8] = w1[at.clone()].try_into().expect("a block of 8");
-        let d0b: &mut [f64; 8] = (&mut d0[at.clone()]).try_into().expect("a block of 8");
-        let d1b: &mut [f64; 8] = (&mut d1[at]).try_into().expect("a block of 8");
-        // Each column's eight lanes as one loop, so that they vectorise
-        // along the lanes (interleaved, the columns would pair up instead).
-        for k in 0..8 {
-            acc0[k] += w0b[k] * sb[k];
-        }
-        for k in 0..8 {
-            acc1[k] += w1b[k] * sb[k];
-        }
+        let (sb, w0b, w1b) = (block(s, b), block(w0, b), block(w1, b));
+        add_products(&mut acc0, w0b, sb);
+        add_products(&mut acc1, w1b, sb);
+        let d0b: &mut [f64; 8] = (&mut d0[8 * b..8 * b + 8]).try_into().expect("a block of 8");
         for k in 0..8 {
             d0b[k] = rate(0, sb[k], w0b[k]);
         }
+        let d1b: &mut [f64; 8] = (&mut d1[8 * b..8 * b + 8]).try_into().expect("a block of 8");
         for k in 0..8 {
             d1b[k] = rate(1, sb[k], w1b[k]);
         }
     }
-    // The lanes pass through memory before the pairwise combination: seen
-    // together, LLVM pairs lane k with lane k + 4 (or one column with the
-    // other) in half-width registers for the whole loop.
-    let (mut out, acc) = ([0.0; 2], std::hint::black_box([acc0, acc1]));
-    for (j, (wj, dj)) in [(w0, &mut *d0), (w1, &mut *d1)].into_iter().enumerate() {
-        let mut res = 0.0;
-        for k in 0..4 {
-            res += acc[j][k] + acc[j][k + 4];
-        }
-        for i in 8 * blocks..N {
-            res += wj[i] * s[i];
-            dj[i] = rate(j, s[i], wj[i]);
-        }
-        out[j] = res;
+    for i in 8 * blocks..N {
+        d0[i] = rate(0, s[i], w0[i]);
+        d1[i] = rate(1, s[i], w1[i]);
     }
-    out
+    sums(acc0, acc1, w0, w1, s, 8 * blocks)
 }
 
 /// `W_j^T S` of both columns alone, the sums of [`dot_and_leaky_gradient`]
@@ -80,25 +60,44 @@ pub fn dot_columns<const N: usize>(s: &[f64; N], w: &[f64]) -> [f64; 2] {
     let (mut acc0, mut acc1) = ([0.0; 8], [0.0; 8]);
     let blocks = N / 8;
     for b in 0..blocks {
-        let at = 8 * b..8 * b + 8;
-        let sb: &[f64; 8] = s[at.clone()].try_into().expect("a block of 8");
-        let w0b: &[f64; 8] = w0[at.clone()].try_into().expect("a block of 8");
-        let w1b: &[f64; 8] = w1[at].try_into().expect("a block of 8");
-        for k in 0..8 {
-            acc0[k] += w0b[k] * sb[k];
-        }
-        for k in 0..8 {
-            acc1[k] += w1b[k] * sb[k];
-        }
+        let sb = block(s, b);
+        add_products(&mut acc0, block(w0, b), sb);
+        add_products(&mut acc1, block(w1, b), sb);
     }
-    // Through memory before the pairwise combination, as in the fused pass.
-    let (mut out, acc) = ([0.0; 2], std::hint::black_box([acc0, acc1]));
+    sums(acc0, acc1, w0, w1, s, 8 * blocks)
+}
+
+/// Block b of eight numbers of a slice.
+#[inline(always)]
+fn block(v: &[f64], b: usize) -> &[f64; 8] {
+    v[8 * b..8 * b + 8].try_into().expect("a block of 8")
+}
+
+/// One column's eight running sums, `acc += w s` lane by lane: a loop of
+/// its own, so that it vectorises along the lanes (interleaved with the
+/// other column's, LLVM pairs the columns instead).
+#[inline(always)]
+fn add_products(acc: &mut [f64; 8], w: &[f64; 8], s: &[f64; 8]) {
+    for k in 0..8 {
+        acc[k] += w[k] * s[k];
+    }
+}
+
+/// Each column's sum from its eight lanes, as nalgebra's `dot` combines
+/// them (pairwise, then the tail from `tail`). The lanes pass through
+/// memory first: seen together with the loop, LLVM pairs lane k with lane
+/// k + 4 (or one column with the other) in half-width registers for the
+/// whole loop.
+#[inline(always)]
+fn sums(acc0: [f64; 8], acc1: [f64; 8], w0: &[f64], w1: &[f64], s: &[f64], tail: usize) -> [f64; 2] {
+    let acc = std::hint::black_box([acc0, acc1]);
+    let mut out = [0.0; 2];
     for (j, wj) in [w0, w1].into_iter().enumerate() {
         let mut res = 0.0;
         for k in 0..4 {
             res += acc[j][k] + acc[j][k + 4];
         }
-        for i in 8 * blocks..N {
+        for i in tail..wj.len() {
             res += wj[i] * s[i];
         }
         out[j] = res;
