@@ -8,7 +8,7 @@ propagated through the closed loop. Any larger difference is a disagreement
 about the model -- check the reference against docs/model.md first.
 
 The scenarios are ``case_b_proposed`` shortened to 2 s (one to 0.9 s), plus variations
-that switch each option of docs/model.md over 0.4 s; most put the fault inside the
+that switch each option of docs/model.md over 0.4 s at dt = 0.5 ms; most put the fault inside the
 horizon (fault.Tf = 1 s, 0.2 s in the variations), where the loop is most sensitive. The measured-signal
 variants start from the ``*_measured`` presets (regressor estimator, nominal
 dead zone, innovation errors) and the sensor variants switch on rounding and
@@ -82,12 +82,22 @@ SCALE_FLOOR = 1e-12
 #: over 0.4 s (fault at 0.2 s), which crosses the fault as well: the horizon
 #: their assertions need, since each option moves the run by at least ten
 #: times the tolerances within it (test_each_option_acts_within_its_horizon;
-#: the weakest, alpha1_iterations = 1, by 1.1e-7 in x and 8e-7 in u at 0.4 s).
+#: the weakest, alpha1_iterations = 1 and h_law = "printed", by 1.05e-5 in x
+#: and 1.5e-4 in u at 0.4 s with DT_VARIANT, 1e4 times the tolerances).
 #: A case that sets simulation.t_end keeps its horizon and fault time (see
 #: _scenario).
 T_END = 2.0
 T_END_VARIANT = 0.4
 TF_VARIANT = 0.2
+#: The option variants step at dt = 0.5 ms (the presets' 0.1 ms in the two
+#: full-horizon cases and the cases that set their own horizon, 1 ms in the
+#: preset_* cases). An option's transcription is the same code at any step,
+#: and the agreement does not depend on it: the worst case's error is 4e-5
+#: of its tolerance at 0.5 ms as at 0.1 ms (comparison_measured_fault; the
+#: others 1e-6 to 2e-5), and every option still moves the run by ten times
+#: the tolerances (test_each_option_acts_within_its_horizon). It costs a
+#: fifth of the reference's steps.
+DT_VARIANT = 5e-4
 FAULT = {"fault.Tf": 1.0}
 #: These two take over 10 s each (the numpy reference integrates 20 000 RK4
 #: steps of both 256-node networks): Case B as configured, before and across
@@ -356,7 +366,7 @@ def _scenario(heli, case):
         # a case that sets its own horizon keeps its fault time too
         horizon = {"simulation.t_end": T_END}
     else:
-        horizon = {"simulation.t_end": T_END_VARIANT}
+        horizon = {"simulation.t_end": T_END_VARIANT, "simulation.dt": DT_VARIANT}
         if overrides.get("fault.Tf") == FAULT["fault.Tf"]:
             overrides = {**overrides, "fault.Tf": TF_VARIANT}
     # The reference is the plain fixed-step RK4 of docs/model.md, across the
@@ -517,9 +527,9 @@ def test_rust_matches_reference_divergence(heli, case):
 
 #: The deliberate error: the reference with alpha1' as printed in (45)
 #: (z1_dot = "printed") against Rust's default "consistent" must differ by at
-#: least this factor times the tolerance (measured: x by 0.13 and u by 0.65
-#: relative over the 0.4 s run with the fault at 0.2 s, 1e8 and 6e6 times
-#: RTOL_STATE and RTOL_CONTROL).
+#: least this factor times the tolerance (measured: x by 0.12 and u by 0.72
+#: relative over the 0.4 s run with the fault at 0.2 s at DT_VARIANT, 1e8 and
+#: 7e6 times RTOL_STATE and RTOL_CONTROL).
 DELIBERATE_ERROR_FACTOR = 1e6
 
 
