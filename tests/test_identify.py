@@ -77,6 +77,75 @@ def test_the_shipped_set_is_what_identify_gives(ident) -> None:
     assert shipped.pivot.KG == pytest.approx(shipped.m * shipped.G * shipped.l, rel=1e-3)
 
 
+#: The fit on one BLAS thread, in a process of its own (OpenBLAS reads its
+#: thread count at start): prints each fitted parameter as name=value.
+_ONE_THREAD_FIT = """
+import warnings; warnings.simplefilter("ignore")
+import heli.identify as hi
+from heli.identify.parameters import get
+ident = hi.fit([hi.read_experiment("step_8V_pitch")])
+print(" ".join(f"{n}={get(n, ident.plant, ident.sensors)!r}" for n in ident.parameters))
+print("held=" + ",".join(sorted(ident.not_identifiable)))
+"""
+
+
+def test_the_fit_does_not_depend_on_the_blas_threads(ident) -> None:
+    """OpenBLAS on one thread rounds differently from OpenBLAS on several; on
+    this recording that alone once left pivot.Dq on its bound 0 (cost 41.3
+    against 27.1, Kpp 0.15 % off). Fitted in a process with
+    OPENBLAS_NUM_THREADS=1 (about 7 s), the twin is the shipped one. On a
+    machine of one core the module's fit runs on one thread as well, and
+    the two agree trivially; the shipped set still holds both."""
+    import subprocess
+    import sys
+
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+    out = subprocess.run([sys.executable, "-c", _ONE_THREAD_FIT], env=env, capture_output=True, text=True,
+                         timeout=300, check=True).stdout.split()
+    held = out[-1].removeprefix("held=")
+    values = dict(item.split("=") for item in out[:-1])
+    assert held == "", held
+    shipped = heli.PlantParams.aero2_identified_twin()
+    for name in ident.parameters:
+        fitted = float(values[name])
+        assert fitted == pytest.approx(get(name, ident.plant, ident.sensors), rel=SHIPPED), name
+        if name not in hi.SENSOR_PARAMETERS:
+            assert fitted == pytest.approx(get(name, shipped, hi.Sensors()), rel=SHIPPED), name
+
+
+class _Solution:
+    """What _retry_from_inside reads of scipy's OptimizeResult."""
+
+    def __init__(self, x, cost, active, nfev=5):
+        self.x, self.cost, self.active_mask, self.nfev = np.array(x, float), cost, np.array(active), nfev
+
+
+def test_a_parameter_left_on_its_bound_is_retried_from_inside() -> None:
+    from heli.identify.stages import _retry_from_inside
+
+    lower, upper = np.array([0.0, 0.0, 2.0]), np.array([np.inf, np.inf, 3.0])
+    starts = []
+
+    def solve(z, cost):
+        starts.append(z.copy())
+        return _Solution(z + 0.5, cost, [0, 0, 0], nfev=7)
+
+    # the first parameter ended on its lower bound: moved to 1, the second
+    # kept; the third is on a bound 1 lies outside of, so it stays
+    first = _Solution([1e-12, 4.0, 2.0], 41.3, [-1, 0, -1])
+    best = _retry_from_inside(lambda z: solve(z, 27.1), first, lower, upper)
+    assert starts[0].tolist() == [1.0, 4.0, 2.0]
+    assert best.cost == 27.1 and best.nfev == 5 + 7
+    # a retry that does no better leaves the first solution, with both solves counted
+    first = _Solution([1e-12, 4.0, 2.5], 20.0, [-1, 0, 0])
+    best = _retry_from_inside(lambda z: solve(z, 27.1), first, lower, upper)
+    assert best is first and best.nfev == 5 + 7
+    # nothing on a bound: no second solve
+    starts.clear()
+    first = _Solution([0.5, 4.0, 2.5], 20.0, [0, 0, 0])
+    assert _retry_from_inside(lambda z: solve(z, 1.0), first, lower, upper) is first and not starts
+
+
 def test_it_says_what_the_data_cannot_split(ident) -> None:
     # One step at one voltage: the thrust and the bias that holds the body on
     # its stop are identified only together (the lift-off time splits them).

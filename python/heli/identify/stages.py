@@ -21,14 +21,21 @@ A parameter the data do not move (its Jacobian column below
 :data:`INSENSITIVE` of the largest) is not identifiable: it is held at its
 start, reported, and the stage is fitted again without it. A pair whose
 correlation exceeds :data:`COLLINEAR` is reported as identified only in
-combination."""
+combination.
+
+A parameter that ends on one of its bounds is retried once from inside
+(:func:`_retry_from_inside`): the trust region starts a parameter that
+starts on a bound 1e-10 from it, where its steps are scaled by that
+distance, and round-off alone then decides whether it ever leaves
+(docs/identification.md, "Numerics")."""
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -141,6 +148,27 @@ def _statistics(names: list[str], scales: np.ndarray, jac: np.ndarray, res: np.n
     return dict(zip(names, se)), dict(zip(names, se * inflate)), np.nan_to_num(corr)
 
 
+def _retry_from_inside(solve: Callable[[np.ndarray], Any], sol: Any, lower: np.ndarray, upper: np.ndarray) -> Any:
+    """``sol``, or the solve started again from it with each parameter that
+    ended on a bound moved to 1 (its start's magnitude, or its typical
+    value, in the solver's units) when that lies inside the bounds: the
+    lower cost of the two, its ``nfev`` counting both solves.
+
+    On the shipped recording, OpenBLAS on one thread leaves ``pivot.Dq``
+    (which starts at its bound 0) on that bound at a cost of 41.3; on two
+    threads the same fit frees it and ends at 27.1. From inside, both end
+    at 27.1."""
+    stuck = [i for i, side in enumerate(sol.active_mask) if side != 0 and lower[i] < 1.0 < upper[i]]
+    if not stuck:
+        return sol
+    z = sol.x.copy()
+    z[stuck] = 1.0
+    retry = solve(z)
+    best = retry if retry.cost < sol.cost else sol
+    best.nfev = sol.nfev + retry.nfev
+    return best
+
+
 def fit_stage(stage: str, free: Sequence[str], plant: PlantParams, sensors: Sensors,
               experiments: Sequence[Experiment], liftoff_weight: float = 1.0) -> tuple[PlantParams, Sensors, StageFit]:
     """Fit one stage's ``free`` parameters (module docstring)."""
@@ -159,8 +187,12 @@ def fit_stage(stage: str, free: Sequence[str], plant: PlantParams, sensors: Sens
             return _residuals(stage, p, s, experiments, liftoff_weight)
 
         z0 = np.clip(x0 / scales, lower, upper)
-        sol = optimize.least_squares(f, z0, bounds=(lower, upper), diff_step=DIFF_STEP, x_scale=1.0,
-                                     max_nfev=MAX_NFEV)
+
+        def solve(z: np.ndarray) -> Any:
+            return optimize.least_squares(f, z, bounds=(lower, upper), diff_step=DIFF_STEP, x_scale=1.0,
+                                          max_nfev=MAX_NFEV)
+
+        sol = _retry_from_inside(solve, solve(z0), lower, upper)
         column = np.linalg.norm(sol.jac, axis=0)
         weak = [n for n, c in zip(names, column) if c <= INSENSITIVE * column.max()]
         if not weak:
