@@ -60,6 +60,19 @@ def test_the_readme_says_how_to_serve_the_docs() -> None:
     assert "pip install '.[docs]' && mkdocs serve" in readme
 
 
+def test_the_main_command_installs_what_heli_reproduce_needs() -> None:
+    """CI runs the test command, whose [test] extra holds every extra; the
+    main command must name those `heli reproduce` needs itself (NEEDS)."""
+    import re
+
+    from heli.reproduce.pipeline import NEEDS
+
+    readme = (ROOT / "README.md").read_text()
+    block = readme[readme.index("<!-- main-command -->"):readme.index("<!-- test-command -->")]
+    extras = set(re.search(r"pip install '\.\[([a-z,]+)\]'", block).group(1).split(","))
+    assert set(NEEDS) <= extras, (NEEDS, extras)
+
+
 def test_the_generated_reference_pages_are_current() -> None:
     out = subprocess.run([sys.executable, str(ROOT / "tools" / "reference_pages.py"), "--check"],
                          capture_output=True, text=True)

@@ -73,3 +73,16 @@ def test_a_mat_export_without_scipy_names_the_mat_extra(monkeypatch, tmp_path) -
     missing(monkeypatch, "scipy", "scipy.io")
     with pytest.raises(MissingDependencyError, match=r"pip install 'heli\[mat\]'"):
         export_log(tmp_path / "absent.helilog", "mat")  # before the log is even read
+
+
+def test_heli_reproduce_without_scipy_stops_before_any_run(monkeypatch, tmp_path, capsys) -> None:
+    """Its identification of a real Aero 2 needs scipy ([identify]); without
+    it the command stops before the first simulation, naming the extra."""
+    ran: list = []
+    monkeypatch.setattr("heli.reproduce.pipeline.run_all", lambda *a, **k: ran.append(a))
+    missing(monkeypatch, "scipy", "scipy.optimize")
+    assert main(["reproduce", "--quick", "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert "heli reproduce (its identification of a real Aero 2) needs scipy, which is not installed: " \
+           "pip install 'heli[identify]'" in err
+    assert ran == []

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import HeliError
+from ..io.extras import require
 from ..io.paths import output_directory
 from ..run.result import Result
 from .judging.claims import audit
@@ -43,6 +44,10 @@ from .writing.wind import draw_wind_figure
 __all__ = ["reproduce", "regenerate_figure", "figure_inputs", "FILES"]
 
 logger = logging.getLogger(__name__)
+
+#: The extras the full command needs beyond heli's own dependencies (the
+#: README's main command installs them).
+NEEDS = ("identify",)
 
 #: Files every run writes besides the figures.
 FILES = ("REPORT.md", "metrics.csv", "metrics.md", "networks.md", "run.toml")
@@ -172,6 +177,11 @@ def reproduce(out: str | os.PathLike = "heli-results", quick: bool = False,
     start, cpu0 = time.perf_counter(), time.process_time()
     out = output_directory(out)
     p = plan(quick)
+    if "identified_twin" in p.sets:
+        # the identification of a real Aero 2 runs beside the simulations: a
+        # missing scipy is said now, not after them
+        for extra in NEEDS:
+            require("heli reproduce (its identification of a real Aero 2)", extra)
     logger.info("reproduce%s: %d runs, %d figures, into %s", " --quick" if quick else "", len(p.runs),
                 len(FIGURES), out)
     store, paths, phases = _simulate(p, out, workers, show_progress, start)
