@@ -1,5 +1,7 @@
 """The build is portable: no host-only instruction set is compiled in, and the
-hot loops choose theirs at run time (crates/heli_core/src/integrate/kernels.rs)."""
+hot loops choose theirs at run time (crates/heli_core/src/integrate/kernels.rs).
+The extension reaches numpy's C API when it is imported, not at its first
+array."""
 
 from __future__ import annotations
 
@@ -28,3 +30,34 @@ def test_no_native_cpu_flags_in_the_build() -> None:
         assert not cfg.exists() or "target-cpu" not in cfg.read_text(), cfg
     wheel = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["cibuildwheel"]
     assert set(wheel["archs"]) == {"x86_64", "aarch64"}
+
+
+#: Run in a process of its own: numpy's multiarray module is replaced by one
+#: without its C API once heli is imported, then a run returns its arrays.
+_API_AFTER_IMPORT = """
+import sys, types, warnings
+warnings.simplefilter("ignore")
+import heli
+scenario = heli.preset("case_b_proposed").with_({"simulation.t_end": 0.01})
+real = sys.modules["numpy._core.multiarray"]
+sys.modules["numpy._core.multiarray"] = types.ModuleType("numpy._core.multiarray")
+try:
+    print(heli.simulate(scenario).x.shape)
+finally:
+    sys.modules["numpy._core.multiarray"] = real
+"""
+
+
+def test_the_core_reaches_numpy_s_api_at_import() -> None:
+    """The numpy crate fetches numpy's C API the first time the core makes an
+    array and panics if that fails. A second Ctrl-C of `heli run`, pending
+    during the summary's first array, made it fail (a PanicException, exit
+    1, after the safe stop; found by python -m tools.probe). The core now
+    fetches it as it is imported, so a later failure cannot reach it: here
+    the API is made unreachable after the import, and a run still returns
+    its arrays (before, "Failed to access NumPy array API capsule")."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _API_AFTER_IMPORT], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "(11, 4)", out.stderr[-2000:]

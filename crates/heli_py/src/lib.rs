@@ -114,6 +114,12 @@ mod _core {
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        // The numpy crate reaches numpy's C API the first time an array is
+        // made, and panics if that import fails. A Ctrl-C pending at that
+        // instant (the second of two, during `heli run`'s summary) made it
+        // fail, so the API is reached here, at import, where an interrupt
+        // is a plain KeyboardInterrupt of the import.
+        numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
         m.add("__version__", env!("CARGO_PKG_VERSION"))
     }
 }
