@@ -1,7 +1,7 @@
 """The build is portable: no host-only instruction set is compiled in, and the
 hot loops choose theirs at run time (crates/heli_core/src/integrate/kernels.rs).
-The extension reaches numpy's C API when it is imported, not at its first
-array."""
+The extension reaches numpy's C API and heli's exception classes when it is
+imported, not at its first array or error."""
 
 from __future__ import annotations
 
@@ -61,3 +61,34 @@ def test_the_core_reaches_numpy_s_api_at_import() -> None:
 
     out = subprocess.run([sys.executable, "-c", _API_AFTER_IMPORT], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == "(11, 4)", out.stderr[-2000:]
+
+
+#: The same for the exception classes: heli.errors is replaced once heli is
+#: imported, then the core raises a ConfigError.
+_ERRORS_AFTER_IMPORT = """
+import sys, types
+import heli, heli._core as core
+from heli.errors import ConfigError
+real = sys.modules["heli.errors"]
+sys.modules["heli.errors"] = types.ModuleType("heli.errors")
+try:
+    core.validate_scenario('{"simulation": {"dt": -1.0}}')
+except ConfigError as e:
+    print("ConfigError", e.field)
+finally:
+    sys.modules["heli.errors"] = real
+"""
+
+
+def test_the_core_reaches_its_exception_classes_at_import() -> None:
+    """PyO3 imports an exception class of heli.errors the first time the core
+    raises one; when that import failed, the process aborted ("panic in a
+    destructor during cleanup"), with no safe stop. The core now imports
+    them as it is imported: here heli.errors is made unreachable after the
+    import, and the core's ConfigError still arrives as one."""
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _ERRORS_AFTER_IMPORT], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "ConfigError simulation.dt", (out.returncode,
+                                                                                        out.stderr[-2000:])

@@ -14,6 +14,7 @@ mod plant;
 mod simulator;
 
 use pyo3::prelude::*;
+use pyo3::PyTypeInfo;
 
 #[pymodule]
 mod _core {
@@ -115,11 +116,17 @@ mod _core {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         // The numpy crate reaches numpy's C API the first time an array is
-        // made, and panics if that import fails. A Ctrl-C pending at that
-        // instant (the second of two, during `heli run`'s summary) made it
-        // fail, so the API is reached here, at import, where an interrupt
-        // is a plain KeyboardInterrupt of the import.
-        numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
+        // made, and panics if that import fails; PyO3 fetches an imported
+        // exception class the first time one is raised, and panics (aborts,
+        // while an error is being dropped) if that fails. A Ctrl-C pending at
+        // such an instant (the second of two, during `heli run`'s summary)
+        // made the first fail, so both are reached here, at import, where an
+        // interrupt is a plain KeyboardInterrupt of the import.
+        let py = m.py();
+        numpy::PyArray1::<f64>::zeros(py, 0, false);
+        errors::ConfigError::type_object(py);
+        errors::HeliError::type_object(py);
+        errors::DivergedError::type_object(py);
         m.add("__version__", env!("CARGO_PKG_VERSION"))
     }
 }
