@@ -122,11 +122,16 @@ mod _core {
         // such an instant (the second of two, during `heli run`'s summary)
         // made the first fail, so both are reached here, at import, where an
         // interrupt is a plain KeyboardInterrupt of the import.
+        // The classes only when the package is being imported: a tool that
+        // loads the core alone (tools/scenario_keys.py) would import the
+        // package, and with it this module again, from inside this init.
         let py = m.py();
         numpy::PyArray1::<f64>::zeros(py, 0, false);
-        errors::ConfigError::type_object(py);
-        errors::HeliError::type_object(py);
-        errors::DivergedError::type_object(py);
+        if py.import("sys")?.getattr("modules")?.contains("heli")? {
+            errors::ConfigError::type_object(py);
+            errors::HeliError::type_object(py);
+            errors::DivergedError::type_object(py);
+        }
         m.add("__version__", env!("CARGO_PKG_VERSION"))
     }
 }
