@@ -146,6 +146,22 @@ def test_a_parameter_left_on_its_bound_is_retried_from_inside() -> None:
     assert _retry_from_inside(lambda z: solve(z, 1.0), first, lower, upper) is first and not starts
 
 
+def test_a_parameter_the_data_never_move_is_held_and_said_to_be_on_its_bound(monkeypatch) -> None:
+    """A residual that only Kpp moves: pivot.Dq starts on its bound 0, is
+    retried from inside, moves nothing there either, and is held, the
+    reason saying it ended on its bound."""
+    import heli.identify.stages as stages
+
+    monkeypatch.setattr(stages, "_residuals", lambda stage, p, s, e, w: np.array([p.Kpp * 100.0 - 0.75]))
+    start = hi.start_plant()
+    assert start.pivot.Dq == 0.0 and stages.bounds_of("pivot.Dq")[0] == 0.0
+    plant, _, fit = stages.fit_stage("body", ["Kpp", "pivot.Dq"], start, hi.Sensors(), [])
+    assert plant.Kpp == pytest.approx(0.0075, rel=1e-6)
+    reason = "the data do not move it where the fit ends, on its bound, even from inside: held at its start"
+    assert fit.not_identifiable == {"pivot.Dq": reason}
+    assert plant.pivot.Dq == 0.0
+
+
 def test_it_says_what_the_data_cannot_split(ident) -> None:
     # One step at one voltage: the thrust and the bias that holds the body on
     # its stop are identified only together (the lift-off time splits them).

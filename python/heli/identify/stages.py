@@ -197,8 +197,10 @@ def fit_stage(stage: str, free: Sequence[str], plant: PlantParams, sensors: Sens
         weak = [n for n, c in zip(names, column) if c <= INSENSITIVE * column.max()]
         if not weak:
             break
+        on_bound = {n for n, side in zip(names, sol.active_mask) if side != 0}
         for n in weak:
-            held[n] = "the data do not move it (its sensitivity is nil): held at its start"
+            held[n] = ("the data do not move it where the fit ends, on its bound, even from inside: held at its start"
+                       if n in on_bound else "the data do not move it (its sensitivity is nil): held at its start")
         names = [n for n in names if n not in weak]
         if not names:
             raise ConfigError("free", list(free), f"nothing in {list(free)} is identifiable from these "
