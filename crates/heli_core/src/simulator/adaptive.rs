@@ -7,7 +7,7 @@
 //! the fixed-step engine locates them instead. Records come from the dense
 //! output, not from stepping onto each one.
 
-use crate::control::controller::Controller;
+use crate::control::controller::{ControlOutput, Controller};
 use crate::integrate::dp5::{next_step, retry_step, Dp5, Tolerance};
 use crate::linalg::Vec2;
 use crate::model::actuator::TraceMode;
@@ -88,14 +88,19 @@ impl<const N: usize> Adaptive<N> {
         }
     }
 
+    /// The closed loop's outputs at (t, `at`): its derivative, written to
+    /// `rate`, is scratch, so the controller forms no weight rates.
+    fn outputs_at(&mut self, world: &World, faulty: bool, t: f64) -> (ControlOutput, Vec2, Vec2) {
+        self.controller.set_weight_rates(false);
+        let outputs = closed_loop_rhs(world, &mut self.controller, TraceMode::Off, faulty, t, &self.at, &mut self.rate);
+        self.controller.set_weight_rates(true);
+        outputs
+    }
+
     /// The evaluation at the current record instant (the state in `at`).
     pub(crate) fn evaluate(&mut self, world: &World, faulty: bool, diagnostics: bool) -> Evaluation {
-        // The sample's derivative is scratch: no weight rates.
         self.controller.set_diagnostics(diagnostics);
-        self.controller.set_weight_rates(false);
-        let (out, u_applied, y_f) =
-            closed_loop_rhs(world, &mut self.controller, TraceMode::Off, faulty, self.at_t, &self.at, &mut self.rate);
-        self.controller.set_weight_rates(true);
+        let (out, u_applied, y_f) = self.outputs_at(world, faulty, self.at_t);
         self.controller.set_diagnostics(false);
         Evaluation { t: self.at_t, faulty, diagnostics, out, u_applied, y_f }
     }
@@ -184,17 +189,7 @@ impl<const N: usize> Adaptive<N> {
         let mut samples = [[0.0; 4]; PEAK_SAMPLES + 2];
         let at = |me: &mut Self, theta: f64| -> [f64; 4] {
             me.dp.dense(&me.y_old, h, theta, &mut me.at);
-            me.controller.set_weight_rates(false); // the derivative is scratch
-            let (out, u_applied, _) = closed_loop_rhs(
-                world,
-                &mut me.controller,
-                TraceMode::Off,
-                faulty,
-                t0 + theta * h,
-                &me.at,
-                &mut me.rate,
-            );
-            me.controller.set_weight_rates(true);
+            let (out, u_applied, _) = me.outputs_at(world, faulty, t0 + theta * h);
             raise_peaks(&mut me.peaks, &out.u, &u_applied);
             abs4(&out.u, &u_applied)
         };
