@@ -435,8 +435,6 @@ def test_rust_matches_reference(heli, case):
             f"the estimator hardly moves: min lambda_hat = {np.min(ref['lambda_hat']):.3f}")
 
 
-#: The keys that place a case in time rather than choose an option.
-TIME_KEYS = ("simulation.t_end", "fault.Tf")
 #: Cases whose comparison is not of an option: the fault's place in a step
 #: (docs/model.md "Integration"), and rbf.exp, which moves round-off only.
 NOT_AN_OPTION = ("proposed", "fault_off_grid", "fault_on_grid", "fault_snapped", "libm_exp_fault")
